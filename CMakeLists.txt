@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(hilsim VERSION 0.1.0 LANGUAGES CXX)
+
+# Release with debug info unless the caller chose otherwise: timing figures
+# must come from optimised code, and a crash still needs a usable backtrace.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings as errors on project code only (imported targets are SYSTEM).
+add_library(hilsim_warnings INTERFACE)
+target_compile_options(hilsim_warnings INTERFACE -Wall -Wextra -Werror)
+
+# One target per part, dependencies one way:
+#   models (subsystem contract + components)
+#   <- solvers <- executive <- config <- hilsim (CLI)
+#   can_bridge plugs into the executive as an observer/manipulator.
+add_subdirectory(models)
+add_subdirectory(rt_core)
+add_subdirectory(can_bridge)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

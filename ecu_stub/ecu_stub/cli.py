@@ -1,0 +1,57 @@
+"""ecu-stub: command-line entry point."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import __version__
+from .plotting import plot_outputs
+from .run_folder import RunFolderError, load_report, load_trace
+from .summary import deadline_table
+
+
+def _summary(args: argparse.Namespace) -> int:
+    print(deadline_table(load_report(args.run_dir)))
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    out = args.output or args.run_dir / "outputs.png"
+    trace = load_trace(args.run_dir)
+    try:
+        plot_outputs(trace, out, args.column or None)
+    except KeyError as e:
+        print(f"ecu-stub: {e.args[0]}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ecu-stub", description=__doc__)
+    p.add_argument("--version", action="version", version=f"ecu-stub {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("summary", help="print the deadline summary of a run folder")
+    s.add_argument("run_dir", type=Path)
+    s.set_defaults(func=_summary)
+    pl = sub.add_parser("plot", help="plot a run's outputs to PNG")
+    pl.add_argument("run_dir", type=Path)
+    pl.add_argument("-o", "--output", type=Path, help="PNG path (default RUN_DIR/outputs.png)")
+    pl.add_argument("-c", "--column", action="append", help="column to plot (repeatable)")
+    pl.set_defaults(func=_plot)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except RunFolderError as e:
+        print(f"ecu-stub: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,62 @@
+"""Reading a hilsim run folder: report.json and outputs.csv."""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+class RunFolderError(Exception):
+    """A run folder that is missing a file or holds a malformed one."""
+
+
+@dataclass(frozen=True)
+class Trace:
+    """Partition outputs over time, one column per "partition/port [unit]"."""
+
+    time_s: np.ndarray
+    columns: list[str]
+    values: np.ndarray  # shape (rows, columns)
+
+    def column(self, name: str) -> np.ndarray:
+        """Values of the column whose name starts with `name` ("lag2/lag2.y")."""
+        for i, c in enumerate(self.columns):
+            if c == name or c.split(" [")[0] == name:
+                return self.values[:, i]
+        raise KeyError(f"no column {name!r}; columns are: {', '.join(self.columns)}")
+
+
+def load_report(folder: Path) -> dict:
+    path = folder / "report.json"
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RunFolderError(f"{path}: no report (is this a hilsim run folder?)") from None
+    except json.JSONDecodeError as e:
+        raise RunFolderError(f"{path}:{e.lineno}: not valid JSON: {e.msg}") from None
+
+
+def load_trace(folder: Path) -> Trace:
+    path = folder / "outputs.csv"
+    try:
+        with path.open(newline="") as f:
+            rows = list(csv.reader(f))
+    except FileNotFoundError:
+        raise RunFolderError(f"{path}: no outputs trace") from None
+    if not rows or rows[0][0] != "t [s]":
+        raise RunFolderError(f"{path}:1: expected a header starting with 't [s]'")
+    header = rows[0]
+    data = []
+    for line_no, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise RunFolderError(f"{path}:{line_no}: {len(row)} fields, expected {len(header)}")
+        try:
+            data.append([float(v) for v in row])
+        except ValueError as e:
+            raise RunFolderError(f"{path}:{line_no}: {e}") from None
+    arr = np.array(data, dtype=float).reshape(len(data), len(header))
+    return Trace(time_s=arr[:, 0], columns=header[1:], values=arr[:, 1:])

@@ -1,0 +1,32 @@
+"""The deadline summary of a run, as a readable table."""
+
+from __future__ import annotations
+
+
+def _us(ns: float) -> str:
+    return f"{ns / 1000.0:9.1f}"
+
+
+def deadline_table(report: dict) -> str:
+    """Wake latency, execution and turnaround of the worker, in microseconds."""
+    w = report["worker"]
+    period_us = report["communication_step_s"] / report["realtime_factor"] * 1e6
+    lines = [
+        f"{report['config']}: {report['end']}, {report['steps_done']} steps, "
+        f"{report['mode']}, period {period_us:.1f} us, "
+        f"worker {w['policy']} on CPU {w['core']}",
+        f"  {'[us]':<14}{'min':>9}{'mean':>9}{'p50':>9}{'p99':>9}{'p99.9':>9}{'max':>9}",
+    ]
+    for label in ("wake_latency", "execution", "turnaround"):
+        s = w[label]
+        if s["count"] == 0:
+            continue
+        lines.append(
+            f"  {label.replace('_', ' '):<14}{_us(s['min_ns'])}{_us(s['mean_ns'])}{_us(s['p50_ns'])}"
+            f"{_us(s['p99_ns'])}{_us(s['p999_ns'])}{_us(s['max_ns'])}"
+        )
+    lines.append(
+        f"  overruns: {w['overruns']} of {report['steps_done']} "
+        f"(longest run {w['longest_overrun_run']})"
+    )
+    return "\n".join(lines)

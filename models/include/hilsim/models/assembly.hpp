@@ -1,0 +1,80 @@
+// From components to what the executive runs. A Model is a set of named
+// components and the connections between their ports; an Assembly groups
+// the components into partitions. Connections inside a partition become
+// direct wires of a Diagram; connections across partitions become links the
+// executive exchanges once per communication step. The monolithic reference
+// and the partitioned model are two groupings of the same components.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hilsim/models/parameters.hpp"
+#include "hilsim/models/subsystem.hpp"
+
+namespace hilsim::models {
+
+// A wiring or grouping mistake; the message names the port or component.
+class AssemblyError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct Connection {
+  std::string from;  // "component.output"
+  std::string to;    // "component.input"
+};
+
+struct Model {
+  std::vector<std::shared_ptr<const Subsystem>> components;
+  std::vector<Connection> connections;
+};
+
+// Output `from_output` of partition `from` feeds input `to_input` of
+// partition `to`, through the executive's exchange buffers.
+struct Link {
+  std::size_t from = 0, from_output = 0, to = 0, to_input = 0;
+};
+
+// A partition input fed by nothing inside the model: the scenario, a CAN
+// command or a constant sets it.
+struct ExternalInput {
+  std::string name;  // "component.input"
+  std::size_t partition = 0, input = 0;
+};
+
+struct Partition {
+  std::string name;
+  std::shared_ptr<const Subsystem> system;
+};
+
+struct Assembly {
+  std::vector<Partition> partitions;
+  std::vector<Link> links;
+  std::vector<ExternalInput> externals;
+
+  std::size_t partition_index(std::string_view name) const;  // npos if none
+};
+
+// Partition name -> the components it holds, in order.
+using Grouping = std::map<std::string, std::vector<std::string>>;
+
+// One partition per component, named after it.
+Grouping one_partition_per_component(const Model& model);
+// All components in one partition called `name`.
+Grouping single_partition(const Model& model, const std::string& name);
+
+// Throws AssemblyError for an unknown or twice-grouped component, an
+// ungrouped component, an unknown port or an input connected twice.
+Assembly assemble(const Model& model, const Grouping& grouping);
+
+// The models this build knows, by name ("two_lags", ...), built from their
+// parameters. Throws AssemblyError for an unknown name and ParameterError
+// for bad parameters.
+Model make_model(const std::string& name, const ParameterSet& params);
+std::vector<std::string> known_models();
+
+}  // namespace hilsim::models

@@ -1,0 +1,65 @@
+// The subsystem contract every model part implements (think FMI 2.0 model
+// exchange): sizes, named unit-carrying ports, initial state, derivatives,
+// outputs, event indicators and a discrete update at an indicator crossing.
+//
+// Everything below except construction runs inside the real-time loop: an
+// implementation must not allocate, block, lock or do I/O in it.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hilsim::models {
+
+// A named, unit-carrying signal: a state, an input or an output.
+struct Port {
+  std::string name;  // unique within its kind in one subsystem, e.g. "p_im"
+  std::string unit;  // SI unit, e.g. "Pa", "kg/s", "1" for dimensionless
+};
+
+// Direction of an event indicator's zero crossing, as seen by a solver.
+enum class Crossing : signed char { none = 0, rising = 1, falling = -1 };
+
+class Subsystem {
+ public:
+  virtual ~Subsystem() = default;
+
+  virtual std::string_view name() const = 0;
+  virtual std::span<const Port> states() const = 0;
+  virtual std::span<const Port> inputs() const = 0;
+  virtual std::span<const Port> outputs() const = 0;
+  virtual std::size_t num_event_indicators() const { return 0; }
+
+  // True when outputs() reads u directly (direct feedthrough). A diagram
+  // orders its parts by it and rejects algebraic loops.
+  virtual bool has_direct_feedthrough() const = 0;
+
+  virtual void initial_state(std::span<double> x) const = 0;
+  virtual void derivatives(double t_s, std::span<const double> x,
+                           std::span<const double> u,
+                           std::span<double> dx) const = 0;
+  virtual void outputs(double t_s, std::span<const double> x,
+                       std::span<const double> u,
+                       std::span<double> y) const = 0;
+  virtual void event_indicators(double /*t_s*/, std::span<const double> /*x*/,
+                                std::span<const double> /*u*/,
+                                std::span<double> /*g*/) const {}
+  // Called once per located crossing; `crossed[i]` says which indicators
+  // crossed and how. May change x (a reset); must not change sizes.
+  virtual void discrete_update(double /*t_s*/, std::span<double> /*x*/,
+                               std::span<const double> /*u*/,
+                               std::span<const Crossing> /*crossed*/) const {}
+
+  std::size_t num_states() const { return states().size(); }
+  std::size_t num_inputs() const { return inputs().size(); }
+  std::size_t num_outputs() const { return outputs().size(); }
+};
+
+// Index of the port called `name`, or npos.
+inline constexpr std::size_t npos = static_cast<std::size_t>(-1);
+std::size_t find_port(std::span<const Port> ports, std::string_view name);
+
+}  // namespace hilsim::models

@@ -1,0 +1,169 @@
+#include "hilsim/models/diagram.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace hilsim::models {
+
+namespace {
+std::string qualified(const Subsystem& s, const Port& p) {
+  return std::string(s.name()) + "." + p.name;
+}
+}  // namespace
+
+Diagram::Diagram(std::string name,
+                 std::vector<std::shared_ptr<const Subsystem>> parts,
+                 std::vector<Wire> wires)
+    : name_(std::move(name)) {
+  std::size_t nx = 0, nu = 0, ny = 0;
+  for (auto& s : parts) {
+    parts_.push_back(Part{s, nx, nu, ny, num_g_});
+    nx += s->num_states();
+    nu += s->num_inputs();
+    ny += s->num_outputs();
+    num_g_ += s->num_event_indicators();
+    for (const Port& p : s->states()) states_.push_back({qualified(*s, p), p.unit});
+    for (const Port& p : s->outputs()) outputs_.push_back({qualified(*s, p), p.unit});
+  }
+
+  // Resolve every component input: a wire, else a new diagram input.
+  constexpr std::size_t unset = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> fed_by(nu, unset);
+  for (const Wire& w : wires) {
+    if (w.from >= parts_.size() || w.to >= parts_.size() ||
+        w.from_output >= parts_[w.from].system->num_outputs() ||
+        w.to_input >= parts_[w.to].system->num_inputs()) {
+      throw std::invalid_argument(name_ + ": wire refers to a port that does not exist");
+    }
+    std::size_t in = parts_[w.to].u0 + w.to_input;
+    if (fed_by[in] != unset) {
+      throw std::invalid_argument(
+          name_ + ": input '" +
+          qualified(*parts_[w.to].system, parts_[w.to].system->inputs()[w.to_input]) +
+          "' is connected twice");
+    }
+    fed_by[in] = parts_[w.from].y0 + w.from_output;
+  }
+  sources_.resize(nu);
+  for (const Part& p : parts_) {
+    for (std::size_t j = 0; j < p.system->num_inputs(); ++j) {
+      std::size_t in = p.u0 + j;
+      if (fed_by[in] != unset) {
+        sources_[in] = Source{true, fed_by[in]};
+      } else {
+        sources_[in] = Source{false, inputs_.size()};
+        const Port& port = p.system->inputs()[j];
+        inputs_.push_back({qualified(*p.system, port), port.unit});
+      }
+    }
+  }
+
+  // Order the parts so that a part with direct feedthrough comes after the
+  // parts feeding it (Kahn's algorithm on feedthrough edges only).
+  std::vector<std::vector<std::size_t>> after(parts_.size());
+  std::vector<std::size_t> pending(parts_.size(), 0);
+  for (const Wire& w : wires) {
+    if (parts_[w.to].system->has_direct_feedthrough() && w.from != w.to) {
+      after[w.from].push_back(w.to);
+      ++pending[w.to];
+    } else if (parts_[w.to].system->has_direct_feedthrough()) {
+      throw std::invalid_argument(name_ + ": algebraic loop through '" +
+                                  std::string(parts_[w.to].system->name()) + "'");
+    }
+  }
+  std::vector<std::size_t> ready;
+  for (std::size_t i = 0; i < parts_.size(); ++i)
+    if (pending[i] == 0) ready.push_back(i);
+  while (!ready.empty()) {
+    std::size_t i = ready.front();
+    ready.erase(ready.begin());
+    order_.push_back(i);
+    for (std::size_t j : after[i])
+      if (--pending[j] == 0) ready.push_back(j);
+  }
+  if (order_.size() != parts_.size()) {
+    throw std::invalid_argument(name_ + ": algebraic loop between components with direct feedthrough");
+  }
+
+  // The diagram feeds through if any of its inputs reaches an output
+  // without passing a state; conservatively: any part with feedthrough
+  // that reads a diagram input.
+  for (const Part& p : parts_) {
+    if (!p.system->has_direct_feedthrough()) continue;
+    for (std::size_t j = 0; j < p.system->num_inputs(); ++j)
+      if (!sources_[p.u0 + j].internal) feedthrough_ = true;
+  }
+  for (const Wire& w : wires) parts_[w.from].feeds_wire = true;
+  u_scratch_.assign(nu, 0.0);
+  y_scratch_.assign(ny, 0.0);
+}
+
+std::span<const double> Diagram::part_x(const Part& p, std::span<const double> x) const {
+  return x.subspan(p.x0, p.system->num_states());
+}
+
+std::span<const double> Diagram::part_u(const Part& p) const {
+  return std::span<const double>(u_scratch_).subspan(p.u0, p.system->num_inputs());
+}
+
+void Diagram::gather_inputs(const Part& p, std::span<const double> u) const {
+  for (std::size_t j = 0; j < p.system->num_inputs(); ++j) {
+    const Source& s = sources_[p.u0 + j];
+    u_scratch_[p.u0 + j] = s.internal ? y_scratch_[s.index] : u[s.index];
+  }
+}
+
+void Diagram::evaluate_signals(double t_s, std::span<const double> x,
+                               std::span<const double> u, bool all_outputs) const {
+  for (std::size_t i : order_) {
+    const Part& p = parts_[i];
+    if (!all_outputs && !p.feeds_wire) continue;
+    // Parts without feedthrough ignore their inputs in outputs(), so the
+    // inputs gathered here may still be stale: they are gathered again below.
+    gather_inputs(p, u);
+    p.system->outputs(t_s, part_x(p, x), part_u(p),
+                      std::span<double>(y_scratch_).subspan(p.y0, p.system->num_outputs()));
+  }
+  for (const Part& p : parts_) gather_inputs(p, u);
+}
+
+void Diagram::initial_state(std::span<double> x) const {
+  for (const Part& p : parts_)
+    p.system->initial_state(x.subspan(p.x0, p.system->num_states()));
+}
+
+void Diagram::derivatives(double t_s, std::span<const double> x,
+                          std::span<const double> u, std::span<double> dx) const {
+  evaluate_signals(t_s, x, u, false);
+  for (const Part& p : parts_)
+    p.system->derivatives(t_s, part_x(p, x), part_u(p),
+                          dx.subspan(p.x0, p.system->num_states()));
+}
+
+void Diagram::outputs(double t_s, std::span<const double> x,
+                      std::span<const double> u, std::span<double> y) const {
+  evaluate_signals(t_s, x, u, true);
+  std::copy(y_scratch_.begin(), y_scratch_.end(), y.begin());
+}
+
+void Diagram::event_indicators(double t_s, std::span<const double> x,
+                               std::span<const double> u, std::span<double> g) const {
+  if (num_g_ == 0) return;
+  evaluate_signals(t_s, x, u, false);
+  for (const Part& p : parts_)
+    p.system->event_indicators(t_s, part_x(p, x), part_u(p),
+                               g.subspan(p.g0, p.system->num_event_indicators()));
+}
+
+void Diagram::discrete_update(double t_s, std::span<double> x,
+                              std::span<const double> u,
+                              std::span<const Crossing> crossed) const {
+  evaluate_signals(t_s, x, u, false);
+  for (const Part& p : parts_) {
+    auto mine = crossed.subspan(p.g0, p.system->num_event_indicators());
+    if (std::any_of(mine.begin(), mine.end(), [](Crossing c) { return c != Crossing::none; }))
+      p.system->discrete_update(t_s, x.subspan(p.x0, p.system->num_states()), part_u(p), mine);
+  }
+}
+
+}  // namespace hilsim::models

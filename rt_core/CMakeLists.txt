@@ -1,0 +1,5 @@
+add_subdirectory(solvers)
+add_subdirectory(executive)
+add_subdirectory(config)
+add_subdirectory(report)
+add_subdirectory(cli)

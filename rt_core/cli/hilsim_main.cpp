@@ -1,0 +1,126 @@
+// hilsim: the command-line entry point. Exit codes: 0 run completed,
+// 1 run ended early (solver failure, stopped), 2 bad usage or configuration,
+// 3 the environment cannot run it (no SocketCAN, unwritable output).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <unistd.h>
+
+#include "hilsim/can_bridge/socketcan.hpp"
+#include "hilsim/config/run_config.hpp"
+#include "hilsim/report/run_report.hpp"
+#include "hilsim/report/trace_recorder.hpp"
+
+#ifndef HILSIM_VERSION
+#define HILSIM_VERSION "unknown"
+#endif
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+int run(const std::string& config_path, const hilsim::config::Overrides& overrides) {
+  using namespace hilsim;
+  config::RunConfig cfg;
+  try {
+    cfg = config::load_run_config(config_path, overrides);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "hilsim: configuration error: " << e.what() << "\n";
+    return 2;
+  }
+
+  std::error_code ec;
+  std::filesystem::create_directories(cfg.output_dir, ec);
+  if (ec || access(cfg.output_dir.c_str(), W_OK) != 0) {
+    std::cerr << "hilsim: cannot write the output folder '" << cfg.output_dir << "'"
+              << (ec ? ": " + ec.message() : std::string()) << " (set run.output_dir or --out)\n";
+    return 3;
+  }
+  if (cfg.can_enabled) {
+    try {
+      can_bridge::CanSocket::open(cfg.can_interface);
+    } catch (const can_bridge::CanError& e) {
+      std::cerr << "hilsim: CAN is enabled (can.enabled in " << cfg.file << ") but " << e.what() << "\n";
+      return 3;
+    }
+  }
+
+  executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling,
+                                  cfg.communication_step_s, cfg.inputs);
+  report::TraceRecorder trace(system, cfg.steps(), cfg.trace_every);
+  executive::ExecutiveSettings settings{cfg.mode, cfg.realtime_factor, cfg.steps(),
+                                        {cfg.core, cfg.priority, cfg.lock_memory}};
+  executive::Executive exec(system, settings, {&trace});
+
+  std::cout << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
+            << "  model " << cfg.model_name << " (" << cfg.layout << "), " << system.num_partitions()
+            << " partition(s), coupling " << (cfg.coupling == executive::Coupling::strict ? "strict" : "relaxed")
+            << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
+            << "  mode " << (cfg.mode == executive::Mode::realtime ? "realtime" : "as fast as possible");
+  if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor;
+  std::cout << ", " << cfg.duration_s << " s simulated\n" << std::flush;
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  executive::RunResult result = exec.run(g_stop);
+
+  report::RunRecord record{cfg, system, result, executive::read_machine_context()};
+  report::print_summary(std::cout, record);
+  const std::string json_path = cfg.output_dir + "/report.json";
+  const std::string csv_path = cfg.output_dir + "/outputs.csv";
+  try {
+    report::write_json(json_path, report::to_json(record));
+    trace.write_csv(csv_path);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "hilsim: " << e.what() << "\n";
+    return 3;
+  }
+  std::cout << "Report: " << json_path << ", " << csv_path << "\n";
+  return result.end == executive::RunResult::End::completed ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hilsim: real-time partitioned engine simulator"};
+  app.set_version_flag("--version", std::string("hilsim ") + HILSIM_VERSION);
+  app.require_subcommand(1);
+
+  std::string config_path, mode, out;
+  double duration = 0;
+  CLI::App* run_cmd = app.add_subcommand("run", "run a configuration and write its report");
+  run_cmd->add_option("CONFIG", config_path, "run configuration (YAML)")->required();
+  run_cmd->add_option("--duration", duration, "simulated seconds (overrides run.duration_s)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--mode", mode, "realtime or afap (overrides run.mode)")
+      ->check(CLI::IsMember({"realtime", "afap"}));
+  run_cmd->add_option("--out", out, "output folder (overrides run.output_dir)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+
+  hilsim::config::Overrides overrides;
+  if (run_cmd->count("--duration")) overrides.duration_s = duration;
+  if (!mode.empty())
+    overrides.mode = mode == "afap" ? hilsim::executive::Mode::afap : hilsim::executive::Mode::realtime;
+  if (!out.empty()) overrides.output_dir = out;
+  try {
+    return run(config_path, overrides);
+  } catch (const std::exception& e) {
+    // Anything not foreseen still reaches the user as one line, not a trace.
+    std::cerr << "hilsim: error: " << e.what() << "\n";
+    return 1;
+  }
+}

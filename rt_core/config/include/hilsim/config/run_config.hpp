@@ -1,0 +1,71 @@
+// The run configuration (configs/*.yaml) and the model parameter files it
+// names, read and validated before anything starts. Every key is described
+// in README.md ("Configuration reference").
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hilsim/config/yaml_schema.hpp"
+#include "hilsim/executive/coupling.hpp"
+#include "hilsim/executive/executive.hpp"
+#include "hilsim/models/assembly.hpp"
+
+namespace hilsim::config {
+
+struct RunConfig {
+  std::string file;  // the run config's path
+
+  // run:
+  double duration_s = 3.0;
+  executive::Mode mode = executive::Mode::realtime;
+  double realtime_factor = 1.0;
+  std::string output_dir;  // default: runs/<config file stem>
+
+  // model:
+  std::string model_name;
+  std::string parameters_file;  // resolved against the config's folder
+  std::string layout = "partitioned";  // or "monolithic"
+
+  // executive:
+  double communication_step_s = 1e-3;
+  executive::Coupling coupling = executive::Coupling::relaxed;
+  int core = -1;
+  int priority = 80;
+  bool lock_memory = true;
+
+  // solver: (defaults) and partitions: (per-partition overrides), resolved
+  // against the assembly into one entry per partition, in run order.
+  std::vector<executive::PartitionSetup> partitions;
+
+  // inputs: external input name -> constant value
+  std::vector<executive::InputValue> inputs;
+
+  // can:
+  bool can_enabled = false;
+  std::string can_interface = "vcan0";
+
+  // trace:
+  long trace_every = 1;  // record outputs every N communication steps
+
+  models::Assembly assembly;
+
+  std::int64_t steps() const;
+};
+
+struct Overrides {
+  std::optional<double> duration_s;
+  std::optional<executive::Mode> mode;
+  std::optional<std::string> output_dir;
+};
+
+// Reads, validates and assembles. Throws ConfigError with a message that
+// names the file, line, key and what was expected.
+RunConfig load_run_config(const std::string& path, const Overrides& overrides = {});
+
+// Reads a parameter file: nested maps whose leaves are
+// {value: <number>, unit: <text>, source: <text>}.
+models::ParameterSet load_parameters(const std::string& path);
+
+}  // namespace hilsim::config

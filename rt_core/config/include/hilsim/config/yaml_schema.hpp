@@ -1,0 +1,65 @@
+// Reading YAML against a schema with errors a user can act on: every
+// message names the file, line and column, the dotted key, and what was
+// expected. A Section consumes the keys it knows; finish() rejects the rest.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <initializer_list>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hilsim::config {
+
+// Bad configuration. The message is complete ("file:line:col: ...").
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Loads a YAML file; unreadable files and syntax errors become ConfigError.
+YAML::Node load_yaml_file(const std::string& path);
+
+class Section {
+ public:
+  // `node` must be a map (or null, read as an empty map).
+  Section(YAML::Node node, std::string file, std::string path);
+
+  bool has(const char* key) const;
+  double number(const char* key, std::optional<double> fallback, double min, double max);
+  long integer(const char* key, std::optional<long> fallback, long min, long max);
+  bool boolean(const char* key, std::optional<bool> fallback);
+  std::string string(const char* key, std::optional<std::string> fallback);
+  std::string choice(const char* key, std::optional<std::string> fallback,
+                     const std::vector<std::string>& options);
+  std::vector<std::string> string_list(const char* key);  // absent -> empty
+  Section section(const char* key);                     // absent -> empty
+  // The raw node of `key` (marked as known); for maps whose keys are data.
+  YAML::Node raw(const char* key);
+
+  // Throws for the first key that no accessor asked for.
+  void finish() const;
+
+  // "file:line:col" of `key` (or of this section when key is null).
+  std::string where(const char* key = nullptr) const;
+  std::string key_path(const char* key) const;
+  const std::string& file() const { return file_; }
+  const YAML::Node& node() const { return node_; }
+
+  [[noreturn]] void fail(const char* key, const std::string& what) const;
+
+ private:
+  YAML::Node value(const char* key);
+
+  YAML::Node node_;
+  std::string file_, path_;
+  std::set<std::string> known_;
+};
+
+// "file:line:col" of a node (yaml-cpp counts from 0; people count from 1).
+std::string location(const std::string& file, const YAML::Mark& mark);
+
+}  // namespace hilsim::config

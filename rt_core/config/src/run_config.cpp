@@ -1,0 +1,165 @@
+#include "hilsim/config/run_config.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "hilsim/executive/rt_thread.hpp"
+#include "hilsim/solvers/integrator.hpp"
+
+namespace hilsim::config {
+
+namespace fs = std::filesystem;
+
+std::int64_t RunConfig::steps() const {
+  return std::llround(duration_s / communication_step_s);
+}
+
+namespace {
+
+void flatten(const YAML::Node& node, const std::string& file, const std::string& prefix,
+             models::ParameterSet& out) {
+  for (const auto& kv : node) {
+    std::string key = prefix.empty() ? kv.first.as<std::string>()
+                                     : prefix + "." + kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (v.IsMap() && v["value"].IsDefined()) {
+      Section leaf(v, file, key);
+      double value = leaf.number("value", std::nullopt, -1e300, 1e300);
+      leaf.string("unit", std::nullopt);
+      leaf.string("source", std::nullopt);
+      leaf.finish();
+      out.set(key, value, location(file, v["value"].Mark()));
+    } else if (v.IsMap()) {
+      flatten(v, file, key, out);
+    } else {
+      throw ConfigError(location(file, kv.first.Mark()) + ": parameter '" + key +
+                        "': expected {value: <number>, unit: <text>, source: <text>} "
+                        "or a map of parameters");
+    }
+  }
+}
+
+solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& defaults) {
+  solvers::SolverSettings out = defaults;
+  out.method = s.choice("method", defaults.method, solvers::known_methods());
+  out.step_s = s.number("step_s", defaults.step_s, 1e-9, 10.0);
+  s.finish();
+  return out;
+}
+
+}  // namespace
+
+models::ParameterSet load_parameters(const std::string& path) {
+  YAML::Node root = load_yaml_file(path);
+  models::ParameterSet params(path);
+  if (!root.IsMap()) throw ConfigError(path + ": expected a map of parameters");
+  flatten(root, path, "", params);
+  return params;
+}
+
+RunConfig load_run_config(const std::string& path, const Overrides& ov) {
+  RunConfig c;
+  c.file = path;
+  Section top(load_yaml_file(path), path, "");
+
+  Section run = top.section("run");
+  // Read every key even when overridden, so a typo is still caught.
+  c.duration_s = run.number("duration_s", 3.0, 1e-6, 1e6);
+  if (ov.duration_s) c.duration_s = *ov.duration_s;
+  std::string mode = run.choice("mode", "realtime", {"realtime", "afap"});
+  c.mode = ov.mode ? *ov.mode : (mode == "afap" ? executive::Mode::afap : executive::Mode::realtime);
+  c.realtime_factor = run.number("realtime_factor", 1.0, 1e-3, 1e3);
+  c.output_dir = run.string("output_dir", "runs/" + fs::path(path).stem().string());
+  if (ov.output_dir) c.output_dir = *ov.output_dir;
+  run.finish();
+
+  Section model = top.section("model");
+  c.model_name = model.choice("name", std::nullopt, models::known_models());
+  std::string params_rel = model.string("parameters", std::nullopt);
+  c.parameters_file = (fs::path(path).parent_path() / params_rel).lexically_normal().string();
+  if (!fs::is_regular_file(c.parameters_file))
+    model.fail("parameters", "file '" + c.parameters_file + "' does not exist");
+  c.layout = model.choice("layout", "partitioned", {"partitioned", "monolithic"});
+  std::string model_where = model.where("name");
+  model.finish();
+
+  Section ex = top.section("executive");
+  c.communication_step_s = ex.number("communication_step_s", 1e-3, 1e-6, 1.0);
+  c.coupling = ex.choice("coupling", "relaxed", {"strict", "relaxed"}) == "strict"
+                   ? executive::Coupling::strict
+                   : executive::Coupling::relaxed;
+  const long cpus = executive::usable_cpu_count();
+  c.core = static_cast<int>(ex.integer("core", -1, -1, 1023));
+  if (c.core >= cpus)
+    ex.fail("core", "CPU " + std::to_string(c.core) + " does not exist here (this process may use " +
+                        std::to_string(cpus) + " CPUs: 0.." + std::to_string(cpus - 1) + ", or -1 for no pinning)");
+  c.priority = static_cast<int>(ex.integer("priority", 80, 0, 99));
+  c.lock_memory = ex.boolean("lock_memory", true);
+  std::vector<std::string> order = ex.string_list("order");
+  std::string order_where = ex.where("order");
+  ex.finish();
+
+  solvers::SolverSettings defaults = read_solver(top.section("solver"), solvers::SolverSettings{});
+
+  // Build the model now: partition names are known only from the assembly.
+  models::Model m;
+  try {
+    m = models::make_model(c.model_name, load_parameters(c.parameters_file));
+    c.assembly = models::assemble(m, c.layout == "monolithic"
+                                         ? models::single_partition(m, "monolithic")
+                                         : models::one_partition_per_component(m));
+  } catch (const models::ParameterError& e) {
+    throw ConfigError(e.what());
+  } catch (const models::AssemblyError& e) {
+    throw ConfigError(model_where + ": model '" + c.model_name + "': " + e.what());
+  }
+
+  if (order.empty()) {
+    for (const auto& p : c.assembly.partitions) order.push_back(p.name);
+  } else {
+    for (const auto& name : order)
+      if (c.assembly.partition_index(name) == models::npos)
+        throw ConfigError(order_where + ": 'executive.order': no partition called '" + name + "'");
+    for (const auto& p : c.assembly.partitions)
+      if (std::count(order.begin(), order.end(), p.name) != 1)
+        throw ConfigError(order_where + ": 'executive.order': partition '" + p.name +
+                          "' must appear exactly once");
+  }
+
+  Section parts = top.section("partitions");
+  for (const auto& name : order) {
+    solvers::SolverSettings s = parts.has(name.c_str()) ? read_solver(parts.section(name.c_str()), defaults)
+                                                        : defaults;
+    if (s.step_s > c.communication_step_s * (1 + 1e-12))
+      (parts.has(name.c_str()) ? parts : top).fail(parts.has(name.c_str()) ? name.c_str() : "solver",
+                                                   "solver step_s is longer than executive.communication_step_s");
+    c.partitions.push_back({name, s});
+  }
+  parts.finish();  // unknown partition names
+
+  Section inputs = top.section("inputs");
+  for (const auto& ext : c.assembly.externals) {
+    double v = inputs.number(ext.name.c_str(), std::nullopt, -1e12, 1e12);
+    c.inputs.push_back({ext.name, v});
+  }
+  inputs.finish();
+
+  Section can = top.section("can");
+  c.can_enabled = can.boolean("enabled", false);
+  c.can_interface = can.string("interface", "vcan0");
+  can.finish();
+
+  Section trace = top.section("trace");
+  c.trace_every = trace.integer("every_n_steps", 1, 1, 1'000'000'000);
+  trace.finish();
+  top.finish();
+
+  const double ratio = c.duration_s / c.communication_step_s;
+  if (std::abs(ratio - std::round(ratio)) > 1e-6 * ratio)
+    throw ConfigError(run.where("duration_s") + ": 'run.duration_s' (" + std::to_string(c.duration_s) +
+                      " s) is not a whole number of communication steps (" +
+                      std::to_string(c.communication_step_s) + " s)");
+  return c;
+}
+
+}  // namespace hilsim::config

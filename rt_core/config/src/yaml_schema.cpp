@@ -1,0 +1,178 @@
+#include "hilsim/config/yaml_schema.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace hilsim::config {
+
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+std::string location(const std::string& file, const YAML::Mark& mark) {
+  if (mark.is_null()) return file;
+  return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+YAML::Node load_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the file (does it exist and is it readable?)");
+  try {
+    return YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(location(path, e.mark) + ": YAML syntax error: " + e.msg);
+  }
+}
+
+Section::Section(YAML::Node node, std::string file, std::string path)
+    // An absent section reads as an empty one: yaml-cpp's missing-key nodes
+    // throw on most queries, assignment included.
+    : node_(node.IsDefined() ? node : YAML::Node(YAML::NodeType::Null)),
+      file_(std::move(file)),
+      path_(std::move(path)) {
+  if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) {
+    throw ConfigError(location(file_, node_.Mark()) + ": '" + (path_.empty() ? "<top>" : path_) +
+                      "' must be a map of keys to values");
+  }
+}
+
+std::string Section::key_path(const char* key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + key;
+}
+
+std::string Section::where(const char* key) const {
+  if (key && node_.IsMap()) {
+    for (const auto& kv : node_)
+      if (kv.first.as<std::string>() == key) return location(file_, kv.first.Mark());
+  }
+  return location(file_, node_.Mark());
+}
+
+void Section::fail(const char* key, const std::string& what) const {
+  throw ConfigError(where(key) + ": '" + (key ? key_path(key) : path_) + "': " + what);
+}
+
+// Const access throughout: yaml-cpp's non-const operator[] may add the key.
+bool Section::has(const char* key) const {
+  const YAML::Node& n = node_;
+  return n.IsMap() && n[key].IsDefined();
+}
+
+YAML::Node Section::value(const char* key) {
+  known_.insert(key);
+  const YAML::Node& n = node_;
+  if (!n.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  return n[key];
+}
+
+double Section::number(const char* key, std::optional<double> fallback, double min, double max) {
+  YAML::Node v = value(key);
+  std::ostringstream range;
+  range << "a number in [" << min << ", " << max << "]";
+  if (!v.IsDefined() || v.IsNull()) {
+    if (!fallback) fail(key, "missing; expected " + range.str());
+    return *fallback;
+  }
+  double d;
+  if (!v.IsScalar() || !YAML::convert<double>::decode(v, d)) fail(key, "expected " + range.str() + ", got '" + YAML::Dump(v) + "'");
+  if (!(d >= min && d <= max)) fail(key, "is " + v.Scalar() + ", expected " + range.str());
+  return d;
+}
+
+long Section::integer(const char* key, std::optional<long> fallback, long min, long max) {
+  YAML::Node v = value(key);
+  std::string range = "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (!v.IsDefined() || v.IsNull()) {
+    if (!fallback) fail(key, "missing; expected " + range);
+    return *fallback;
+  }
+  long i;
+  if (!v.IsScalar() || !YAML::convert<long>::decode(v, i)) fail(key, "expected " + range + ", got '" + YAML::Dump(v) + "'");
+  if (i < min || i > max) fail(key, "is " + v.Scalar() + ", expected " + range);
+  return i;
+}
+
+bool Section::boolean(const char* key, std::optional<bool> fallback) {
+  YAML::Node v = value(key);
+  if (!v.IsDefined() || v.IsNull()) {
+    if (!fallback) fail(key, "missing; expected true or false");
+    return *fallback;
+  }
+  bool b;
+  if (!v.IsScalar() || !YAML::convert<bool>::decode(v, b)) fail(key, "expected true or false, got '" + YAML::Dump(v) + "'");
+  return b;
+}
+
+std::string Section::string(const char* key, std::optional<std::string> fallback) {
+  YAML::Node v = value(key);
+  if (!v.IsDefined() || v.IsNull()) {
+    if (!fallback) fail(key, "missing; expected a string");
+    return *fallback;
+  }
+  if (!v.IsScalar()) fail(key, "expected a string, got a " + std::string(v.IsMap() ? "map" : "list"));
+  return v.Scalar();
+}
+
+std::string Section::choice(const char* key, std::optional<std::string> fallback,
+                            const std::vector<std::string>& options) {
+  std::string s = string(key, fallback);
+  if (std::find(options.begin(), options.end(), s) == options.end())
+    fail(key, "is '" + s + "', expected one of: " + join(options));
+  return s;
+}
+
+std::vector<std::string> Section::string_list(const char* key) {
+  YAML::Node v = value(key);
+  std::vector<std::string> out;
+  if (!v.IsDefined() || v.IsNull()) return out;
+  if (!v.IsSequence()) fail(key, "expected a list of names, e.g. [a, b]");
+  for (const auto& item : v) {
+    if (!item.IsScalar()) throw ConfigError(location(file_, item.Mark()) + ": '" + key_path(key) + "': expected a name");
+    out.push_back(item.Scalar());
+  }
+  return out;
+}
+
+Section Section::section(const char* key) {
+  return Section(value(key), file_, key_path(key));
+}
+
+YAML::Node Section::raw(const char* key) { return value(key); }
+
+void Section::finish() const {
+  if (!node_.IsMap()) return;
+  for (const auto& kv : node_) {
+    std::string k = kv.first.as<std::string>();
+    if (known_.count(k)) continue;
+    std::vector<std::string> opts(known_.begin(), known_.end());
+    std::string hint;
+    for (const auto& o : opts)
+      if (edit_distance(k, o) <= 2) hint = " (did you mean '" + o + "'?)";
+    throw ConfigError(location(file_, kv.first.Mark()) + ": '" + key_path(k.c_str()) +
+                      "': unknown key" + hint + "; expected one of: " + join(opts));
+  }
+}
+
+}  // namespace hilsim::config

@@ -1,0 +1,91 @@
+// The co-simulation algorithm: who reads which output of whom, and when.
+// It never sees the wall clock; the Executive paces it.
+//
+// In communication step k a partition (1) gathers its inputs u_k, (2)
+// publishes y_k = G(x_k, u_k), (3) integrates x_k -> x_{k+1} with u_k held.
+//   strict  (Gauss-Seidel): an input whose producer comes earlier in the
+//           order reads the producer's y_k (same step); one from a later
+//           producer reads y_{k-1}. Partitions run in order.
+//   relaxed (Jacobi): every input reads y_{k-1} (the paper's
+//           U2(t) = Y1(t - h)), so all partitions can run in parallel.
+// Outputs live in per-partition double buffers indexed by k mod 2, so the
+// result depends only on k, never on thread timing.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hilsim/models/assembly.hpp"
+#include "hilsim/solvers/integrator.hpp"
+
+namespace hilsim::executive {
+
+enum class Coupling { strict, relaxed };
+
+struct PartitionSetup {
+  std::string name;
+  solvers::SolverSettings solver;
+};
+
+// A value for an external input, by qualified name ("lag1.u").
+struct InputValue {
+  std::string name;
+  double value = 0.0;
+};
+
+class CoupledSystem {
+ public:
+  // `order` lists every partition once: the strict order, and the order one
+  // worker runs them in. `inputs` must give every external input a value.
+  // Throws std::invalid_argument naming what is wrong.
+  CoupledSystem(models::Assembly assembly, std::vector<PartitionSetup> order,
+                Coupling coupling, double communication_step_s,
+                const std::vector<InputValue>& inputs);
+
+  std::size_t num_partitions() const { return parts_.size(); }
+  const std::string& partition_name(std::size_t i) const { return parts_[i].name; }
+  const models::Subsystem& partition_system(std::size_t i) const { return *parts_[i].system; }
+  const solvers::SolverStats& solver_stats(std::size_t i) const { return parts_[i].integrator->stats(); }
+  Coupling coupling() const { return coupling_; }
+  double communication_step_s() const { return h_s_; }
+
+  // Step k of partition i (in this object's order): gather, publish,
+  // integrate. The caller runs partitions in order (strict) or in any order
+  // (relaxed) within a step, and finishes step k before k + 1.
+  solvers::StepResult step(std::size_t i, std::int64_t k);
+
+  // y_k of partition i, valid after step(i, k) until step(i, k + 2).
+  std::span<const double> outputs(std::size_t i, std::int64_t k) const;
+  std::span<const double> state(std::size_t i) const { return parts_[i].x; }
+
+  // Overwrites an external input from now on (a manipulator: scenario, CAN).
+  void set_input(std::size_t external_index, double value);
+  const std::vector<models::ExternalInput>& externals() const { return externals_; }
+
+ private:
+  struct Source {
+    enum Kind : std::uint8_t { external, same_step, previous_step } kind;
+    std::size_t partition;  // producer (links) or external index
+    std::size_t index;      // producer output
+  };
+  struct Part {
+    std::string name;
+    std::shared_ptr<const models::Subsystem> system;
+    std::unique_ptr<solvers::Integrator> integrator;
+    std::vector<Source> sources;  // one per input
+    std::vector<double> x, u;
+    std::vector<double> y[2];     // y[k & 1]
+  };
+  void gather(Part& p, std::int64_t k);
+
+  std::vector<Part> parts_;
+  std::vector<models::ExternalInput> externals_;
+  std::vector<double> external_values_;
+  Coupling coupling_;
+  double h_s_;
+};
+
+}  // namespace hilsim::executive

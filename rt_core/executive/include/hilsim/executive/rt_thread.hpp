@@ -1,0 +1,45 @@
+// Real-time set-up of the calling thread and the facts of the machine that
+// a deadline report must state. Nothing here runs in the periodic path.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hilsim::executive {
+
+struct RtRequest {
+  int core = -1;      // CPU to pin to; -1 leaves affinity alone
+  int priority = 80;  // SCHED_FIFO priority; 0 asks for SCHED_OTHER
+  bool lock_memory = true;
+};
+
+// What the thread actually got; `warnings` says what was refused and why.
+struct RtObtained {
+  int core = -1;
+  std::string policy = "SCHED_OTHER";
+  int priority = 0;
+  bool memory_locked = false;
+  std::vector<std::string> warnings;
+};
+
+// Pins, raises the policy and locks memory as far as permitted, and touches
+// `stack_bytes` of stack so that the periodic path takes no page faults.
+// Falls back (never fails) and records each refusal in `warnings`.
+RtObtained make_current_thread_realtime(const RtRequest& request,
+                                        std::size_t stack_bytes = 256 * 1024);
+
+struct MachineContext {
+  std::string kernel_release;
+  std::string cpu_model;
+  int online_cpus = 0;
+  std::string isolated_cpus;      // /sys/devices/system/cpu/isolated, "" if none
+  long rt_runtime_us = -1;        // /proc/sys/kernel/sched_rt_runtime_us
+  long rt_period_us = -1;
+  bool preempt_rt = false;        // /sys/kernel/realtime == 1
+};
+MachineContext read_machine_context();
+
+// Number of CPUs this process may run on.
+int usable_cpu_count();
+
+}  // namespace hilsim::executive

@@ -1,0 +1,99 @@
+#include "hilsim/executive/coupling.hpp"
+
+#include <stdexcept>
+
+namespace hilsim::executive {
+
+CoupledSystem::CoupledSystem(models::Assembly assembly,
+                             std::vector<PartitionSetup> order, Coupling coupling,
+                             double communication_step_s,
+                             const std::vector<InputValue>& inputs)
+    : externals_(assembly.externals), coupling_(coupling), h_s_(communication_step_s) {
+  if (!(h_s_ > 0.0)) throw std::invalid_argument("communication step must be > 0");
+  // position of each assembly partition in `order`
+  std::vector<std::size_t> pos(assembly.partitions.size(), models::npos);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    std::size_t a = assembly.partition_index(order[i].name);
+    if (a == models::npos) throw std::invalid_argument("no partition called '" + order[i].name + "'");
+    if (pos[a] != models::npos) throw std::invalid_argument("partition '" + order[i].name + "' is listed twice");
+    pos[a] = i;
+  }
+  for (std::size_t a = 0; a < pos.size(); ++a)
+    if (pos[a] == models::npos)
+      throw std::invalid_argument("partition '" + assembly.partitions[a].name + "' is not listed");
+
+  parts_.resize(order.size());
+  for (std::size_t a = 0; a < assembly.partitions.size(); ++a) {
+    Part& p = parts_[pos[a]];
+    p.name = assembly.partitions[a].name;
+    p.system = assembly.partitions[a].system;
+    const models::Subsystem& s = *p.system;
+    const PartitionSetup& setup = order[pos[a]];
+    if (setup.solver.step_s > h_s_ * (1.0 + 1e-12))
+      throw std::invalid_argument("partition '" + p.name + "': solver step is longer than the communication step");
+    p.integrator = solvers::make_integrator(s, setup.solver);
+    p.x.assign(s.num_states(), 0.0);
+    p.u.assign(s.num_inputs(), 0.0);
+    p.y[0].assign(s.num_outputs(), 0.0);
+    p.y[1].assign(s.num_outputs(), 0.0);
+    p.sources.assign(s.num_inputs(), Source{Source::external, models::npos, 0});
+    s.initial_state(p.x);
+  }
+  for (const models::Link& l : assembly.links) {
+    bool same = coupling_ == Coupling::strict && pos[l.from] < pos[l.to];
+    parts_[pos[l.to]].sources[l.to_input] =
+        Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output};
+  }
+  external_values_.assign(externals_.size(), 0.0);
+  std::vector<bool> given(externals_.size(), false);
+  for (const InputValue& v : inputs) {
+    std::size_t e = 0;
+    while (e < externals_.size() && externals_[e].name != v.name) ++e;
+    if (e == externals_.size()) throw std::invalid_argument("'" + v.name + "' is not an external input of this model");
+    external_values_[e] = v.value;
+    given[e] = true;
+  }
+  for (std::size_t e = 0; e < externals_.size(); ++e) {
+    if (!given[e]) throw std::invalid_argument("external input '" + externals_[e].name + "' has no value");
+    parts_[pos[externals_[e].partition]].sources[externals_[e].input] =
+        Source{Source::external, e, 0};
+  }
+
+  // y_{-1}: the outputs before the first step, by fixed-point iteration on
+  // G(x0, u). Exact after (depth of feedthrough chains + 1) passes, so
+  // (number of partitions + 1) passes always suffice without loops.
+  for (std::size_t pass = 0; pass <= parts_.size(); ++pass) {
+    for (Part& p : parts_) gather(p, -1);
+    for (Part& p : parts_) p.system->outputs(0.0, p.x, p.u, p.y[1]);
+    for (Part& p : parts_) p.y[0] = p.y[1];
+  }
+}
+
+void CoupledSystem::gather(Part& p, std::int64_t k) {
+  for (std::size_t j = 0; j < p.u.size(); ++j) {
+    const Source& s = p.sources[j];
+    switch (s.kind) {
+      case Source::external: p.u[j] = external_values_[s.partition]; break;
+      case Source::same_step: p.u[j] = parts_[s.partition].y[k & 1][s.index]; break;
+      case Source::previous_step: p.u[j] = parts_[s.partition].y[(k - 1) & 1][s.index]; break;
+    }
+  }
+}
+
+solvers::StepResult CoupledSystem::step(std::size_t i, std::int64_t k) {
+  Part& p = parts_[i];
+  const double t_s = static_cast<double>(k) * h_s_;
+  gather(p, k);
+  p.system->outputs(t_s, p.x, p.u, p.y[k & 1]);
+  return p.integrator->advance(t_s, static_cast<double>(k + 1) * h_s_, p.u, p.x);
+}
+
+std::span<const double> CoupledSystem::outputs(std::size_t i, std::int64_t k) const {
+  return parts_[i].y[k & 1];
+}
+
+void CoupledSystem::set_input(std::size_t external_index, double value) {
+  external_values_.at(external_index) = value;
+}
+
+}  // namespace hilsim::executive

@@ -1,0 +1,28 @@
+// The end-of-run report: JSON for tools, a readable summary for people.
+// Built after the run, off the real-time path.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/executive.hpp"
+#include "hilsim/executive/rt_thread.hpp"
+
+namespace hilsim::report {
+
+struct RunRecord {
+  const config::RunConfig& config;
+  const executive::CoupledSystem& system;
+  const executive::RunResult& result;
+  executive::MachineContext machine;
+};
+
+nlohmann::json to_json(const RunRecord& record);
+void print_summary(std::ostream& out, const RunRecord& record);
+
+// Writes `json` to `path`; throws std::runtime_error naming the path.
+void write_json(const std::string& path, const nlohmann::json& json);
+
+}  // namespace hilsim::report

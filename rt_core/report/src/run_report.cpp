@@ -1,0 +1,168 @@
+#include "hilsim/report/run_report.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+namespace hilsim::report {
+
+namespace {
+
+using nlohmann::json;
+
+json stats_json(const executive::DurationStats& s) {
+  json bins = json::array();
+  for (const auto& b : s.nonempty_bins()) bins.push_back({b.lo_ns, b.hi_ns, b.count});
+  return {{"count", s.count()},
+          {"min_ns", s.min_ns()},
+          {"mean_ns", s.mean_ns()},
+          {"p50_ns", s.percentile_ns(0.50)},
+          {"p99_ns", s.percentile_ns(0.99)},
+          {"p999_ns", s.percentile_ns(0.999)},
+          {"max_ns", s.max_ns()},
+          {"histogram_bins_lo_hi_count", bins}};
+}
+
+json solver_json(const solvers::SolverStats& s) {
+  return {{"steps", s.steps},
+          {"rhs_evaluations", s.rhs_evaluations},
+          {"jacobian_evaluations", s.jacobian_evaluations},
+          {"events_located", s.events_located},
+          {"error_test_failures", s.error_test_failures},
+          {"convergence_failures", s.convergence_failures},
+          {"min_step_s", s.min_step_s},
+          {"mean_step_s", s.mean_step_s()},
+          {"max_step_s", s.max_step_s}};
+}
+
+const char* end_name(executive::RunResult::End e) {
+  switch (e) {
+    case executive::RunResult::End::completed: return "completed";
+    case executive::RunResult::End::stopped: return "stopped";
+    case executive::RunResult::End::solver_failed: return "solver_failed";
+  }
+  return "?";
+}
+
+// The step whose outputs are the latest complete ones.
+std::int64_t last_step(const RunRecord& r) { return r.result.steps_done - 1; }
+
+void row(std::ostream& out, const char* label, const executive::DurationStats& s) {
+  auto us = [](double ns) { return ns / 1000.0; };
+  out << "  " << std::left << std::setw(14) << label << std::right << std::fixed << std::setprecision(1)
+      << std::setw(9) << us(static_cast<double>(s.min_ns())) << std::setw(9) << us(s.mean_ns())
+      << std::setw(9) << us(static_cast<double>(s.percentile_ns(0.5)))
+      << std::setw(9) << us(static_cast<double>(s.percentile_ns(0.99)))
+      << std::setw(9) << us(static_cast<double>(s.percentile_ns(0.999)))
+      << std::setw(9) << us(static_cast<double>(s.max_ns())) << "\n";
+}
+
+}  // namespace
+
+json to_json(const RunRecord& r) {
+  const auto& c = r.config;
+  const auto& res = r.result;
+  json parts = json::array();
+  for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
+    const auto& sys = r.system.partition_system(i);
+    json outputs = json::object();
+    if (res.steps_done > 0) {
+      auto y = r.system.outputs(i, last_step(r));
+      for (std::size_t j = 0; j < y.size(); ++j)
+        outputs[sys.outputs()[j].name] = {{"value", y[j]}, {"unit", sys.outputs()[j].unit}};
+    }
+    parts.push_back({{"name", r.system.partition_name(i)},
+                     {"solver", c.partitions[i].solver.method},
+                     {"solver_step_s", c.partitions[i].solver.step_s},
+                     {"states", sys.num_states()},
+                     {"inputs", sys.num_inputs()},
+                     {"outputs_count", sys.num_outputs()},
+                     {"event_indicators", sys.num_event_indicators()},
+                     {"execution", stats_json(res.partition_execution[i])},
+                     {"solver_stats", solver_json(r.system.solver_stats(i))},
+                     {"final_outputs", outputs}});
+  }
+  return {
+      {"config", c.file},
+      {"model", {{"name", c.model_name}, {"layout", c.layout}, {"parameters", c.parameters_file}}},
+      {"mode", c.mode == executive::Mode::realtime ? "realtime" : "afap"},
+      {"realtime_factor", c.realtime_factor},
+      {"communication_step_s", c.communication_step_s},
+      {"coupling", c.coupling == executive::Coupling::strict ? "strict" : "relaxed"},
+      {"end", end_name(res.end)},
+      {"end_reason", res.end_reason},
+      {"steps_planned", c.steps()},
+      {"steps_done", res.steps_done},
+      {"sim_time_s", res.sim_time_s},
+      {"wall_time_s", res.wall_time_s},
+      {"worker",
+       {{"core", res.rt.core},
+        {"policy", res.rt.policy},
+        {"priority", res.rt.priority},
+        {"memory_locked", res.rt.memory_locked},
+        {"warnings", res.rt.warnings},
+        {"wake_latency", stats_json(res.worker.wake_latency)},
+        {"execution", stats_json(res.worker.execution)},
+        {"turnaround", stats_json(res.worker.turnaround)},
+        {"overruns", res.worker.overruns},
+        {"longest_overrun_run", res.worker.longest_overrun_run},
+        {"worst_turnaround_step", res.worker.worst_turnaround_step}}},
+      {"partitions", parts},
+      {"machine",
+       {{"kernel_release", r.machine.kernel_release},
+        {"cpu_model", r.machine.cpu_model},
+        {"online_cpus", r.machine.online_cpus},
+        {"isolated_cpus", r.machine.isolated_cpus},
+        {"sched_rt_runtime_us", r.machine.rt_runtime_us},
+        {"sched_rt_period_us", r.machine.rt_period_us},
+        {"preempt_rt", r.machine.preempt_rt}}},
+  };
+}
+
+void print_summary(std::ostream& out, const RunRecord& r) {
+  const auto& res = r.result;
+  const bool realtime = r.config.mode == executive::Mode::realtime;
+  out << "Run " << end_name(res.end) << (res.end_reason.empty() ? "" : ": " + res.end_reason) << "\n";
+  out << std::fixed << std::setprecision(3) << "  " << res.steps_done << " steps, " << res.sim_time_s
+      << " s simulated in " << res.wall_time_s << " s wall (";
+  out << (res.wall_time_s > 0 ? res.sim_time_s / res.wall_time_s : 0.0) << "x real time)\n";
+  if (res.steps_done > 0) {
+    out << "Outputs at t = " << static_cast<double>(last_step(r)) * r.config.communication_step_s << " s:\n";
+    for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
+      const auto& sys = r.system.partition_system(i);
+      auto y = r.system.outputs(i, last_step(r));
+      for (std::size_t j = 0; j < y.size(); ++j)
+        out << "  " << std::left << std::setw(24) << (r.system.partition_name(i) + "/" + sys.outputs()[j].name)
+            << std::right << std::setprecision(6) << std::setw(14) << y[j] << " " << sys.outputs()[j].unit << "\n";
+    }
+  }
+  out << "Deadline summary, worker on CPU " << res.rt.core << " (" << res.rt.policy
+      << (res.rt.priority ? " " + std::to_string(res.rt.priority) : "")
+      << (res.rt.memory_locked ? ", memory locked" : ", memory not locked") << "), period "
+      << std::setprecision(1) << r.config.communication_step_s / r.config.realtime_factor * 1e6 << " us:\n";
+  out << "  " << std::left << std::setw(14) << "[us]" << std::right << std::setw(9) << "min" << std::setw(9)
+      << "mean" << std::setw(9) << "p50" << std::setw(9) << "p99" << std::setw(9) << "p99.9" << std::setw(9)
+      << "max" << "\n";
+  if (realtime) row(out, "wake latency", res.worker.wake_latency);
+  row(out, "execution", res.worker.execution);
+  if (realtime) row(out, "turnaround", res.worker.turnaround);
+  for (std::size_t i = 0; i < r.system.num_partitions(); ++i)
+    row(out, ("  " + r.system.partition_name(i)).c_str(), res.partition_execution[i]);
+  if (realtime)
+    out << "  overruns: " << res.worker.overruns << " of " << res.steps_done << " steps (longest run "
+        << res.worker.longest_overrun_run << ")\n";
+  else
+    out << "  as fast as possible: no deadlines\n";
+  for (const auto& w : res.rt.warnings) out << "  warning: " << w << "\n";
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  f << std::setw(2) << j << "\n";
+  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+}
+
+}  // namespace hilsim::report

@@ -1,0 +1,44 @@
+// Fixed-step methods: the communication step is cut into equal steps no
+// longer than settings.step_s, so the cost per communication step is known
+// in advance.
+#pragma once
+
+#include "hilsim/solvers/integrator.hpp"
+
+namespace hilsim::solvers {
+
+class FixedStepIntegrator : public Integrator {
+ public:
+  using Integrator::Integrator;
+
+ protected:
+  StepResult do_advance(double t_s, double t_end_s, std::span<const double> u,
+                        std::span<double> x) final;
+  // One step of length h_s from t_s, in place.
+  virtual void do_step(double t_s, double h_s, std::span<const double> u,
+                       std::span<double> x) = 0;
+};
+
+// x1 = x0 + h f(t0, x0)
+class ExplicitEuler final : public FixedStepIntegrator {
+ public:
+  ExplicitEuler(const models::Subsystem& system, SolverSettings settings);
+
+ private:
+  void do_step(double t_s, double h_s, std::span<const double> u,
+               std::span<double> x) override;
+  std::vector<double> k_;
+};
+
+// The classical fourth-order Runge-Kutta method.
+class RungeKutta4 final : public FixedStepIntegrator {
+ public:
+  RungeKutta4(const models::Subsystem& system, SolverSettings settings);
+
+ private:
+  void do_step(double t_s, double h_s, std::span<const double> u,
+               std::span<double> x) override;
+  std::vector<double> k1_, k2_, k3_, k4_, xs_;
+};
+
+}  // namespace hilsim::solvers

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per part; each test file is named after what it tests.
+function(hilsim_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main hilsim_warnings ${HILSIM_TEST_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+    PROPERTIES ENVIRONMENT "HILSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+set(HILSIM_TEST_LIBS hilsim_models)
+hilsim_test(models_test models/diagram_test.cpp models/assembly_test.cpp models/parameters_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_solvers)
+hilsim_test(solvers_test solvers/fixed_step_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_executive)
+hilsim_test(executive_test executive/coupling_test.cpp executive/executive_test.cpp executive/timing_stats_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_config)
+hilsim_test(config_test config/run_config_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_can_bridge)
+hilsim_test(can_bridge_test can_bridge/socketcan_test.cpp)

@@ -1,0 +1,78 @@
+"""The hilsim command line: exit codes and messages a user sees."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(hilsim: Path, *args: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([hilsim, *map(str, args)], capture_output=True, text=True, timeout=120)
+
+
+def test_version_and_help(hilsim: Path) -> None:
+    assert run(hilsim, "--version").stdout.startswith("hilsim ")
+    help_text = run(hilsim, "run", "--help").stdout
+    for option in ("--duration", "--mode", "--out"):
+        assert option in help_text
+
+
+def test_run_writes_a_report_computed_by_the_run(two_lags_run: Path) -> None:
+    report = json.loads((two_lags_run / "report.json").read_text())
+    assert report["end"] == "completed"
+    assert report["steps_done"] == 2000
+    assert report["mode"] == "afap"
+    # lag1 follows 1 - exp(-t/tau), tau = 0.5 s, at the last recorded step
+    t = (report["steps_done"] - 1) * report["communication_step_s"]
+    lag1 = next(p for p in report["partitions"] if p["name"] == "lag1")
+    assert math.isclose(lag1["final_outputs"]["lag1.y"]["value"], 1 - math.exp(-t / 0.5), rel_tol=1e-6)
+    assert lag1["solver_stats"]["steps"] == 4000  # rk4 at 0.5 ms, 2000 steps of 1 ms
+    lines = (two_lags_run / "outputs.csv").read_text().splitlines()
+    assert lines[0] == "t [s],lag1/lag1.y [1],lag2/lag2.y [1]"
+    assert len(lines) == 2001
+
+
+def test_misspelt_key_exits_2_naming_file_line_and_key(hilsim: Path, tmp_path: Path) -> None:
+    text = (ROOT / "configs/two_lags.yaml").read_text().replace("coupling:", "couplnig:")
+    (tmp_path / "params").mkdir()
+    (tmp_path / "params/two_lags.yaml").write_text((ROOT / "configs/params/two_lags.yaml").read_text())
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(text)
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "couplnig" in l)
+    r = run(hilsim, "run", cfg)
+    assert r.returncode == 2
+    assert f"{cfg}:{line}:" in r.stderr
+    assert "'executive.couplnig': unknown key (did you mean 'coupling'?)" in r.stderr
+    assert "terminate" not in r.stderr and "what()" not in r.stderr
+
+
+def test_missing_config_and_bad_options_exit_2(hilsim: Path, tmp_path: Path) -> None:
+    r = run(hilsim, "run", tmp_path / "nope.yaml")
+    assert r.returncode == 2
+    assert "nope.yaml: cannot open the file" in r.stderr
+    assert run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "fast").returncode == 2
+    assert run(hilsim, "frobnicate").returncode == 2
+
+
+def test_unwritable_output_folder_is_named(hilsim: Path, tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    r = run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--out", blocker / "sub")
+    assert r.returncode == 3
+    assert f"cannot write the output folder '{blocker / 'sub'}'" in r.stderr
+
+
+def test_can_enabled_without_socketcan_says_what_to_do(hilsim: Path, tmp_path: Path) -> None:
+    (tmp_path / "params").mkdir()
+    (tmp_path / "params/two_lags.yaml").write_text((ROOT / "configs/params/two_lags.yaml").read_text())
+    cfg = tmp_path / "can.yaml"
+    cfg.write_text((ROOT / "configs/two_lags.yaml").read_text() + "can:\n  enabled: true\n  interface: hilsimx0\n")
+    r = run(hilsim, "run", cfg, "--mode", "afap", "--out", tmp_path / "out")
+    assert r.returncode == 3
+    assert "CAN is enabled" in r.stderr
+    assert ("this kernel has no SocketCAN" in r.stderr) or ("no network interface 'hilsimx0'" in r.stderr)
+    assert "Errno" not in r.stderr

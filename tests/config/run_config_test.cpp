@@ -1,0 +1,156 @@
+#include "hilsim/config/run_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace hilsim::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RunConfigTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hilsim_cfg_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_ / "params");
+    write("params/lags.yaml",
+          "lag1:\n"
+          "  tau_s: {value: 0.5, unit: s, source: test}\n"
+          "  y0: {value: 0.0, unit: '1', source: test}\n"
+          "lag2:\n"
+          "  tau_s: {value: 0.5, unit: s, source: test}\n"
+          "  y0: {value: 0.0, unit: '1', source: test}\n");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  // A valid config with `extra` appended to the executive section.
+  std::string config(const std::string& executive_extra = "", const std::string& tail = "") {
+    return write("run.yaml",
+                 "run:\n"
+                 "  duration_s: 1.0\n"
+                 "model:\n"
+                 "  name: two_lags\n"
+                 "  parameters: params/lags.yaml\n"
+                 "executive:\n"
+                 "  communication_step_s: 0.001\n" +
+                     executive_extra +
+                     "solver:\n"
+                     "  method: rk4\n"
+                     "  step_s: 0.0005\n"
+                     "inputs:\n"
+                     "  lag1.u: 1.0\n" +
+                     tail);
+  }
+  std::string error_of(const std::string& path) {
+    try {
+      load_run_config(path);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST_F(RunConfigTest, ValidConfigLoadsAndAssembles) {
+  RunConfig c = load_run_config(config());
+  EXPECT_EQ(c.steps(), 1000);
+  EXPECT_EQ(c.coupling, executive::Coupling::relaxed);
+  ASSERT_EQ(c.partitions.size(), 2u);
+  EXPECT_EQ(c.partitions[0].name, "lag1");
+  EXPECT_EQ(c.partitions[1].solver.method, "rk4");
+  ASSERT_EQ(c.inputs.size(), 1u);
+  EXPECT_EQ(c.output_dir, "runs/run");
+}
+
+TEST_F(RunConfigTest, MisspeltKeyNamesFileLineAndKey) {
+  std::string path = config("  couplnig: strict\n");
+  std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":8:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'executive.couplnig': unknown key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean 'coupling'"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, WrongTypeAndOutOfRangeSayWhatWasExpected) {
+  std::string msg = error_of(config("  priority: high\n"));
+  EXPECT_NE(msg.find("'executive.priority': expected an integer in [0, 99]"), std::string::npos) << msg;
+  msg = error_of(config("  priority: 120\n"));
+  EXPECT_NE(msg.find(":8:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("is 120, expected an integer in [0, 99]"), std::string::npos) << msg;
+  msg = error_of(config("  coupling: loose\n"));
+  EXPECT_NE(msg.find("expected one of: strict, relaxed"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, MissingParameterFileIsNamed) {
+  std::string path = write("run.yaml", "model:\n  name: two_lags\n  parameters: params/nope.yaml\n");
+  std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":3:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nope.yaml' does not exist"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, BadParameterValueNamesTheParameterFileLine) {
+  write("params/lags.yaml",
+        "lag1:\n  tau_s: {value: -3, unit: s, source: test}\n  y0: {value: 0.0, unit: '1', source: test}\n"
+        "lag2:\n  tau_s: {value: 0.5, unit: s, source: test}\n  y0: {value: 0.0, unit: '1', source: test}\n");
+  std::string msg = error_of(config());
+  EXPECT_NE(msg.find("lags.yaml:2:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("lag1.tau_s"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, ParameterWithoutUnitIsRejected) {
+  write("params/lags.yaml", "lag1:\n  tau_s: {value: 0.5, source: test}\n");
+  std::string msg = error_of(config());
+  EXPECT_NE(msg.find("'lag1.tau_s.unit': missing"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, UnknownPartitionsAndExternalInputsAreErrors) {
+  std::string msg = error_of(config("  order: [lag1, lag3]\n"));
+  EXPECT_NE(msg.find("no partition called 'lag3'"), std::string::npos) << msg;
+  msg = error_of(config("  order: [lag1]\n"));
+  EXPECT_NE(msg.find("partition 'lag2' must appear exactly once"), std::string::npos) << msg;
+  msg = error_of(config("", "partitions:\n  lag9: {method: euler}\n"));
+  EXPECT_NE(msg.find("'partitions.lag9': unknown key"), std::string::npos) << msg;
+  msg = error_of(config("", "  lag2.u: 3.0\n"));
+  EXPECT_NE(msg.find("'inputs.lag2.u': unknown key"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, SolverStepLongerThanCommunicationStepNamesThePartition) {
+  std::string msg = error_of(config("", "partitions:\n  lag2: {step_s: 0.01}\n"));
+  EXPECT_NE(msg.find("'partitions.lag2'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("longer than executive.communication_step_s"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, CoreThatDoesNotExistIsAnError) {
+  std::string msg = error_of(config("  core: 1000\n"));
+  EXPECT_NE(msg.find("'executive.core': CPU 1000 does not exist here"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {
+  std::string path = write("run.yaml", "run:\n  duration_s: [1,\n");
+  std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, ShippedConfigsAreValid) {
+  const char* src = std::getenv("HILSIM_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(src) / "configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(load_run_config(e.path().string())) << e.path();
+    ++n;
+  }
+  EXPECT_GT(n, 0);
+}
+
+}  // namespace
+}  // namespace hilsim::config

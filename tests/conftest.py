@@ -1,0 +1,30 @@
+"""Shared fixtures: the built hilsim binary and a real afap run folder."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def hilsim() -> Path:
+    path = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "hilsim"
+    if not path.exists():
+        pytest.fail(f"{path} is not built: run tools/setup.sh")
+    return path
+
+
+@pytest.fixture(scope="session")
+def two_lags_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 2 s as-fast-as-possible run of the default configuration."""
+    out = tmp_path_factory.mktemp("two_lags")
+    subprocess.run(
+        [hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--duration", "2", "--out", out],
+        check=True, capture_output=True, text=True,
+    )
+    return out
