@@ -34,9 +34,14 @@ if [[ ! -x .venv/bin/python || "$(cat "$stamp" 2>/dev/null)" != "$want" ]]; then
   echo "setup: creating the Python venv (.venv) from requirements.lock"
   rm -rf .venv
   python3 -m venv .venv
-  .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -r requirements.lock
-  .venv/bin/python -m pip install -q --no-deps -e ./ecu_stub
+  log=.venv/setup.log
+  if ! { .venv/bin/python -m pip install --upgrade pip &&
+         .venv/bin/python -m pip install -r requirements.lock &&
+         .venv/bin/python -m pip install --no-deps -e ./ecu_stub; } >"$log" 2>&1; then
+    cat "$log" >&2
+    echo "setup: pip failed (log above, also in $log)" >&2
+    exit 1
+  fi
   echo "$want" > "$stamp"
 fi
 

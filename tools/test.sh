@@ -6,8 +6,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 tools/setup.sh || exit 1
 status=0
-ctest --test-dir build --output-on-failure -j2 | tail -n 25 || status=1
-[[ ${PIPESTATUS[0]} -eq 0 ]] || status=1
+ctest --test-dir build --output-on-failure -j2 || status=1
 # importlib mode and no "python -m": the source folder ecu_stub/ must not
 # shadow the installed package of the same name.
 .venv/bin/pytest -q --import-mode=importlib tests || status=1
