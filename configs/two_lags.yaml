@@ -1,5 +1,6 @@
 # The default run: the seed paper's two first-order lags, one partition
-# each, relaxed coupling, paced in real time at a 1 ms communication step.
+# each on its own pinned worker, relaxed coupling, paced in real time at a
+# 1 ms communication step.
 run:
   duration_s: 3.0
   mode: realtime
@@ -10,8 +11,11 @@ model:
 executive:
   communication_step_s: 0.001
   coupling: relaxed
-  core: 1
   priority: 80
+  overrun_policy: continue
+  workers:
+    - {cpu: 0, partitions: [lag1]}
+    - {cpu: 1, partitions: [lag2]}
 solver:
   method: rk4
   step_s: 0.0005

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .plotting import plot_outputs
+from .plotting import plot_outputs, plot_timing
 from .run_folder import RunFolderError, load_report, load_trace
 from .summary import deadline_table
 
@@ -25,7 +25,13 @@ def _plot(args: argparse.Namespace) -> int:
     except KeyError as e:
         print(f"ecu-stub: {e.args[0]}", file=sys.stderr)
         return 2
-    print(f"wrote {out}")
+    timing_csv = args.run_dir / "step_timing.csv"
+    if timing_csv.exists():
+        timing_png = out.with_name("timing.png")
+        plot_timing(load_report(args.run_dir), timing_csv, timing_png)
+        print(f"wrote {out}, {timing_png}")
+    else:
+        print(f"wrote {out}")
     return 0
 
 
@@ -36,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("summary", help="print the deadline summary of a run folder")
     s.add_argument("run_dir", type=Path)
     s.set_defaults(func=_summary)
-    pl = sub.add_parser("plot", help="plot a run's outputs to PNG")
+    pl = sub.add_parser("plot", help="plot a run's outputs (and its step timing) to PNG")
     pl.add_argument("run_dir", type=Path)
     pl.add_argument("-o", "--output", type=Path, help="PNG path (default RUN_DIR/outputs.png)")
     pl.add_argument("-c", "--column", action="append", help="column to plot (repeatable)")

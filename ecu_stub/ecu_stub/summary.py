@@ -8,25 +8,27 @@ def _us(ns: float) -> str:
 
 
 def deadline_table(report: dict) -> str:
-    """Wake latency, execution and turnaround of the worker, in microseconds."""
-    w = report["worker"]
+    """Per worker: wake latency, execution and turnaround in microseconds."""
     period_us = report["communication_step_s"] / report["realtime_factor"] * 1e6
     lines = [
         f"{report['config']}: {report['end']}, {report['steps_done']} steps, "
-        f"{report['mode']}, period {period_us:.1f} us, "
-        f"worker {w['policy']} on CPU {w['core']}",
-        f"  {'[us]':<14}{'min':>9}{'mean':>9}{'p50':>9}{'p99':>9}{'p99.9':>9}{'max':>9}",
+        f"{report['mode']}, period {period_us:.1f} us, overrun policy {report['overrun_policy']}"
     ]
-    for label in ("wake_latency", "execution", "turnaround"):
-        s = w[label]
-        if s["count"] == 0:
-            continue
+    for n, w in enumerate(report["workers"]):
         lines.append(
-            f"  {label.replace('_', ' '):<14}{_us(s['min_ns'])}{_us(s['mean_ns'])}{_us(s['p50_ns'])}"
-            f"{_us(s['p99_ns'])}{_us(s['p999_ns'])}{_us(s['max_ns'])}"
+            f"worker {n} ({', '.join(w['partitions'])}): {w['policy']} on CPU {w['core']}"
         )
-    lines.append(
-        f"  overruns: {w['overruns']} of {report['steps_done']} "
-        f"(longest run {w['longest_overrun_run']})"
-    )
+        lines.append(f"  {'[us]':<14}{'min':>9}{'mean':>9}{'p50':>9}{'p99':>9}{'p99.9':>9}{'max':>9}")
+        for label in ("wake_latency", "execution", "turnaround"):
+            s = w[label]
+            if s["count"] == 0:
+                continue
+            lines.append(
+                f"  {label.replace('_', ' '):<14}{_us(s['min_ns'])}{_us(s['mean_ns'])}{_us(s['p50_ns'])}"
+                f"{_us(s['p99_ns'])}{_us(s['p999_ns'])}{_us(s['max_ns'])}"
+            )
+        lines.append(
+            f"  overruns: {w['overruns']} (longest run {w['longest_overrun_run']}, "
+            f"{w['skipped_releases']} releases skipped)"
+        )
     return "\n".join(lines)

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <unistd.h>
@@ -52,8 +53,13 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling,
                                   cfg.communication_step_s, cfg.inputs);
   report::TraceRecorder trace(system, cfg.steps(), cfg.trace_every);
-  executive::ExecutiveSettings settings{cfg.mode, cfg.realtime_factor, cfg.steps(),
-                                        {cfg.core, cfg.priority, cfg.lock_memory}};
+  executive::ExecutiveSettings settings;
+  settings.mode = cfg.mode;
+  settings.realtime_factor = cfg.realtime_factor;
+  settings.steps = cfg.steps();
+  settings.workers = cfg.workers;
+  settings.overrun_policy = cfg.overrun_policy;
+  settings.stop_after_n = static_cast<std::uint64_t>(cfg.stop_after_n);
   executive::Executive exec(system, settings, {&trace});
 
   std::cout << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
@@ -66,20 +72,29 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  executive::RunResult result = exec.run(g_stop);
+  // The live status line goes to a terminal only; logs stay clean.
+  const bool tty = isatty(STDERR_FILENO);
+  executive::RunResult result = exec.run(g_stop, [tty](const executive::Progress& p) {
+    if (!tty) return;
+    std::fprintf(stderr, "\r  t = %8.3f s  real-time factor %5.3f  overruns %llu ", p.sim_time_s,
+                 p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0, static_cast<unsigned long long>(p.overruns));
+  });
+  if (tty) std::fprintf(stderr, "\n");
 
   report::RunRecord record{cfg, system, result, executive::read_machine_context()};
   report::print_summary(std::cout, record);
   const std::string json_path = cfg.output_dir + "/report.json";
   const std::string csv_path = cfg.output_dir + "/outputs.csv";
+  const std::string timing_path = cfg.output_dir + "/step_timing.csv";
   try {
     report::write_json(json_path, report::to_json(record));
     trace.write_csv(csv_path);
+    report::write_step_timing_csv(timing_path, result);
   } catch (const std::runtime_error& e) {
     std::cerr << "hilsim: " << e.what() << "\n";
     return 3;
   }
-  std::cout << "Report: " << json_path << ", " << csv_path << "\n";
+  std::cout << "Report: " << json_path << ", " << csv_path << ", " << timing_path << "\n";
   return result.end == executive::RunResult::End::completed ? 0 : 1;
 }
 

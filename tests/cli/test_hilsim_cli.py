@@ -76,3 +76,30 @@ def test_can_enabled_without_socketcan_says_what_to_do(hilsim: Path, tmp_path: P
     assert "CAN is enabled" in r.stderr
     assert ("this kernel has no SocketCAN" in r.stderr) or ("no network interface 'hilsimx0'" in r.stderr)
     assert "Errno" not in r.stderr
+
+
+def test_sigterm_stops_cleanly_and_the_report_is_still_written(hilsim: Path, tmp_path: Path) -> None:
+    import signal
+    import time
+
+    proc = subprocess.Popen([hilsim, "run", ROOT / "configs/two_lags.yaml", "--duration", "30", "--out", tmp_path],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 1, err
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["end"] == "stopped"
+    assert report["end_reason"] == "stopped by signal"
+    assert 500 < report["steps_done"] < 30000
+    rows = (tmp_path / "step_timing.csv").read_text().splitlines()
+    assert len(rows) == report["steps_done"] + 1
+    assert "Run stopped: stopped by signal" in out
+
+
+def test_report_has_one_entry_per_worker_with_its_partitions(two_lags_run: Path) -> None:
+    report = json.loads((two_lags_run / "report.json").read_text())
+    assert [w["partitions"] for w in report["workers"]] == [["lag1"], ["lag2"]]
+    for w in report["workers"]:
+        assert w["execution"]["count"] == 2000
+        assert w["wake_latency"]["count"] == 0  # afap

@@ -128,9 +128,36 @@ TEST_F(RunConfigTest, SolverStepLongerThanCommunicationStepNamesThePartition) {
   EXPECT_NE(msg.find("longer than executive.communication_step_s"), std::string::npos) << msg;
 }
 
-TEST_F(RunConfigTest, CoreThatDoesNotExistIsAnError) {
-  std::string msg = error_of(config("  core: 1000\n"));
-  EXPECT_NE(msg.find("'executive.core': CPU 1000 does not exist here"), std::string::npos) << msg;
+TEST_F(RunConfigTest, WorkersMapEveryPartitionOnceToAnExistingCpu) {
+  RunConfig c = load_run_config(config("  workers:\n    - {cpu: 0, partitions: [lag2]}\n    - {partitions: [lag1]}\n"));
+  ASSERT_EQ(c.workers.size(), 2u);
+  EXPECT_EQ(c.workers[0].rt.core, 0);
+  EXPECT_EQ(c.workers[0].partitions, std::vector<std::size_t>{1});
+  EXPECT_EQ(c.workers[1].rt.core, -1);
+  EXPECT_EQ(c.workers[1].rt.priority, 80);
+}
+
+TEST_F(RunConfigTest, WorkerMistakesAreNamed) {
+  std::string msg = error_of(config("  workers:\n    - {cpu: 1000, partitions: [lag1, lag2]}\n"));
+  EXPECT_NE(msg.find("'executive.workers[0].cpu': CPU 1000 does not exist here"), std::string::npos) << msg;
+  msg = error_of(config("  workers:\n    - {cpu: 0, partitions: [lag1]}\n    - {cpu: 0, partitions: [lag2]}\n"));
+  EXPECT_NE(msg.find("'executive.workers[1].cpu': CPU 0 already has a worker"), std::string::npos) << msg;
+  msg = error_of(config("  workers:\n    - {partitions: [lag1, lag2]}\n    - {partitions: [lag2]}\n"));
+  EXPECT_NE(msg.find("partition 'lag2' is already mapped to executive.workers[0]"), std::string::npos) << msg;
+  msg = error_of(config("  workers:\n    - {partitions: [lag1]}\n"));
+  EXPECT_NE(msg.find("partition 'lag2' is mapped to no worker"), std::string::npos) << msg;
+  msg = error_of(config("  workers:\n    - {partitions: [lag1, lag7]}\n"));
+  EXPECT_NE(msg.find("no partition called 'lag7'"), std::string::npos) << msg;
+  msg = error_of(config("  workers:\n    - {partitions: [lag2, lag1]}\n"));
+  EXPECT_NE(msg.find("in executive.order"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, OverrunPolicyStopAfterNeedsN) {
+  std::string msg = error_of(config("  overrun_policy: stop_after\n"));
+  EXPECT_NE(msg.find("'executive.stop_after_n': missing"), std::string::npos) << msg;
+  RunConfig c = load_run_config(config("  overrun_policy: stop_after\n  stop_after_n: 3\n"));
+  EXPECT_EQ(c.overrun_policy, executive::OverrunPolicy::stop_after);
+  EXPECT_EQ(c.stop_after_n, 3);
 }
 
 TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {

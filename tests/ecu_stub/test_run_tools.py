@@ -28,6 +28,7 @@ def test_trace_matches_the_analytic_first_lag(two_lags_run: Path) -> None:
 def test_deadline_table_reports_the_run(two_lags_run: Path) -> None:
     table = deadline_table(load_report(two_lags_run))
     assert "completed, 2000 steps, afap" in table
+    assert "worker 1 (lag2)" in table
     assert "execution" in table
     assert "wake latency" not in table  # afap has no releases to be late for
 
@@ -36,6 +37,7 @@ def test_plot_writes_a_png(two_lags_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "p.png"
     assert main(["plot", str(two_lags_run), "-o", str(out)]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "timing.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_unknown_column_and_missing_folder_are_clear(two_lags_run: Path, tmp_path: Path,

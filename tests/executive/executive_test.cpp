@@ -10,11 +10,21 @@
 namespace hilsim::executive {
 namespace {
 
-CoupledSystem two_lags(double h) {
+CoupledSystem two_lags(double h, Coupling coupling = Coupling::relaxed) {
   models::Model m = testing::two_lags_model(0.5);
   return CoupledSystem(models::assemble(m, models::one_partition_per_component(m)),
-                       {{"lag1", {"rk4", h / 2}}, {"lag2", {"rk4", h / 2}}}, Coupling::relaxed, h,
-                       {{"lag1.u", 1.0}});
+                       {{"lag1", {"rk4", h / 2}}, {"lag2", {"rk4", h / 2}}}, coupling, h, {{"lag1.u", 1.0}});
+}
+
+// Unpinned, SCHED_OTHER, memory unlocked: tests must not depend on privileges.
+ExecutiveSettings settings(Mode mode, std::int64_t steps, std::vector<std::vector<std::size_t>> workers = {},
+                           double factor = 1.0) {
+  ExecutiveSettings s;
+  s.mode = mode;
+  s.realtime_factor = factor;
+  s.steps = steps;
+  for (auto& parts : workers) s.workers.push_back({{-1, 0, false}, std::move(parts)});
+  return s;
 }
 
 // Copies every output of every step, to compare runs bit for bit.
@@ -28,19 +38,27 @@ class Recorder final : public Observer {
   std::vector<double> values;
 };
 
-TEST(Executive, RealTimeAndAsFastAsPossibleGiveBitIdenticalOutputs) {
+std::vector<double> outputs_of(Coupling coupling, Mode mode, std::vector<std::vector<std::size_t>> workers) {
   const std::int64_t steps = 200;
   std::atomic<bool> stop{false};
-  auto rt_sys = two_lags(1e-3);
-  Recorder rt_rec(steps);
-  Executive(rt_sys, {Mode::realtime, 1.0, steps, {-1, 0, false}}, {&rt_rec}).run(stop);
-  auto af_sys = two_lags(1e-3);
-  Recorder af_rec(steps);
-  RunResult af = Executive(af_sys, {Mode::afap, 1.0, steps, {-1, 0, false}}, {&af_rec}).run(stop);
-  ASSERT_EQ(rt_rec.values.size(), 2u * steps);
-  EXPECT_EQ(rt_rec.values, af_rec.values);
-  EXPECT_EQ(af.steps_done, steps);
-  EXPECT_EQ(af.worker.execution.count(), static_cast<std::uint64_t>(steps));
+  auto sys = two_lags(1e-3, coupling);
+  Recorder rec(steps);
+  RunResult r = Executive(sys, settings(mode, steps, std::move(workers)), {&rec}).run(stop);
+  EXPECT_EQ(r.steps_done, steps);
+  EXPECT_EQ(r.end, RunResult::End::completed);
+  return rec.values;
+}
+
+TEST(Executive, OutputsAreBitIdenticalAcrossModesAndWorkerLayouts) {
+  for (Coupling c : {Coupling::relaxed, Coupling::strict}) {
+    auto reference = outputs_of(c, Mode::afap, {{0, 1}});
+    ASSERT_EQ(reference.size(), 400u);
+    EXPECT_EQ(outputs_of(c, Mode::realtime, {{0, 1}}), reference);
+    EXPECT_EQ(outputs_of(c, Mode::afap, {{0}, {1}}), reference);
+    EXPECT_EQ(outputs_of(c, Mode::realtime, {{1}, {0}}), reference);
+  }
+  // and the two couplings really differ
+  EXPECT_NE(outputs_of(Coupling::relaxed, Mode::afap, {{0, 1}}), outputs_of(Coupling::strict, Mode::afap, {{0, 1}}));
 }
 
 TEST(Executive, RealTimePacesToTheWallClock) {
@@ -48,19 +66,27 @@ TEST(Executive, RealTimePacesToTheWallClock) {
   auto sys = two_lags(2e-3);
   auto t0 = std::chrono::steady_clock::now();
   // factor 0.5: 0.1 s simulated take 0.2 s of wall time
-  RunResult r = Executive(sys, {Mode::realtime, 0.5, 50, {-1, 0, false}}).run(stop);
+  RunResult r = Executive(sys, settings(Mode::realtime, 50, {{0}, {1}}, 0.5)).run(stop);
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(wall, 0.2);
-  EXPECT_GE(r.wall_time_s, 0.199);
-  EXPECT_EQ(r.worker.wake_latency.count(), 50u);
+  EXPECT_GE(r.wall_time_s, 0.2);
+  ASSERT_EQ(r.workers.size(), 2u);
+  EXPECT_EQ(r.workers[1].wake_latency.count(), 50u);
+  EXPECT_EQ(r.workers[1].steps.size(), 50u);
 }
 
 TEST(Executive, StopFlagEndsTheRunEarly) {
   std::atomic<bool> stop{true};
   auto sys = two_lags(1e-3);
-  RunResult r = Executive(sys, {Mode::afap, 1.0, 100, {-1, 0, false}}).run(stop);
+  RunResult r = Executive(sys, settings(Mode::afap, 100)).run(stop);
   EXPECT_EQ(r.end, RunResult::End::stopped);
   EXPECT_EQ(r.steps_done, 0);
+}
+
+TEST(Executive, RejectsAPartitionInTwoWorkersOrNone) {
+  auto sys = two_lags(1e-3);
+  EXPECT_THROW(Executive(sys, settings(Mode::afap, 10, {{0, 1}, {1}})), std::invalid_argument);
+  EXPECT_THROW(Executive(sys, settings(Mode::afap, 10, {{0}})), std::invalid_argument);
 }
 
 // A stateless partition that busy-waits `spin` of wall time on chosen steps.
@@ -88,20 +114,48 @@ class Spinner final : public models::Subsystem {
   std::chrono::nanoseconds spin_;
 };
 
-TEST(Executive, CountsEveryOverrunOfASpinningPartitionExactly) {
-  // 20 ms period, 30 ms spin on three steps: each spun step overruns, the
-  // step after it starts 10 ms late and still meets its deadline.
+// 20 ms period, 30 ms spin on the chosen steps: each spun step overruns by
+// half a period; a step that follows one starts 10 ms late and still meets
+// its deadline.
+RunResult run_spinner(std::set<std::int64_t> spin_steps, OverrunPolicy policy, std::uint64_t stop_after = 0) {
   const double h = 20e-3;
   models::Model m;
-  m.components.push_back(std::make_shared<Spinner>(std::set<std::int64_t>{5, 12, 20}, h,
-                                                   std::chrono::milliseconds(30)));
+  m.components.push_back(std::make_shared<Spinner>(std::move(spin_steps), h, std::chrono::milliseconds(30)));
   CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)), {{"spinner", {"euler", h}}},
                     Coupling::relaxed, h, {});
+  ExecutiveSettings s = settings(Mode::realtime, 25);
+  s.overrun_policy = policy;
+  s.stop_after_n = stop_after;
   std::atomic<bool> stop{false};
-  RunResult r = Executive(sys, {Mode::realtime, 1.0, 25, {-1, 0, false}}).run(stop);
-  EXPECT_EQ(r.worker.overruns, 3u);
-  EXPECT_EQ(r.worker.longest_overrun_run, 1u);
-  EXPECT_GE(r.worker.execution.max_ns(), 30'000'000);
+  return Executive(sys, s).run(stop);
+}
+
+TEST(Executive, CountsEveryOverrunOfASpinningPartitionExactly) {
+  RunResult r = run_spinner({5, 12, 20}, OverrunPolicy::continue_late);
+  EXPECT_EQ(r.workers[0].overruns, 3u);
+  EXPECT_EQ(r.workers[0].longest_overrun_run, 1u);
+  EXPECT_EQ(r.workers[0].skipped_releases, 0u);
+  EXPECT_GE(r.workers[0].execution.max_ns(), 30'000'000);
+  EXPECT_TRUE(r.workers[0].worst_turnaround_step == 5 || r.workers[0].worst_turnaround_step == 12 ||
+              r.workers[0].worst_turnaround_step == 20);
+  EXPECT_EQ(r.end, RunResult::End::completed);
+}
+
+TEST(Executive, SkipPolicyDropsTheMissedReleasesAndCountsThem) {
+  RunResult r = run_spinner({5, 12}, OverrunPolicy::skip);
+  EXPECT_EQ(r.workers[0].overruns, 2u);
+  EXPECT_EQ(r.workers[0].skipped_releases, 2u);  // one release missed per spun step
+  EXPECT_EQ(r.steps_done, 25);
+  // the skipped releases make the run last two periods longer
+  EXPECT_GE(r.wall_time_s, 27 * 20e-3);
+}
+
+TEST(Executive, StopAfterPolicyEndsTheRunAndSaysWhy) {
+  RunResult r = run_spinner({5, 6, 7}, OverrunPolicy::stop_after, 2);
+  EXPECT_EQ(r.end, RunResult::End::overrun_limit);
+  EXPECT_EQ(r.steps_done, 7);  // steps 0..6 done, the run ended after step 6
+  EXPECT_NE(r.end_reason.find("2 consecutive overruns"), std::string::npos) << r.end_reason;
+  EXPECT_NE(r.end_reason.find("step 6"), std::string::npos) << r.end_reason;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "hilsim/config/run_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -47,6 +48,57 @@ solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& de
   return out;
 }
 
+// executive.workers: [{cpu: N, partitions: [names]}], each partition in
+// exactly one worker, no CPU twice, each list in executive.order.
+void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where,
+                  const std::vector<std::string>& order) {
+  auto index_of = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(order.begin(), order.end(), name) - order.begin());
+  };
+  if (!node.IsDefined() || node.IsNull()) {
+    executive::WorkerSetup all{{-1, c.priority, c.lock_memory}, {}};
+    for (std::size_t i = 0; i < order.size(); ++i) all.partitions.push_back(i);
+    c.workers.push_back(all);
+    return;
+  }
+  if (!node.IsSequence() || node.size() == 0)
+    throw ConfigError(where + ": 'executive.workers': expected a list of {cpu: N, partitions: [names]}");
+  const long cpus = executive::usable_cpu_count();
+  std::vector<std::string> owner(order.size());
+  std::vector<long> cpus_used;
+  for (std::size_t w = 0; w < node.size(); ++w) {
+    Section ws(node[w], c.file, "executive.workers[" + std::to_string(w) + "]");
+    long cpu = ws.integer("cpu", -1, -1, 1023);
+    if (cpu >= cpus)
+      ws.fail("cpu", "CPU " + std::to_string(cpu) + " does not exist here (this process may use " +
+                         std::to_string(cpus) + " CPUs: 0.." + std::to_string(cpus - 1) + ", or -1 for no pinning)");
+    if (cpu >= 0 && std::count(cpus_used.begin(), cpus_used.end(), cpu))
+      ws.fail("cpu", "CPU " + std::to_string(cpu) + " already has a worker: workers spin while they wait for "
+                     "each other, so two on one CPU would stall; put both lists in one worker");
+    cpus_used.push_back(cpu);
+    executive::WorkerSetup setup{{static_cast<int>(cpu), c.priority, c.lock_memory}, {}};
+    const std::string list_where = ws.where("partitions");
+    for (const auto& name : ws.string_list("partitions")) {
+      std::size_t i = index_of(name);
+      if (i == order.size()) throw ConfigError(list_where + ": '" + ws.key_path("partitions") + "': no partition called '" + name + "'");
+      if (!owner[i].empty())
+        throw ConfigError(list_where + ": '" + ws.key_path("partitions") + "': partition '" + name +
+                          "' is already mapped to " + owner[i]);
+      if (!setup.partitions.empty() && i < setup.partitions.back())
+        throw ConfigError(list_where + ": '" + ws.key_path("partitions") + "': '" + name +
+                          "' comes before '" + order[setup.partitions.back()] +
+                          "' in executive.order, so it must come before it here too");
+      owner[i] = "executive.workers[" + std::to_string(w) + "]";
+      setup.partitions.push_back(i);
+    }
+    ws.finish();
+    c.workers.push_back(setup);
+  }
+  for (std::size_t i = 0; i < order.size(); ++i)
+    if (owner[i].empty())
+      throw ConfigError(where + ": 'executive.workers': partition '" + order[i] + "' is mapped to no worker");
+}
+
 }  // namespace
 
 models::ParameterSet load_parameters(const std::string& path) {
@@ -88,13 +140,16 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   c.coupling = ex.choice("coupling", "relaxed", {"strict", "relaxed"}) == "strict"
                    ? executive::Coupling::strict
                    : executive::Coupling::relaxed;
-  const long cpus = executive::usable_cpu_count();
-  c.core = static_cast<int>(ex.integer("core", -1, -1, 1023));
-  if (c.core >= cpus)
-    ex.fail("core", "CPU " + std::to_string(c.core) + " does not exist here (this process may use " +
-                        std::to_string(cpus) + " CPUs: 0.." + std::to_string(cpus - 1) + ", or -1 for no pinning)");
   c.priority = static_cast<int>(ex.integer("priority", 80, 0, 99));
   c.lock_memory = ex.boolean("lock_memory", true);
+  c.overrun_policy_name = ex.choice("overrun_policy", "continue", {"continue", "skip", "stop_after"});
+  c.overrun_policy = c.overrun_policy_name == "skip"         ? executive::OverrunPolicy::skip
+                     : c.overrun_policy_name == "stop_after" ? executive::OverrunPolicy::stop_after
+                                                             : executive::OverrunPolicy::continue_late;
+  c.stop_after_n = ex.integer("stop_after_n", c.overrun_policy_name == "stop_after" ? std::nullopt : std::optional<long>(0),
+                              c.overrun_policy_name == "stop_after" ? 1 : 0, 1'000'000'000);
+  YAML::Node workers_node = ex.raw("workers");
+  std::string workers_where = ex.where("workers");
   std::vector<std::string> order = ex.string_list("order");
   std::string order_where = ex.where("order");
   ex.finish();
@@ -136,6 +191,8 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
     c.partitions.push_back({name, s});
   }
   parts.finish();  // unknown partition names
+
+  read_workers(c, workers_node, workers_where, order);
 
   Section inputs = top.section("inputs");
   for (const auto& ext : c.assembly.externals) {

@@ -1,8 +1,33 @@
 #include "hilsim/executive/coupling.hpp"
 
+#include <sched.h>
+
+#include <algorithm>
+#include <climits>
+
 #include <stdexcept>
 
 namespace hilsim::executive {
+
+namespace {
+
+// Waits until `value` reaches `target`. Spins first (the producer is on
+// another core and normally a few microseconds away), then yields so that
+// threads sharing a CPU still make progress.
+bool wait_for(const std::atomic<std::int64_t>& value, std::int64_t target,
+              const std::atomic<bool>* abort) {
+  for (unsigned spins = 0; value.load(std::memory_order_acquire) < target; ++spins) {
+    if (abort && abort->load(std::memory_order_relaxed)) return false;
+    if (spins < 2000) {
+      __builtin_ia32_pause();
+    } else {
+      sched_yield();
+    }
+  }
+  return true;
+}
+
+}  // namespace
 
 CoupledSystem::CoupledSystem(models::Assembly assembly,
                              std::vector<PartitionSetup> order, Coupling coupling,
@@ -39,7 +64,16 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     p.sources.assign(s.num_inputs(), Source{Source::external, models::npos, 0});
     s.initial_state(p.x);
   }
+  consumers_.resize(parts_.size());
+  published_ = std::vector<std::atomic<std::int64_t>>(parts_.size());
+  gathered_ = std::vector<std::atomic<std::int64_t>>(parts_.size());
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    published_[i].store(-1);
+    gathered_[i].store(-1);
+  }
   for (const models::Link& l : assembly.links) {
+    auto& c = consumers_[pos[l.from]];
+    if (std::find(c.begin(), c.end(), pos[l.to]) == c.end()) c.push_back(pos[l.to]);
     bool same = coupling_ == Coupling::strict && pos[l.from] < pos[l.to];
     parts_[pos[l.to]].sources[l.to_input] =
         Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output};
@@ -80,12 +114,34 @@ void CoupledSystem::gather(Part& p, std::int64_t k) {
   }
 }
 
-solvers::StepResult CoupledSystem::step(std::size_t i, std::int64_t k) {
+solvers::StepResult CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
+  static constexpr solvers::StepResult aborted{false, -1, "aborted while waiting for another partition"};
   Part& p = parts_[i];
   const double t_s = static_cast<double>(k) * h_s_;
+  for (const Source& s : p.sources) {
+    if (s.kind == Source::external) continue;
+    if (!wait_for(published_[s.partition], s.kind == Source::same_step ? k : k - 1, abort)) return aborted;
+  }
   gather(p, k);
+  gathered_[i].store(k, std::memory_order_release);
+  // y[k & 1] still holds y_{k-2}, read by consumers up to their step k - 1.
+  for (std::size_t c : consumers_[i])
+    if (!wait_for(gathered_[c], k - 1, abort)) return aborted;
   p.system->outputs(t_s, p.x, p.u, p.y[k & 1]);
+  published_[i].store(k, std::memory_order_release);
   return p.integrator->advance(t_s, static_cast<double>(k + 1) * h_s_, p.u, p.x);
+}
+
+bool CoupledSystem::wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const {
+  for (const auto& p : published_)
+    if (!wait_for(p, k, abort)) return false;
+  return true;
+}
+
+std::int64_t CoupledSystem::published_step() const {
+  std::int64_t k = INT64_MAX;
+  for (const auto& p : published_) k = std::min(k, p.load(std::memory_order_acquire));
+  return k;
 }
 
 std::span<const double> CoupledSystem::outputs(std::size_t i, std::int64_t k) const {

@@ -2,9 +2,11 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 namespace hilsim::executive {
@@ -25,38 +27,99 @@ void sleep_until_ns(std::int64_t t_ns) {
   }
 }
 
+float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) / 1e3); }
+
 }  // namespace
 
-Executive::Executive(CoupledSystem& system, ExecutiveSettings settings,
-                     std::vector<Observer*> observers)
-    : system_(system), settings_(settings), observers_(std::move(observers)) {}
+Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vector<Observer*> observers)
+    : system_(system), settings_(std::move(settings)), observers_(std::move(observers)) {
+  if (settings_.workers.empty()) {
+    WorkerSetup all{{-1, 0, false}, {}};
+    for (std::size_t i = 0; i < system_.num_partitions(); ++i) all.partitions.push_back(i);
+    settings_.workers.push_back(all);
+  }
+  std::vector<int> seen(system_.num_partitions(), 0);
+  for (const auto& w : settings_.workers)
+    for (std::size_t i : w.partitions) {
+      if (i >= seen.size()) throw std::invalid_argument("worker lists a partition that does not exist");
+      ++seen[i];
+    }
+  for (std::size_t i = 0; i < seen.size(); ++i)
+    if (seen[i] != 1)
+      throw std::invalid_argument("partition '" + system_.partition_name(i) + "' is in " +
+                                  std::to_string(seen[i]) + " workers, expected exactly one");
+  period_ns_ = std::llround(system_.communication_step_s() * kNsPerS / settings_.realtime_factor);
+  overruns_live_ = std::vector<std::atomic<std::uint64_t>>(settings_.workers.size());
+}
 
-RunResult Executive::run(const std::atomic<bool>& stop) {
+void Executive::end_run(RunResult& r, RunResult::End end, std::string reason) {
+  // The first reason wins; the others were caused by it.
+  if (end_claimed_.fetch_add(1) == 0) {
+    r.end = end;
+    r.end_reason = std::move(reason);
+  }
+  abort_.store(true);
+}
+
+RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void(const Progress&)>& progress) {
   RunResult result;
   result.partition_execution.resize(system_.num_partitions());
-  std::thread t([&] { worker(stop, result); });
-  t.join();
+  result.workers.resize(settings_.workers.size());
+  for (std::size_t w = 0; w < settings_.workers.size(); ++w) {
+    result.workers[w].partitions = settings_.workers[w].partitions;
+    if (settings_.record_step_timing) result.workers[w].steps.resize(static_cast<std::size_t>(settings_.steps));
+  }
+  std::vector<std::thread> threads;
+  for (std::size_t w = 0; w < settings_.workers.size(); ++w)
+    threads.emplace_back([this, w, &stop, &result] { worker(w, stop, result); });
+
+  // Start all workers together, one period after the last finished its
+  // set-up, so that set-up costs do not land in step 0.
+  while (ready_.load() < threads.size()) std::this_thread::sleep_for(std::chrono::microseconds(100));
+  const std::int64_t t0 = now_ns() + (settings_.mode == Mode::realtime ? period_ns_ : 0);
+  t0_ns_.store(t0, std::memory_order_release);
+
+  if (progress) {
+    const std::int64_t last = settings_.steps - 1;
+    while (!abort_.load() && system_.published_step() < last && !stop.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      std::uint64_t overruns = 0;
+      for (const auto& o : overruns_live_) overruns += o.load(std::memory_order_relaxed);
+      progress({static_cast<double>(std::max<std::int64_t>(system_.published_step() + 1, 0)) *
+                    system_.communication_step_s(),
+                static_cast<double>(now_ns() - t0) / kNsPerS, overruns});
+    }
+  }
+  for (auto& t : threads) t.join();
+
+  // A step is done when every partition has published and integrated it;
+  // a failed step published its outputs but did not integrate.
+  result.steps_done = std::min(std::max<std::int64_t>(system_.published_step() + 1, 0), failed_step_.load());
+  result.sim_time_s = static_cast<double>(result.steps_done) * system_.communication_step_s();
+  result.wall_time_s = static_cast<double>(now_ns() - t0) / kNsPerS;
   return result;
 }
 
-void Executive::worker(const std::atomic<bool>& stop, RunResult& r) {
-  r.rt = make_current_thread_realtime(settings_.rt);
+void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& r) {
+  const WorkerSetup& setup = settings_.workers[w];
+  WorkerResult& me = r.workers[w];
+  me.rt = make_current_thread_realtime(setup.rt);
+  ready_.fetch_add(1);
+  std::int64_t t0;
+  while ((t0 = t0_ns_.load(std::memory_order_acquire)) == 0) sched_yield();
+
   const bool realtime = settings_.mode == Mode::realtime;
-  const auto period_ns = static_cast<std::int64_t>(
-      std::llround(system_.communication_step_s() * kNsPerS / settings_.realtime_factor));
   std::uint64_t overrun_run = 0;
   std::int64_t worst_turnaround = -1;
+  std::int64_t release_offset = 0;  // releases skipped so far (skip policy)
 
-  // Real time starts one period from now so that set-up costs do not land
-  // in step 0.
-  const std::int64_t t0 = now_ns() + (realtime ? period_ns : 0);
-  for (std::int64_t k = 0; k < settings_.steps && r.end == RunResult::End::completed; ++k) {
+  for (std::int64_t k = 0; k < settings_.steps; ++k) {
+    if (abort_.load(std::memory_order_relaxed)) break;
     if (stop.load(std::memory_order_relaxed)) {
-      r.end = RunResult::End::stopped;
-      r.end_reason = "stopped by signal";
+      end_run(r, RunResult::End::stopped, "stopped by signal");
       break;
     }
-    std::int64_t release = t0 + k * period_ns;
+    std::int64_t release = t0 + (k + release_offset) * period_ns_;
     std::int64_t wake;
     if (realtime) {
       sleep_until_ns(release);
@@ -65,43 +128,63 @@ void Executive::worker(const std::atomic<bool>& stop, RunResult& r) {
       wake = release = now_ns();
     }
     std::int64_t t_part = wake;
-    for (std::size_t i = 0; i < system_.num_partitions() && r.end == RunResult::End::completed; ++i) {
-      solvers::StepResult s = system_.step(i, k);
+    for (std::size_t i : setup.partitions) {
+      solvers::StepResult s = system_.step(i, k, &abort_);
       std::int64_t t_done = now_ns();
       r.partition_execution[i].record(t_done - t_part);
       t_part = t_done;
       if (!s.ok) {
-        std::ostringstream why;
-        why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
-            << static_cast<double>(k) * system_.communication_step_s() << " s: " << s.message
-            << " (flag " << s.flag << ")";
-        r.end = RunResult::End::solver_failed;
-        r.end_reason = why.str();
+        if (s.flag != -1) {  // -1: aborted because another worker ended the run
+          std::int64_t expected = failed_step_.load();
+          while (k < expected && !failed_step_.compare_exchange_weak(expected, k)) {
+          }
+          std::ostringstream why;
+          why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
+              << static_cast<double>(k) * system_.communication_step_s() << " s: " << s.message << " (flag "
+              << s.flag << ")";
+          end_run(r, RunResult::End::solver_failed, why.str());
+        }
+        return;
       }
     }
-    if (r.end != RunResult::End::completed) break;
-    for (Observer* o : observers_) o->on_step_end(k, system_);
+    if (w == 0 && !observers_.empty()) {
+      if (!system_.wait_all_published(k, &abort_)) return;
+      for (Observer* o : observers_) o->on_step_end(k, system_);
+    }
     const std::int64_t end = now_ns();
-    if (realtime) r.worker.wake_latency.record(wake - release);
-    r.worker.execution.record(end - wake);
-    r.worker.turnaround.record(end - release);
+    if (realtime) me.wake_latency.record(wake - release);
+    me.execution.record(end - wake);
+    me.turnaround.record(end - release);
+    if (!me.steps.empty()) me.steps[static_cast<std::size_t>(k)] = {to_us(wake - release), to_us(end - wake), to_us(end - release)};
     if (end - release > worst_turnaround) {
       worst_turnaround = end - release;
-      r.worker.worst_turnaround_step = k;
+      me.worst_turnaround_step = k;
     }
-    if (realtime && end > release + period_ns) {
-      ++r.worker.overruns;
-      if (++overrun_run > r.worker.longest_overrun_run) r.worker.longest_overrun_run = overrun_run;
-    } else {
+    if (!realtime || end <= release + period_ns_) {
       overrun_run = 0;
+      continue;
     }
-    r.steps_done = k + 1;
+    ++me.overruns;
+    overruns_live_[w].fetch_add(1, std::memory_order_relaxed);
+    me.longest_overrun_run = std::max(me.longest_overrun_run, ++overrun_run);
+    if (settings_.overrun_policy == OverrunPolicy::skip) {
+      // Next release: the first one not yet past.
+      const std::int64_t next = (end - t0 + period_ns_ - 1) / period_ns_;
+      const std::int64_t missed = next - (k + 1 + release_offset);
+      if (missed > 0) {
+        release_offset += missed;
+        me.skipped_releases += static_cast<std::uint64_t>(missed);
+      }
+    } else if (settings_.overrun_policy == OverrunPolicy::stop_after && overrun_run >= settings_.stop_after_n) {
+      end_run(r, RunResult::End::overrun_limit,
+              std::to_string(overrun_run) + " consecutive overruns on worker " + std::to_string(w) +
+                  " (limit " + std::to_string(settings_.stop_after_n) + ") ending at step " + std::to_string(k));
+      return;
+    }
   }
-  // The last step's result is due at the end of its period: a real-time
-  // run lasts as long as it simulates.
-  if (realtime && r.end == RunResult::End::completed) sleep_until_ns(t0 + r.steps_done * period_ns);
-  r.sim_time_s = static_cast<double>(r.steps_done) * system_.communication_step_s();
-  r.wall_time_s = static_cast<double>(now_ns() - t0) / kNsPerS;
+  // The last step's result is due at the end of its period: a real-time run
+  // lasts as long as it simulates (plus any releases it skipped).
+  if (realtime && !abort_.load()) sleep_until_ns(t0 + (settings_.steps + release_offset) * period_ns_);
 }
 
 }  // namespace hilsim::executive

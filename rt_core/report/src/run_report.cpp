@@ -41,6 +41,7 @@ const char* end_name(executive::RunResult::End e) {
   switch (e) {
     case executive::RunResult::End::completed: return "completed";
     case executive::RunResult::End::stopped: return "stopped";
+    case executive::RunResult::End::overrun_limit: return "overrun_limit";
     case executive::RunResult::End::solver_failed: return "solver_failed";
   }
   return "?";
@@ -84,6 +85,24 @@ json to_json(const RunRecord& r) {
                      {"solver_stats", solver_json(r.system.solver_stats(i))},
                      {"final_outputs", outputs}});
   }
+  json workers = json::array();
+  for (const auto& w : res.workers) {
+    json names = json::array();
+    for (std::size_t i : w.partitions) names.push_back(r.system.partition_name(i));
+    workers.push_back({{"core", w.rt.core},
+                       {"partitions", names},
+                       {"policy", w.rt.policy},
+                       {"priority", w.rt.priority},
+                       {"memory_locked", w.rt.memory_locked},
+                       {"warnings", w.rt.warnings},
+                       {"wake_latency", stats_json(w.wake_latency)},
+                       {"execution", stats_json(w.execution)},
+                       {"turnaround", stats_json(w.turnaround)},
+                       {"overruns", w.overruns},
+                       {"longest_overrun_run", w.longest_overrun_run},
+                       {"skipped_releases", w.skipped_releases},
+                       {"worst_turnaround_step", w.worst_turnaround_step}});
+  }
   return {
       {"config", c.file},
       {"model", {{"name", c.model_name}, {"layout", c.layout}, {"parameters", c.parameters_file}}},
@@ -97,18 +116,8 @@ json to_json(const RunRecord& r) {
       {"steps_done", res.steps_done},
       {"sim_time_s", res.sim_time_s},
       {"wall_time_s", res.wall_time_s},
-      {"worker",
-       {{"core", res.rt.core},
-        {"policy", res.rt.policy},
-        {"priority", res.rt.priority},
-        {"memory_locked", res.rt.memory_locked},
-        {"warnings", res.rt.warnings},
-        {"wake_latency", stats_json(res.worker.wake_latency)},
-        {"execution", stats_json(res.worker.execution)},
-        {"turnaround", stats_json(res.worker.turnaround)},
-        {"overruns", res.worker.overruns},
-        {"longest_overrun_run", res.worker.longest_overrun_run},
-        {"worst_turnaround_step", res.worker.worst_turnaround_step}}},
+      {"overrun_policy", c.overrun_policy_name},
+      {"workers", workers},
       {"partitions", parts},
       {"machine",
        {{"kernel_release", r.machine.kernel_release},
@@ -138,24 +147,53 @@ void print_summary(std::ostream& out, const RunRecord& r) {
             << std::right << std::setprecision(6) << std::setw(14) << y[j] << " " << sys.outputs()[j].unit << "\n";
     }
   }
-  out << "Deadline summary, worker on CPU " << res.rt.core << " (" << res.rt.policy
-      << (res.rt.priority ? " " + std::to_string(res.rt.priority) : "")
-      << (res.rt.memory_locked ? ", memory locked" : ", memory not locked") << "), period "
-      << std::setprecision(1) << r.config.communication_step_s / r.config.realtime_factor * 1e6 << " us:\n";
-  out << "  " << std::left << std::setw(14) << "[us]" << std::right << std::setw(9) << "min" << std::setw(9)
-      << "mean" << std::setw(9) << "p50" << std::setw(9) << "p99" << std::setw(9) << "p99.9" << std::setw(9)
-      << "max" << "\n";
-  if (realtime) row(out, "wake latency", res.worker.wake_latency);
-  row(out, "execution", res.worker.execution);
-  if (realtime) row(out, "turnaround", res.worker.turnaround);
-  for (std::size_t i = 0; i < r.system.num_partitions(); ++i)
-    row(out, ("  " + r.system.partition_name(i)).c_str(), res.partition_execution[i]);
-  if (realtime)
-    out << "  overruns: " << res.worker.overruns << " of " << res.steps_done << " steps (longest run "
-        << res.worker.longest_overrun_run << ")\n";
-  else
-    out << "  as fast as possible: no deadlines\n";
-  for (const auto& w : res.rt.warnings) out << "  warning: " << w << "\n";
+  const double period_us = r.config.communication_step_s / r.config.realtime_factor * 1e6;
+  for (std::size_t w = 0; w < res.workers.size(); ++w) {
+    const auto& wr = res.workers[w];
+    out << "Deadline summary, worker " << w << " on CPU " << wr.rt.core << " (" << wr.rt.policy
+        << (wr.rt.priority ? " " + std::to_string(wr.rt.priority) : "")
+        << (wr.rt.memory_locked ? ", memory locked" : ", memory not locked") << "), period " << std::setprecision(1)
+        << period_us << " us:\n";
+    out << "  " << std::left << std::setw(14) << "[us]" << std::right << std::setw(9) << "min" << std::setw(9)
+        << "mean" << std::setw(9) << "p50" << std::setw(9) << "p99" << std::setw(9) << "p99.9" << std::setw(9)
+        << "max" << "\n";
+    if (realtime) row(out, "wake latency", wr.wake_latency);
+    row(out, "execution", wr.execution);
+    if (realtime) row(out, "turnaround", wr.turnaround);
+    for (std::size_t i : wr.partitions)
+      row(out, ("  " + r.system.partition_name(i)).c_str(), res.partition_execution[i]);
+    if (realtime) {
+      out << "  overruns: " << wr.overruns << " of " << wr.execution.count() << " steps (longest run "
+          << wr.longest_overrun_run << ", worst turnaround at step " << wr.worst_turnaround_step << ")";
+      if (wr.skipped_releases) out << ", " << wr.skipped_releases << " releases skipped";
+      out << "\n";
+    } else {
+      out << "  as fast as possible: no deadlines\n";
+    }
+    for (const auto& warn : wr.rt.warnings) out << "  warning: " << warn << "\n";
+  }
+}
+
+void write_step_timing_csv(const std::string& path, const executive::RunResult& result) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  f << "step";
+  for (std::size_t w = 0; w < result.workers.size(); ++w)
+    f << ",w" << w << " wake_latency [us],w" << w << " execution [us],w" << w << " turnaround [us]";
+  f << "\n";
+  for (std::int64_t k = 0; k < result.steps_done; ++k) {
+    f << k;
+    for (const auto& w : result.workers) {
+      if (static_cast<std::size_t>(k) < w.steps.size()) {
+        const auto& s = w.steps[static_cast<std::size_t>(k)];
+        f << "," << s.wake_latency_us << "," << s.execution_us << "," << s.turnaround_us;
+      } else {
+        f << ",,,";
+      }
+    }
+    f << "\n";
+  }
+  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {

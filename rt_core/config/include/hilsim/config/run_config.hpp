@@ -31,9 +31,13 @@ struct RunConfig {
   // executive:
   double communication_step_s = 1e-3;
   executive::Coupling coupling = executive::Coupling::relaxed;
-  int core = -1;
   int priority = 80;
   bool lock_memory = true;
+  executive::OverrunPolicy overrun_policy = executive::OverrunPolicy::continue_late;
+  std::string overrun_policy_name = "continue";
+  long stop_after_n = 0;
+  // executive.workers, resolved to partition indices in run order
+  std::vector<executive::WorkerSetup> workers;
 
   // solver: (defaults) and partitions: (per-partition overrides), resolved
   // against the assembly into one entry per partition, in run order.

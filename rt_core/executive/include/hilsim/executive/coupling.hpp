@@ -9,9 +9,12 @@
 //   relaxed (Jacobi): every input reads y_{k-1} (the paper's
 //           U2(t) = Y1(t - h)), so all partitions can run in parallel.
 // Outputs live in per-partition double buffers indexed by k mod 2, so the
-// result depends only on k, never on thread timing.
+// result depends only on k, never on thread timing. Partitions may step on
+// different threads: step() waits (spinning, lock-free) until its inputs
+// are published and until its consumers have read the slot it overwrites.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -53,9 +56,16 @@ class CoupledSystem {
   double communication_step_s() const { return h_s_; }
 
   // Step k of partition i (in this object's order): gather, publish,
-  // integrate. The caller runs partitions in order (strict) or in any order
-  // (relaxed) within a step, and finishes step k before k + 1.
-  solvers::StepResult step(std::size_t i, std::int64_t k);
+  // integrate. Each partition steps k = 0, 1, 2, ... on one thread; threads
+  // may run different partitions concurrently. On one thread, run the
+  // partitions of a step in order. Returns a failed result, without
+  // stepping, when `abort` is set while it waits for another partition.
+  solvers::StepResult step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort = nullptr);
+
+  // Blocks until every partition has published y_k (or `abort` is set).
+  bool wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const;
+  // The last step whose outputs every partition has published.
+  std::int64_t published_step() const;
 
   // y_k of partition i, valid after step(i, k) until step(i, k + 2).
   std::span<const double> outputs(std::size_t i, std::int64_t k) const;
@@ -82,6 +92,10 @@ class CoupledSystem {
   void gather(Part& p, std::int64_t k);
 
   std::vector<Part> parts_;
+  std::vector<std::vector<std::size_t>> consumers_;  // per producer
+  // Last step each partition has published its outputs for / gathered its
+  // inputs for; written by its own thread, read by the others.
+  std::vector<std::atomic<std::int64_t>> published_, gathered_;
   std::vector<models::ExternalInput> externals_;
   std::vector<double> external_values_;
   Coupling coupling_;

@@ -1,13 +1,15 @@
-// The execution: paces a CoupledSystem against CLOCK_MONOTONIC and measures
-// every communication step. Release k is due at t0 + k*T/factor; the worker
-// sleeps to it with clock_nanosleep(TIMER_ABSTIME), runs its partitions,
-// notifies the observers, and records wake latency, execution time,
-// turnaround and overrun. As-fast-as-possible mode runs the same steps
-// without sleeping, so both modes give the same numbers.
+// The execution: paces a CoupledSystem against CLOCK_MONOTONIC on one
+// pinned worker thread per core in use. Release k of every worker is due at
+// t0 + k*T/factor; a worker sleeps to it with clock_nanosleep(TIMER_ABSTIME),
+// steps its partitions in order, and records wake latency, execution time,
+// turnaround and overrun. Worker 0 also notifies the observers once all
+// partitions have published step k. As-fast-as-possible mode runs the same
+// steps without sleeping, so both modes give bit-identical outputs.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,54 +22,93 @@ namespace hilsim::executive {
 
 enum class Mode { realtime, afap };
 
+// What a worker does when a step ends after its deadline.
+enum class OverrunPolicy {
+  continue_late,  // run the next steps late until caught up (keeps every release)
+  skip,           // drop the releases already missed, count them
+  stop_after,     // end the run after `stop_after_n` consecutive overruns
+};
+
+struct WorkerSetup {
+  RtRequest rt;                        // CPU, priority, memory lock
+  std::vector<std::size_t> partitions; // indices into the CoupledSystem, in run order
+};
+
 struct ExecutiveSettings {
   Mode mode = Mode::realtime;
   double realtime_factor = 1.0;  // simulated s per wall s; < 1 slows down
   std::int64_t steps = 0;        // communication steps to run
-  RtRequest rt;                  // the worker's core, priority, memory lock
+  std::vector<WorkerSetup> workers;  // empty: one unpinned worker with every partition
+  OverrunPolicy overrun_policy = OverrunPolicy::continue_late;
+  std::uint64_t stop_after_n = 0;
+  bool record_step_timing = true;    // keep each step's figures for plots
 };
 
-// Reads values at the end of each step, on the worker thread: it must not
-// allocate, block or do I/O (copy into buffers sized before the run).
+// Reads values at the end of each step, on worker 0: it must not allocate,
+// block or do I/O (copy into buffers sized before the run).
 class Observer {
  public:
   virtual ~Observer() = default;
   virtual void on_step_end(std::int64_t k, const CoupledSystem& system) = 0;
 };
 
-struct PeriodTiming {
+// One step as a worker saw it, for the plot of execution time over the run.
+struct StepTiming {
+  float wake_latency_us, execution_us, turnaround_us;
+};
+
+struct WorkerResult {
+  RtObtained rt;
+  std::vector<std::size_t> partitions;
   DurationStats wake_latency, execution, turnaround;
   std::uint64_t overruns = 0;
   std::uint64_t longest_overrun_run = 0;
+  std::uint64_t skipped_releases = 0;
   std::int64_t worst_turnaround_step = -1;
+  std::vector<StepTiming> steps;  // sized before the run when recorded
 };
 
 struct RunResult {
   std::int64_t steps_done = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  enum class End { completed, stopped, solver_failed } end = End::completed;
-  std::string end_reason;             // what stopped it, for the report
-  PeriodTiming worker;                // the whole period of the worker
+  enum class End { completed, stopped, overrun_limit, solver_failed } end = End::completed;
+  std::string end_reason;  // what ended it, for the report
+  std::vector<WorkerResult> workers;
   std::vector<DurationStats> partition_execution;  // per partition
-  RtObtained rt;
+};
+
+// A snapshot for a status line, taken off the real-time path.
+struct Progress {
+  double sim_time_s, wall_time_s;
+  std::uint64_t overruns;
 };
 
 class Executive {
  public:
-  Executive(CoupledSystem& system, ExecutiveSettings settings,
-            std::vector<Observer*> observers = {});
+  // Throws std::invalid_argument if a partition is in no worker or in two.
+  Executive(CoupledSystem& system, ExecutiveSettings settings, std::vector<Observer*> observers = {});
 
-  // Runs on a new worker thread and blocks until the run ends: all steps
-  // done, `stop` set (checked every step), or a solver failure.
-  RunResult run(const std::atomic<bool>& stop);
+  // Runs the workers and blocks until the run ends: all steps done, `stop`
+  // set (checked every step), the overrun limit, or a solver failure.
+  // `progress`, if given, is called about every 250 ms from this thread.
+  RunResult run(const std::atomic<bool>& stop, const std::function<void(const Progress&)>& progress = {});
 
  private:
-  void worker(const std::atomic<bool>& stop, RunResult& result);
+  void worker(std::size_t w, const std::atomic<bool>& stop, RunResult& result);
+  void end_run(RunResult& r, RunResult::End end, std::string reason);
 
   CoupledSystem& system_;
   ExecutiveSettings settings_;
   std::vector<Observer*> observers_;
+  std::int64_t period_ns_ = 0;
+  // Set-up handshake: workers report ready, then all start from t0_ns_.
+  std::atomic<std::size_t> ready_{0};
+  std::atomic<std::int64_t> t0_ns_{0};
+  std::atomic<bool> abort_{false};
+  std::atomic<int> end_claimed_{0};
+  std::atomic<std::int64_t> failed_step_{INT64_MAX};  // first step a solver failed
+  std::vector<std::atomic<std::uint64_t>> overruns_live_;  // for progress
 };
 
 }  // namespace hilsim::executive

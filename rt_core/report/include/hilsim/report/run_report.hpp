@@ -22,6 +22,10 @@ struct RunRecord {
 nlohmann::json to_json(const RunRecord& record);
 void print_summary(std::ostream& out, const RunRecord& record);
 
+// Each worker's wake latency, execution time and turnaround of every step
+// (us), one row per step; throws std::runtime_error naming the path.
+void write_step_timing_csv(const std::string& path, const executive::RunResult& result);
+
 // Writes `json` to `path`; throws std::runtime_error naming the path.
 void write_json(const std::string& path, const nlohmann::json& json);
 

@@ -1,0 +1,64 @@
+// The periodic path allocates nothing: every operator new in this test
+// binary is counted, and the count must not move between two steps late in
+// a run with two workers.
+
+// The replacement new takes memory from malloc, which the library's
+// operator delete returns with free: matched, though GCC cannot see it.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "hilsim/executive/executive.hpp"
+#include "two_lags_exact.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+
+namespace hilsim::executive {
+namespace {
+
+class AllocationProbe final : public Observer {
+ public:
+  AllocationProbe(std::int64_t first, std::int64_t last) : first_(first), last_(last) {}
+  void on_step_end(std::int64_t k, const CoupledSystem&) override {
+    if (k == first_) at_first = g_allocations.load();
+    if (k == last_) at_last = g_allocations.load();
+  }
+  long at_first = -1, at_last = -2;
+
+ private:
+  std::int64_t first_, last_;
+};
+
+TEST(NoAllocation, PeriodicPathAllocatesNothingAfterStart) {
+  for (Coupling coupling : {Coupling::relaxed, Coupling::strict}) {
+    for (Mode mode : {Mode::afap, Mode::realtime}) {
+      models::Model m = testing::two_lags_model(0.5);
+      CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)),
+                        {{"lag1", {"rk4", 5e-4}}, {"lag2", {"euler", 1e-4}}}, coupling, 1e-3, {{"lag1.u", 1.0}});
+      ExecutiveSettings s;
+      s.mode = mode;
+      s.steps = 300;
+      s.workers = {{{-1, 0, false}, {0}}, {{-1, 0, false}, {1}}};
+      AllocationProbe probe(10, 299);
+      std::atomic<bool> stop{false};
+      RunResult r = Executive(sys, s, {&probe}).run(stop);
+      ASSERT_EQ(r.steps_done, 300);
+      EXPECT_GE(probe.at_first, 0);
+      EXPECT_EQ(probe.at_last, probe.at_first) << "allocations inside the periodic path";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hilsim::executive
