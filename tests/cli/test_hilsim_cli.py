@@ -95,6 +95,9 @@ def test_sigterm_stops_cleanly_and_the_report_is_still_written(hilsim: Path, tmp
     rows = (tmp_path / "step_timing.csv").read_text().splitlines()
     assert len(rows) == report["steps_done"] + 1
     assert "Run stopped: stopped by signal" in out
+    for p in report["partitions"]:
+        assert p["turnaround"]["count"] == report["steps_done"]
+        assert p["turnaround"]["max_ns"] >= p["execution"]["max_ns"]
 
 
 def test_report_has_one_entry_per_worker_with_its_partitions(two_lags_run: Path) -> None:

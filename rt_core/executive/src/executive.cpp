@@ -64,6 +64,7 @@ void Executive::end_run(RunResult& r, RunResult::End end, std::string reason) {
 RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void(const Progress&)>& progress) {
   RunResult result;
   result.partition_execution.resize(system_.num_partitions());
+  result.partition_turnaround.resize(system_.num_partitions());
   result.workers.resize(settings_.workers.size());
   for (std::size_t w = 0; w < settings_.workers.size(); ++w) {
     result.workers[w].partitions = settings_.workers[w].partitions;
@@ -132,6 +133,7 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
       solvers::StepResult s = system_.step(i, k, &abort_);
       std::int64_t t_done = now_ns();
       r.partition_execution[i].record(t_done - t_part);
+      if (realtime) r.partition_turnaround[i].record(t_done - release);
       t_part = t_done;
       if (!s.ok) {
         if (s.flag != -1) {  // -1: aborted because another worker ended the run

@@ -82,6 +82,7 @@ json to_json(const RunRecord& r) {
                      {"outputs_count", sys.num_outputs()},
                      {"event_indicators", sys.num_event_indicators()},
                      {"execution", stats_json(res.partition_execution[i])},
+                     {"turnaround", stats_json(res.partition_turnaround[i])},
                      {"solver_stats", solver_json(r.system.solver_stats(i))},
                      {"final_outputs", outputs}});
   }
@@ -160,8 +161,10 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     if (realtime) row(out, "wake latency", wr.wake_latency);
     row(out, "execution", wr.execution);
     if (realtime) row(out, "turnaround", wr.turnaround);
-    for (std::size_t i : wr.partitions)
-      row(out, ("  " + r.system.partition_name(i)).c_str(), res.partition_execution[i]);
+    for (std::size_t i : wr.partitions) {
+      row(out, ("  " + r.system.partition_name(i) + " exec").c_str(), res.partition_execution[i]);
+      if (realtime) row(out, ("  " + r.system.partition_name(i) + " turn").c_str(), res.partition_turnaround[i]);
+    }
     if (realtime) {
       out << "  overruns: " << wr.overruns << " of " << wr.execution.count() << " steps (longest run "
           << wr.longest_overrun_run << ", worst turnaround at step " << wr.worst_turnaround_step << ")";

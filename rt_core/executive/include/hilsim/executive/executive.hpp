@@ -75,7 +75,9 @@ struct RunResult {
   enum class End { completed, stopped, overrun_limit, solver_failed } end = End::completed;
   std::string end_reason;  // what ended it, for the report
   std::vector<WorkerResult> workers;
-  std::vector<DurationStats> partition_execution;  // per partition
+  // Per partition: its own execution time, and its turnaround (end of its
+  // step since the release); its wake latency is its worker's.
+  std::vector<DurationStats> partition_execution, partition_turnaround;
 };
 
 // A snapshot for a status line, taken off the real-time path.
@@ -89,7 +91,8 @@ class Executive {
   // Throws std::invalid_argument if a partition is in no worker or in two.
   Executive(CoupledSystem& system, ExecutiveSettings settings, std::vector<Observer*> observers = {});
 
-  // Runs the workers and blocks until the run ends: all steps done, `stop`
+  // Runs the workers and blocks until the run ends (once: an Executive and
+  // its CoupledSystem serve one run): all steps done, `stop`
   // set (checked every step), the overrun limit, or a solver failure.
   // `progress`, if given, is called about every 250 ms from this thread.
   RunResult run(const std::atomic<bool>& stop, const std::function<void(const Progress&)>& progress = {});
