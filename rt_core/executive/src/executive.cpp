@@ -79,6 +79,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   while (ready_.load() < threads.size()) std::this_thread::sleep_for(std::chrono::microseconds(100));
   const std::int64_t t0 = now_ns() + (settings_.mode == Mode::realtime ? period_ns_ : 0);
   t0_ns_.store(t0, std::memory_order_release);
+  t0_ns_.notify_all();
 
   if (progress) {
     const std::int64_t last = settings_.steps - 1;
@@ -106,8 +107,12 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
   WorkerResult& me = r.workers[w];
   me.rt = make_current_thread_realtime(setup.rt);
   ready_.fetch_add(1);
-  std::int64_t t0;
-  while ((t0 = t0_ns_.load(std::memory_order_acquire)) == 0) sched_yield();
+  // Block (futex), never spin, until the start time is set: a SCHED_FIFO
+  // thread spinning here would starve the SCHED_OTHER main thread that
+  // sets it, and every first release would be late by the time the kernel
+  // takes to run it anyway (seen: ~40 ms).
+  t0_ns_.wait(0, std::memory_order_acquire);
+  const std::int64_t t0 = t0_ns_.load(std::memory_order_acquire);
 
   const bool realtime = settings_.mode == Mode::realtime;
   std::uint64_t overrun_run = 0;
