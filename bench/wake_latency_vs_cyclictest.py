@@ -1,19 +1,21 @@
 #!/usr/bin/env python3
 """Wake latency of the hilsim executive against cyclictest, same machine, same run.
 
-Runs cyclictest (Debian rt-tests) and then hilsim at the same period, SCHED_FIFO
-priority and CPU, and prints both wake-latency distributions side by side
-(p50, p99, p99.9, max) with their ratios. The executive runs the smallest real
+Runs cyclictest (Debian rt-tests) and hilsim at the same period, SCHED_FIFO
+priority and CPU, alternating in --repeats short runs each so that the machine's
+noise falls on both, and prints the median over the repeats of each
+wake-latency figure (p50, p99, p99.9, max) side by side with their ratios. The executive runs the smallest real
 model (the two lags in one worker): wake latency is taken before any partition
 runs, so the model's few microseconds of work do not enter it.
 
-Usage: bench/wake_latency_vs_cyclictest.py [--period-us 500] [--seconds 20] [--cpu 1] [--priority 90]
+Usage: bench/wake_latency_vs_cyclictest.py [--period-us 500] [--seconds 10] [--repeats 4] [--cpu 1] [--priority 90]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import re
 import subprocess
 import sys
@@ -73,19 +75,25 @@ def run_hilsim(period_us: int, seconds: float, cpu: int, prio: int) -> dict[str,
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--period-us", type=int, default=500)
-    p.add_argument("--seconds", type=float, default=20.0)
+    p.add_argument("--seconds", type=float, default=10.0, help="length of each run")
+    p.add_argument("--repeats", type=int, default=4, help="runs of each tool, alternating")
     p.add_argument("--cpu", type=int, default=1)
     p.add_argument("--priority", type=int, default=90)
     a = p.parse_args()
-    ct = run_cyclictest(a.period_us, a.seconds, a.cpu, a.priority)
-    hs = run_hilsim(a.period_us, a.seconds, a.cpu, a.priority)
+    runs: dict[str, list[dict[str, float]]] = {"cyclictest": [], "hilsim": []}
+    for _ in range(a.repeats):
+        runs["cyclictest"].append(run_cyclictest(a.period_us, a.seconds, a.cpu, a.priority))
+        runs["hilsim"].append(run_hilsim(a.period_us, a.seconds, a.cpu, a.priority))
     kernel = subprocess.run(["uname", "-r"], capture_output=True, text=True).stdout.strip()
-    print(f"wake latency [us], period {a.period_us} us, {a.seconds:g} s each, CPU {a.cpu}, "
-          f"SCHED_FIFO {a.priority}, kernel {kernel}")
-    print(f"{'':12}{'cyclictest':>12}{'hilsim':>12}{'ratio':>8}")
+    print(f"wake latency [us], period {a.period_us} us, {a.repeats} x {a.seconds:g} s per tool (alternating), "
+          f"CPU {a.cpu}, SCHED_FIFO {a.priority}, kernel {kernel}; median over the repeats")
+    print(f"{'':12}{'cyclictest':>12}{'hilsim':>12}{'ratio':>8}   per-run hilsim/cyclictest")
     for k in ("p50", "p99", "p99.9", "max"):
-        ratio = hs[k] / ct[k] if ct[k] else float("nan")
-        print(f"{k:12}{ct[k]:12.1f}{hs[k]:12.1f}{ratio:8.2f}")
+        ct = statistics.median(r[k] for r in runs["cyclictest"])
+        hs = statistics.median(r[k] for r in runs["hilsim"])
+        ratio = hs / ct if ct else float("nan")
+        each = " ".join(f"{h[k]:.0f}/{c[k]:.0f}" for h, c in zip(runs["hilsim"], runs["cyclictest"]))
+        print(f"{k:12}{ct:12.1f}{hs:12.1f}{ratio:8.2f}   {each}")
     return 0
 
 
