@@ -56,9 +56,7 @@ void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where
     return static_cast<std::size_t>(std::find(order.begin(), order.end(), name) - order.begin());
   };
   if (!node.IsDefined() || node.IsNull()) {
-    executive::WorkerSetup all{{-1, c.priority, c.lock_memory}, {}};
-    for (std::size_t i = 0; i < order.size(); ++i) all.partitions.push_back(i);
-    c.workers.push_back(all);
+    c.workers.push_back(executive::one_worker_for_all(order.size(), {-1, c.priority, c.lock_memory}));
     return;
   }
   if (!node.IsSequence() || node.size() == 0)
@@ -142,12 +140,13 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
                    : executive::Coupling::relaxed;
   c.priority = static_cast<int>(ex.integer("priority", 80, 0, 99));
   c.lock_memory = ex.boolean("lock_memory", true);
-  c.overrun_policy_name = ex.choice("overrun_policy", "continue", {"continue", "skip", "stop_after"});
-  c.overrun_policy = c.overrun_policy_name == "skip"         ? executive::OverrunPolicy::skip
-                     : c.overrun_policy_name == "stop_after" ? executive::OverrunPolicy::stop_after
-                                                             : executive::OverrunPolicy::continue_late;
-  c.stop_after_n = ex.integer("stop_after_n", c.overrun_policy_name == "stop_after" ? std::nullopt : std::optional<long>(0),
-                              c.overrun_policy_name == "stop_after" ? 1 : 0, 1'000'000'000);
+  const std::string policy = ex.choice("overrun_policy", "continue", {"continue", "skip", "stop_after"});
+  c.overrun_policy = policy == "skip"         ? executive::OverrunPolicy::skip
+                     : policy == "stop_after" ? executive::OverrunPolicy::stop_after
+                                              : executive::OverrunPolicy::continue_late;
+  const bool needs_n = c.overrun_policy == executive::OverrunPolicy::stop_after;
+  c.stop_after_n = ex.integer("stop_after_n", needs_n ? std::nullopt : std::optional<long>(0), needs_n ? 1 : 0,
+                              1'000'000'000);
   YAML::Node workers_node = ex.raw("workers");
   std::string workers_where = ex.where("workers");
   std::vector<std::string> order = ex.string_list("order");

@@ -114,8 +114,8 @@ void CoupledSystem::gather(Part& p, std::int64_t k) {
   }
 }
 
-solvers::StepResult CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
-  static constexpr solvers::StepResult aborted{false, -1, "aborted while waiting for another partition"};
+StepOutcome CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
+  constexpr StepOutcome aborted{true, {}};
   Part& p = parts_[i];
   const double t_s = static_cast<double>(k) * h_s_;
   for (const Source& s : p.sources) {
@@ -129,7 +129,7 @@ solvers::StepResult CoupledSystem::step(std::size_t i, std::int64_t k, const std
     if (!wait_for(gathered_[c], k - 1, abort)) return aborted;
   p.system->outputs(t_s, p.x, p.u, p.y[k & 1]);
   published_[i].store(k, std::memory_order_release);
-  return p.integrator->advance(t_s, static_cast<double>(k + 1) * h_s_, p.u, p.x);
+  return {false, p.integrator->advance(t_s, static_cast<double>(k + 1) * h_s_, p.u, p.x)};
 }
 
 bool CoupledSystem::wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const {

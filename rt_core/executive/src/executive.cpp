@@ -31,13 +31,24 @@ float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns)
 
 }  // namespace
 
+const char* to_string(OverrunPolicy policy) {
+  switch (policy) {
+    case OverrunPolicy::continue_late: return "continue";
+    case OverrunPolicy::skip: return "skip";
+    case OverrunPolicy::stop_after: return "stop_after";
+  }
+  return "?";
+}
+
+WorkerSetup one_worker_for_all(std::size_t num_partitions, RtRequest rt) {
+  WorkerSetup all{rt, {}};
+  for (std::size_t i = 0; i < num_partitions; ++i) all.partitions.push_back(i);
+  return all;
+}
+
 Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vector<Observer*> observers)
     : system_(system), settings_(std::move(settings)), observers_(std::move(observers)) {
-  if (settings_.workers.empty()) {
-    WorkerSetup all{{-1, 0, false}, {}};
-    for (std::size_t i = 0; i < system_.num_partitions(); ++i) all.partitions.push_back(i);
-    settings_.workers.push_back(all);
-  }
+  if (settings_.workers.empty()) settings_.workers.push_back(one_worker_for_all(system_.num_partitions(), {-1, 0, false}));
   std::vector<int> seen(system_.num_partitions(), 0);
   for (const auto& w : settings_.workers)
     for (std::size_t i : w.partitions) {
@@ -135,22 +146,21 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
     }
     std::int64_t t_part = wake;
     for (std::size_t i : setup.partitions) {
-      solvers::StepResult s = system_.step(i, k, &abort_);
+      const StepOutcome step = system_.step(i, k, &abort_);
+      if (step.aborted) return;  // another worker ended the run
       std::int64_t t_done = now_ns();
       r.partition_execution[i].record(t_done - t_part);
       if (realtime) r.partition_turnaround[i].record(t_done - release);
       t_part = t_done;
-      if (!s.ok) {
-        if (s.flag != -1) {  // -1: aborted because another worker ended the run
-          std::int64_t expected = failed_step_.load();
-          while (k < expected && !failed_step_.compare_exchange_weak(expected, k)) {
-          }
-          std::ostringstream why;
-          why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
-              << static_cast<double>(k) * system_.communication_step_s() << " s: " << s.message << " (flag "
-              << s.flag << ")";
-          end_run(r, RunResult::End::solver_failed, why.str());
+      if (!step.solver.ok) {
+        std::int64_t expected = failed_step_.load();
+        while (k < expected && !failed_step_.compare_exchange_weak(expected, k)) {
         }
+        std::ostringstream why;
+        why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
+            << static_cast<double>(k) * system_.communication_step_s() << " s: " << step.solver.message
+            << " (flag " << step.solver.flag << ")";
+        end_run(r, RunResult::End::solver_failed, why.str());
         return;
       }
     }

@@ -117,7 +117,7 @@ json to_json(const RunRecord& r) {
       {"steps_done", res.steps_done},
       {"sim_time_s", res.sim_time_s},
       {"wall_time_s", res.wall_time_s},
-      {"overrun_policy", c.overrun_policy_name},
+      {"overrun_policy", executive::to_string(c.overrun_policy)},
       {"workers", workers},
       {"partitions", parts},
       {"machine",

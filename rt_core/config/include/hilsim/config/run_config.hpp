@@ -34,7 +34,6 @@ struct RunConfig {
   int priority = 80;
   bool lock_memory = true;
   executive::OverrunPolicy overrun_policy = executive::OverrunPolicy::continue_late;
-  std::string overrun_policy_name = "continue";
   long stop_after_n = 0;
   // executive.workers, resolved to partition indices in run order
   std::vector<executive::WorkerSetup> workers;

@@ -39,6 +39,13 @@ struct InputValue {
   double value = 0.0;
 };
 
+// What one step() did: gave up waiting for another partition (nothing was
+// stepped), or stepped with the solver's result.
+struct StepOutcome {
+  bool aborted = false;
+  solvers::StepResult solver;
+};
+
 class CoupledSystem {
  public:
   // `order` lists every partition once: the strict order, and the order one
@@ -58,9 +65,9 @@ class CoupledSystem {
   // Step k of partition i (in this object's order): gather, publish,
   // integrate. Each partition steps k = 0, 1, 2, ... on one thread; threads
   // may run different partitions concurrently. On one thread, run the
-  // partitions of a step in order. Returns a failed result, without
-  // stepping, when `abort` is set while it waits for another partition.
-  solvers::StepResult step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort = nullptr);
+  // partitions of a step in order. Returns `aborted`, without stepping,
+  // when `abort` is set while it waits for another partition.
+  StepOutcome step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort = nullptr);
 
   // Blocks until every partition has published y_k (or `abort` is set).
   bool wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const;

@@ -29,16 +29,22 @@ enum class OverrunPolicy {
   stop_after,     // end the run after `stop_after_n` consecutive overruns
 };
 
+// The name used in configs and reports: "continue", "skip", "stop_after".
+const char* to_string(OverrunPolicy policy);
+
 struct WorkerSetup {
   RtRequest rt;                        // CPU, priority, memory lock
   std::vector<std::size_t> partitions; // indices into the CoupledSystem, in run order
 };
 
+// One worker that runs partitions 0 .. n-1 in order: the default layout.
+WorkerSetup one_worker_for_all(std::size_t num_partitions, RtRequest rt);
+
 struct ExecutiveSettings {
   Mode mode = Mode::realtime;
   double realtime_factor = 1.0;  // simulated s per wall s; < 1 slows down
   std::int64_t steps = 0;        // communication steps to run
-  std::vector<WorkerSetup> workers;  // empty: one unpinned worker with every partition
+  std::vector<WorkerSetup> workers;  // empty: one_worker_for_all, unpinned, SCHED_OTHER
   OverrunPolicy overrun_policy = OverrunPolicy::continue_late;
   std::uint64_t stop_after_n = 0;
   bool record_step_timing = true;    // keep each step's figures for plots
