@@ -28,6 +28,7 @@ target_compile_options(hilsim_warnings INTERFACE -Wall -Wextra -Werror)
 add_subdirectory(models)
 add_subdirectory(rt_core)
 add_subdirectory(can_bridge)
+add_subdirectory(bench)
 
 include(CTest)
 if(BUILD_TESTING)

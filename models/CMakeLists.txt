@@ -4,6 +4,12 @@ add_library(hilsim_models
   src/diagram.cpp
   src/assembly.cpp
   src/first_order_lag.cpp
-  src/catalog.cpp)
+  src/catalog.cpp
+  src/engine/airpath.cpp
+  src/engine/crankshaft.cpp
+  src/engine/cylinder.cpp
+  src/engine/engine_model.cpp
+  src/engine/friction.cpp
+  src/engine/sensors.cpp)
 target_include_directories(hilsim_models PUBLIC include)
 target_link_libraries(hilsim_models PRIVATE hilsim_warnings)

@@ -19,5 +19,6 @@ hilsim_test(executive_test executive/coupling_test.cpp executive/executive_test.
 hilsim_test(executive_no_allocation_test executive/no_allocation_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_config)
 hilsim_test(config_test config/run_config_test.cpp)
+hilsim_test(engine_test models/engine_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_can_bridge)
 hilsim_test(can_bridge_test can_bridge/socketcan_test.cpp)

@@ -30,6 +30,10 @@ Grouping single_partition(const Model& model, const std::string& name) {
   return g;
 }
 
+Grouping partitioned(const Model& model) {
+  return model.partitions.empty() ? one_partition_per_component(model) : model.partitions;
+}
+
 namespace {
 
 struct PortRef {
@@ -78,7 +82,7 @@ Assembly assemble(const Model& model, const Grouping& grouping) {
                           "' is in no partition");
 
   std::vector<std::vector<Wire>> wires(names.size());
-  struct CrossLink { PortRef from, to; };
+  struct CrossLink { PortRef from, to; bool sample; };
   std::vector<CrossLink> cross;
   std::set<std::pair<std::size_t, std::size_t>> fed;
   for (const Connection& c : model.connections) {
@@ -90,7 +94,7 @@ Assembly assemble(const Model& model, const Grouping& grouping) {
       wires[home[to.component].first].push_back(
           Wire{home[from.component].second, from.port, home[to.component].second, to.port});
     } else {
-      cross.push_back({from, to});
+      cross.push_back({from, to, c.sample});
     }
   }
 
@@ -111,9 +115,17 @@ Assembly assemble(const Model& model, const Grouping& grouping) {
     return find_port(output ? part.outputs() : part.inputs(),
                      std::string(comp.name()) + "." + port.name);
   };
-  for (const CrossLink& l : cross) {
+  for (CrossLink l : cross) {
+    const Subsystem& producer = *model.components[l.from.component];
+    const std::string integral = l.sample ? "" : producer.outputs()[l.from.port].integral;
+    if (!integral.empty()) {
+      l.from.port = find_port(producer.outputs(), integral);
+      if (l.from.port == npos)
+        throw AssemblyError("component '" + std::string(producer.name()) + "': output '" + integral +
+                            "', named as an integral, does not exist");
+    }
     a.links.push_back(Link{home[l.from.component].first, partition_port(l.from, true),
-                           home[l.to.component].first, partition_port(l.to, false)});
+                           home[l.to.component].first, partition_port(l.to, false), !integral.empty()});
   }
   for (std::size_t i = 0; i < a.partitions.size(); ++i) {
     const Subsystem& s = *a.partitions[i].system;

@@ -3,6 +3,7 @@
 #include <functional>
 
 #include "hilsim/models/assembly.hpp"
+#include "hilsim/models/engine/engine_model.hpp"
 #include "hilsim/models/first_order_lag.hpp"
 
 namespace hilsim::models {
@@ -24,6 +25,7 @@ Model two_lags(const ParameterSet& p) {
 
 const std::map<std::string, std::function<Model(const ParameterSet&)>>& catalog() {
   static const std::map<std::string, std::function<Model(const ParameterSet&)>> c{
+      {"engine", engine::make_engine},
       {"two_lags", two_lags},
   };
   return c;

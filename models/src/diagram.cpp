@@ -94,6 +94,11 @@ Diagram::Diagram(std::string name,
       if (!sources_[p.u0 + j].internal) feedthrough_ = true;
   }
   for (const Wire& w : wires) parts_[w.from].feeds_wire = true;
+  std::vector<std::size_t> rank(parts_.size());
+  for (std::size_t r = 0; r < order_.size(); ++r) rank[order_[r]] = r;
+  for (std::size_t i = 0; i < parts_.size(); ++i) parts_[i].one_call = parts_[i].feeds_wire;
+  for (const Wire& w : wires)
+    if (rank[w.from] >= rank[w.to]) parts_[w.to].one_call = false;
   u_scratch_.assign(nu, 0.0);
   y_scratch_.assign(ny, 0.0);
 }
@@ -134,10 +139,26 @@ void Diagram::initial_state(std::span<double> x) const {
 
 void Diagram::derivatives(double t_s, std::span<const double> x,
                           std::span<const double> u, std::span<double> dx) const {
-  evaluate_signals(t_s, x, u, false);
-  for (const Part& p : parts_)
-    p.system->derivatives(t_s, part_x(p, x), part_u(p),
-                          dx.subspan(p.x0, p.system->num_states()));
+  // Pass 1, in feedthrough order: the outputs that feed wires, with the
+  // derivatives in the same call where the inputs are already known.
+  for (std::size_t i : order_) {
+    const Part& p = parts_[i];
+    if (!p.feeds_wire) continue;
+    gather_inputs(p, u);
+    auto y = std::span<double>(y_scratch_).subspan(p.y0, p.system->num_outputs());
+    auto d = dx.subspan(p.x0, p.system->num_states());
+    if (p.one_call) {
+      p.system->outputs_and_derivatives(t_s, part_x(p, x), part_u(p), y, d);
+    } else {
+      p.system->outputs(t_s, part_x(p, x), part_u(p), y);
+    }
+  }
+  // Pass 2: every other part's derivatives, all signals now known.
+  for (const Part& p : parts_) {
+    if (p.one_call) continue;
+    gather_inputs(p, u);
+    p.system->derivatives(t_s, part_x(p, x), part_u(p), dx.subspan(p.x0, p.system->num_states()));
+  }
 }
 
 void Diagram::outputs(double t_s, std::span<const double> x,

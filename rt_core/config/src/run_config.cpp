@@ -161,7 +161,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
     m = models::make_model(c.model_name, load_parameters(c.parameters_file));
     c.assembly = models::assemble(m, c.layout == "monolithic"
                                          ? models::single_partition(m, "monolithic")
-                                         : models::one_partition_per_component(m));
+                                         : models::partitioned(m));
   } catch (const models::ParameterError& e) {
     throw ConfigError(e.what());
   } catch (const models::AssemblyError& e) {

@@ -59,6 +59,7 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     p.integrator = solvers::make_integrator(s, setup.solver);
     p.x.assign(s.num_states(), 0.0);
     p.u.assign(s.num_inputs(), 0.0);
+    p.last.assign(s.num_inputs(), 0.0);
     p.y[0].assign(s.num_outputs(), 0.0);
     p.y[1].assign(s.num_outputs(), 0.0);
     p.sources.assign(s.num_inputs(), Source{Source::external, models::npos, 0});
@@ -76,7 +77,7 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     if (std::find(c.begin(), c.end(), pos[l.to]) == c.end()) c.push_back(pos[l.to]);
     bool same = coupling_ == Coupling::strict && pos[l.from] < pos[l.to];
     parts_[pos[l.to]].sources[l.to_input] =
-        Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output};
+        Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output, l.average};
   }
   external_values_.assign(externals_.size(), 0.0);
   std::vector<bool> given(externals_.size(), false);
@@ -106,11 +107,18 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
 void CoupledSystem::gather(Part& p, std::int64_t k) {
   for (std::size_t j = 0; j < p.u.size(); ++j) {
     const Source& s = p.sources[j];
+    double v = 0.0;
     switch (s.kind) {
-      case Source::external: p.u[j] = external_values_[s.partition]; break;
-      case Source::same_step: p.u[j] = parts_[s.partition].y[k & 1][s.index]; break;
-      case Source::previous_step: p.u[j] = parts_[s.partition].y[(k - 1) & 1][s.index]; break;
+      case Source::external: v = external_values_[s.partition]; break;
+      case Source::same_step: v = parts_[s.partition].y[k & 1][s.index]; break;
+      case Source::previous_step: v = parts_[s.partition].y[(k - 1) & 1][s.index]; break;
     }
+    if (s.average) {
+      const double rate = k < 0 ? 0.0 : (v - p.last[j]) / h_s_;
+      p.last[j] = v;
+      v = rate;
+    }
+    p.u[j] = v;
   }
 }
 

@@ -1,8 +1,39 @@
 #include "hilsim/solvers/fixed_step.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hilsim::solvers {
+
+FixedStepIntegrator::FixedStepIntegrator(const models::Subsystem& system,
+                                         SolverSettings settings)
+    : Integrator(system, std::move(settings)),
+      g_start_(system.num_event_indicators()), g_end_(system.num_event_indicators()),
+      x_start_(system.num_states()), side_(system.num_event_indicators(), 0),
+      crossed_(system.num_event_indicators(), models::Crossing::none) {}
+
+namespace {
+signed char side_of(double g) { return g >= 0.0 ? 1 : -1; }
+}  // namespace
+
+bool FixedStepIntegrator::apply_crossings(double t_s, std::span<const double> u,
+                                          std::span<double> x) {
+  bool any = false;
+  for (std::size_t i = 0; i < side_.size(); ++i) {
+    const signed char now = side_of(g_end_[i]);
+    crossed_[i] = models::Crossing::none;
+    if (side_[i] != 0 && now != side_[i]) {
+      crossed_[i] = now > 0 ? models::Crossing::rising : models::Crossing::falling;
+      any = true;
+    }
+    side_[i] = now;
+  }
+  if (any) {
+    system_.discrete_update(t_s, x, u, crossed_);
+    ++stats_.events_located;
+  }
+  return any;
+}
 
 StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
                                            std::span<const double> u,
@@ -12,9 +43,66 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
   const double span_s = t_end_s - t_s;
   const auto n = static_cast<long>(std::ceil(span_s / settings_.step_s - 1e-9));
   const double h_s = span_s / static_cast<double>(n);
+  const bool events = !side_.empty();
+  if (events) {
+    // New inputs may have moved an indicator across zero at the boundary.
+    system_.event_indicators(t_s, x, u, g_end_);
+    apply_crossings(t_s, u, x);
+    system_.event_indicators(t_s, x, u, g_start_);
+  }
   for (long i = 0; i < n; ++i) {
-    do_step(t_s + static_cast<double>(i) * h_s, h_s, u, x);
-    record_step(h_s);
+    double t = t_s + static_cast<double>(i) * h_s;
+    const double t_step_end = t + h_s;
+    // Each pass either finishes the step or stops at one located crossing.
+    while (t < t_step_end) {
+      const double h = t_step_end - t;
+      std::copy(x.begin(), x.end(), x_start_.begin());
+      do_step(t, h, u, x);
+      if (!events) {
+        record_step(h);
+        break;
+      }
+      system_.event_indicators(t + h, x, u, g_end_);
+      // The earliest indicator to change side, by linear interpolation.
+      std::size_t first = models::npos;
+      double frac = 1.0;
+      for (std::size_t j = 0; j < side_.size(); ++j) {
+        if (side_[j] == 0 || side_of(g_end_[j]) == side_[j]) continue;
+        const double dg = g_start_[j] - g_end_[j];
+        const double f = dg != 0.0 ? std::clamp(g_start_[j] / dg, 0.0, 1.0) : 1.0;
+        if (first == models::npos || f < frac) first = j, frac = f;
+      }
+      if (first == models::npos) {
+        record_step(h);
+        t = t_step_end;
+      } else {
+        // Regula falsi on g_first over the step: redo the step to the
+        // estimate until the estimate lies past the crossing (at most a few
+        // tries, else the end of the step), so an event is never seen twice.
+        double lo = 0.0, g_lo = g_start_[first], hi = 1.0, g_hi = g_end_[first];
+        for (int tries = 0; tries < 4 && frac < hi; ++tries) {
+          std::copy(x_start_.begin(), x_start_.end(), x.begin());
+          do_step(t, frac * h, u, x);
+          system_.event_indicators(t + frac * h, x, u, g_end_);
+          if (side_of(g_end_[first]) != side_[first]) {
+            hi = frac;
+            break;
+          }
+          lo = frac;
+          g_lo = g_end_[first];
+          frac = lo + (hi - lo) * g_lo / (g_lo - g_hi);
+        }
+        if (hi == 1.0) {  // never got past it early: take the whole step
+          std::copy(x_start_.begin(), x_start_.end(), x.begin());
+          do_step(t, h, u, x);
+          system_.event_indicators(t + h, x, u, g_end_);
+        }
+        record_step(hi * h);
+        t = hi == 1.0 ? t_step_end : t + hi * h;
+        apply_crossings(t, u, x);
+      }
+      system_.event_indicators(t, x, u, g_start_);
+    }
   }
   return {};
 }

@@ -26,17 +26,30 @@ class AssemblyError : public std::invalid_argument {
 struct Connection {
   std::string from;  // "component.output"
   std::string to;    // "component.input"
+  // Across partitions, pass a sample of a rate output (one with an
+  // integral) instead of its mean over the step: for a sensor's reading,
+  // where what matters is the value now, not what was conserved.
+  bool sample = false;
 };
+
+// Partition name -> the components it holds, in order.
+using Grouping = std::map<std::string, std::vector<std::string>>;
 
 struct Model {
   std::vector<std::shared_ptr<const Subsystem>> components;
   std::vector<Connection> connections;
+  // The model's own partitioned layout; empty means one partition per
+  // component.
+  Grouping partitions;
 };
 
 // Output `from_output` of partition `from` feeds input `to_input` of
-// partition `to`, through the executive's exchange buffers.
+// partition `to`, through the executive's exchange buffers. With `average`,
+// `from_output` is the integral of the connected rate output and the
+// consumer receives its mean rate over the last communication step.
 struct Link {
   std::size_t from = 0, from_output = 0, to = 0, to_input = 0;
+  bool average = false;
 };
 
 // A partition input fed by nothing inside the model: the scenario, a CAN
@@ -59,13 +72,12 @@ struct Assembly {
   std::size_t partition_index(std::string_view name) const;  // npos if none
 };
 
-// Partition name -> the components it holds, in order.
-using Grouping = std::map<std::string, std::vector<std::string>>;
-
 // One partition per component, named after it.
 Grouping one_partition_per_component(const Model& model);
 // All components in one partition called `name`.
 Grouping single_partition(const Model& model, const std::string& name);
+// model.partitions, or one partition per component when it is empty.
+Grouping partitioned(const Model& model);
 
 // Throws AssemblyError for an unknown or twice-grouped component, an
 // ungrouped component, an unknown port or an input connected twice.

@@ -51,6 +51,9 @@ class Diagram final : public Subsystem {
     std::shared_ptr<const Subsystem> system;
     std::size_t x0, u0, y0, g0;  // offsets into x, the input scratch, y, g
     bool feeds_wire = false;     // its outputs are needed inside the diagram
+    // Its inputs are all computed before its turn in order_, so outputs and
+    // derivatives can come from one outputs_and_derivatives() call.
+    bool one_call = false;
   };
   // Where one component input comes from: an internal output (index into
   // the output vector) or a diagram input.

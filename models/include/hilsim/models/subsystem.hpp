@@ -18,6 +18,12 @@ namespace hilsim::models {
 struct Port {
   std::string name;  // unique within its kind in one subsystem, e.g. "p_im"
   std::string unit;  // SI unit, e.g. "Pa", "kg/s", "1" for dimensionless
+  // For a rate output (a flow, a torque): the name of the output of the same
+  // subsystem that is its integral since t = 0. Across partitions the
+  // exchange then passes the integral's mean rate over the communication
+  // step instead of a sample of the rate, so what one partition sends the
+  // other receives exactly (mass and energy are conserved under coupling).
+  std::string integral = {};
 };
 
 // Direction of an event indicator's zero crossing, as seen by a solver.
@@ -44,6 +50,15 @@ class Subsystem {
   virtual void outputs(double t_s, std::span<const double> x,
                        std::span<const double> u,
                        std::span<double> y) const = 0;
+  // outputs() and derivatives() at the same (t, x, u) in one call: a part
+  // whose two share most of their work (flows) overrides it. A Diagram
+  // uses it where a part's outputs feed a wire and its inputs are known.
+  virtual void outputs_and_derivatives(double t_s, std::span<const double> x,
+                                       std::span<const double> u, std::span<double> y,
+                                       std::span<double> dx) const {
+    outputs(t_s, x, u, y);
+    derivatives(t_s, x, u, dx);
+  }
   virtual void event_indicators(double /*t_s*/, std::span<const double> /*x*/,
                                 std::span<const double> /*u*/,
                                 std::span<double> /*g*/) const {}

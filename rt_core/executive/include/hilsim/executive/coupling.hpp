@@ -8,6 +8,9 @@
 //           producer reads y_{k-1}. Partitions run in order.
 //   relaxed (Jacobi): every input reads y_{k-1} (the paper's
 //           U2(t) = Y1(t - h)), so all partitions can run in parallel.
+// A link marked `average` carries the integral of a rate; the consumer
+// receives (Y_j - Y_{j-1}) / h for the sample Y_j it reads, so everything
+// the producer sends arrives, one step late under relaxed coupling.
 // Outputs live in per-partition double buffers indexed by k mod 2, so the
 // result depends only on k, never on thread timing. Partitions may step on
 // different threads: step() waits (spinning, lock-free) until its inputs
@@ -77,6 +80,8 @@ class CoupledSystem {
   // y_k of partition i, valid after step(i, k) until step(i, k + 2).
   std::span<const double> outputs(std::size_t i, std::int64_t k) const;
   std::span<const double> state(std::size_t i) const { return parts_[i].x; }
+  // The inputs partition i used in its last step.
+  std::span<const double> inputs(std::size_t i) const { return parts_[i].u; }
 
   // Overwrites an external input from now on (a manipulator: scenario, CAN).
   void set_input(std::size_t external_index, double value);
@@ -87,6 +92,7 @@ class CoupledSystem {
     enum Kind : std::uint8_t { external, same_step, previous_step } kind;
     std::size_t partition;  // producer (links) or external index
     std::size_t index;      // producer output
+    bool average = false;   // the output is an integral: pass its mean rate
   };
   struct Part {
     std::string name;
@@ -94,8 +100,11 @@ class CoupledSystem {
     std::unique_ptr<solvers::Integrator> integrator;
     std::vector<Source> sources;  // one per input
     std::vector<double> x, u;
+    std::vector<double> last;     // per input: the integral read last step
     std::vector<double> y[2];     // y[k & 1]
   };
+  // Reads the inputs of step k; `k < 0` (initialisation) only samples the
+  // integrals and gives averaged inputs a zero rate.
   void gather(Part& p, std::int64_t k);
 
   std::vector<Part> parts_;

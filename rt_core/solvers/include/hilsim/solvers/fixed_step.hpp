@@ -1,6 +1,14 @@
 // Fixed-step methods: the communication step is cut into equal steps no
 // longer than settings.step_s, so the cost per communication step is known
 // in advance.
+//
+// Events: after each step the event indicators are compared with the side
+// of zero each was last on. A step in which some changed side is redone up
+// to the earliest crossing, located by linear interpolation of g over the
+// step (regula falsi, a few redone steps at most), the discrete update is
+// applied there once, and the rest of the step
+// follows. So each event costs one extra step, and events mean the same as
+// under a root-finding variable-step solver.
 #pragma once
 
 #include "hilsim/solvers/integrator.hpp"
@@ -9,7 +17,7 @@ namespace hilsim::solvers {
 
 class FixedStepIntegrator : public Integrator {
  public:
-  using Integrator::Integrator;
+  FixedStepIntegrator(const models::Subsystem& system, SolverSettings settings);
 
  protected:
   StepResult do_advance(double t_s, double t_end_s, std::span<const double> u,
@@ -17,6 +25,15 @@ class FixedStepIntegrator : public Integrator {
   // One step of length h_s from t_s, in place.
   virtual void do_step(double t_s, double h_s, std::span<const double> u,
                        std::span<double> x) = 0;
+
+ private:
+  // Applies the discrete update at t_s for the indicators whose g_end_
+  // sits on the other side of zero than recorded; returns whether any did.
+  bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x);
+
+  std::vector<double> g_start_, g_end_, x_start_;
+  std::vector<signed char> side_;  // +1: g >= 0, -1: g < 0, 0: not yet known
+  std::vector<models::Crossing> crossed_;
 };
 
 // x1 = x0 + h f(t0, x0)

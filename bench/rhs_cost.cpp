@@ -1,0 +1,96 @@
+// Cost of one right-hand-side evaluation (Subsystem::derivatives) of the
+// whole engine (monolithic) and of each partition, in ns, averaged over 96
+// states spread over one engine cycle of a settled run of the given config
+// (valves, combustion and injection each cost differently). A benchmark, not a test: it
+// prints figures; bench/results.md records them with the machine.
+//
+//   build/bench/rhs_cost [CONFIG] [EVALUATIONS]
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/coupling.hpp"
+
+using namespace hilsim;
+
+namespace {
+
+constexpr int kSnapshots = 96;
+
+// (x, u) of every partition at kSnapshots points of one cycle, after 0.3 s.
+struct Snapshots {
+  std::unique_ptr<executive::CoupledSystem> system;
+  std::vector<std::vector<std::vector<double>>> x, u;  // [partition][snapshot]
+};
+
+Snapshots settled(const config::RunConfig& cfg, const models::Grouping& grouping, const models::Model& m) {
+  models::Assembly a = models::assemble(m, grouping);
+  std::vector<executive::PartitionSetup> order;
+  for (const auto& p : a.partitions) order.push_back({p.name, {"rk4", cfg.communication_step_s}});
+  Snapshots s;
+  s.system = std::make_unique<executive::CoupledSystem>(std::move(a), std::move(order), cfg.coupling,
+                                                        cfg.communication_step_s, cfg.inputs);
+  auto& sys = *s.system;
+  s.x.resize(sys.num_partitions());
+  s.u.resize(sys.num_partitions());
+  const auto settle = static_cast<std::int64_t>(0.3 / cfg.communication_step_s);
+  const auto cycle = static_cast<std::int64_t>(0.048 / cfg.communication_step_s);  // 2500 rpm
+  for (std::int64_t k = 0; k < settle + cycle; ++k) {
+    for (std::size_t i = 0; i < sys.num_partitions(); ++i) {
+      sys.step(i, k);
+      if (k >= settle && (k - settle) % (cycle / kSnapshots) == 0 && s.x[i].size() < kSnapshots) {
+        s.x[i].emplace_back(sys.state(i).begin(), sys.state(i).end());
+        s.u[i].emplace_back(sys.inputs(i).begin(), sys.inputs(i).end());
+      }
+    }
+  }
+  return s;
+}
+
+// Median over 7 runs of the mean ns per call, cycling through the snapshots.
+double ns_per_rhs(const Snapshots& snaps, std::size_t i, long n) {
+  const models::Subsystem& s = snaps.system->partition_system(i);
+  std::vector<double> dx(s.num_states());
+  std::vector<double> runs;
+  double sink = 0.0;
+  const auto& xs = snaps.x[i];
+  const auto& us = snaps.u[i];
+  for (int r = 0; r < 7; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long j = 0; j < n; ++j) {
+      const std::size_t q = static_cast<std::size_t>(j) % xs.size();
+      s.derivatives(0.0, xs[q], us[q], dx);
+      sink += dx[0];
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    runs.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(n));
+  }
+  std::sort(runs.begin(), runs.end());
+  if (sink == 42.0) std::printf(" ");  // keeps the calls from being optimised away
+  return runs[runs.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : "configs/engine_2500rpm.yaml";
+  const long n = argc > 2 ? std::stol(argv[2]) : 200000;
+  const config::RunConfig cfg = config::load_run_config(path);
+  const models::Model m = models::make_model(cfg.model_name, config::load_parameters(cfg.parameters_file));
+
+  std::printf("RHS cost, %s, median of 7 x %ld evaluations\n", path.c_str(), n);
+  std::printf("  %-12s %7s %11s %9s\n", "subsystem", "states", "indicators", "ns/RHS");
+  for (const auto& grouping : {models::single_partition(m, "monolithic"), models::partitioned(m)}) {
+    const Snapshots snaps = settled(cfg, grouping, m);
+    for (std::size_t i = 0; i < snaps.system->num_partitions(); ++i) {
+      const auto& s = snaps.system->partition_system(i);
+      std::printf("  %-12s %7zu %11zu %9.0f\n", snaps.system->partition_name(i).c_str(), s.num_states(),
+                  s.num_event_indicators(), ns_per_rhs(snaps, i, n));
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,101 @@
+// Flow and gas relations shared by the cylinder and the airpath: ideal gas
+// properties, the compressible orifice (valves, throttle, wastegate) and the
+// incompressible restriction (air filter, charge-air cooler, exhaust).
+// Pure, inline functions: they run in every RHS evaluation.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+namespace hilsim::models::engine {
+
+// A calorically perfect gas.
+struct Gas {
+  double R_J_kgK = 287.0;
+  double gamma = 1.4;
+  double cv_J_kgK() const { return R_J_kgK / (gamma - 1.0); }
+  double cp_J_kgK() const { return gamma * R_J_kgK / (gamma - 1.0); }
+};
+
+// Compressible flow through an orifice (Heywood, ICE Fundamentals, app. C):
+//   mdot = CdA p_up / sqrt(R T_up) Psi(Pi),  Pi = p_down / p_up,
+//   Psi = sqrt(2g/(g-1) (Pi^(2/g) - Pi^((g+1)/g))), Pi clipped at the
+// critical ratio (2/(g+1))^(g/(g-1)). dPsi/dPi is infinite at Pi -> 1, so
+// above Pi_linear Psi is the straight line to Psi(1) = 0: a fixed-step
+// solver would ring on the singular slope.
+class Orifice {
+ public:
+  Orifice() = default;
+  Orifice(double gamma, double pi_linear) : gamma_(gamma), pi_linear_(pi_linear) {
+    pi_crit_ = std::pow(2.0 / (gamma + 1.0), gamma / (gamma - 1.0));
+    psi_crit_ = psi_exact(pi_crit_);
+    psi_linear_ = psi_exact(pi_linear_);
+  }
+
+  double gamma() const { return gamma_; }
+  double pi_critical() const { return pi_crit_; }
+
+  double psi(double pi) const {
+    if (pi <= pi_crit_) return psi_crit_;
+    if (pi >= pi_linear_) return psi_linear_ * (1.0 - pi) / (1.0 - pi_linear_);
+    return psi_exact(pi);
+  }
+
+  // Signed mass flow from side a to side b [kg/s]; negative when b is
+  // upstream. Each side's gas temperature is its own.
+  double mass_flow(double CdA_m2, double p_a_Pa, double T_a_K, double p_b_Pa, double T_b_K,
+                   double R_J_kgK) const {
+    if (p_a_Pa >= p_b_Pa)
+      return CdA_m2 * p_a_Pa / std::sqrt(R_J_kgK * T_a_K) * psi(p_b_Pa / p_a_Pa);
+    return -CdA_m2 * p_b_Pa / std::sqrt(R_J_kgK * T_b_K) * psi(p_a_Pa / p_b_Pa);
+  }
+
+ private:
+  double psi_exact(double pi) const {
+    // Pi^((g+1)/g) = Pi^(1/g) * Pi: one pow instead of two.
+    const double a = std::pow(pi, 1.0 / gamma_);
+    return std::sqrt(std::max(0.0, 2.0 * gamma_ / (gamma_ - 1.0) * (a * a - a * pi)));
+  }
+
+  double gamma_ = 1.4, pi_linear_ = 0.98, pi_crit_ = 0.5, psi_crit_ = 0.0, psi_linear_ = 0.0;
+};
+
+// Incompressible restriction (Eriksson & Nielsen 2014, eq. 7.8):
+//   mdot = sqrt(p_up dp / (H T_up)), linear below dp_linear so that the
+// slope stays finite at dp = 0. Signed, positive from a to b.
+inline double restriction_flow(double H, double dp_linear_Pa, double p_a_Pa, double T_a_K,
+                               double p_b_Pa, double T_b_K) {
+  const double dp = p_a_Pa - p_b_Pa;
+  const double p_up = dp >= 0.0 ? p_a_Pa : p_b_Pa;
+  const double T_up = dp >= 0.0 ? T_a_K : T_b_K;
+  const double adp = std::abs(dp);
+  const double mdot = adp >= dp_linear_Pa ? std::sqrt(p_up * adp / (H * T_up))
+                                          : std::sqrt(p_up / (H * T_up * dp_linear_Pa)) * adp;
+  return dp >= 0.0 ? mdot : -mdot;
+}
+
+// Temperature derivative of a well-mixed adiabatic volume of mass m at T,
+// from its net mass flow dm and net enthalpy flow dH (inflows at their own
+// temperature, outflows at T): d(m cv T)/dt = dH  =>  dT = (dH - cv T dm)/(m cv).
+inline double volume_dT(double m_kg, double T_K, double dm_kg_s, double dH_W, double cv_J_kgK) {
+  return (dH_W - cv_J_kgK * T_K * dm_kg_s) / (m_kg * cv_J_kgK);
+}
+
+// First-order actuator towards a setpoint clipped to its range.
+inline double actuator_rate(double position, double command, double lo, double hi, double tau_s) {
+  return (std::clamp(command, lo, hi) - position) / tau_s;
+}
+
+// An event indicator for a window [open, close] of the 4*pi (720 CAD)
+// cycle: cos((theta - centre)/2) - cos(half_width/2) is positive exactly
+// inside the window, so it rises through zero at `open` and falls at
+// `close`, once each per cycle, smooth and with no wrap-around jump. (Any
+// periodic indicator crosses zero twice per cycle; pairing the two crossings
+// with two real events leaves no spurious ones.)
+inline double window_indicator(double theta_rad, double open_rad, double close_rad) {
+  if (!(close_rad > open_rad)) return -1.0;  // an empty window never opens
+  const double centre = 0.5 * (open_rad + close_rad), half_width = 0.5 * (close_rad - open_rad);
+  return std::cos(0.5 * (theta_rad - centre)) - std::cos(0.5 * half_width);
+}
+
+}  // namespace hilsim::models::engine

@@ -1,0 +1,57 @@
+#include "hilsim/models/engine/crankshaft.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace hilsim::models::engine {
+
+namespace {
+constexpr double kRpm = std::numbers::pi / 30.0;  // rad/s per rpm
+}  // namespace
+
+CrankshaftParameters CrankshaftParameters::read(const ParameterSet& p) {
+  CrankshaftParameters c;
+  c.free_running = p.get("crankshaft.free_running", 0, 1) != 0.0;
+  c.inertia_kgm2 = p.get("crankshaft.inertia_kgm2", 1e-3, 100);
+  c.dyno_tau_s = p.get("crankshaft.dyno_tau_s", 1e-3, 10);
+  c.speed0_rpm = p.get("crankshaft.speed0_rpm", 100, 10000);
+  c.theta0_deg = p.get("crankshaft.theta0_deg", 0, 720);
+  return c;
+}
+
+Crankshaft::Crankshaft(std::string name, const CrankshaftParameters& params, std::size_t cylinders)
+    : name_(std::move(name)),
+      p_(params),
+      states_{{"theta", "rad"}, {"omega", "rad/s"}},
+      inputs_{{"speed_setpoint", "rpm"}, {"load_torque", "N m"}, {"tau_friction", "N m"}},
+      outputs_{{"theta", "rad"}, {"theta_deg", "deg"}, {"omega", "rad/s"}, {"speed_rpm", "rpm"}} {
+  for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"tau_ind_" + std::to_string(c), "N m"});
+}
+
+void Crankshaft::initial_state(std::span<double> x) const {
+  x[theta] = p_.theta0_deg * std::numbers::pi / 180.0;
+  x[omega] = p_.speed0_rpm * kRpm;
+}
+
+void Crankshaft::derivatives(double, std::span<const double> x, std::span<const double> u,
+                             std::span<double> dx) const {
+  dx[theta] = x[omega];
+  if (p_.free_running) {
+    double tau = -u[tau_friction] - u[load_torque];
+    for (std::size_t i = tau_ind_first; i < u.size(); ++i) tau += u[i];
+    dx[omega] = tau / p_.inertia_kgm2;
+  } else {
+    dx[omega] = (u[speed_setpoint] * kRpm - x[omega]) / p_.dyno_tau_s;
+  }
+}
+
+void Crankshaft::outputs(double, std::span<const double> x, std::span<const double>,
+                         std::span<double> y) const {
+  y[y_theta] = x[theta];
+  const double deg = std::fmod(x[theta] * 180.0 / std::numbers::pi, 720.0);
+  y[y_theta_deg] = deg < 0.0 ? deg + 720.0 : deg;
+  y[y_omega] = x[omega];
+  y[y_speed_rpm] = x[omega] / kRpm;
+}
+
+}  // namespace hilsim::models::engine

@@ -1,0 +1,394 @@
+#include "hilsim/models/engine/cylinder.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace hilsim::models::engine {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kCycle_rad = 4.0 * kPi;  // one four-stroke cycle, 720 CAD
+constexpr double kDeg = kPi / 180.0;
+
+// Angle on the cylinder's own cycle, in [0, 4 pi): 0 = firing TDC.
+double cycle_angle(double theta_rad) {
+  double a = std::fmod(theta_rad, kCycle_rad);
+  return a < 0.0 ? a + kCycle_rad : a;
+}
+
+// The same angle in (-2 pi, 2 pi]: combustion straddles firing TDC.
+double around_firing_tdc(double theta_mod_rad) {
+  return theta_mod_rad > 2.0 * kPi ? theta_mod_rad - kCycle_rad : theta_mod_rad;
+}
+
+}  // namespace
+
+CylinderParameters CylinderParameters::read(const ParameterSet& p) {
+  CylinderParameters c;
+  c.fresh = {p.get("gas.R_J_kgK", 200, 400), p.get("gas.gamma_fresh", 1.1, 1.67)};
+  c.burned = {c.fresh.R_J_kgK, p.get("gas.gamma_burned", 1.1, 1.67)};
+  c.lhv_J_kg = p.get("fuel.lhv_J_kg", 1e7, 1e8);
+  c.afr_stoich = p.get("fuel.afr_stoich", 1, 30);
+  c.bore_m = p.get("geometry.bore_m", 0.01, 0.5);
+  c.stroke_m = p.get("geometry.stroke_m", 0.01, 0.5);
+  c.rod_m = p.get("geometry.rod_m", 0.02, 1.0);
+  c.compression_ratio = p.get("geometry.compression_ratio", 4, 25);
+  c.p_crankcase_Pa = p.get("geometry.p_crankcase_Pa", 0, 1e6);
+  for (auto [v, key] : {std::pair{&c.intake, "valves.intake"}, std::pair{&c.exhaust, "valves.exhaust"}}) {
+    std::string k(key);
+    v->count = static_cast<int>(p.get(k + ".count", 1, 4));
+    v->diameter_m = p.get(k + ".diameter_m", 0.005, 0.1);
+    v->lift_max_m = p.get(k + ".lift_max_m", 0.001, 0.03);
+    v->open_deg = p.get(k + ".open_deg", 0, 720);
+    v->close_deg = p.get(k + ".close_deg", v->open_deg + 1, 720);
+  }
+  c.cd_zero_lift = p.get("valves.cd_zero_lift", 0.1, 1.0);
+  c.cd_slope_per_l_over_d = p.get("valves.cd_slope_per_l_over_d", -3, 0);
+  c.psi_linear_above = p.get("valves.psi_linear_above", 0.9, 0.9999);
+  c.wiebe_a = p.get("combustion.wiebe_a", 1, 10);
+  c.wiebe_m = p.get("combustion.wiebe_m", 0, 5);
+  c.burn_duration_deg = p.get("combustion.burn_duration_deg", 10, 120);
+  c.ignition_delay_deg = p.get("combustion.ignition_delay_deg", 0, 30);
+  c.combustion_efficiency = p.get("combustion.efficiency", 0.5, 1.0);
+  c.woschni_c1_gas_exchange = p.get("heat_transfer.woschni_c1_gas_exchange", 0, 20);
+  c.woschni_c1_closed = p.get("heat_transfer.woschni_c1_closed", 0, 20);
+  c.woschni_c2_m_sK = p.get("heat_transfer.woschni_c2_m_sK", 0, 0.1);
+  c.woschni_scale = p.get("heat_transfer.woschni_scale", 0, 5);
+  c.T_head_K = p.get("heat_transfer.T_head_K", 250, 1000);
+  c.T_liner_K = p.get("heat_transfer.T_liner_K", 250, 1000);
+  c.T_piston_K = p.get("heat_transfer.T_piston_K", 250, 1000);
+  c.injector_flow_kg_s = p.get("injection.injector_flow_kg_s", 1e-4, 0.1);
+  c.soi_deg = p.get("injection.soi_deg", 0, 720);
+  c.film_fraction = p.get("injection.film_fraction", 0, 1);
+  c.film_tau_s = p.get("injection.film_tau_s", 1e-3, 10);
+  c.port_volume_m3 = p.get("injection.port_volume_m3", 1e-6, 1e-2);
+  c.peak_pressure_sample_deg = p.get("combustion.peak_pressure_sample_deg", 0, 60);
+  c.init_p_Pa = p.get("cylinder_init.p_Pa", 1e4, 1e7);
+  c.init_T_K = p.get("cylinder_init.T_K", 200, 3000);
+  c.init_residual_fraction = p.get("cylinder_init.residual_fraction", 0, 1);
+  return c;
+}
+
+double CylinderParameters::displacement_m3() const {
+  return kPi / 4.0 * bore_m * bore_m * stroke_m;
+}
+
+Cylinder::Cylinder(std::string name, const CylinderParameters& params, double phase_deg,
+                   double theta0_crank_deg)
+    : name_(std::move(name)),
+      p_(params),
+      theta0_rad_((theta0_crank_deg - phase_deg) * kDeg),
+      piston_area_m2_(kPi / 4.0 * params.bore_m * params.bore_m),
+      crank_radius_m_(params.stroke_m / 2.0),
+      V_clearance_m3_(params.displacement_m3() / (params.compression_ratio - 1.0)),
+      V_displaced_m3_(params.displacement_m3()),
+      intake_orifice_(params.fresh.gamma, params.psi_linear_above),
+      exhaust_orifice_(params.burned.gamma, params.psi_linear_above),
+      states_{{{"theta", "rad"}, {"m_air", "kg"}, {"m_fuel", "kg"}, {"m_burned", "kg"}, {"U", "J"},
+               {"m_film", "kg"}, {"m_vapour", "kg"}, {"m_iv", "kg"}, {"H_iv", "J"}, {"m_ev", "kg"},
+               {"H_ev", "J"}, {"F_ev", "kg"}, {"J_ind", "N m s"}, {"m_inj", "kg"}, {"W", "J"}, {"W_bdc", "J"},
+               {"m_fb", "kg"}, {"m_fb_bdc", "kg"}, {"imep_net", "Pa"}, {"imep_gross", "Pa"},
+               {"eta_ig", "1"}, {"p_ivc", "Pa"}, {"V_ivc", "m3"}, {"T_ivc", "K"},
+               {"lambda_trapped", "1"}, {"m_trapped", "kg"}, {"p_peak", "Pa"}}},
+      inputs_{{{"p_im", "Pa"}, {"T_im", "K"}, {"p_em", "Pa"}, {"T_em", "K"}, {"F_em", "1"},
+               {"omega", "rad/s"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"spark_adv", "deg"},
+               {"fuel_mass", "kg"}}},
+      outputs_{{{"p", "Pa"}, {"T", "K"}, {"V", "m3"}, {"theta_deg", "deg"}, {"x_burned", "1"},
+                {"mdot_iv", "kg/s", "m_iv"}, {"m_iv", "kg"}, {"Hdot_iv", "W", "H_iv"}, {"H_iv", "J"},
+                {"mdot_ev", "kg/s", "m_ev"}, {"m_ev", "kg"}, {"Hdot_ev", "W", "H_ev"}, {"H_ev", "J"},
+                {"Fdot_ev", "kg/s", "F_ev"}, {"F_ev", "kg"}, {"tau_ind", "N m", "J_ind"},
+                {"J_ind", "N m s"}, {"imep_net", "Pa"}, {"imep_gross", "Pa"}, {"eta_ig", "1"},
+                {"lambda_trapped", "1"}, {"m_trapped", "kg"}, {"p_peak", "Pa"}, {"m_total", "kg"}, {"m_injected", "kg"}}} {}
+
+// V = V_c + A_p (r + l - s),  s = r cos(theta) + sqrt(l^2 - r^2 sin^2(theta))
+// (Heywood eq. 2.4-2.5).
+double Cylinder::volume_m3(double theta_rad) const {
+  const double r = crank_radius_m_, l = p_.rod_m, sn = std::sin(theta_rad);
+  const double s = r * std::cos(theta_rad) + std::sqrt(l * l - r * r * sn * sn);
+  return V_clearance_m3_ + piston_area_m2_ * (r + l - s);
+}
+
+// Cosine bump between opening and closing, shifted by the cam phaser.
+double Cylinder::valve_lift_m(const CylinderParameters::Valve& v, double theta_mod_rad,
+                              double shift_deg) const {
+  const double open = (v.open_deg + shift_deg) * kDeg, close = (v.close_deg + shift_deg) * kDeg;
+  const double xi = (theta_mod_rad - open) / (close - open);
+  if (xi <= 0.0 || xi >= 1.0) return 0.0;
+  return v.lift_max_m * 0.5 * (1.0 - std::cos(2.0 * kPi * xi));
+}
+
+double Cylinder::soc_deg(std::span<const double> u) const {
+  return -u[spark_adv] + p_.ignition_delay_deg;
+}
+
+double Cylinder::injection_duration_rad(std::span<const double> u) const {
+  // At most 90 % of a cycle: the injector must close once per cycle.
+  const double duration = std::max(0.0, u[fuel_mass]) / p_.injector_flow_kg_s * std::abs(u[omega]);
+  return std::min(duration, 0.9 * kCycle_rad);
+}
+
+struct Cylinder::Flows {
+  double m, cv, T, p, V, dV_dtheta, theta_mod;
+  double y_air, y_fuel, y_burned;          // mass fractions of the charge
+  double mdot_iv, Hdot_iv;                 // intake manifold side: + into the cylinder
+  double mdot_ev, Hdot_ev, Fdot_ev;        // exhaust manifold side: + out of the cylinder
+  double dm_air, dm_fuel, dm_burned, dH;   // what the valves do to the charge
+  double vapour_in, fuel_backflow;         // port vapour carried in / fuel pushed back
+  double tau_ind;
+};
+
+Cylinder::Flows Cylinder::evaluate(std::span<const double> x, std::span<const double> u) const {
+  Flows f{};
+  const double R = p_.fresh.R_J_kgK;
+  f.theta_mod = cycle_angle(x[theta]);
+  f.m = x[m_air] + x[m_fuel] + x[m_burned];
+  f.y_air = x[m_air] / f.m;
+  f.y_fuel = x[m_fuel] / f.m;
+  f.y_burned = x[m_burned] / f.m;
+  f.cv = (f.y_air + f.y_fuel) * p_.fresh.cv_J_kgK() + f.y_burned * p_.burned.cv_J_kgK();
+  const double cp = f.cv + R;
+  f.T = x[U] / (f.m * f.cv);
+  f.V = volume_m3(x[theta]);
+  f.p = f.m * R * f.T / f.V;
+  // dV/dtheta = A_p r sin(theta) (1 + r cos(theta) / sqrt(l^2 - r^2 sin^2(theta)))
+  const double r = crank_radius_m_, l = p_.rod_m, sn = std::sin(x[theta]), cs = std::cos(x[theta]);
+  f.dV_dtheta = piston_area_m2_ * r * sn * (1.0 + r * cs / std::sqrt(l * l - r * r * sn * sn));
+  // Piston-pin torque (p - p_crankcase) dV/dtheta (engine-model.md, Kinematics).
+  f.tau_ind = (f.p - p_.p_crankcase_Pa) * f.dV_dtheta;
+
+  // Valves: curtain area pi D L per valve, Cd falling linearly with L/D.
+  auto effective_area = [&](const CylinderParameters::Valve& v, double lift_m) {
+    const double cd = p_.cd_zero_lift + p_.cd_slope_per_l_over_d * lift_m / v.diameter_m;
+    return v.count * cd * kPi * v.diameter_m * lift_m;
+  };
+  // Intake: the intake cam advances (opens earlier), the exhaust cam retards.
+  const double L_in = valve_lift_m(p_.intake, f.theta_mod, -u[cam_in]);
+  const double L_ex = valve_lift_m(p_.exhaust, f.theta_mod, u[cam_ex]);
+  if (L_in > 0.0) {
+    const double mdot = intake_orifice_.mass_flow(effective_area(p_.intake, L_in), u[p_im], u[T_im],
+                                                  f.p, f.T, R);
+    if (mdot >= 0.0) {
+      // Manifold air in, carrying the port vapour at the port's concentration.
+      const double m_port_air = u[p_im] * p_.port_volume_m3 / (R * u[T_im]);
+      f.vapour_in = mdot * x[m_vapour] / (m_port_air + x[m_vapour]);
+      f.mdot_iv = mdot;
+      f.Hdot_iv = p_.fresh.cp_J_kgK() * u[T_im] * mdot;
+      f.dm_air += mdot;
+      f.dm_fuel += f.vapour_in;
+      f.dH += p_.fresh.cp_J_kgK() * u[T_im] * (mdot + f.vapour_in);
+    } else {
+      // Backflow: air and burned gas to the manifold, fuel back to the port.
+      const double out = -mdot;
+      f.fuel_backflow = f.y_fuel * out;
+      f.mdot_iv = -(f.y_air + f.y_burned) * out;
+      f.Hdot_iv = cp * f.T * f.mdot_iv;
+      f.dm_air -= f.y_air * out;
+      f.dm_fuel -= f.fuel_backflow;
+      f.dm_burned -= f.y_burned * out;
+      f.dH -= cp * f.T * out;
+    }
+  }
+  if (L_ex > 0.0) {
+    const double mdot = exhaust_orifice_.mass_flow(effective_area(p_.exhaust, L_ex), f.p, f.T, u[p_em],
+                                                   u[T_em], R);
+    if (mdot >= 0.0) {
+      f.mdot_ev = mdot;
+      f.Hdot_ev = cp * f.T * mdot;
+      // Fuel-equivalent flow: unburned fuel plus the fuel share of burned gas.
+      f.Fdot_ev = (f.y_fuel + f.y_burned / (1.0 + p_.afr_stoich)) * mdot;
+      f.dm_air -= f.y_air * mdot;
+      f.dm_fuel -= f.y_fuel * mdot;
+      f.dm_burned -= f.y_burned * mdot;
+      f.dH -= f.Hdot_ev;
+    } else {
+      // Exhaust backflow: burned gas and excess air of the manifold's lambda.
+      const double in = -mdot;
+      const double burned_share = std::clamp(u[F_em] * (1.0 + p_.afr_stoich), 0.0, 1.0);
+      f.mdot_ev = mdot;
+      f.Hdot_ev = -p_.burned.cp_J_kgK() * u[T_em] * in;
+      f.Fdot_ev = -burned_share / (1.0 + p_.afr_stoich) * in;
+      f.dm_burned += burned_share * in;
+      f.dm_air += (1.0 - burned_share) * in;
+      f.dH -= f.Hdot_ev;
+    }
+  }
+  return f;
+}
+
+void Cylinder::initial_state(std::span<double> x) const {
+  std::fill(x.begin(), x.end(), 0.0);
+  const double R = p_.fresh.R_J_kgK;
+  x[theta] = theta0_rad_;
+  const double V = volume_m3(theta0_rad_);
+  const double m = p_.init_p_Pa * V / (R * p_.init_T_K);
+  // A premixed stoichiometric charge with residual gas.
+  x[m_burned] = p_.init_residual_fraction * m;
+  x[m_fuel] = (m - x[m_burned]) / (1.0 + p_.afr_stoich);
+  x[m_air] = m - x[m_burned] - x[m_fuel];
+  const double cv = (1.0 - p_.init_residual_fraction) * p_.fresh.cv_J_kgK() +
+                    p_.init_residual_fraction * p_.burned.cv_J_kgK();
+  x[U] = m * cv * p_.init_T_K;
+  x[p_ivc] = p_.init_p_Pa;
+  x[V_ivc] = volume_m3(p_.intake.close_deg * kDeg);
+  x[T_ivc] = p_.init_T_K;
+  x[lambda_trapped] = 1.0;
+  x[m_trapped] = m;
+  x[p_peak] = p_.init_p_Pa;
+}
+
+void Cylinder::derivatives(double, std::span<const double> x, std::span<const double> u,
+                          std::span<double> dx) const {
+  rates(evaluate(x, u), x, u, dx);
+}
+
+void Cylinder::outputs(double, std::span<const double> x, std::span<const double> u,
+                      std::span<double> y) const {
+  signals(evaluate(x, u), x, y);
+}
+
+void Cylinder::outputs_and_derivatives(double, std::span<const double> x, std::span<const double> u,
+                                      std::span<double> y, std::span<double> dx) const {
+  const Flows f = evaluate(x, u);
+  signals(f, x, y);
+  rates(f, x, u, dx);
+}
+
+void Cylinder::rates(const Flows& f, std::span<const double> x, std::span<const double> u,
+                    std::span<double> dx) const {
+  const double w = u[omega];  // rad/s
+  std::fill(dx.begin(), dx.end(), 0.0);
+  dx[theta] = w;
+  const double dV_dt = f.dV_dtheta * w;
+
+  // Wiebe combustion, x_b = 1 - exp(-a phi^(m+1)), phi = (theta - theta_soc)/dtheta.
+  // Burning the fuel still unburned at rate (dx_b/dtheta)/(1 - x_b) =
+  // a (m+1)/dtheta phi^m is the same curve with no state sampled at spark.
+  const double theta_c = around_firing_tdc(f.theta_mod);
+  const double soc_rad = soc_deg(u) * kDeg, burn_rad = p_.burn_duration_deg * kDeg;
+  const double phi = (theta_c - soc_rad) / burn_rad;
+  double mdot_burn = 0.0;
+  if (phi > 0.0 && phi < 1.0) {
+    const double burnable = std::min(x[m_fuel], x[m_air] / p_.afr_stoich);  // oxygen-limited
+    mdot_burn = w * p_.wiebe_a * (p_.wiebe_m + 1.0) / burn_rad * std::pow(phi, p_.wiebe_m) *
+                std::max(0.0, burnable);
+  }
+  const double Q_comb = p_.combustion_efficiency * p_.lhv_J_kg * mdot_burn;
+
+  // Woschni (Heywood eq. 12.19): h = 3.26 B^-0.2 p[kPa]^0.8 T^-0.55 w^0.8,
+  // w = C1 Sp + C2 (V_d T_r / (p_r V_r)) (p - p_motored), reference at IVC.
+  const double Sp = p_.stroke_m * std::abs(w) / kPi;  // mean piston speed 2 S N / 60
+  const double evo_rad = p_.exhaust.open_deg * kDeg, ivc_rad = p_.intake.close_deg * kDeg;
+  const bool gas_exchange = f.theta_mod > evo_rad + u[cam_ex] * kDeg &&
+                            f.theta_mod < ivc_rad - u[cam_in] * kDeg;
+  double w_gas = (gas_exchange ? p_.woschni_c1_gas_exchange : p_.woschni_c1_closed) * Sp;
+  if (theta_c > soc_rad && theta_c < evo_rad) {
+    const double p_motored = x[p_ivc] * std::pow(x[V_ivc] / f.V, p_.fresh.gamma);
+    w_gas += p_.woschni_c2_m_sK * V_displaced_m3_ * x[T_ivc] / (x[p_ivc] * x[V_ivc]) *
+             std::max(0.0, f.p - p_motored);
+  }
+  const double h = p_.woschni_scale * 3.26 * std::pow(p_.bore_m, -0.2) *
+                   std::exp(0.8 * std::log(f.p * 1e-3 * std::max(w_gas, 1e-3)) - 0.55 * std::log(f.T));
+  const double A_liner = kPi * p_.bore_m * f.V / piston_area_m2_;
+  const double Q_wall = h * (piston_area_m2_ * (f.T - p_.T_head_K) + piston_area_m2_ * (f.T - p_.T_piston_K) +
+                             A_liner * (f.T - p_.T_liner_K));
+
+  // Port injection, x-tau wall film (Aquino; engine-model.md).
+  double mdot_inj = 0.0;
+  const double since_soi = cycle_angle(f.theta_mod - p_.soi_deg * kDeg);
+  if (since_soi < injection_duration_rad(u)) mdot_inj = p_.injector_flow_kg_s;
+  const double evaporation = x[m_film] / p_.film_tau_s;
+  dx[m_film] = p_.film_fraction * mdot_inj - evaporation;
+  dx[m_vapour] = (1.0 - p_.film_fraction) * mdot_inj + evaporation - f.vapour_in + f.fuel_backflow;
+
+  dx[m_air] = f.dm_air - p_.afr_stoich * mdot_burn;
+  dx[m_fuel] = f.dm_fuel - mdot_burn;
+  dx[m_burned] = f.dm_burned + (1.0 + p_.afr_stoich) * mdot_burn;
+  // First law: dU = dQ_comb - dQ_wall - p dV + sum h mdot.
+  dx[U] = Q_comb - Q_wall - f.p * dV_dt + f.dH;
+
+  dx[m_iv] = f.mdot_iv;
+  dx[H_iv] = f.Hdot_iv;
+  dx[m_ev] = f.mdot_ev;
+  dx[H_ev] = f.Hdot_ev;
+  dx[F_ev] = f.Fdot_ev;
+  dx[J_ind] = f.tau_ind;
+  dx[W] = f.p * dV_dt;
+  dx[m_fb] = mdot_burn;
+  dx[m_inj] = mdot_inj;
+}
+
+void Cylinder::signals(const Flows& f, std::span<const double> x, std::span<double> y) const {
+  y[y_p] = f.p;
+  y[y_T] = f.T;
+  y[y_V] = f.V;
+  y[y_theta_deg] = f.theta_mod / kDeg;
+  y[y_x_burned] = f.y_burned;
+  y[y_mdot_iv] = f.mdot_iv;
+  y[y_m_iv] = x[m_iv];
+  y[y_Hdot_iv] = f.Hdot_iv;
+  y[y_H_iv] = x[H_iv];
+  y[y_mdot_ev] = f.mdot_ev;
+  y[y_m_ev] = x[m_ev];
+  y[y_Hdot_ev] = f.Hdot_ev;
+  y[y_H_ev] = x[H_ev];
+  y[y_Fdot_ev] = f.Fdot_ev;
+  y[y_F_ev] = x[F_ev];
+  y[y_tau_ind] = f.tau_ind;
+  y[y_J_ind] = x[J_ind];
+  y[y_imep_net] = x[imep_net];
+  y[y_imep_gross] = x[imep_gross];
+  y[y_eta_ig] = x[eta_ig];
+  y[y_lambda_trapped] = x[lambda_trapped];
+  y[y_m_trapped] = x[m_trapped];
+  y[y_p_peak] = x[p_peak];
+  y[y_m_total] = f.m + x[m_film] + x[m_vapour];
+  y[y_m_injected] = x[m_inj];
+}
+
+void Cylinder::event_indicators(double, std::span<const double> x, std::span<const double> u,
+                                std::span<double> g) const {
+  const double th = x[theta];
+  auto window = [&](double open_deg, double close_deg) {
+    return window_indicator(th, open_deg * kDeg, close_deg * kDeg);
+  };
+  g[intake_open] = window(p_.intake.open_deg - u[cam_in], p_.intake.close_deg - u[cam_in]);
+  g[exhaust_open] = window(p_.exhaust.open_deg + u[cam_ex], p_.exhaust.close_deg + u[cam_ex]);
+  g[combustion] = window(soc_deg(u), soc_deg(u) + p_.burn_duration_deg);
+  g[injection] = window_indicator(th, p_.soi_deg * kDeg, p_.soi_deg * kDeg + injection_duration_rad(u));
+  g[power_stroke] = window(0.0, 180.0);
+  g[compression_stroke] = window(540.0, 720.0);
+  g[after_peak] = window(p_.peak_pressure_sample_deg, p_.exhaust.open_deg + u[cam_ex]);
+}
+
+void Cylinder::discrete_update(double, std::span<double> x, std::span<const double> u,
+                               std::span<const Crossing> crossed) const {
+  const bool at_ivc = crossed[intake_open] == Crossing::falling;
+  const bool at_peak = crossed[after_peak] == Crossing::rising;
+  const bool at_bdc_expansion = crossed[power_stroke] == Crossing::falling;
+  const bool at_bdc_compression = crossed[compression_stroke] == Crossing::rising;
+  if (!(at_ivc || at_peak || at_bdc_expansion || at_bdc_compression)) return;
+  const Flows f = evaluate(x, u);
+  if (at_ivc) {
+    x[p_ivc] = f.p;
+    x[V_ivc] = f.V;
+    x[T_ivc] = f.T;
+    x[lambda_trapped] = x[m_fuel] > 0.0 ? x[m_air] / (p_.afr_stoich * x[m_fuel]) : 0.0;
+    x[m_trapped] = f.m;
+  }
+  if (at_peak) x[p_peak] = f.p;
+  // Gross work: compression and expansion strokes (BDC 540 to BDC 180);
+  // net work: the whole cycle (BDC 540 to BDC 540).
+  if (at_bdc_expansion) {
+    const double work = x[W] - x[W_bdc], fuel = x[m_fb] - x[m_fb_bdc];
+    x[imep_gross] = work / V_displaced_m3_;
+    x[eta_ig] = fuel > 0.0 ? work / (fuel * p_.lhv_J_kg) : 0.0;
+  }
+  if (at_bdc_compression) {
+    x[imep_net] = (x[W] - x[W_bdc]) / V_displaced_m3_;
+    x[W_bdc] = x[W];
+    x[m_fb_bdc] = x[m_fb];
+  }
+}
+
+}  // namespace hilsim::models::engine

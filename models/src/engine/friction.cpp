@@ -1,0 +1,39 @@
+#include "hilsim/models/engine/friction.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace hilsim::models::engine {
+
+FrictionParameters FrictionParameters::read(const ParameterSet& p, double stroke_m, double displacement_m3) {
+  FrictionParameters f;
+  f.A_Pa = p.get("friction.A_Pa", 0, 5e5);
+  f.B = p.get("friction.B", 0, 0.1);
+  f.C_Pa_s_m = p.get("friction.C_Pa_s_m", 0, 1e5);
+  f.D_Pa_s2_m2 = p.get("friction.D_Pa_s2_m2", 0, 1e4);
+  f.stroke_m = stroke_m;
+  f.displacement_m3 = displacement_m3;
+  return f;
+}
+
+Friction::Friction(std::string name, const FrictionParameters& params, std::size_t cylinders)
+    : name_(std::move(name)),
+      p_(params),
+      cylinders_(cylinders),
+      inputs_{{"omega", "rad/s"}},
+      outputs_{{"tau_friction", "N m"}, {"fmep", "Pa"}} {
+  for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"p_peak_" + std::to_string(c), "Pa"});
+}
+
+void Friction::outputs(double, std::span<const double>, std::span<const double> u,
+                       std::span<double> y) const {
+  double p_max = 0.0;
+  for (std::size_t c = 0; c < cylinders_; ++c) p_max += u[p_peak_first + c];
+  p_max /= static_cast<double>(cylinders_);
+  const double Sp = p_.stroke_m * std::abs(u[omega]) / std::numbers::pi;  // 2 S N / 60
+  const double fmep = p_.A_Pa + p_.B * p_max + p_.C_Pa_s_m * Sp + p_.D_Pa_s2_m2 * Sp * Sp;
+  y[y_fmep] = fmep;
+  y[y_tau_friction] = fmep * p_.displacement_m3 / (4.0 * std::numbers::pi);
+}
+
+}  // namespace hilsim::models::engine

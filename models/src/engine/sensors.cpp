@@ -1,0 +1,100 @@
+#include "hilsim/models/engine/sensors.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "hilsim/models/engine/gas_dynamics.hpp"
+
+namespace hilsim::models::engine {
+
+SensorParameters SensorParameters::read(const ParameterSet& p) {
+  SensorParameters s;
+  s.lambda_delay_s = p.get("sensors.lambda_transport_delay_s", 1e-3, 1);
+  s.lambda_tau_s = p.get("sensors.lambda_tau_s", 1e-3, 1);
+  s.T_exhaust_tau_s = p.get("sensors.T_exhaust_tau_s", 1e-3, 10);
+  s.init_T_exhaust_K = p.get("airpath_init.T_exhaust_K", 250, 1500);
+  return s;
+}
+
+Sensors::Sensors(std::string name, const SensorParameters& params, std::size_t cylinders)
+    : name_(std::move(name)),
+      p_(params),
+      cylinders_(cylinders),
+      states_{{"lambda_d1", "1"}, {"lambda_d2", "1"}, {"lambda_d3", "1"}, {"lambda", "1"}, {"T_em", "K"},
+              {"E_brake", "J"}, {"E_brake_cycle_start", "J"}, {"torque_brake_avg", "N m"}},
+      inputs_{{"p_im", "Pa"}, {"T_im", "K"}, {"p_boost", "Pa"}, {"p_em", "Pa"}, {"T_em", "K"},
+              {"lambda_em", "1"}, {"mdot_c", "kg/s"}, {"omega_tc", "rad/s"}, {"throttle", "%"},
+              {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"omega", "rad/s"},
+              {"theta", "rad"}, {"tau_friction", "N m"}},
+      outputs_{{"map", "Pa"}, {"T_im", "K"}, {"boost", "Pa"}, {"p_em", "Pa"}, {"T_em", "K"},
+               {"maf", "kg/s"}, {"turbo_speed", "rpm"}, {"lambda", "1"}, {"throttle", "%"},
+               {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"engine_speed", "rpm"},
+               {"crank_angle", "deg"}, {"torque_ind", "N m"}, {"torque_brake", "N m"},
+               {"torque_brake_avg", "N m"}} {
+  for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"tau_ind_" + std::to_string(c), "N m"});
+}
+
+double Sensors::indicated_torque(std::span<const double> u) const {
+  double tau = 0.0;
+  for (std::size_t c = 0; c < cylinders_; ++c) tau += u[tau_ind_first + c];
+  return tau;
+}
+
+void Sensors::initial_state(std::span<double> x) const {
+  std::fill(x.begin(), x.end(), 0.0);
+  x[lambda_d1] = x[lambda_d2] = x[lambda_d3] = x[lambda_s] = 1.0;
+  x[T_em_s] = p_.init_T_exhaust_K;
+}
+
+void Sensors::derivatives(double, std::span<const double> x, std::span<const double> u,
+                          std::span<double> dx) const {
+  // Transport delay as three equal lags (an Erlang approximation), then
+  // the sensor's own first-order lag.
+  const double stage_tau = p_.lambda_delay_s / 3.0;
+  dx[lambda_d1] = (u[lambda_em] - x[lambda_d1]) / stage_tau;
+  dx[lambda_d2] = (x[lambda_d1] - x[lambda_d2]) / stage_tau;
+  dx[lambda_d3] = (x[lambda_d2] - x[lambda_d3]) / stage_tau;
+  dx[lambda_s] = (x[lambda_d3] - x[lambda_s]) / p_.lambda_tau_s;
+  dx[T_em_s] = (u[T_em] - x[T_em_s]) / p_.T_exhaust_tau_s;
+  dx[E_brake] = (indicated_torque(u) - u[tau_friction]) * u[omega];
+  dx[E_brake_cycle_start] = 0.0;
+  dx[torque_avg] = 0.0;
+}
+
+void Sensors::outputs(double, std::span<const double> x, std::span<const double> u,
+                      std::span<double> y) const {
+  constexpr double rpm_per_rad_s = 30.0 / std::numbers::pi;
+  y[y_map] = u[p_im];
+  y[y_T_im] = u[T_im];
+  y[y_boost] = u[p_boost];
+  y[y_p_em] = u[p_em];
+  y[y_T_em] = x[T_em_s];
+  y[y_maf] = u[mdot_c];
+  y[y_turbo_rpm] = u[omega_tc] * rpm_per_rad_s;
+  y[y_lambda] = x[lambda_s];
+  y[y_throttle] = u[throttle];
+  y[y_wastegate] = u[wastegate];
+  y[y_cam_in] = u[cam_in];
+  y[y_cam_ex] = u[cam_ex];
+  y[y_speed_rpm] = u[omega] * rpm_per_rad_s;
+  const double deg = std::fmod(u[theta] * 180.0 / std::numbers::pi, 720.0);
+  y[y_crank_deg] = deg < 0.0 ? deg + 720.0 : deg;
+  y[y_torque_ind] = indicated_torque(u);
+  y[y_torque_brake] = indicated_torque(u) - u[tau_friction];
+  y[y_torque_brake_avg] = x[torque_avg];
+}
+
+void Sensors::event_indicators(double, std::span<const double>, std::span<const double> u,
+                               std::span<double> g) const {
+  g[first_half_cycle] = window_indicator(u[theta], 0.0, 2.0 * std::numbers::pi);
+}
+
+void Sensors::discrete_update(double, std::span<double> x, std::span<const double>,
+                              std::span<const Crossing> crossed) const {
+  if (crossed[first_half_cycle] != Crossing::rising) return;
+  // Mean brake torque over the cycle just ended: brake work / 4 pi.
+  x[torque_avg] = (x[E_brake] - x[E_brake_cycle_start]) / (4.0 * std::numbers::pi);
+  x[E_brake_cycle_start] = x[E_brake];
+}
+
+}  // namespace hilsim::models::engine

@@ -1,0 +1,228 @@
+// The engine model against physics and the reference table of
+// docs/engine-model.md. Each operating point is a run config in configs/;
+// the test cell closes the fuel loop where lambda 1 is expected.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include "engine_test_cell.hpp"
+#include "hilsim/models/engine/engine_model.hpp"
+
+namespace hilsim::testing {
+namespace {
+
+const char* kPartLoad = "configs/engine_2500rpm.yaml";
+const char* kFullLoad = "configs/engine_full_load_3000rpm.yaml";
+
+TEST(EngineModel, ReportsTensOfStatesAndIndicatorsAndThePaperPartitions) {
+  EngineTestCell mono({.config = kPartLoad, .monolithic = true});
+  const auto& m = mono.system().partition_system(0);
+  EXPECT_GE(m.num_states(), 80u);
+  EXPECT_GE(m.num_event_indicators(), 30u);
+  EngineTestCell part({.config = kPartLoad});
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < part.system().num_partitions(); ++i) names.push_back(part.system().partition_name(i));
+  EXPECT_EQ(names, (std::vector<std::string>{"airpath", "cyl1", "cyl2", "cyl3", "cyl4"}));
+  std::size_t states = 0;
+  for (std::size_t i = 0; i < part.system().num_partitions(); ++i)
+    states += part.system().partition_system(i).num_states();
+  EXPECT_EQ(states, m.num_states());
+}
+
+// All gas in the engine, less what came in from ambient and the injectors,
+// plus what left to ambient, and the exchange still in transit between
+// partitions (sent by a cylinder, not yet absorbed by the airpath).
+double mass_balance_kg(const EngineTestCell& cell) {
+  double b = cell.value("airpath.m_total") - cell.value("airpath.m_from_ambient") +
+             cell.value("airpath.m_to_ambient");
+  double sent_iv = 0.0, sent_ev = 0.0;
+  for (int c = 1; c <= 4; ++c) {
+    const std::string cyl = "cyl" + std::to_string(c);
+    b += cell.value(cyl + ".m_total") - cell.value(cyl + ".m_injected");
+    sent_iv += cell.value(cyl + ".m_iv");
+    sent_ev += cell.value(cyl + ".m_ev");
+  }
+  return b - (sent_iv - cell.value("airpath.m_iv_absorbed")) + (sent_ev - cell.value("airpath.m_ev_absorbed"));
+}
+
+class MassConservation : public ::testing::TestWithParam<bool> {};
+
+TEST_P(MassConservation, OverAFullCycleToRoundOff) {
+  EngineTestCell cell({.config = kPartLoad, .monolithic = GetParam(), .lambda_target = 1.0});
+  cell.run(0.2);
+  const double before = mass_balance_kg(cell);
+  double throughput = -cell.value("airpath.m_from_ambient");
+  cell.run(0.048);  // one cycle at 2500 rpm
+  throughput += cell.value("airpath.m_from_ambient");
+  const double after = mass_balance_kg(cell);
+  EXPECT_GT(throughput, 3e-4);  // the engine breathes: ~0.5 g per cycle here
+  // Round-off only: 1e-9 of what flowed through in that cycle.
+  EXPECT_NEAR(after, before, 1e-9 * throughput) << "throughput " << throughput << " kg";
+}
+INSTANTIATE_TEST_SUITE_P(Layouts, MassConservation, ::testing::Values(true, false),
+                         [](const auto& info) { return info.param ? "monolithic" : "partitioned"; });
+
+TEST(EngineModel, MotoredCompressionIsPolytropicWithNBetween130And135) {
+  EngineTestCell cell({.config = kPartLoad, .monolithic = true});
+  for (int c = 1; c <= 4; ++c) cell.set_input("cyl" + std::to_string(c) + ".fuel_mass", 0.0);
+  cell.run(0.5);  // burned gas washes out
+  // log p against log V on cylinder 1's compression stroke, IVC+30 to 30 BTDC.
+  std::vector<double> lp, lv;
+  cell.run(0.05, [&] {
+    const double th = cell.value("cyl1.theta_deg");
+    if (th > 620.0 && th < 690.0) {
+      lp.push_back(std::log(cell.value("cyl1.p")));
+      lv.push_back(std::log(cell.value("cyl1.V")));
+    }
+  });
+  ASSERT_GT(lp.size(), 50u);
+  const double n = static_cast<double>(lp.size());
+  const double mx = std::accumulate(lv.begin(), lv.end(), 0.0) / n, my = std::accumulate(lp.begin(), lp.end(), 0.0) / n;
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t i = 0; i < lp.size(); ++i) sxy += (lv[i] - mx) * (lp[i] - my), sxx += (lv[i] - mx) * (lv[i] - mx);
+  const double polytropic_n = -sxy / sxx;
+  std::printf("motored compression, cylinder 1, 620-690 CAD: n = %.4f\n", polytropic_n);
+  EXPECT_GE(polytropic_n, 1.30);
+  EXPECT_LE(polytropic_n, 1.35);
+}
+
+TEST(EngineModel, PartLoadLandsInTheReferenceTable) {
+  EngineTestCell cell({.config = kPartLoad, .lambda_target = 1.0});
+  cell.run(2.0);
+  EXPECT_GE(cell.value("sensors.map"), 0.4e5);
+  EXPECT_LE(cell.value("sensors.map"), 0.6e5);
+  for (int c = 1; c <= 4; ++c) {
+    const std::string cyl = "cyl" + std::to_string(c);
+    EXPECT_GE(cell.value(cyl + ".eta_ig"), 0.35) << cyl;
+    EXPECT_LE(cell.value(cyl + ".eta_ig"), 0.40) << cyl;
+    EXPECT_NEAR(cell.value(cyl + ".lambda_trapped"), 1.0, 0.02) << cyl;
+  }
+  // The exhaust gas, mixed in the manifold and carried to the sensor,
+  // shows the same lambda the cylinders trapped.
+  EXPECT_NEAR(cell.value("sensors.lambda"), 1.0, 0.02);
+  EXPECT_GT(cell.value("sensors.torque_brake_avg"), 20.0);
+}
+
+TEST(EngineModel, FullLoadAt3000RpmLandsInTheReferenceTable) {
+  EngineTestCell cell({.config = kFullLoad, .lambda_target = 1.0});
+  cell.run(6.0);  // the turbo settles slowly
+  const double torque = cell.value("sensors.torque_brake_avg");
+  EXPECT_NEAR(torque, 300.0, 30.0);
+  EXPECT_GE(cell.value("sensors.map"), 1.7e5);
+  EXPECT_LE(cell.value("sensors.map"), 2.0e5);
+  EXPECT_GE(cell.value("sensors.turbo_speed"), 120e3);
+  EXPECT_LE(cell.value("sensors.turbo_speed"), 220e3);
+  // The thermocouple's reading: the gas itself pulsates by ~100 K in a cycle.
+  EXPECT_GE(cell.value("sensors.T_em"), 1100.0);
+  EXPECT_LE(cell.value("sensors.T_em"), 1250.0);
+  for (int c = 1; c <= 4; ++c) {
+    const std::string cyl = "cyl" + std::to_string(c);
+    EXPECT_GE(cell.value(cyl + ".eta_ig"), 0.35) << cyl;
+    EXPECT_LE(cell.value(cyl + ".eta_ig"), 0.40) << cyl;
+    EXPECT_GE(cell.value(cyl + ".p_peak"), 70e5) << cyl;
+    EXPECT_LE(cell.value(cyl + ".p_peak"), 110e5) << cyl;
+  }
+}
+
+TEST(EngineModel, ThrottleTipInRaisesMapAndTorqueWithPlausibleTimeConstants) {
+  EngineTestCell cell({.config = kPartLoad, .lambda_target = 1.0});
+  cell.run(1.5);
+  const double map0 = cell.value("sensors.map"), torque0 = cell.value("sensors.torque_brake_avg");
+  cell.set_input("airpath.throttle_cmd", 2.0 * cell.input("airpath.throttle_cmd"));
+  std::vector<double> t, map;
+  const double t_step = cell.time_s();
+  cell.run(1.0, [&] {
+    t.push_back(cell.time_s() - t_step);
+    map.push_back(cell.value("sensors.map"));
+  });
+  const double map1 = map.back(), torque1 = cell.value("sensors.torque_brake_avg");
+  EXPECT_GT(map1, 1.2 * map0);
+  EXPECT_GT(torque1, 1.2 * torque0);
+  // 63 % of the MAP rise: the throttle actuator (0.1 s) plus manifold filling.
+  std::size_t i = 0;
+  while (i < map.size() && map[i] < map0 + 0.63 * (map1 - map0)) ++i;
+  ASSERT_LT(i, map.size());
+  EXPECT_GT(t[i], 0.05);
+  EXPECT_LT(t[i], 0.4);
+}
+
+struct Trace {
+  std::vector<double> map, torque, lambda;
+};
+
+Trace two_cycles(const TestCellOptions& o) {
+  EngineTestCell cell(o);
+  cell.run(0.5);
+  Trace tr;
+  cell.run(0.096, [&] {
+    tr.map.push_back(cell.value("sensors.map"));
+    tr.torque.push_back(cell.value("sensors.torque_brake"));
+    tr.lambda.push_back(cell.value("airpath.lambda_em"));
+  });
+  return tr;
+}
+
+// Mean absolute difference relative to the reference's mean magnitude.
+double relative_error(const std::vector<double>& y, const std::vector<double>& ref) {
+  double d = 0.0, r = 0.0;
+  for (std::size_t i = 0; i < ref.size(); ++i) d += std::abs(y[i] - ref[i]), r += std::abs(ref[i]);
+  return d / r;
+}
+
+struct Errors {
+  double map, torque, lambda;
+};
+
+Errors against_monolithic(const TestCellOptions& partitioned) {
+  const Trace mono = two_cycles({.config = kPartLoad, .monolithic = true});
+  const Trace part = two_cycles(partitioned);
+  EXPECT_EQ(mono.map.size(), part.map.size());
+  const Errors e{relative_error(part.map, mono.map), relative_error(part.torque, mono.torque),
+                 relative_error(part.lambda, mono.lambda)};
+  std::printf("partitioned (%s) vs monolithic, 50 us, two cycles: MAP %.3f %%, torque %.3f %%, lambda %.3f %%\n",
+              partitioned.coupling == executive::Coupling::strict ? "strict" : "relaxed", 100 * e.map, 100 * e.torque,
+              100 * e.lambda);
+  EXPECT_GT(e.map, 0.0);  // two different computations, not one twice
+  return e;
+}
+
+// The paper's case 2 (Table 2): about 1 % or better on every signal. Strict
+// coupling with the cylinders first: the airpath reads this step's exchange.
+TEST(EngineModel, PartitionedStrictAgreesWithMonolithicAt50usWithinOnePercent) {
+  const Errors e = against_monolithic({.config = kPartLoad,
+                                       .coupling = executive::Coupling::strict,
+                                       .order = {"cyl1", "cyl2", "cyl3", "cyl4", "airpath"}});
+  EXPECT_LT(e.map, 0.01);
+  EXPECT_LT(e.torque, 0.01);
+  EXPECT_LT(e.lambda, 0.01);
+}
+
+// Relaxed: every signal one step old. The pulsating torque carries that
+// delay; the paper's relaxed case had 7.32 % on torque.
+TEST(EngineModel, PartitionedRelaxedAgreesWithMonolithicAt50us) {
+  const Errors e = against_monolithic({.config = kPartLoad});
+  EXPECT_LT(e.map, 0.01);
+  EXPECT_LT(e.lambda, 0.01);
+  EXPECT_LT(e.torque, 0.0732);
+}
+
+TEST(EngineModel, EveryCylinderEventIsLocatedEachCycle) {
+  EngineTestCell cell({.config = kPartLoad});
+  cell.run(0.1);
+  std::vector<std::uint64_t> before;
+  for (std::size_t i = 0; i < 5; ++i) before.push_back(cell.system().solver_stats(i).events_located);
+  cell.run(0.048);
+  for (std::size_t i = 1; i < 5; ++i) {
+    const auto events = cell.system().solver_stats(i).events_located - before[i];
+    // IVO, IVC, EVO, EVC, SOC, EOC, SOI, EOI, TDC, both BDCs, peak sample:
+    // 12 distinct angles; at EVO and TDC one window closes as another opens,
+    // located as one point or as two a rounding error apart.
+    EXPECT_GE(events, 12u) << cell.system().partition_name(i);
+    EXPECT_LE(events, 14u) << cell.system().partition_name(i);
+  }
+}
+
+}  // namespace
+}  // namespace hilsim::testing
