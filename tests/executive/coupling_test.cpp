@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "test_systems.hpp"
 #include "two_lags_exact.hpp"
 
 namespace hilsim::executive {
@@ -98,6 +99,47 @@ TEST(Coupling, RejectsBadOrderAndMissingInputs) {
   solvers::SolverSettings too_long{"euler", 2e-3};
   EXPECT_THROW(CoupledSystem(a, {{"lag1", too_long}, {"lag2", s}}, Coupling::strict, 1e-3, {{"lag1.u", 1}}),
                std::invalid_argument);
+}
+
+// A rate output with an integral crosses partitions as the integral's mean
+// rate over the step: the sink receives exactly what the source sent, one
+// step later under strict coupling and two under relaxed.
+class AveragedLink : public ::testing::TestWithParam<Coupling> {};
+
+TEST_P(AveragedLink, DeliversExactlyWhatWasSent) {
+  models::Model m;
+  m.components = {std::make_shared<testing::RateSource>(), std::make_shared<testing::Accumulator>()};
+  m.connections = {{"source.rate", "sink.u"}};
+  models::Assembly a = models::assemble(m, models::one_partition_per_component(m));
+  ASSERT_EQ(a.links.size(), 1u);
+  EXPECT_TRUE(a.links[0].average);
+  const double h = 0.01;
+  CoupledSystem sys(std::move(a), {{"source", {"rk4", h}}, {"sink", {"rk4", h}}}, GetParam(), h, {});
+  const int n = 200;
+  std::vector<double> sent_by_step;  // X(t_k), the source's integral
+  for (std::int64_t k = 0; k <= n; ++k) {
+    for (std::size_t i = 0; i < 2; ++i) sys.step(i, k);
+    sent_by_step.push_back(sys.outputs(0, k)[1]);
+  }
+  const int lag = GetParam() == Coupling::strict ? 1 : 2;
+  const double sent = sent_by_step[n - lag], received = sys.outputs(1, n)[0];
+  EXPECT_GT(sent, 1.0);
+  EXPECT_NEAR(received, sent, 1e-12);
+}
+INSTANTIATE_TEST_SUITE_P(Couplings, AveragedLink, ::testing::Values(Coupling::strict, Coupling::relaxed));
+
+TEST(AveragedLink, ASampledConnectionPassesTheRateItself) {
+  models::Model m;
+  m.components = {std::make_shared<testing::RateSource>(), std::make_shared<testing::Accumulator>()};
+  m.connections = {{"source.rate", "sink.u", true}};
+  models::Assembly a = models::assemble(m, models::one_partition_per_component(m));
+  EXPECT_FALSE(a.links[0].average);
+  CoupledSystem sys(std::move(a), {{"source", {"rk4", 0.01}}, {"sink", {"rk4", 0.01}}}, Coupling::relaxed, 0.01, {});
+  sys.step(0, 0);
+  sys.step(1, 0);
+  sys.step(0, 1);
+  sys.step(1, 1);
+  EXPECT_DOUBLE_EQ(sys.inputs(1)[0], 1.0 + std::sin(0.0));  // y_0, read in step 1
 }
 
 }  // namespace

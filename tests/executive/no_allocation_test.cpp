@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "engine_test_cell.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "two_lags_exact.hpp"
 
@@ -57,6 +58,32 @@ TEST(NoAllocation, PeriodicPathAllocatesNothingAfterStart) {
       EXPECT_GE(probe.at_first, 0);
       EXPECT_EQ(probe.at_last, probe.at_first) << "allocations inside the periodic path";
     }
+  }
+}
+
+// The engine: every component's derivatives, outputs, event indicators and
+// discrete updates (several events per cylinder in these 400 steps), and
+// the averaged exchange between partitions.
+TEST(NoAllocation, TheEnginePartitionsAllocateNothingWhileStepping) {
+  for (bool monolithic : {false, true}) {
+    testing::EngineTestCell cell({.config = "configs/engine_2500rpm.yaml", .monolithic = monolithic});
+    ExecutiveSettings s;
+    s.mode = Mode::afap;
+    s.steps = 400;
+    const std::size_t n = cell.system().num_partitions();
+    if (n == 1) {
+      s.workers = {{{-1, 0, false}, {0}}};
+    } else {
+      s.workers = {{{-1, 0, false}, {0, 1}}, {{-1, 0, false}, {2, 3, 4}}};
+    }
+    AllocationProbe probe(20, 399);
+    std::atomic<bool> stop{false};
+    RunResult r = Executive(cell.system(), s, {&probe}).run(stop);
+    ASSERT_EQ(r.steps_done, 400);
+    std::uint64_t events = 0;
+    for (std::size_t i = 0; i < n; ++i) events += cell.system().solver_stats(i).events_located;
+    EXPECT_GT(events, 8u);
+    EXPECT_EQ(probe.at_last, probe.at_first) << (monolithic ? "monolithic" : "partitioned");
   }
 }
 

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
+#include "test_systems.hpp"
 #include "two_lags_exact.hpp"
 
 namespace hilsim::models {
@@ -51,6 +54,40 @@ TEST(Catalog, TwoLagsReadsItsParameters) {
   ASSERT_EQ(m.components.size(), 2u);
   EXPECT_EQ(m.components[1]->name(), "lag2");
   EXPECT_THROW(make_model("no_such_model", p), AssemblyError);
+}
+
+TEST(Assembly, AnIntegralMustNameAnOutputOfTheSameComponent) {
+  // The source declares "rate" as the rate of "X"; a source whose rate
+  // names no output is a modelling error caught at assembly.
+  class BadRate final : public Subsystem {
+   public:
+    std::string_view name() const override { return "bad"; }
+    std::span<const Port> states() const override { return {}; }
+    std::span<const Port> inputs() const override { return {}; }
+    std::span<const Port> outputs() const override { return outputs_; }
+    bool has_direct_feedthrough() const override { return false; }
+    void initial_state(std::span<double>) const override {}
+    void derivatives(double, std::span<const double>, std::span<const double>, std::span<double>) const override {}
+    void outputs(double, std::span<const double>, std::span<const double>, std::span<double>) const override {}
+
+   private:
+    std::array<Port, 1> outputs_{{{"rate", "kg/s", "no_such_output"}}};
+  };
+  Model m;
+  m.components = {std::make_shared<BadRate>(), std::make_shared<testing::Accumulator>()};
+  m.connections = {{"bad.rate", "sink.u"}};
+  EXPECT_THROW(assemble(m, one_partition_per_component(m)), AssemblyError);
+  // Inside one partition the rate is wired directly; no integral is needed.
+  EXPECT_NO_THROW(assemble(m, single_partition(m, "mono")));
+}
+
+TEST(Assembly, AModelsOwnPartitioningIsItsPartitionedLayout) {
+  Model m = testing::two_lags_model(0.5);
+  EXPECT_EQ(partitioned(m).size(), 2u);
+  m.partitions = {{"both", {"lag1", "lag2"}}};
+  Assembly a = assemble(m, partitioned(m));
+  ASSERT_EQ(a.partitions.size(), 1u);
+  EXPECT_EQ(a.partitions[0].name, "both");
 }
 
 }  // namespace

@@ -76,26 +76,32 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         record_step(h);
         t = t_step_end;
       } else {
-        // Regula falsi on g_first over the step: redo the step to the
-        // estimate until the estimate lies past the crossing (at most a few
-        // tries, else the end of the step), so an event is never seen twice.
+        // Illinois regula falsi on g_first inside [lo, hi] (fractions of
+        // the step), each try a redone step from the step's start, until the
+        // bracket is 1e-3 of the step or after four tries. The update is then
+        // applied at hi, past the crossing, so an event is never seen twice.
         double lo = 0.0, g_lo = g_start_[first], hi = 1.0, g_hi = g_end_[first];
-        for (int tries = 0; tries < 4 && frac < hi; ++tries) {
+        int kept = 0;  // which end the last try replaced: -1 lo, +1 hi
+        for (int tries = 0; tries < 4 && hi - lo > 1e-3; ++tries) {
           std::copy(x_start_.begin(), x_start_.end(), x.begin());
           do_step(t, frac * h, u, x);
           system_.event_indicators(t + frac * h, x, u, g_end_);
-          if (side_of(g_end_[first]) != side_[first]) {
-            hi = frac;
-            break;
+          const double g = g_end_[first];
+          if (side_of(g) != side_[first]) {
+            hi = frac, g_hi = g;
+            if (kept == 1) g_lo *= 0.5;  // the same end moved twice: halve the other
+            kept = 1;
+          } else {
+            lo = frac, g_lo = g;
+            if (kept == -1) g_hi *= 0.5;
+            kept = -1;
           }
-          lo = frac;
-          g_lo = g_end_[first];
           frac = lo + (hi - lo) * g_lo / (g_lo - g_hi);
         }
-        if (hi == 1.0) {  // never got past it early: take the whole step
+        if (kept != 1 || hi == 1.0) {  // x is not at hi: step there again
           std::copy(x_start_.begin(), x_start_.end(), x.begin());
-          do_step(t, h, u, x);
-          system_.event_indicators(t + h, x, u, g_end_);
+          do_step(t, hi * h, u, x);
+          system_.event_indicators(t + hi * h, x, u, g_end_);
         }
         record_step(hi * h);
         t = hi == 1.0 ? t_step_end : t + hi * h;

@@ -5,7 +5,7 @@
 // Events: after each step the event indicators are compared with the side
 // of zero each was last on. A step in which some changed side is redone up
 // to the earliest crossing, located by linear interpolation of g over the
-// step (regula falsi, a few redone steps at most), the discrete update is
+// step (Illinois regula falsi, a few redone steps at most), the discrete update is
 // applied there once, and the rest of the step
 // follows. So each event costs one extra step, and events mean the same as
 // under a root-finding variable-step solver.
