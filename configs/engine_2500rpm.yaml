@@ -3,7 +3,7 @@
 # communication step, RK4, as fast as possible. Fuel is open loop, set for
 # lambda ~1 at this point (closed-loop fuel is the ECU's job).
 run:
-  duration_s: 1.0
+  duration_s: 0.6
   mode: afap
 model:
   name: engine
@@ -19,7 +19,7 @@ solver:
   method: rk4
   step_s: 50.0e-6
 trace:
-  every_n_steps: 4
+  every_n_steps: 2     # 100 us, 1.5 CAD: enough for the pressure trace
 inputs:
   airpath.throttle_cmd: 12.0       # %: MAP ~0.49 bar
   airpath.wastegate_cmd: 1.0       # open

@@ -28,3 +28,14 @@ def two_lags_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path
         check=True, capture_output=True, text=True,
     )
     return out
+
+
+@pytest.fixture(scope="session")
+def engine_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """0.2 s (four cycles) of the partitioned engine at 2500 rpm, as fast as possible."""
+    out = tmp_path_factory.mktemp("engine")
+    subprocess.run(
+        [hilsim, "run", ROOT / "configs/engine_2500rpm.yaml", "--duration", "0.2", "--out", out],
+        check=True, capture_output=True, text=True,
+    )
+    return out

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
+from .engine_plots import plot_engine
 from .plotting import plot_outputs, plot_timing
 from .run_folder import RunFolderError, load_report, load_trace
 from .summary import deadline_table
@@ -35,6 +36,14 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _engine_plots(args: argparse.Namespace) -> int:
+    out_dir = args.output or args.run_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = plot_engine(load_trace(args.run_dir), out_dir)
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ecu-stub", description=__doc__)
     p.add_argument("--version", action="version", version=f"ecu-stub {__version__}")
@@ -47,6 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("-o", "--output", type=Path, help="PNG path (default RUN_DIR/outputs.png)")
     pl.add_argument("-c", "--column", action="append", help="column to plot (repeatable)")
     pl.set_defaults(func=_plot)
+    ep = sub.add_parser("engine-plots",
+                        help="plot an engine run: p over crank angle, p-V, MAP and torque over two cycles")
+    ep.add_argument("run_dir", type=Path)
+    ep.add_argument("-o", "--output", type=Path, help="folder for the PNGs (default RUN_DIR)")
+    ep.set_defaults(func=_engine_plots)
     return p
 
 

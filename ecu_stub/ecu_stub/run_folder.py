@@ -29,6 +29,14 @@ class Trace:
                 return self.values[:, i]
         raise KeyError(f"no column {name!r}; columns are: {', '.join(self.columns)}")
 
+    def port(self, name: str) -> np.ndarray:
+        """Values of a component port ("cyl1.p") whichever partition holds it,
+        so the same code reads monolithic and partitioned runs."""
+        for i, c in enumerate(self.columns):
+            if c.split(" [")[0].split("/", 1)[-1] == name:
+                return self.values[:, i]
+        raise KeyError(f"no port {name!r} in this run")
+
 
 def load_report(folder: Path) -> dict:
     path = folder / "report.json"

@@ -91,6 +91,9 @@ TEST(EngineModel, MotoredCompressionIsPolytropicWithNBetween130And135) {
 TEST(EngineModel, PartLoadLandsInTheReferenceTable) {
   EngineTestCell cell({.config = kPartLoad, .lambda_target = 1.0});
   cell.run(2.0);
+  std::printf("part load, 2500 rpm: MAP %.3f bar, torque %.1f N m, eta_ig %.3f, lambda %.3f, T_em %.0f K\n",
+              cell.value("sensors.map") / 1e5, cell.value("sensors.torque_brake_avg"), cell.value("cyl1.eta_ig"),
+              cell.value("sensors.lambda"), cell.value("sensors.T_em"));
   EXPECT_GE(cell.value("sensors.map"), 0.4e5);
   EXPECT_LE(cell.value("sensors.map"), 0.6e5);
   for (int c = 1; c <= 4; ++c) {
@@ -109,6 +112,10 @@ TEST(EngineModel, FullLoadAt3000RpmLandsInTheReferenceTable) {
   EngineTestCell cell({.config = kFullLoad, .lambda_target = 1.0});
   cell.run(6.0);  // the turbo settles slowly
   const double torque = cell.value("sensors.torque_brake_avg");
+  std::printf("full load, 3000 rpm: torque %.1f N m, MAP %.3f bar, turbo %.0f rpm, T_em %.0f K, eta_ig %.3f, "
+              "p_peak %.1f bar\n",
+              torque, cell.value("sensors.map") / 1e5, cell.value("sensors.turbo_speed"), cell.value("sensors.T_em"),
+              cell.value("cyl1.eta_ig"), cell.value("cyl1.p_peak") / 1e5);
   EXPECT_NEAR(torque, 300.0, 30.0);
   EXPECT_GE(cell.value("sensors.map"), 1.7e5);
   EXPECT_LE(cell.value("sensors.map"), 2.0e5);
@@ -144,8 +151,28 @@ TEST(EngineModel, ThrottleTipInRaisesMapAndTorqueWithPlausibleTimeConstants) {
   std::size_t i = 0;
   while (i < map.size() && map[i] < map0 + 0.63 * (map1 - map0)) ++i;
   ASSERT_LT(i, map.size());
+  std::printf("tip-in, throttle x2: MAP %.3f -> %.3f bar (63 %% after %.0f ms), torque %.1f -> %.1f N m\n", map0 / 1e5,
+              map1 / 1e5, 1e3 * t[i], torque0, torque1);
   EXPECT_GT(t[i], 0.05);
   EXPECT_LT(t[i], 0.4);
+}
+
+// Free running: the crankshaft integrates the cylinders' torque (their
+// step mean across partitions) less friction and the load.
+TEST(EngineModel, FreeRunningEngineSpeedsUpUnloadedAndSlowsUnderLoad) {
+  for (bool loaded : {false, true}) {
+    EngineTestCell cell({.config = kPartLoad, .lambda_target = 1.0, .parameters = {{"crankshaft.free_running", 1.0}}});
+    cell.set_input("crankshaft.load_torque", loaded ? 150.0 : 0.0);
+    cell.run(0.1);
+    const double n0 = cell.value("sensors.engine_speed");
+    cell.run(0.3);
+    const double n1 = cell.value("sensors.engine_speed");
+    if (loaded) {
+      EXPECT_LT(n1, n0 - 50.0);
+    } else {
+      EXPECT_GT(n1, n0 + 50.0);
+    }
+  }
 }
 
 struct Trace {

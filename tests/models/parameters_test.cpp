@@ -34,5 +34,16 @@ TEST(ParameterSet, MissingAndUnusedAreErrors) {
   EXPECT_NE(msg.find("lag1.tua_s"), std::string::npos) << msg;
 }
 
+TEST(ParameterSet, AMissingParameterNamesTheMisspeltOneBesideIt) {
+  ParameterSet p("engine.yaml");
+  p.set("geometry.bore_mm", 0.0827, "engine.yaml:16:31");
+  p.set("geometry.stroke_m", 0.093, "engine.yaml:17:31");
+  const std::string msg = message_of([&] { p.get("geometry.bore_m", 0.01, 0.5); });
+  EXPECT_NE(msg.find("missing parameter 'geometry.bore_m'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("engine.yaml:16:31 has 'geometry.bore_mm'"), std::string::npos) << msg;
+  EXPECT_EQ(edit_distance("bore_m", "bore_mm"), 1u);
+  EXPECT_EQ(edit_distance("", "abc"), 3u);
+}
+
 }  // namespace
 }  // namespace hilsim::models

@@ -1,5 +1,7 @@
 #include "hilsim/config/yaml_schema.hpp"
 
+#include "hilsim/models/parameters.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -7,21 +9,6 @@
 namespace hilsim::config {
 
 namespace {
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
@@ -169,7 +156,7 @@ void Section::finish() const {
     std::vector<std::string> opts(known_.begin(), known_.end());
     std::string hint;
     for (const auto& o : opts)
-      if (edit_distance(k, o) <= 2) hint = " (did you mean '" + o + "'?)";
+      if (models::edit_distance(k, o) <= 2) hint = " (did you mean '" + o + "'?)";
     throw ConfigError(location(file_, kv.first.Mark()) + ": '" + key_path(k.c_str()) +
                       "': unknown key" + hint + "; expected one of: " + join(opts));
   }

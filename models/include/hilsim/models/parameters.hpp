@@ -46,4 +46,7 @@ class ParameterSet {
   std::map<std::string, Entry, std::less<>> entries_;
 };
 
+// Levenshtein distance between two names, for "did you mean" hints.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
 }  // namespace hilsim::models

@@ -1,0 +1,85 @@
+"""Plots of an engine run: cylinder pressure against crank angle, cylinder 1's
+p-V diagram, and MAP and brake torque over the last two engine cycles."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")  # files only, never a window
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .run_folder import RunFolderError, Trace  # noqa: E402
+
+CYCLE_RAD = 4 * math.pi  # one four-stroke cycle, 720 CAD
+CYLINDERS = ("cyl1", "cyl2", "cyl3", "cyl4")
+
+
+def last_cycles(trace: Trace, cycles: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of the last `cycles` whole engine cycles, and their crank angle in
+    degrees from the first one's start (0 = cylinder 1 firing TDC)."""
+    theta = trace.port("crankshaft.theta")
+    end = math.floor(theta[-1] / CYCLE_RAD) * CYCLE_RAD
+    start = end - cycles * CYCLE_RAD
+    if start < theta[0]:
+        raise RunFolderError(f"the run holds less than {cycles} whole engine cycles: run it longer")
+    rows = np.nonzero((theta >= start) & (theta <= end))[0]
+    return rows, np.degrees(theta[rows] - start)
+
+
+def plot_engine(trace: Trace, out_dir: Path) -> list[Path]:
+    """Writes engine_pressure.png, engine_pv.png and engine_map_torque.png."""
+    try:
+        trace.port("cyl1.p")
+    except KeyError:
+        raise RunFolderError("no cylinder pressure in this run: is it a run of the engine model?") from None
+    speed = float(np.mean(trace.port("sensors.engine_speed")))
+    paths = [out_dir / "engine_pressure.png", out_dir / "engine_pv.png", out_dir / "engine_map_torque.png"]
+    rows, deg = last_cycles(trace, 1)
+    point = f"{speed:.0f} rpm, MAP {np.mean(trace.port('sensors.map')[rows]) / 1e5:.2f} bar"
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for cyl in CYLINDERS:
+        ax.plot(deg, trace.port(f"{cyl}.p")[rows] / 1e5, label=cyl)
+    ax.set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC; firing order 1-3-4-2)")
+    ax.set_ylabel("cylinder pressure [bar]")
+    ax.set_xlim(0, 720)
+    ax.set_xticks(range(0, 721, 90))
+    ax.set_title(f"Cylinder pressure over one cycle, {point}")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(paths[0], dpi=100)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.loglog(trace.port("cyl1.V")[rows] * 1e3, trace.port("cyl1.p")[rows] / 1e5)
+    ax.set_xlabel("cylinder volume [L]")
+    ax.set_ylabel("cylinder pressure [bar]")
+    ax.set_title(f"p-V diagram, cylinder 1, {point}")
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(paths[1], dpi=100)
+    plt.close(fig)
+
+    rows, deg = last_cycles(trace, 2)
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    ax1.plot(deg, trace.port("sensors.map")[rows] / 1e5)
+    ax1.set_ylabel("MAP [bar]")
+    ax1.grid(True, alpha=0.3)
+    ax2.plot(deg, trace.port("sensors.torque_brake")[rows], label="instantaneous")
+    ax2.plot(deg, trace.port("sensors.torque_brake_avg")[rows], label="cycle average (held)")
+    ax2.set_ylabel("brake torque [N m]")
+    ax2.set_xlabel("crank angle [deg]")
+    ax2.set_xlim(0, 1440)
+    ax2.set_xticks(range(0, 1441, 180))
+    ax2.grid(True, alpha=0.3)
+    ax2.legend()
+    ax1.set_title(f"MAP and brake torque over two cycles, {speed:.0f} rpm")
+    fig.tight_layout()
+    fig.savefig(paths[2], dpi=100)
+    plt.close(fig)
+    return paths
