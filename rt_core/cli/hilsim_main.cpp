@@ -62,9 +62,14 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   settings.stop_after_n = static_cast<std::uint64_t>(cfg.stop_after_n);
   executive::Executive exec(system, settings, {&trace});
 
+  std::size_t states = 0, indicators = 0;
+  for (std::size_t i = 0; i < system.num_partitions(); ++i) {
+    states += system.partition_system(i).num_states();
+    indicators += system.partition_system(i).num_event_indicators();
+  }
   std::cout << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
-            << "  model " << cfg.model_name << " (" << cfg.layout << "), " << system.num_partitions()
-            << " partition(s), coupling " << (cfg.coupling == executive::Coupling::strict ? "strict" : "relaxed")
+            << "  model " << cfg.model_name << " (" << cfg.layout << "): " << states << " states, " << indicators
+            << " event indicators, " << system.num_partitions() << " partition(s), coupling " << (cfg.coupling == executive::Coupling::strict ? "strict" : "relaxed")
             << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
             << "  mode " << (cfg.mode == executive::Mode::realtime ? "realtime" : "as fast as possible");
   if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor;
