@@ -9,6 +9,14 @@ namespace {
 std::string qualified(const Subsystem& s, const Port& p) {
   return std::string(s.name()) + "." + p.name;
 }
+
+// The port under its qualified name, everything else kept.
+Port qualified_port(const Subsystem& s, const Port& p) {
+  Port q = p;
+  q.name = qualified(s, p);
+  if (!p.integral.empty()) q.integral = std::string(s.name()) + "." + p.integral;
+  return q;
+}
 }  // namespace
 
 Diagram::Diagram(std::string name,
@@ -22,8 +30,8 @@ Diagram::Diagram(std::string name,
     nu += s->num_inputs();
     ny += s->num_outputs();
     num_g_ += s->num_event_indicators();
-    for (const Port& p : s->states()) states_.push_back({qualified(*s, p), p.unit});
-    for (const Port& p : s->outputs()) outputs_.push_back({qualified(*s, p), p.unit});
+    for (const Port& p : s->states()) states_.push_back(qualified_port(*s, p));
+    for (const Port& p : s->outputs()) outputs_.push_back(qualified_port(*s, p));
   }
 
   // Resolve every component input: a wire, else a new diagram input.
@@ -52,8 +60,7 @@ Diagram::Diagram(std::string name,
         sources_[in] = Source{true, fed_by[in]};
       } else {
         sources_[in] = Source{false, inputs_.size()};
-        const Port& port = p.system->inputs()[j];
-        inputs_.push_back({qualified(*p.system, port), port.unit});
+        inputs_.push_back(qualified_port(*p.system, p.system->inputs()[j]));
       }
     }
   }

@@ -124,8 +124,42 @@ TEST_F(RunConfigTest, UnknownPartitionsAndExternalInputsAreErrors) {
 
 TEST_F(RunConfigTest, SolverStepLongerThanCommunicationStepNamesThePartition) {
   std::string msg = error_of(config("", "partitions:\n  lag2: {step_s: 0.01}\n"));
-  EXPECT_NE(msg.find("'partitions.lag2'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'partitions.lag2.step_s'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("longer than executive.communication_step_s"), std::string::npos) << msg;
+}
+
+TEST_F(RunConfigTest, BadSolverSettingsNameThePartitionAndKey) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"lag2: {step_s: 0.0}", "'partitions.lag2.step_s'"},
+      {"lag2: {method: cvode_bdf, rtol: 0.0}", "'partitions.lag2.rtol'"},
+      {"lag2: {method: cvode_bdf, atol: -1e-6}", "'partitions.lag2.atol'"},
+      {"lag2: {method: cvode_bdf, max_order: 6}", "'partitions.lag2.max_order'"},
+      {"lag2: {method: cvode_adams, max_steps: 0}", "'partitions.lag2.max_steps'"},
+      {"lag2: {method: linearly_implicit_euler, jacobian_refresh: 0}", "'partitions.lag2.jacobian_refresh'"},
+      {"lag2: {method: rk5}", "'partitions.lag2.method'"},
+  };
+  for (const auto& [yaml, key] : cases) {
+    const std::string msg = error_of(config("", std::string("partitions:\n  ") + yaml + "\n"));
+    EXPECT_NE(msg.find(key), std::string::npos) << yaml << " -> " << msg;
+    EXPECT_NE(msg.find("run.yaml:"), std::string::npos) << msg;
+  }
+  const std::string msg = error_of(config("", "partitions:\n  lag2: {method: rk5}\n"));
+  EXPECT_NE(msg.find("cvode_bdf"), std::string::npos) << msg;  // the choices are listed
+}
+
+TEST_F(RunConfigTest, SolverSettingsReachTheirPartition) {
+  RunConfig c = load_run_config(config(
+      "", "partitions:\n  lag2: {method: cvode_bdf, step_s: 0.001, rtol: 1e-6, atol: 1e-8, max_order: 3, "
+          "max_steps: 40}\n"));
+  ASSERT_EQ(c.partitions.size(), 2u);
+  const auto& s = c.partitions[1].solver;
+  EXPECT_EQ(c.partitions[1].name, "lag2");
+  EXPECT_EQ(s.method, "cvode_bdf");
+  EXPECT_DOUBLE_EQ(s.rtol, 1e-6);
+  EXPECT_DOUBLE_EQ(s.atol, 1e-8);
+  EXPECT_EQ(s.max_order, 3);
+  EXPECT_EQ(s.max_steps, 40);
+  EXPECT_EQ(c.partitions[0].solver.method, "rk4");  // the default
 }
 
 TEST_F(RunConfigTest, WorkersMapEveryPartitionOnceToAnExistingCpu) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <set>
 
+#include "test_systems.hpp"
 #include "two_lags_exact.hpp"
 
 namespace hilsim::executive {
@@ -156,6 +157,33 @@ TEST(Executive, StopAfterPolicyEndsTheRunAndSaysWhy) {
   EXPECT_EQ(r.steps_done, 7);  // steps 0..6 done, the run ended after step 6
   EXPECT_NE(r.end_reason.find("2 consecutive overruns"), std::string::npos) << r.end_reason;
   EXPECT_NE(r.end_reason.find("step 6"), std::string::npos) << r.end_reason;
+}
+
+// A partition whose solution escapes to infinity at t = 1 s, beside a
+// healthy one on another worker: the run ends there, saying which
+// partition failed, when, and with which CVODE flag; the observers have
+// seen every step before it.
+TEST(Executive, ASolverFailureEndsTheRunNamingPartitionTimeAndFlag) {
+  models::Model m;
+  m.components = {std::make_shared<testing::FiniteEscape>(),
+                  std::make_shared<models::FirstOrderLag>("lag", 0.5, 0.0)};
+  CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)),
+                    {{"escape", {"cvode_bdf", 0.05}}, {"lag", {"rk4", 0.01}}}, Coupling::relaxed, 0.05,
+                    {{"lag.u", 1.0}});
+  struct LastStep final : Observer {
+    void on_step_end(std::int64_t k, const CoupledSystem&) override { last = k; }
+    std::int64_t last = -1;
+  } seen;
+  std::atomic<bool> stop{false};
+  RunResult r = Executive(sys, settings(Mode::afap, 40, {{0}, {1}}), {&seen}).run(stop);
+  EXPECT_EQ(r.end, RunResult::End::solver_failed);
+  EXPECT_LT(r.steps_done, 40);
+  EXPECT_NEAR(r.sim_time_s, 1.0, 0.05 + 1e-9);
+  EXPECT_NE(r.end_reason.find("partition 'escape'"), std::string::npos) << r.end_reason;
+  EXPECT_NE(r.end_reason.find("at t = 0.95 s"), std::string::npos) << r.end_reason;
+  EXPECT_NE(r.end_reason.find("(flag -"), std::string::npos) << r.end_reason;
+  EXPECT_EQ(seen.last, r.steps_done - 1);
+  std::printf("end reason: %s\n", r.end_reason.c_str());
 }
 
 }  // namespace

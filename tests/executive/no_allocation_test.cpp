@@ -62,11 +62,16 @@ TEST(NoAllocation, PeriodicPathAllocatesNothingAfterStart) {
 }
 
 // The engine: every component's derivatives, outputs, event indicators and
-// discrete updates (several events per cylinder in these 400 steps), and
-// the averaged exchange between partitions.
-TEST(NoAllocation, TheEnginePartitionsAllocateNothingWhileStepping) {
+// discrete updates (several events per cylinder in these 400 steps), the
+// averaged exchange between partitions, and each solver: RK4 and Euler
+// with event location, the linearly implicit method's Jacobians and LU,
+// CVODE's steps, root returns and re-initialisations.
+class EngineNoAllocation : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EngineNoAllocation, TheEnginePartitionsAllocateNothingWhileStepping) {
   for (bool monolithic : {false, true}) {
-    testing::EngineTestCell cell({.config = "configs/engine_2500rpm.yaml", .monolithic = monolithic});
+    testing::EngineTestCell cell(
+        {.config = "configs/engine_2500rpm.yaml", .monolithic = monolithic, .solver = {GetParam(), 50e-6}});
     ExecutiveSettings s;
     s.mode = Mode::afap;
     s.steps = 400;
@@ -86,6 +91,9 @@ TEST(NoAllocation, TheEnginePartitionsAllocateNothingWhileStepping) {
     EXPECT_EQ(probe.at_last, probe.at_first) << (monolithic ? "monolithic" : "partitioned");
   }
 }
+INSTANTIATE_TEST_SUITE_P(Solvers, EngineNoAllocation,
+                         ::testing::Values("rk4", "euler", "linearly_implicit_euler", "cvode_bdf", "cvode_adams"),
+                         [](const auto& info) { return std::string(info.param); });
 
 }  // namespace
 }  // namespace hilsim::executive

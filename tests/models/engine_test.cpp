@@ -235,6 +235,53 @@ TEST(EngineModel, PartitionedRelaxedAgreesWithMonolithicAt50us) {
   EXPECT_LT(e.torque, 0.0732);
 }
 
+// MAP over the second 0.1 s (after the start transient), sampled every
+// `sample_s` of simulated time.
+std::vector<double> map_trace(const TestCellOptions& o, double sample_s) {
+  EngineTestCell cell(o);
+  std::vector<double> map;
+  const auto every = std::llround(sample_s / o.communication_step_s);
+  cell.run(0.2, [&] {
+    const auto k = std::llround(cell.time_s() / o.communication_step_s);
+    if (cell.time_s() >= 0.1 && k % every == 0) map.push_back(cell.value("sensors.map"));
+  });
+  return map;
+}
+
+// CVODE (BDF, the paper's variable-step counterpart) on the engine at a
+// 500 us communication step: every valve, combustion and injection event is
+// a root it stops on, and monolithic its MAP matches the RK4 50 us reference.
+TEST(EngineModel, AnEventDenseRunWithCvodeCompletesAndReportsItsEvents) {
+  solvers::SolverSettings cvode{"cvode_bdf", 500e-6};
+  cvode.rtol = 1e-5;
+  cvode.atol = 1e-5;
+  const TestCellOptions partitioned{.config = kPartLoad, .communication_step_s = 500e-6, .solver = cvode};
+  EngineTestCell cell(partitioned);
+  cell.run(0.2);
+  for (std::size_t i = 1; i < 5; ++i) {
+    const auto& st = cell.system().solver_stats(i);
+    // 0.2 s = 4.17 cycles of 12 events
+    EXPECT_GE(st.events_located, 48u) << cell.system().partition_name(i);
+    EXPECT_LE(st.events_located, 5 * 14u) << cell.system().partition_name(i);
+    EXPECT_GT(st.jacobian_evaluations, 0u);
+  }
+  const auto reference = map_trace({.config = kPartLoad, .monolithic = true}, 500e-6);
+  TestCellOptions monolithic = partitioned;
+  monolithic.monolithic = true;
+  const double solver_only = relative_error(map_trace(monolithic, 500e-6), reference);
+  const double with_coupling = relative_error(map_trace(partitioned, 500e-6), reference);
+  const auto& st = cell.system().solver_stats(1);
+  std::printf("CVODE BDF 1e-5, 500 us, vs monolithic RK4 50 us, MAP over 0.1-0.2 s: monolithic %.3f %%, "
+              "partitioned relaxed %.3f %%; cyl1: %llu steps, %llu RHS, %llu events, mean step %.1f us\n",
+              100 * solver_only, 100 * with_coupling, static_cast<unsigned long long>(st.steps),
+              static_cast<unsigned long long>(st.rhs_evaluations), static_cast<unsigned long long>(st.events_located),
+              1e6 * st.mean_step_s());
+  EXPECT_LT(solver_only, 0.003);  // the paper's 0.3 % on MAP
+  // Relaxed coupling at 500 us (7.5 CAD at 2500 rpm) costs far more than
+  // the solver; measured, not bounded here: issue 9's experiments.
+  EXPECT_GT(with_coupling, solver_only);
+}
+
 TEST(EngineModel, EveryCylinderEventIsLocatedEachCycle) {
   EngineTestCell cell({.config = kPartLoad});
   cell.run(0.1);

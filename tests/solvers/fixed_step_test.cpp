@@ -3,11 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <vector>
 
 #include "hilsim/models/first_order_lag.hpp"
-#include "test_systems.hpp"
 
 namespace hilsim::solvers {
 namespace {
@@ -51,33 +49,6 @@ TEST(FixedStep, AStepThatDividesTheIntervalIsKept) {
   integ->advance(0.0, 500e-6, u, x);
   EXPECT_EQ(integ->stats().steps, 10u);
 }
-
-class FixedStepEvents : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(FixedStepEvents, LocateACrossingInsideAStepAndApplyTheUpdateOnce) {
-  using testing::CrossingCounter;
-  CrossingCounter counter;
-  auto integ = make_integrator(counter, SolverSettings{GetParam(), 0.1});
-  std::vector<double> x(counter.num_states(), 0.0), u;
-  // Several communication steps, so crossings must also survive the
-  // boundaries between advance() calls.
-  for (int k = 0; k < 30; ++k) ASSERT_TRUE(integ->advance(0.1 * k, 0.1 * (k + 1), u, x).ok);
-  EXPECT_EQ(x[CrossingCounter::rising], 1.0);
-  EXPECT_EQ(x[CrossingCounter::falling], 1.0);
-  EXPECT_EQ(integ->stats().events_located, 2u);
-  // Applied past the method's own crossing by at most the location
-  // tolerance, 1e-3 of the 0.1 s step (g' <= 1 here). Euler's error in s
-  // moves its crossing away from pi/6; RK4's does not.
-  EXPECT_GE(x[CrossingCounter::g_rising], 0.0);
-  EXPECT_LE(x[CrossingCounter::g_rising], 1e-4);
-  if (std::string(GetParam()) == "rk4") {
-    EXPECT_GE(x[CrossingCounter::t_rising], std::numbers::pi / 6.0 - 1e-7);
-    EXPECT_LE(x[CrossingCounter::t_rising], std::numbers::pi / 6.0 + 1e-4);
-  } else {
-    EXPECT_NEAR(x[CrossingCounter::t_rising], std::numbers::pi / 6.0, 2e-2);
-  }
-}
-INSTANTIATE_TEST_SUITE_P(Methods, FixedStepEvents, ::testing::Values("euler", "rk4"));
 
 TEST(FixedStep, RejectsBadSettings) {
   models::FirstOrderLag lag("lag", 0.5, 0.0);

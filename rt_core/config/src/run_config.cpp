@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "hilsim/executive/rt_thread.hpp"
 #include "hilsim/solvers/integrator.hpp"
@@ -40,10 +41,24 @@ void flatten(const YAML::Node& node, const std::string& file, const std::string&
   }
 }
 
-solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& defaults) {
+// solver: or partitions.<name>: (over the solver: defaults). Every error
+// names the section and key: 'partitions.cyl1.rtol'.
+solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& defaults, double communication_step_s) {
   solvers::SolverSettings out = defaults;
   out.method = s.choice("method", defaults.method, solvers::known_methods());
   out.step_s = s.number("step_s", defaults.step_s, 1e-9, 10.0);
+  if (out.step_s > communication_step_s * (1 + 1e-12)) {
+    std::ostringstream msg;
+    msg << "is " << out.step_s << " s, longer than executive.communication_step_s (" << communication_step_s
+        << " s)";
+    s.fail("step_s", msg.str());
+  }
+  out.rtol = s.number("rtol", defaults.rtol, 1e-14, 1.0);
+  out.atol = s.number("atol", defaults.atol, 1e-20, 1e6);
+  out.max_order = static_cast<int>(s.integer("max_order", defaults.max_order, 0, 12));
+  if (out.method == "cvode_bdf" && out.max_order > 5) s.fail("max_order", "is above 5, CVODE's highest BDF order");
+  out.max_steps = s.integer("max_steps", defaults.max_steps, 1, 1'000'000'000);
+  out.jacobian_refresh = s.integer("jacobian_refresh", defaults.jacobian_refresh, 1, 1'000'000'000);
   s.finish();
   return out;
 }
@@ -153,7 +168,8 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   std::string order_where = ex.where("order");
   ex.finish();
 
-  solvers::SolverSettings defaults = read_solver(top.section("solver"), solvers::SolverSettings{});
+  solvers::SolverSettings defaults =
+      read_solver(top.section("solver"), solvers::SolverSettings{}, c.communication_step_s);
 
   // Build the model now: partition names are known only from the assembly.
   models::Model m;
@@ -182,12 +198,9 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
 
   Section parts = top.section("partitions");
   for (const auto& name : order) {
-    solvers::SolverSettings s = parts.has(name.c_str()) ? read_solver(parts.section(name.c_str()), defaults)
-                                                        : defaults;
-    if (s.step_s > c.communication_step_s * (1 + 1e-12))
-      (parts.has(name.c_str()) ? parts : top).fail(parts.has(name.c_str()) ? name.c_str() : "solver",
-                                                   "solver step_s is longer than executive.communication_step_s");
-    c.partitions.push_back({name, s});
+    c.partitions.push_back(
+        {name, parts.has(name.c_str()) ? read_solver(parts.section(name.c_str()), defaults, c.communication_step_s)
+                                       : defaults});
   }
   parts.finish();  // unknown partition names
 

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace hilsim::report {
@@ -77,6 +78,12 @@ json to_json(const RunRecord& r) {
     parts.push_back({{"name", r.system.partition_name(i)},
                      {"solver", c.partitions[i].solver.method},
                      {"solver_step_s", c.partitions[i].solver.step_s},
+                     {"solver_settings",
+                      {{"rtol", c.partitions[i].solver.rtol},
+                       {"atol", c.partitions[i].solver.atol},
+                       {"max_order", c.partitions[i].solver.max_order},
+                       {"max_steps", c.partitions[i].solver.max_steps},
+                       {"jacobian_refresh", c.partitions[i].solver.jacobian_refresh}}},
                      {"states", sys.num_states()},
                      {"inputs", sys.num_inputs()},
                      {"outputs_count", sys.num_outputs()},
@@ -147,6 +154,21 @@ void print_summary(std::ostream& out, const RunRecord& r) {
         out << "  " << std::left << std::setw(24) << (r.system.partition_name(i) + "/" + sys.outputs()[j].name)
             << std::right << std::setprecision(6) << std::setw(14) << y[j] << " " << sys.outputs()[j].unit << "\n";
     }
+  }
+  out << "Solvers:\n  " << std::left << std::setw(12) << "partition" << std::setw(25) << "method" << std::right
+      << std::setw(10) << "steps" << std::setw(11) << "RHS evals" << std::setw(10) << "Jacobians" << std::setw(8)
+      << "events" << std::setw(30) << "step min/mean/max [us]" << std::setw(22) << "err-test/conv fails"
+      << "\n";
+  for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
+    const auto& st = r.system.solver_stats(i);
+    std::ostringstream steps;
+    steps << std::setprecision(3) << st.min_step_s * 1e6 << " / " << st.mean_step_s() * 1e6 << " / "
+          << st.max_step_s * 1e6;
+    out << "  " << std::left << std::setw(12) << r.system.partition_name(i) << std::setw(25)
+        << r.config.partitions[i].solver.method << std::right << std::setw(10) << st.steps << std::setw(11)
+        << st.rhs_evaluations << std::setw(10) << st.jacobian_evaluations << std::setw(8) << st.events_located
+        << std::setw(30) << steps.str() << std::setw(22)
+        << (std::to_string(st.error_test_failures) + " / " + std::to_string(st.convergence_failures)) << "\n";
   }
   const double period_us = r.config.communication_step_s / r.config.realtime_factor * 1e6;
   for (std::size_t w = 0; w < res.workers.size(); ++w) {

@@ -9,31 +9,7 @@ FixedStepIntegrator::FixedStepIntegrator(const models::Subsystem& system,
                                          SolverSettings settings)
     : Integrator(system, std::move(settings)),
       g_start_(system.num_event_indicators()), g_end_(system.num_event_indicators()),
-      x_start_(system.num_states()), side_(system.num_event_indicators(), 0),
-      crossed_(system.num_event_indicators(), models::Crossing::none) {}
-
-namespace {
-signed char side_of(double g) { return g >= 0.0 ? 1 : -1; }
-}  // namespace
-
-bool FixedStepIntegrator::apply_crossings(double t_s, std::span<const double> u,
-                                          std::span<double> x) {
-  bool any = false;
-  for (std::size_t i = 0; i < side_.size(); ++i) {
-    const signed char now = side_of(g_end_[i]);
-    crossed_[i] = models::Crossing::none;
-    if (side_[i] != 0 && now != side_[i]) {
-      crossed_[i] = now > 0 ? models::Crossing::rising : models::Crossing::falling;
-      any = true;
-    }
-    side_[i] = now;
-  }
-  if (any) {
-    system_.discrete_update(t_s, x, u, crossed_);
-    ++stats_.events_located;
-  }
-  return any;
-}
+      x_start_(system.num_states()) {}
 
 StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
                                            std::span<const double> u,
@@ -43,11 +19,9 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
   const double span_s = t_end_s - t_s;
   const auto n = static_cast<long>(std::ceil(span_s / settings_.step_s - 1e-9));
   const double h_s = span_s / static_cast<double>(n);
-  const bool events = !side_.empty();
+  const bool events = num_indicators() > 0;
   if (events) {
-    // New inputs may have moved an indicator across zero at the boundary.
-    system_.event_indicators(t_s, x, u, g_end_);
-    apply_crossings(t_s, u, x);
+    apply_boundary_crossings(t_s, u, x);
     system_.event_indicators(t_s, x, u, g_start_);
   }
   for (long i = 0; i < n; ++i) {
@@ -66,8 +40,8 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
       // The earliest indicator to change side, by linear interpolation.
       std::size_t first = models::npos;
       double frac = 1.0;
-      for (std::size_t j = 0; j < side_.size(); ++j) {
-        if (side_[j] == 0 || side_of(g_end_[j]) == side_[j]) continue;
+      for (std::size_t j = 0; j < num_indicators(); ++j) {
+        if (!changed_side(j, g_end_[j])) continue;
         const double dg = g_start_[j] - g_end_[j];
         const double f = dg != 0.0 ? std::clamp(g_start_[j] / dg, 0.0, 1.0) : 1.0;
         if (first == models::npos || f < frac) first = j, frac = f;
@@ -87,7 +61,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
           do_step(t, frac * h, u, x);
           system_.event_indicators(t + frac * h, x, u, g_end_);
           const double g = g_end_[first];
-          if (side_of(g) != side_[first]) {
+          if (changed_side(first, g)) {
             hi = frac, g_hi = g;
             if (kept == 1) g_lo *= 0.5;  // the same end moved twice: halve the other
             kept = 1;
@@ -105,7 +79,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         }
         record_step(hi * h);
         t = hi == 1.0 ? t_step_end : t + hi * h;
-        apply_crossings(t, u, x);
+        apply_crossings(t, u, x, g_end_);
       }
       system_.event_indicators(t, x, u, g_start_);
     }

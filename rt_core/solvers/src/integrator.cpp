@@ -3,14 +3,48 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "hilsim/solvers/cvode_integrator.hpp"
 #include "hilsim/solvers/fixed_step.hpp"
+#include "hilsim/solvers/linearly_implicit.hpp"
 
 namespace hilsim::solvers {
 
-std::vector<std::string> known_methods() { return {"euler", "rk4"}; }
+std::vector<std::string> known_methods() {
+  return {"euler", "rk4", "linearly_implicit_euler", "cvode_bdf", "cvode_adams"};
+}
 
 Integrator::Integrator(const models::Subsystem& system, SolverSettings settings)
-    : system_(system), settings_(std::move(settings)) {}
+    : system_(system),
+      settings_(std::move(settings)),
+      side_(system.num_event_indicators(), 0),
+      crossed_(system.num_event_indicators(), models::Crossing::none),
+      g_boundary_(system.num_event_indicators()) {}
+
+bool Integrator::apply_crossings(double t_s, std::span<const double> u, std::span<double> x,
+                                 std::span<const double> g) {
+  bool any = false;
+  for (std::size_t i = 0; i < side_.size(); ++i) {
+    const signed char now = side_of(g[i]);
+    crossed_[i] = models::Crossing::none;
+    if (side_[i] != 0 && now != side_[i]) {
+      crossed_[i] = now > 0 ? models::Crossing::rising : models::Crossing::falling;
+      any = true;
+    }
+    side_[i] = now;
+  }
+  if (any) {
+    system_.discrete_update(t_s, x, u, crossed_);
+    ++stats_.events_located;
+    on_discrete_update();
+  }
+  return any;
+}
+
+bool Integrator::apply_boundary_crossings(double t_s, std::span<const double> u, std::span<double> x) {
+  if (side_.empty()) return false;
+  system_.event_indicators(t_s, x, u, g_boundary_);
+  return apply_crossings(t_s, u, x, g_boundary_);
+}
 
 StepResult Integrator::advance(double t_s, double t_end_s,
                                std::span<const double> u, std::span<double> x) {
@@ -38,8 +72,18 @@ void Integrator::record_step(double h_s) {
 std::unique_ptr<Integrator> make_integrator(const models::Subsystem& system,
                                             const SolverSettings& settings) {
   if (!(settings.step_s > 0.0)) throw std::invalid_argument("step_s must be > 0");
+  if (!(settings.rtol > 0.0)) throw std::invalid_argument("rtol must be > 0");
+  if (!(settings.atol > 0.0)) throw std::invalid_argument("atol must be > 0");
+  if (settings.max_order < 0) throw std::invalid_argument("max_order must be >= 0");
+  if (settings.max_steps < 1) throw std::invalid_argument("max_steps must be >= 1");
+  if (settings.jacobian_refresh < 1) throw std::invalid_argument("jacobian_refresh must be >= 1");
   if (settings.method == "euler") return std::make_unique<ExplicitEuler>(system, settings);
   if (settings.method == "rk4") return std::make_unique<RungeKutta4>(system, settings);
+  if (settings.method == "linearly_implicit_euler")
+    return std::make_unique<LinearlyImplicitEuler>(system, settings);
+  if (settings.method == "cvode_bdf") return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::bdf);
+  if (settings.method == "cvode_adams")
+    return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::adams);
   throw std::invalid_argument("unknown solver '" + settings.method + "'");
 }
 

@@ -24,6 +24,9 @@ struct Port {
   // step instead of a sample of the rate, so what one partition sends the
   // other receives exactly (mass and energy are conserved under coupling).
   std::string integral = {};
+  // For a state: its typical magnitude (FMI 2.0's `nominal`), which scales
+  // a solver's absolute tolerance and finite-difference increments.
+  double nominal = 1.0;
 };
 
 // Direction of an event indicator's zero crossing, as seen by a solver.

@@ -27,13 +27,7 @@ class FixedStepIntegrator : public Integrator {
                        std::span<double> x) = 0;
 
  private:
-  // Applies the discrete update at t_s for the indicators whose g_end_
-  // sits on the other side of zero than recorded; returns whether any did.
-  bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x);
-
   std::vector<double> g_start_, g_end_, x_start_;
-  std::vector<signed char> side_;  // +1: g >= 0, -1: g < 0, 0: not yet known
-  std::vector<models::Crossing> crossed_;
 };
 
 // x1 = x0 + h f(t0, x0)

@@ -16,7 +16,14 @@ namespace hilsim::solvers {
 
 struct SolverSettings {
   std::string method = "rk4";  // one of known_methods()
-  double step_s = 50e-6;       // fixed-step methods: integration step
+  double step_s = 50e-6;       // fixed step; for CVODE the longest internal step
+  // CVODE: relative tolerance, and absolute tolerance as a fraction of each
+  // state's nominal magnitude (Port::nominal).
+  double rtol = 1e-4;
+  double atol = 1e-4;
+  int max_order = 0;           // CVODE: highest order, 0 = the method's (BDF 5, Adams 12)
+  long max_steps = 500;        // CVODE: internal steps allowed in one communication step
+  long jacobian_refresh = 20;  // linearly implicit: steps between Jacobians (and after each event)
 };
 
 std::vector<std::string> known_methods();
@@ -69,12 +76,33 @@ class Integrator {
            std::span<double> dx);
   void record_step(double h_s);
 
+  // Event bookkeeping shared by the methods: the side of zero each
+  // indicator was last seen on (+1 for g >= 0, -1 below, 0 not yet).
+  std::size_t num_indicators() const { return side_.size(); }
+  bool changed_side(std::size_t i, double g) const { return side_[i] != 0 && side_of(g) != side_[i]; }
+  // Records the sides of g (the indicators at t), and where some changed
+  // side applies the discrete update there once and counts the event.
+  // Returns whether it did.
+  bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x, std::span<const double> g);
+  // The same at the start of an advance: new inputs may have moved an
+  // indicator across zero at the communication boundary.
+  bool apply_boundary_crossings(double t_s, std::span<const double> u, std::span<double> x);
+  // Called after each discrete update (a method may drop cached Jacobians).
+  virtual void on_discrete_update() {}
+
   const models::Subsystem& system_;
   SolverSettings settings_;
   SolverStats stats_;
+
+ private:
+  static signed char side_of(double g) { return g >= 0.0 ? 1 : -1; }
+  std::vector<signed char> side_;
+  std::vector<models::Crossing> crossed_;
+  std::vector<double> g_boundary_;
 };
 
-// Throws std::invalid_argument for an unknown method or a bad setting.
+// Throws std::invalid_argument for an unknown method or a bad setting,
+// naming the setting.
 std::unique_ptr<Integrator> make_integrator(const models::Subsystem& system,
                                             const SolverSettings& settings);
 

@@ -1,0 +1,98 @@
+// One suite over every solver: events mean the same whichever integrates,
+// and all agree on the seed paper's two lags.
+#include "hilsim/solvers/integrator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "hilsim/models/diagram.hpp"
+#include "hilsim/models/first_order_lag.hpp"
+#include "test_systems.hpp"
+#include "two_lags_exact.hpp"
+
+namespace hilsim::solvers {
+namespace {
+
+class EverySolver : public ::testing::TestWithParam<const char*> {
+ protected:
+  std::string method() const { return GetParam(); }
+  bool fixed_step() const { return method() == "euler" || method() == "rk4" || method() == "linearly_implicit_euler"; }
+  // Error level to expect from this method at a 0.1 s step / tolerance 1e-8.
+  double tolerance() const { return method() == "euler" || method() == "linearly_implicit_euler" ? 2e-2 : 1e-4; }
+};
+
+TEST_P(EverySolver, LocatesACrossingAndAppliesTheUpdateOnce) {
+  using testing::CrossingCounter;
+  CrossingCounter counter;
+  SolverSettings s{method(), 0.1};
+  s.rtol = 1e-8;
+  s.atol = 1e-10;
+  auto integ = make_integrator(counter, s);
+  std::vector<double> x(counter.num_states(), 0.0), u;
+  // Several communication steps, so crossings must also survive the
+  // boundaries between advance() calls.
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(integ->advance(0.1 * k, 0.1 * (k + 1), u, x).ok);
+  EXPECT_EQ(x[CrossingCounter::rising], 1.0);
+  EXPECT_EQ(x[CrossingCounter::falling], 1.0);
+  EXPECT_EQ(integ->stats().events_located, 2u);
+  // Applied at the method's own crossing or just past it: fixed step to
+  // 1e-3 of its 0.1 s step (g' <= 1), CVODE to its root tolerance.
+  EXPECT_GE(x[CrossingCounter::g_rising], 0.0);
+  EXPECT_LE(x[CrossingCounter::g_rising], 1e-4);
+  EXPECT_NEAR(x[CrossingCounter::t_rising], std::numbers::pi / 6.0, tolerance());
+}
+
+TEST_P(EverySolver, AgreesWithTheExactTwoLags) {
+  // U -> lag1 -> lag2, unit step, tau = 0.5 s, one diagram, to t = 2 s.
+  models::Model m = testing::two_lags_model(0.5);
+  models::Diagram d("lags", m.components, {{0, 0, 1, 0}});
+  SolverSettings s{method(), fixed_step() ? 1e-3 : 1e-2};
+  s.rtol = 1e-8;
+  s.atol = 1e-10;
+  auto integ = make_integrator(d, s);
+  std::vector<double> x(2, 0.0), u{1.0};
+  for (int k = 0; k < 200; ++k) ASSERT_TRUE(integ->advance(0.01 * k, 0.01 * (k + 1), u, x).ok);
+  const double tol = fixed_step() && method() != "rk4" ? 2e-3 : 1e-6;
+  EXPECT_NEAR(x[0], testing::lag1_exact(2.0, 0.5), tol);
+  EXPECT_NEAR(x[1], testing::lag2_exact(2.0, 0.5), tol);
+  EXPECT_GT(integ->stats().steps, 0u);
+  EXPECT_GE(integ->stats().rhs_evaluations, integ->stats().steps);
+  EXPECT_LE(integ->stats().max_step_s, s.step_s * (1 + 1e-12));
+  EXPECT_GT(integ->stats().min_step_s, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, EverySolver,
+                         ::testing::Values("euler", "rk4", "linearly_implicit_euler", "cvode_bdf", "cvode_adams"),
+                         [](const auto& info) { return std::string(info.param); });
+
+TEST(Solvers, KnownMethodsAreAllConstructible) {
+  models::FirstOrderLag lag("lag", 0.5, 0.0);
+  for (const auto& m : known_methods()) EXPECT_NO_THROW(make_integrator(lag, SolverSettings{m, 1e-3})) << m;
+}
+
+TEST(Solvers, BadSettingsAreRejectedNamingTheSetting) {
+  models::FirstOrderLag lag("lag", 0.5, 0.0);
+  auto message = [&](SolverSettings s) {
+    try {
+      make_integrator(lag, s);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({"rk5", 1e-3}).find("unknown solver 'rk5'"), std::string::npos);
+  EXPECT_NE(message({"rk4", 0.0}).find("step_s"), std::string::npos);
+  SolverSettings s{"cvode_bdf", 1e-3};
+  s.rtol = 0.0;
+  EXPECT_NE(message(s).find("rtol"), std::string::npos);
+  s.rtol = 1e-4;
+  s.atol = -1.0;
+  EXPECT_NE(message(s).find("atol"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hilsim::solvers
