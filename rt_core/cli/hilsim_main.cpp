@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -52,7 +53,8 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
 
   executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling,
                                   cfg.communication_step_s, cfg.inputs);
-  report::TraceRecorder trace(system, cfg.steps(), cfg.trace_every);
+  report::TraceRecorder trace(system, cfg.steps(), cfg.trace_every,
+                              std::llround(cfg.trace_start_s / cfg.communication_step_s));
   executive::ExecutiveSettings settings;
   settings.mode = cfg.mode;
   settings.realtime_factor = cfg.realtime_factor;

@@ -7,6 +7,8 @@ import math
 import subprocess
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -106,3 +108,17 @@ def test_report_has_one_entry_per_worker_with_its_partitions(two_lags_run: Path)
     for w in report["workers"]:
         assert w["execution"]["count"] == 2000
         assert w["wake_latency"]["count"] == 0  # afap
+
+
+def test_trace_start_and_decimation_shape_outputs_csv(hilsim: Path, tmp_path: Path) -> None:
+    (tmp_path / "params").mkdir()
+    (tmp_path / "params/two_lags.yaml").write_text((ROOT / "configs/params/two_lags.yaml").read_text())
+    cfg = tmp_path / "window.yaml"
+    cfg.write_text((ROOT / "configs/two_lags.yaml").read_text() + "trace:\n  start_s: 1.5\n  every_n_steps: 10\n")
+    r = run(hilsim, "run", cfg, "--mode", "afap", "--duration", "2", "--out", tmp_path / "out")
+    assert r.returncode == 0, r.stderr
+    rows = (tmp_path / "out/outputs.csv").read_text().splitlines()[1:]
+    times = [float(line.split(",")[0]) for line in rows]
+    assert times[0] == pytest.approx(1.5)
+    assert times[1] - times[0] == pytest.approx(0.01)
+    assert times[-1] == pytest.approx(1.99)

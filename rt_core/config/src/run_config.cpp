@@ -220,6 +220,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
 
   Section trace = top.section("trace");
   c.trace_every = trace.integer("every_n_steps", 1, 1, 1'000'000'000);
+  c.trace_start_s = trace.number("start_s", 0.0, 0.0, 1e6);
   trace.finish();
   top.finish();
 

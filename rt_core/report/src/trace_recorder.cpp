@@ -1,5 +1,6 @@
 #include "hilsim/report/trace_recorder.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -7,18 +8,18 @@
 namespace hilsim::report {
 
 TraceRecorder::TraceRecorder(const executive::CoupledSystem& system, std::int64_t steps,
-                             long every_n_steps)
-    : every_(every_n_steps), h_s_(system.communication_step_s()) {
+                             long every_n_steps, std::int64_t first_step)
+    : every_(every_n_steps), first_(first_step), h_s_(system.communication_step_s()) {
   for (std::size_t i = 0; i < system.num_partitions(); ++i)
     for (const auto& port : system.partition_system(i).outputs())
       columns_.push_back(system.partition_name(i) + "/" + port.name + " [" + port.unit + "]");
-  const auto capacity = static_cast<std::size_t>(steps / every_ + 1);
+  const auto capacity = static_cast<std::size_t>(std::max<std::int64_t>(steps - first_, 0) / every_ + 1);
   time_s_.resize(capacity);
   data_.resize(capacity * columns_.size());
 }
 
 void TraceRecorder::on_step_end(std::int64_t k, const executive::CoupledSystem& system) {
-  if (k % every_ != 0 || rows_ == time_s_.size()) return;
+  if (k < first_ || (k - first_) % every_ != 0 || rows_ == time_s_.size()) return;
   time_s_[rows_] = static_cast<double>(k) * h_s_;
   double* row = &data_[rows_ * columns_.size()];
   for (std::size_t i = 0; i < system.num_partitions(); ++i)

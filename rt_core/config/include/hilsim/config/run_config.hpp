@@ -51,6 +51,7 @@ struct RunConfig {
 
   // trace:
   long trace_every = 1;  // record outputs every N communication steps
+  double trace_start_s = 0.0;  // from this simulated time on
 
   models::Assembly assembly;
 

@@ -1,5 +1,5 @@
-// An observer that keeps every partition output every N steps in a buffer
-// sized before the run, and writes it as CSV afterwards.
+// An observer that keeps every partition output every N steps from a first
+// step on, in a buffer sized before the run, and writes it as CSV afterwards.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +12,8 @@ namespace hilsim::report {
 
 class TraceRecorder final : public executive::Observer {
  public:
-  TraceRecorder(const executive::CoupledSystem& system, std::int64_t steps, long every_n_steps);
+  TraceRecorder(const executive::CoupledSystem& system, std::int64_t steps, long every_n_steps,
+                std::int64_t first_step = 0);
 
   void on_step_end(std::int64_t k, const executive::CoupledSystem& system) override;
 
@@ -27,6 +28,7 @@ class TraceRecorder final : public executive::Observer {
 
  private:
   long every_;
+  std::int64_t first_;
   double h_s_;
   std::vector<std::string> columns_;
   std::vector<double> time_s_, data_;
