@@ -76,6 +76,23 @@ TEST(Executive, RealTimePacesToTheWallClock) {
   EXPECT_EQ(r.workers[1].steps.size(), 50u);
 }
 
+// The wall time ends when the last worker finishes, not when the main
+// thread's status loop (which looks every 250 ms) notices: a run of a few
+// microseconds of work must not report a quarter of a second.
+TEST(Executive, WallTimeEndsWithTheLastWorkerNotTheStatusLoop) {
+  std::atomic<bool> stop{false};
+  auto sys = two_lags(1e-3);
+  int calls = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult r = Executive(sys, settings(Mode::afap, 20, {{0}, {1}})).run(stop, [&](const Progress&) { ++calls; });
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.steps_done, 20);
+  EXPECT_GT(r.wall_time_s, 0.0);
+  EXPECT_LE(r.wall_time_s, elapsed_s);
+  EXPECT_LT(r.wall_time_s, 0.2);
+  EXPECT_LT(elapsed_s, 0.2);  // and run() returns as soon as the workers are done
+}
+
 TEST(Executive, StopFlagEndsTheRunEarly) {
   std::atomic<bool> stop{true};
   auto sys = two_lags(1e-3);

@@ -83,7 +83,17 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   }
   std::vector<std::thread> threads;
   for (std::size_t w = 0; w < settings_.workers.size(); ++w)
-    threads.emplace_back([this, w, &stop, &result] { worker(w, stop, result); });
+    threads.emplace_back([this, w, &stop, &result] {
+      worker(w, stop, result);
+      // Off the periodic path: the worker is done.
+      const std::int64_t end = now_ns();
+      std::int64_t seen = end_ns_.load();
+      while (seen < end && !end_ns_.compare_exchange_weak(seen, end)) {
+      }
+      std::lock_guard<std::mutex> lock(done_mutex_);
+      ++workers_done_;
+      done_cv_.notify_all();
+    });
 
   // Start all workers together, one period after the last finished its
   // set-up, so that set-up costs do not land in step 0.
@@ -94,13 +104,17 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
 
   if (progress) {
     const std::int64_t last = settings_.steps - 1;
+    std::unique_lock<std::mutex> lock(done_mutex_);
     while (!abort_.load() && system_.published_step() < last && !stop.load()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      if (done_cv_.wait_for(lock, std::chrono::milliseconds(250), [&] { return workers_done_ == threads.size(); }))
+        break;
       std::uint64_t overruns = 0;
       for (const auto& o : overruns_live_) overruns += o.load(std::memory_order_relaxed);
+      lock.unlock();  // a finishing worker must not wait for the status line
       progress({static_cast<double>(std::max<std::int64_t>(system_.published_step() + 1, 0)) *
                     system_.communication_step_s(),
                 static_cast<double>(now_ns() - t0) / kNsPerS, overruns});
+      lock.lock();
     }
   }
   for (auto& t : threads) t.join();
@@ -109,7 +123,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   // a failed step published its outputs but did not integrate.
   result.steps_done = std::min(std::max<std::int64_t>(system_.published_step() + 1, 0), failed_step_.load());
   result.sim_time_s = static_cast<double>(result.steps_done) * system_.communication_step_s();
-  result.wall_time_s = static_cast<double>(now_ns() - t0) / kNsPerS;
+  result.wall_time_s = static_cast<double>(end_ns_.load() - t0) / kNsPerS;
   return result;
 }
 

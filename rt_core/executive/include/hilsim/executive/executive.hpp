@@ -8,8 +8,10 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -118,6 +120,12 @@ class Executive {
   std::atomic<int> end_claimed_{0};
   std::atomic<std::int64_t> failed_step_{INT64_MAX};  // first step a solver failed
   std::vector<std::atomic<std::uint64_t>> overruns_live_;  // for progress
+  // When the last worker finished (the run's wall time ends there, not when
+  // the main thread notices), and a signal for the status loop.
+  std::atomic<std::int64_t> end_ns_{0};
+  std::mutex done_mutex_;
+  std::condition_variable done_cv_;
+  std::size_t workers_done_ = 0;
 };
 
 }  // namespace hilsim::executive

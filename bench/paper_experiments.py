@@ -1,0 +1,495 @@
+#!/usr/bin/env python3
+"""The seed paper's experiments on this project's engine model, measured.
+
+Ben Khaled et al., "Multicore simulation of powertrains using weakly synchronized
+model partitioning", E-COSM 2012: section 4.2 (figures 3-4) and section 5.5. Every
+figure comes from runs of build/hilsim made by this script (as fast as possible
+unless stated), read back from their report.json and outputs.csv; the paper's
+numbers are printed beside them. Writes its section of bench/results.md (between
+the paper-experiments markers) and PNGs under bench/figures/.
+
+Usage: bench/paper_experiments.py [--only 1,2,3,4,5,rt] [--rt-seconds 60] [--repeats 3] [--no-write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import yaml
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "ecu_stub"))
+from ecu_stub.run_folder import Trace, load_trace  # noqa: E402
+from wake_latency_vs_cyclictest import run_cyclictest  # noqa: E402
+
+HILSIM = ROOT / "build/hilsim"
+FIGURES = ROOT / "bench/figures"
+RESULTS = ROOT / "bench/results.md"
+BEGIN, END = "<!-- paper-experiments:begin -->", "<!-- paper-experiments:end -->"
+ENGINE_POINT = ROOT / "configs/engine_2500rpm.yaml"  # 2500 rpm part load, the paper's speed
+CYCLE_S = 0.048  # one engine cycle at 2500 rpm
+CYLINDERS_FIRST = ["cyl1", "cyl2", "cyl3", "cyl4", "airpath"]
+
+
+@dataclass
+class Run:
+    report: dict
+    trace: Trace
+
+    @property
+    def wall_s(self) -> float:
+        return float(self.report["wall_time_s"])
+
+    def solver(self, partition: str) -> dict:
+        return next(p["solver_stats"] for p in self.report["partitions"] if p["name"] == partition)
+
+
+def run(config: dict, tmp: Path, name: str) -> Run:
+    """Runs hilsim on `config` and reads its run folder back."""
+    cfg, out = tmp / f"{name}.yaml", tmp / name
+    cfg.write_text(yaml.safe_dump(config))
+    r = subprocess.run([HILSIM, "run", cfg, "--out", out], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"hilsim run {name} failed ({r.returncode}):\n{r.stdout[-2000:]}\n{r.stderr}")
+    return Run(json.loads((out / "report.json").read_text()), load_trace(out))
+
+
+def engine_config(*, layout: str = "partitioned", h: float = 50e-6, coupling: str = "relaxed",
+                  solver: dict | None = None, workers: list | None = None, order: list | None = None,
+                  duration: float = 0.5, trace_start: float | None = None, mode: str = "afap") -> dict:
+    """A run of the engine at the part-load point; the trace holds only t >= trace_start (none by default:
+    timed runs should not spend their time recording)."""
+    base = yaml.safe_load(ENGINE_POINT.read_text())
+    executive: dict = {"communication_step_s": h, "coupling": coupling}
+    if order:
+        executive["order"] = order
+    if workers:
+        executive["workers"] = workers
+    return {
+        "run": {"duration_s": duration, "mode": mode},
+        "model": {"name": "engine", "parameters": str(ROOT / "configs/params/engine.yaml"), "layout": layout},
+        "executive": executive,
+        "solver": solver or {"method": "rk4", "step_s": 50e-6},
+        "trace": {"start_s": duration if trace_start is None else trace_start},
+        "inputs": base["inputs"],
+    }
+
+
+def one_core(partitions: list[str], cpu: int = 1) -> list:
+    return [{"cpu": cpu, "partitions": partitions}]
+
+
+def on_grid(run_: Run, port: str, t0: float, t1: float, dt: float) -> np.ndarray:
+    """A port's values at t0, t0 + dt, ... < t1 (the trace holds those instants)."""
+    t, y = run_.trace.time_s, run_.trace.port(port)
+    grid = np.arange(t0, t1 - dt / 2, dt)
+    idx = np.searchsorted(t, grid - 1e-9)
+    if np.any(np.abs(t[np.minimum(idx, len(t) - 1)] - grid) > 1e-9):
+        raise ValueError(f"{port}: the trace does not hold the grid {t0}..{t1} step {dt}")
+    return y[idx]
+
+
+def rel_error(y: np.ndarray, ref: np.ndarray) -> float:
+    """Mean absolute difference relative to the reference's mean magnitude, as a percentage."""
+    return 100.0 * float(np.sum(np.abs(y - ref)) / np.sum(np.abs(ref)))
+
+
+def median_wall(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float, Run]:
+    runs = [run(config, tmp, f"{name}_{i}") for i in range(repeats)]
+    return statistics.median(r.wall_s for r in runs), runs[0]
+
+
+@dataclass
+class Section:
+    title: str
+    lines: list[str] = field(default_factory=list)
+
+    def add(self, *text: str) -> None:
+        self.lines.extend(text)
+
+    def table(self, header: list[str], rows: list[list[str]]) -> None:
+        self.add("| " + " | ".join(header) + " |", "|" + "---|" * len(header))
+        self.lines.extend("| " + " | ".join(r) + " |" for r in rows)
+        self.add("")
+
+
+def figure(name: str) -> str:
+    return f"![{name}](figures/{name}.png)"
+
+
+# --- Experiment 1: two first-order lags, strict at 2h against relaxed at h --------------------
+
+def lags_config(h: float, coupling: str) -> dict:
+    return {
+        "run": {"duration_s": 5.0, "mode": "afap"},
+        "model": {"name": "two_lags", "parameters": str(ROOT / "configs/params/two_lags.yaml")},
+        "executive": {"communication_step_s": h, "coupling": coupling},
+        "solver": {"method": "euler", "step_s": h},
+        "inputs": {"lag1.u": 1.0},
+    }
+
+
+def experiment_1(tmp: Path) -> Section:
+    s = Section("Experiment 1: two first-order lags, strict at 2h vs relaxed at h (figures 3-4)")
+    tau, duration = 0.5, 5.0
+    steps = [0.005, 0.01, 0.02, 0.05, 0.1]
+
+    def outputs(step: float, coupling: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r = run(lags_config(step, coupling), tmp, f"lags_{coupling}_{step:g}")
+        return r.trace.time_s, r.trace.port("lag1.y"), r.trace.port("lag2.y")
+
+    def accumulated(e: np.ndarray, step: float) -> float:  # mean |error| over the run
+        return float(np.sum(e) * step / duration)
+
+    rows, totals, example = [], {"strict": ([], []), "relaxed": ([], [])}, {}
+    for h in steps:
+        t_ref, r1, r2 = outputs(h, "strict")          # the paper's reference: step h, dependencies kept
+        t_s, s1, s2 = outputs(2 * h, "strict")        # Er°: step 2h
+        t_r, q1, q2 = outputs(h, "relaxed")           # Er*: step h, one step old
+        exact = lambda t: (1 - np.exp(-t / tau), 1 - (1 + t / tau) * np.exp(-t / tau))  # noqa: E731
+        (x1s, x2s), (x1r, x2r) = exact(t_s), exact(t_r)
+        vs_exact = {"strict": (accumulated(np.abs(s1 - x1s), 2 * h), accumulated(np.abs(s2 - x2s), 2 * h)),
+                    "relaxed": (accumulated(np.abs(q1 - x1r), h), accumulated(np.abs(q2 - x2r), h))}
+        vs_ref = {"strict": (accumulated(np.abs(s1 - r1[::2]), 2 * h), accumulated(np.abs(s2 - r2[::2]), 2 * h)),
+                  "relaxed": (accumulated(np.abs(q1 - r1), h), accumulated(np.abs(q2 - r2), h))}
+        for c in totals:
+            totals[c][0].append(vs_exact[c][0])
+            totals[c][1].append(vs_exact[c][1])
+        if h == 0.05:
+            example = {"strict": (t_s, np.abs(s1 - x1s), np.abs(s2 - x2s)),
+                       "relaxed": (t_r, np.abs(q1 - x1r), np.abs(q2 - x2r))}
+        holds = lambda e: e["strict"][0] > e["relaxed"][0] and e["strict"][1] < e["relaxed"][1]  # noqa: E731
+        rows.append([f"{h:g}"] + [f"{vs_exact[c][i]:.2e}" for i in (0, 1) for c in ("strict", "relaxed")]
+                    + ["yes" if holds(vs_exact) else "no"]
+                    + [f"{vs_ref[c][i]:.2e}" for i in (0, 1) for c in ("strict", "relaxed")]
+                    + ["yes" if holds(vs_ref) else "no"])
+    s.add("Euler, tau = 0.5 s, unit step, 5 s. Strict (the paper's °): step 2h, lag 2 reads lag 1 of the same "
+          "step. Relaxed (*): step h, lag 2 reads lag 1 one step old. Errors accumulated over the run "
+          "(mean |error|), first against the exact solution, then against the paper's reference, the strict "
+          "solution at step h (for which the paper notes Er*(Y1) = 0). The paper states, at 2h: "
+          "Er°(Y1) > Er*(Y1) and Er°(Y2) < Er*(Y2).", "")
+    s.table(["h [s]", "exact: Er°(Y1)", "Er*(Y1)", "Er°(Y2)", "Er*(Y2)", "holds", "reference: Er°(Y1)", "Er*(Y1)",
+             "Er°(Y2)", "Er*(Y2)", "holds"],
+            [[r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10]] for r in rows])
+    held_ref = sum(r[10] == "yes" for r in rows)
+    held_exact = sum(r[5] == "yes" for r in rows)
+    s.add(f"Found: measured as the paper does (against the strict solution at h) the inequality holds at "
+          f"{held_ref} of {len(rows)} steps. Against the exact solution it holds at {held_exact} of {len(rows)}: "
+          "Er°(Y1) > Er*(Y1) still, but relaxed Y2 then beats strict Y2 at 2h, because the one-step delay of the "
+          "relaxed coupling partly cancels Euler's own lag on Y2. Both errors grow linearly with h (first "
+          "order), as in figure 4.", "")
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    for coupling, style in (("strict", "-"), ("relaxed", "--")):
+        t, e1, e2 = example[coupling]
+        a.plot(t, e1, style, label=f"Y1 {coupling}")
+        a.plot(t, e2, style, label=f"Y2 {coupling}")
+        b.loglog(steps, totals[coupling][0], "o" + style, label=f"Y1 {coupling}")
+        b.loglog(steps, totals[coupling][1], "s" + style, label=f"Y2 {coupling}")
+    a.set(xlabel="t [s]", ylabel="|error| against the exact solution", title="h = 0.05 s (strict at 2h)")
+    b.set(xlabel="h [s]", ylabel="accumulated |error|", title="accumulated error against h")
+    for ax in (a, b):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(FIGURES / "paper_exp1_lags.png", dpi=90)
+    plt.close(fig)
+    s.add(figure("paper_exp1_lags"), "")
+    return s
+
+
+# --- Experiment 2: CVODE at 500 us against RK4 at 50 us, monolithic ---------------------------
+
+def experiment_2(tmp: Path, repeats: int) -> Section:
+    s = Section("Experiment 2: variable step (CVODE, 500 us) vs fixed step (RK4, 50 us), monolithic")
+    duration, t0 = 0.5, 0.5 - 2 * CYCLE_S
+    mono = one_core(["monolithic"])
+    wall_rk4, ref = median_wall(engine_config(layout="monolithic", workers=mono, duration=duration, trace_start=t0),
+                                tmp, "exp2_rk4", repeats)
+    rows, traces = [], {}
+    for method, tol, paper_ratio in (("cvode_bdf", 1e-4, "4x slower"), ("cvode_bdf", 1e-5, "6x slower"),
+                                     ("cvode_adams", 1e-5, "-")):
+        solver = {"method": method, "step_s": 500e-6, "rtol": tol, "atol": tol}
+        cfg = engine_config(layout="monolithic", h=500e-6, solver=solver, workers=mono, duration=duration,
+                            trace_start=t0)
+        wall, r = median_wall(cfg, tmp, f"exp2_{method}_{tol}", repeats)
+        e_map = rel_error(on_grid(r, "sensors.map", t0, duration, 500e-6), on_grid(ref, "sensors.map", t0, duration, 500e-6))
+        e_tq = rel_error(on_grid(r, "sensors.torque_brake", t0, duration, 500e-6),
+                         on_grid(ref, "sensors.torque_brake", t0, duration, 500e-6))
+        st = r.solver("monolithic")
+        ratio = wall / wall_rk4
+        rows.append([f"{method} {tol:g}", f"{e_map:.3f}", f"{e_tq:.3f}", f"{ratio:.2f}", paper_ratio,
+                     str(st["steps"]), f"{st['mean_step_s'] * 1e6:.1f}", str(st["events_located"])])
+        traces[(method, tol)] = r
+    s.add(f"2500 rpm part load, {duration} s as fast as possible on one pinned core; errors over the last two "
+          "cycles on a 500 us grid against RK4 at 50 us, mean |difference| / mean |reference|. Execution-time "
+          f"ratio: median wall time of {repeats} runs, CVODE over RK4 (RK4: {wall_rk4 * 1e3:.0f} ms). Paper: "
+          "errors < 0.3 % (MAP) and < 0.5 % (torque); LSODAR 4x (1e-4) and 6x (1e-5) slower than RK4.", "")
+    s.table(["solver, rtol = atol", "MAP error [%]", "torque error [%]", "time / RK4", "paper", "steps",
+             "mean step [us]", "events"], rows)
+    bdf5, adams5 = rows[1], rows[2]
+    best = min((bdf5, adams5), key=lambda r: float(r[3]))
+    s.add(f"Found: at 1e-5 both CVODE methods are well inside the paper's accuracy (MAP {bdf5[1]} % BDF, "
+          f"{adams5[1]} % Adams; torque {bdf5[2]} %, {adams5[2]} %). BDF takes {bdf5[3]}x RK4's time (paper's "
+          f"LSODAR: 6x): its Newton iterations need a dense finite-difference Jacobian of all "
+          f"{ref.report['partitions'][0]['states']} states, rebuilt after every restart. Adams, with no Jacobian, "
+          f"takes {adams5[3]}x. The goal, CVODE at 1e-5 faster than RK4, is "
+          f"{'met by ' + best[0] if float(best[3]) < 1 else 'not met (best: ' + best[0] + ', ' + best[3] + 'x)'}. "
+          "CVODE stops at every valve, combustion and injection event of the four cylinders and restarts at "
+          "order 1 each time, so its mean step stays well below the 500 us it is allowed.", "")
+    fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for label, r, dt in (("RK4 50 us", ref, 50e-6), ("CVODE BDF 1e-5", traces[("cvode_bdf", 1e-5)], 500e-6)):
+        t = np.arange(t0, duration - dt / 2, dt)
+        a.plot((t - t0) * 1e3, on_grid(r, "sensors.map", t0, duration, dt) / 1e5, label=label)
+        b.plot((t - t0) * 1e3, on_grid(r, "sensors.torque_brake", t0, duration, dt), label=label)
+    a.set(ylabel="MAP [bar]", title="two cycles at 2500 rpm (figure 5)")
+    b.set(ylabel="brake torque [N m]", xlabel="t [ms]")
+    for ax in (a, b):
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(FIGURES / "paper_exp2_cvode_vs_rk4.png", dpi=90)
+    plt.close(fig)
+    s.add(figure("paper_exp2_cvode_vs_rk4"), "")
+    return s
+
+
+# --- Experiment 3: splitting alone, one core, CVODE --------------------------------------------
+
+def experiment_3(tmp: Path, repeats: int) -> Section:
+    s = Section("Experiment 3: splitting alone on one core, CVODE")
+    solver = {"method": "cvode_bdf", "step_s": 500e-6, "rtol": 1e-5, "atol": 1e-5}
+    wall_mono, mono = median_wall(engine_config(layout="monolithic", h=500e-6, solver=solver, duration=0.3,
+                                                workers=one_core(["monolithic"])), tmp, "exp3_mono", repeats)
+    parts = ["airpath", "cyl1", "cyl2", "cyl3", "cyl4"]
+    wall_split, split = median_wall(engine_config(h=500e-6, solver=solver, duration=0.3, workers=one_core(parts)),
+                                    tmp, "exp3_split", repeats)
+    paper = {"monolithic": ("851", "148", "422"), "airpath": ("119", "229", "500"), "cylinder": ("203", "215", "500")}
+    rows = []
+    st = mono.solver("monolithic")
+    rows.append(["monolithic", str(st["events_located"]), paper["monolithic"][0], f"{st['mean_step_s'] * 1e6:.1f}",
+                 paper["monolithic"][1], f"{st['max_step_s'] * 1e6:.0f}", paper["monolithic"][2], str(st["steps"])])
+    events = {"monolithic": st["events_located"]}
+    for p in parts:
+        st = split.solver(p)
+        events[p] = st["events_located"]
+        ref = paper["airpath" if p == "airpath" else "cylinder"]
+        rows.append([p, str(st["events_located"]), ref[0], f"{st['mean_step_s'] * 1e6:.1f}", ref[1],
+                     f"{st['max_step_s'] * 1e6:.0f}", ref[2], str(st["steps"])])
+    speedup = wall_mono / wall_split
+    s.add("CVODE BDF, rtol = atol = 1e-5, communication step 500 us, 0.3 s at 2500 rpm, everything on one "
+          f"pinned core; split = the five partitions, relaxed. Median wall time of {repeats} runs: monolithic "
+          f"{wall_mono * 1e3:.0f} ms, split {wall_split * 1e3:.0f} ms.", "")
+    s.table(["partition", "events", "paper", "mean step [us]", "paper", "max step [us]", "paper", "steps"], rows)
+    s.add(f"Speedup of splitting alone: {speedup:.2f} (paper 1.98, goal at least that: "
+          f"{'met' if speedup >= 1.98 else 'not met'}).", "")
+    mean_mono = mono.solver("monolithic")["mean_step_s"]
+    mean_cyl = statistics.mean(split.solver(p)["mean_step_s"] for p in parts[1:])
+    rhs_mono = mono.solver("monolithic")["rhs_evaluations"]
+    rhs_split = sum(split.solver(p)["rhs_evaluations"] for p in parts)
+    s.add(f"Found: splitting divides the events as in the paper (each cylinder sees only its own: "
+          f"{events['cyl1']} against {events['monolithic']} for the whole engine, where coincident events of "
+          f"different cylinders count once). Unlike the paper's LSODAR, the split cylinders' mean step "
+          f"({mean_cyl * 1e6:.0f} us) is {'longer' if mean_cyl > mean_mono else 'shorter'} than the monolithic "
+          f"model's ({mean_mono * 1e6:.0f} us): under relaxed coupling a partition's held inputs change at every "
+          "500 us boundary and CVODE must restart there (the zero-order hold makes the right-hand side jump). "
+          f"The speedup comes instead from the size of each system: BDF's dense Jacobian of n states costs n "
+          f"RHS calls of that system and an n^3 factorisation, so {rhs_split} RHS calls of the small partitions "
+          f"cost less than {rhs_mono} of the whole engine.", "")
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.bar(list(events), list(events.values()))
+    ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(FIGURES / "paper_exp3_events.png", dpi=90)
+    plt.close(fig)
+    s.add(figure("paper_exp3_events"), "")
+    return s
+
+
+# --- Experiment 4: multicore, RK4 ---------------------------------------------------------------
+
+def experiment_4(tmp: Path, repeats: int) -> Section:
+    s = Section("Experiment 4: multicore speedup, RK4 at 50 us, as fast as possible")
+    dur = 2.0
+    parts = ["airpath", "cyl1", "cyl2", "cyl3", "cyl4"]
+    cases = [
+        ("monolithic, 1 core", engine_config(layout="monolithic", duration=dur, workers=one_core(["monolithic"])), 1),
+        ("partitioned relaxed, 1 core", engine_config(duration=dur, workers=one_core(parts)), 1),
+        ("partitioned strict, 1 core", engine_config(duration=dur, coupling="strict", order=CYLINDERS_FIRST,
+                                                     workers=one_core(CYLINDERS_FIRST)), 1),
+        ("partitioned relaxed, 2 cores", engine_config(duration=dur, workers=[
+            {"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}]), 2),
+        ("partitioned strict, 2 cores", engine_config(duration=dur, coupling="strict", order=CYLINDERS_FIRST, workers=[
+            {"cpu": 0, "partitions": ["cyl1", "cyl2", "airpath"]}, {"cpu": 1, "partitions": ["cyl3", "cyl4"]}]), 2),
+    ]
+    walls = {}
+    for name, cfg, _ in cases:
+        walls[name], _ = median_wall(cfg, tmp, "exp4_" + name.replace(" ", "_").replace(",", ""), repeats)
+    base, base_part = walls["monolithic, 1 core"], walls["partitioned relaxed, 1 core"]
+    rows = [[name, str(cores), f"{walls[name]:.3f}", f"{base / walls[name]:.2f}", f"{base_part / walls[name]:.2f}"]
+            for name, _, cores in cases]
+    s.add(f"{dur} s of simulated time at 2500 rpm; median wall time of {repeats} runs; workers pinned to "
+          "CPUs 0 and 1 (SCHED_FIFO where permitted). Strict runs the cylinders first and the airpath after "
+          "them. Paper (CFM model): 1.77 on 2 cores strict, 3.15 on 4 strict, 3.9 on 5 relaxed.", "")
+    s.table(["run", "cores", "wall [s]", "speedup vs monolithic 1 core", "vs partitioned 1 core"], rows)
+    relaxed2 = base / walls["partitioned relaxed, 2 cores"]
+    s.add(f"Found: {relaxed2:.2f} on 2 cores relaxed against the monolithic model on one core (goal at least "
+          f"1.85, paper 1.77: {'met' if relaxed2 >= 1.85 else 'not met'}). These machines have 2 vCPUs, so the "
+          "4- and 5-core figures were not measured here (no device machine was lent to this task).", "")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot([1, 2], [base / walls["partitioned relaxed, 1 core"], relaxed2], "o-", label="relaxed")
+    ax.plot([1, 2], [base / walls["partitioned strict, 1 core"], base / walls["partitioned strict, 2 cores"]], "s-",
+            label="strict")
+    ax.plot([1, 2, 4, 5], [1, 1.77, 3.15, 3.9], "k:", label="paper (strict 2, 4; relaxed 5)")
+    ax.set(xlabel="cores", ylabel="speedup vs monolithic on 1 core", xticks=[1, 2, 4, 5])
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(FIGURES / "paper_exp4_speedup.png", dpi=90)
+    plt.close(fig)
+    s.add(figure("paper_exp4_speedup"), "")
+    return s
+
+
+# --- Experiment 5: Table 2 ------------------------------------------------------------------------
+
+def experiment_5(tmp: Path) -> Section:
+    s = Section("Experiment 5: the paper's Table 2, relaxed at 50 us and strict at 100 us")
+    duration, t0 = 0.5, 0.5 - 2 * CYCLE_S
+    ref = run(engine_config(layout="monolithic", duration=duration, trace_start=t0), tmp, "exp5_ref")
+    cases = {
+        "case 1: relaxed, 50 us": engine_config(duration=duration, trace_start=t0),
+        "case 2: strict, 100 us": engine_config(h=100e-6, coupling="strict", order=CYLINDERS_FIRST,
+                                                duration=duration, trace_start=t0),
+    }
+    signals = [("air-fuel equivalence ratio", "sensors.lambda", 1.02, 0.53), ("intake pressure", "sensors.map", 0.47, 0.42),
+               ("compressor speed", "sensors.turbo_speed", 0.65, 0.50), ("exhaust pressure", "sensors.p_em", 0.93, 0.94),
+               ("torque", "sensors.torque_brake", 7.32, 0.55)]
+    errors = {}
+    for name, cfg in cases.items():
+        r = run(cfg, tmp, "exp5_" + name.split(":")[0].replace(" ", ""))
+        errors[name] = [rel_error(on_grid(r, port, t0, duration, 100e-6), on_grid(ref, port, t0, duration, 100e-6))
+                        for _, port, _, _ in signals]
+    names = list(cases)
+    rows = [[label, f"{errors[names[0]][i]:.3f}", f"{p1:.2f}", f"{errors[names[1]][i]:.3f}", f"{p2:.2f}"]
+            for i, (label, _, p1, p2) in enumerate(signals)]
+    s.add("RK4 at 50 us in every partition, 2500 rpm part load, errors over the last two of 0.5 s on a 100 us "
+          "grid against the monolithic model (RK4 at 50 us), mean |difference| / mean |reference|. Strict "
+          "runs the cylinders first. The paper's cases are on its CFM model.", "")
+    s.table(["output", "case 1 [%]", "paper case 1", "case 2 [%]", "paper case 2"], rows)
+    worst = [label for i, (label, _, _, p2) in enumerate(signals)
+             if max(errors[names[0]][i], errors[names[1]][i]) > p2]
+    s.add("Found: " + ("every error of both cases is at or below the paper's case 2, the goal."
+                       if not worst else
+                       f"above the paper's case 2 (the goal) on: {', '.join(worst)}; every other error is at or "
+                       "below it. Relaxed coupling delays the pulsating torque by one step."), "")
+    return s
+
+
+# --- The real-time headline ---------------------------------------------------------------------------
+
+def experiment_rt(tmp: Path, seconds: float) -> Section:
+    s = Section("Real-time headline: the partitioned engine paced at 100 us and 500 us")
+    rows = []
+    for period in (100e-6, 500e-6):
+        cfg = engine_config(h=period, duration=seconds, mode="realtime", workers=[
+            {"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}])
+        r = run(cfg, tmp, f"rt_{int(period * 1e6)}")
+        cyc = run_cyclictest(int(period * 1e6), seconds, 1, 80)
+        for n, w in enumerate(r.report["workers"]):
+            steps = r.report["steps_done"]
+            per_million = w["overruns"] / steps * 1e6
+            rows.append([f"{period * 1e6:.0f}", f"{n} ({', '.join(w['partitions'])})", f"{w['policy']} {w['priority']}",
+                         f"{per_million:.0f}", f"{w['turnaround']['p99_ns'] / 1e3 / (period * 1e6):.2f}",
+                         f"{w['turnaround']['p999_ns'] / 1e3 / (period * 1e6):.2f}",
+                         f"{w['wake_latency']['p99_ns'] / 1e3:.0f} / {cyc['p99']:.0f}",
+                         f"{w['wake_latency']['p999_ns'] / 1e3:.0f} / {cyc['p99.9']:.0f}"])
+    s.add(f"RK4 at 50 us, relaxed, two workers pinned to CPUs 0 and 1, SCHED_FIFO 80, memory locked, {seconds:g} s "
+          "in real time per period; cyclictest (one thread, CPU 1, SCHED_FIFO 80, same period and length) run "
+          "right after each, in the same invocation. Turnaround = end of the worker's step since its release.", "")
+    s.table(["period [us]", "worker", "policy", "overruns per million steps", "p99 turnaround / period",
+             "p99.9 turnaround / period", "wake p99 hilsim / cyclictest [us]",
+             "wake p99.9 hilsim / cyclictest [us]"], rows)
+    s.add("Found: see the table; on this shared VM with a stock kernel the wake-latency tail is the "
+          "machine's (cyclictest sees the same), and it is what overruns a 100 us period.", "")
+    return s
+
+
+# --- Driver -----------------------------------------------------------------------------------------------
+
+def machine_line() -> str:
+    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), "unknown CPU")
+    ncpu = len([line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("processor")])
+    kernel = Path("/proc/sys/kernel/osrelease").read_text().strip()
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                           text=True).stdout.strip()
+    return (f"Machine: {ncpu} vCPU \"{cpu}\", kernel {kernel}. Date {datetime.date.today()}, commit {commit}"
+            f"{' with local changes' if dirty else ''}.")
+
+
+def write_results(sections: list[Section], command: str) -> None:
+    body = [BEGIN, "## The seed paper's experiments (`bench/paper_experiments.py`)", "",
+            machine_line() + f" Command: `{command}`.", ""]
+    for s in sections:
+        body += [f"### {s.title}", ""] + s.lines
+    body.append(END)
+    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
+    if BEGIN in text:
+        head, rest = text.split(BEGIN, 1)
+        tail = rest.split(END, 1)[1] if END in rest else ""
+        text = head + "\n".join(body) + tail
+    else:
+        text = text.rstrip() + "\n\n" + "\n".join(body) + "\n"
+    RESULTS.write_text(text)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--only", default="1,2,3,4,5,rt", help="experiments to run, comma-separated (1-5, rt)")
+    p.add_argument("--rt-seconds", type=float, default=60.0, help="length of each real-time run")
+    p.add_argument("--repeats", type=int, default=3, help="runs per timed case (the median is kept)")
+    p.add_argument("--no-write", action="store_true", help="print only; leave bench/results.md as it is")
+    args = p.parse_args()
+    if not HILSIM.exists():
+        print(f"{HILSIM} is not built: run tools/setup.sh", file=sys.stderr)
+        return 2
+    chosen = [x.strip() for x in args.only.split(",") if x.strip()]
+    unknown = [x for x in chosen if x not in {"1", "2", "3", "4", "5", "rt"}]
+    if unknown:
+        print(f"--only: unknown experiment(s) {', '.join(unknown)}; expected 1, 2, 3, 4, 5, rt", file=sys.stderr)
+        return 2
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    sections = []
+    with tempfile.TemporaryDirectory() as tmp_name:
+        tmp = Path(tmp_name)
+        for key in chosen:
+            print(f"experiment {key} ...", flush=True)
+            section = {"1": lambda: experiment_1(tmp), "2": lambda: experiment_2(tmp, args.repeats),
+                       "3": lambda: experiment_3(tmp, args.repeats), "4": lambda: experiment_4(tmp, args.repeats),
+                       "5": lambda: experiment_5(tmp), "rt": lambda: experiment_rt(tmp, args.rt_seconds)}[key]()
+            print(f"\n### {section.title}\n" + "\n".join(section.lines), flush=True)
+            sections.append(section)
+    if not args.no_write:
+        write_results(sections, "bench/paper_experiments.py " + " ".join(sys.argv[1:]))
+        print(f"wrote {RESULTS}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
