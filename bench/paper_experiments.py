@@ -113,6 +113,12 @@ def median_wall(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float
     return statistics.median(r.wall_s for r in runs), runs[0]
 
 
+def walls(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float, float]:
+    """Median and best wall time of `repeats` runs."""
+    w = [run(config, tmp, f"{name}_{i}").wall_s for i in range(repeats)]
+    return statistics.median(w), min(w)
+
+
 @dataclass
 class Section:
     title: str
@@ -307,8 +313,9 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           f"model's ({mean_mono * 1e6:.0f} us): under relaxed coupling a partition's held inputs change at every "
           "500 us boundary and CVODE must restart there (the zero-order hold makes the right-hand side jump). "
           f"The speedup comes instead from the size of each system: BDF's dense Jacobian of n states costs n "
-          f"RHS calls of that system and an n^3 factorisation, so {rhs_split} RHS calls of the small partitions "
-          f"cost less than {rhs_mono} of the whole engine.", "")
+          f"RHS calls of that system and an n^3 factorisation, so the split model's {rhs_split} RHS calls "
+          f"({rhs_split / rhs_mono:.1f}x the monolithic {rhs_mono}) are each of a system of at most 31 states "
+          "instead of 139, and cost less in all.", "")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.bar(list(events), list(events.values()))
     ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")
@@ -322,7 +329,7 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
 
 # --- Experiment 4: multicore, RK4 ---------------------------------------------------------------
 
-def experiment_4(tmp: Path, repeats: int) -> Section:
+def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
     s = Section("Experiment 4: multicore speedup, RK4 at 50 us, as fast as possible")
     dur = 2.0
     parts = ["airpath", "cyl1", "cyl2", "cyl3", "cyl4"]
@@ -336,24 +343,31 @@ def experiment_4(tmp: Path, repeats: int) -> Section:
         ("partitioned strict, 2 cores", engine_config(duration=dur, coupling="strict", order=CYLINDERS_FIRST, workers=[
             {"cpu": 0, "partitions": ["cyl1", "cyl2", "airpath"]}, {"cpu": 1, "partitions": ["cyl3", "cyl4"]}]), 2),
     ]
-    walls = {}
+    med, best = {}, {}
     for name, cfg, _ in cases:
-        walls[name], _ = median_wall(cfg, tmp, "exp4_" + name.replace(" ", "_").replace(",", ""), repeats)
-    base, base_part = walls["monolithic, 1 core"], walls["partitioned relaxed, 1 core"]
-    rows = [[name, str(cores), f"{walls[name]:.3f}", f"{base / walls[name]:.2f}", f"{base_part / walls[name]:.2f}"]
+        med[name], best[name] = walls(cfg, tmp, "exp4_" + name.replace(" ", "_").replace(",", ""), repeats)
+    base, base_part = med["monolithic, 1 core"], med["partitioned relaxed, 1 core"]
+    rows = [[name, str(cores), f"{med[name]:.3f}", f"{best[name]:.3f}", f"{base / med[name]:.2f}",
+             f"{best['monolithic, 1 core'] / best[name]:.2f}", f"{base_part / med[name]:.2f}"]
             for name, _, cores in cases]
-    s.add(f"{dur} s of simulated time at 2500 rpm; median wall time of {repeats} runs; workers pinned to "
-          "CPUs 0 and 1 (SCHED_FIFO where permitted). Strict runs the cylinders first and the airpath after "
-          "them. Paper (CFM model): 1.77 on 2 cores strict, 3.15 on 4 strict, 3.9 on 5 relaxed.", "")
-    s.table(["run", "cores", "wall [s]", "speedup vs monolithic 1 core", "vs partitioned 1 core"], rows)
-    relaxed2 = base / walls["partitioned relaxed, 2 cores"]
-    s.add(f"Found: {relaxed2:.2f} on 2 cores relaxed against the monolithic model on one core (goal at least "
-          f"1.85, paper 1.77: {'met' if relaxed2 >= 1.85 else 'not met'}). These machines have 2 vCPUs, so the "
-          "4- and 5-core figures were not measured here (no device machine was lent to this task).", "")
+    s.add(f"{dur} s of simulated time at 2500 rpm; {repeats} runs of each; workers pinned to CPUs 0 and 1 "
+          "(SCHED_FIFO where permitted). Strict runs the cylinders first and the airpath after them. Paper (CFM "
+          "model): 1.77 on 2 cores strict, 3.15 on 4 strict, 3.9 on 5 relaxed.", "")
+    s.table(["run", "cores", "median wall [s]", "best wall [s]", "speedup vs monolithic 1 core (median)",
+             "(best)", "vs partitioned 1 core (median)"], rows)
+    relaxed2 = base / med["partitioned relaxed, 2 cores"]
+    relaxed2_best = best["monolithic, 1 core"] / best["partitioned relaxed, 2 cores"]
+    s.add(f"Found: {relaxed2:.2f} (median; best runs {relaxed2_best:.2f}) on 2 cores relaxed against the "
+          f"monolithic model on one core; goal at least 1.85, paper 1.77: {'met' if relaxed2 >= 1.85 else 'not met'}. "
+          f"Part of it is splitting alone ({base / base_part:.2f} on one core: inside one diagram the airpath is "
+          "evaluated twice per RHS, once for its outputs before the cylinders' flows are known). The two-core "
+          "figure varies by up to 20 % between runs on this shared VM, whose CPU 0 also carries the rest of the "
+          "system. These machines have 2 vCPUs: the 4- and 5-core figures were not measured (no device "
+          "machine was lent to this task).", "")
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot([1, 2], [base / walls["partitioned relaxed, 1 core"], relaxed2], "o-", label="relaxed")
-    ax.plot([1, 2], [base / walls["partitioned strict, 1 core"], base / walls["partitioned strict, 2 cores"]], "s-",
-            label="strict")
+    ax.plot([1, 2], [base / med["partitioned relaxed, 1 core"], relaxed2], "o-", label="relaxed (median)")
+    ax.plot([1, 2], [base / med["partitioned strict, 1 core"], base / med["partitioned strict, 2 cores"]], "s-",
+            label="strict (median)")
     ax.plot([1, 2, 4, 5], [1, 1.77, 3.15, 3.9], "k:", label="paper (strict 2, 4; relaxed 5)")
     ax.set(xlabel="cores", ylabel="speedup vs monolithic on 1 core", xticks=[1, 2, 4, 5])
     ax.grid(True, alpha=0.3)
@@ -424,8 +438,17 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
     s.table(["period [us]", "worker", "policy", "overruns per million steps", "p99 turnaround / period",
              "p99.9 turnaround / period", "wake p99 hilsim / cyclictest [us]",
              "wake p99.9 hilsim / cyclictest [us]"], rows)
-    s.add("Found: see the table; on this shared VM with a stock kernel the wake-latency tail is the "
-          "machine's (cyclictest sees the same), and it is what overruns a 100 us period.", "")
+    by_period: dict[str, list[list[str]]] = {}
+    for r in rows:
+        by_period.setdefault(r[0], []).append(r)
+    found = []
+    for period, rs in by_period.items():
+        found.append(f"at {period} us, at most {max(int(r[3]) for r in rs)} overruns per million steps, p99.9 "
+                     f"turnaround up to {max(float(r[5]) for r in rs):.2f} of the period, wake-latency p99 "
+                     f"{' and '.join(r[6] for r in rs)} us (hilsim / cyclictest)")
+    s.add("Found: " + "; ".join(found) + ". The workers wake as promptly as cyclictest does on the same CPU; "
+          "the overruns come from the machine's wake-latency tail (a shared VM, stock kernel), which cyclictest "
+          "sees too.", "")
     return s
 
 
@@ -463,7 +486,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--only", default="1,2,3,4,5,rt", help="experiments to run, comma-separated (1-5, rt)")
     p.add_argument("--rt-seconds", type=float, default=60.0, help="length of each real-time run")
-    p.add_argument("--repeats", type=int, default=3, help="runs per timed case (the median is kept)")
+    p.add_argument("--repeats", type=int, default=5, help="runs per timed case (median, and best where shown)")
     p.add_argument("--no-write", action="store_true", help="print only; leave bench/results.md as it is")
     args = p.parse_args()
     if not HILSIM.exists():

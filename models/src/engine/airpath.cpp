@@ -107,16 +107,21 @@ struct Airpath::Flows {
   double mdot_ic, T_cooled, mdot_th, mdot_t, T_t_out, P_t, mdot_wg, mdot_exh;
 };
 
+// p = m R T / V of the volume holding mass state m at temperature state T.
+double Airpath::pressure(std::span<const double> x, X m, X T, double V_m3) const {
+  return x[m] * p_.air.R_J_kgK * x[T] / V_m3;
+}
+
 Airpath::Flows Airpath::evaluate(std::span<const double> x) const {
   Flows f{};
   const double R = p_.air.R_J_kgK;
   const double T_amb = p_.T_ambient_K;
   f.p_af = x[m_af] * R * T_amb / p_.V_air_filter_m3;  // isothermal at ambient
-  f.p_c = x[m_c] * R * x[T_c] / p_.V_compressor_out_m3;
-  f.p_ic = x[m_ic] * R * x[T_ic] / p_.V_cooler_m3;
-  f.p_im = x[m_im] * R * x[T_im] / p_.V_intake_m3;
-  f.p_em = x[m_em] * R * x[T_em] / p_.V_exhaust_m3;
-  f.p_t = x[m_t] * R * x[T_t] / p_.V_turbine_out_m3;
+  f.p_c = pressure(x, m_c, T_c, p_.V_compressor_out_m3);
+  f.p_ic = pressure(x, m_ic, T_ic, p_.V_cooler_m3);
+  f.p_im = pressure(x, m_im, T_im, p_.V_intake_m3);
+  f.p_em = pressure(x, m_em, T_em, p_.V_exhaust_m3);
+  f.p_t = pressure(x, m_t, T_t, p_.V_turbine_out_m3);
 
   f.mdot_af = restriction_flow(p_.H_air_filter, p_.restriction_dp_linear_Pa, p_.p_ambient_Pa, T_amb, f.p_af, T_amb);
 
@@ -317,10 +322,13 @@ void Airpath::event_indicators(double, std::span<const double> x, std::span<cons
   g[cam_in_at_max] = u[cam_in_cmd] - p_.cam_in_max_deg;
   g[cam_ex_at_min] = u[cam_ex_cmd];
   g[cam_ex_at_max] = u[cam_ex_cmd] - p_.cam_ex_max_deg;
-  // Where the orifice law switches between choked and subsonic flow.
-  const Flows f = evaluate(x);
-  g[throttle_choked] = f.p_im / f.p_ic - throttle_orifice_.pi_critical();
-  g[wastegate_choked] = f.p_t / f.p_em - wastegate_orifice_.pi_critical();
+  // Where the orifice law switches between choked and subsonic flow. The
+  // pressure ratios come straight from the states (p = m R T / V): this runs
+  // after every step, and the full flow evaluation is not needed for it.
+  g[throttle_choked] = pressure(x, m_im, T_im, p_.V_intake_m3) / pressure(x, m_ic, T_ic, p_.V_cooler_m3) -
+                       throttle_orifice_.pi_critical();
+  g[wastegate_choked] = pressure(x, m_t, T_t, p_.V_turbine_out_m3) / pressure(x, m_em, T_em, p_.V_exhaust_m3) -
+                        wastegate_orifice_.pi_critical();
 }
 
 }  // namespace hilsim::models::engine

@@ -91,6 +91,7 @@ class Airpath final : public Subsystem {
   void rates(const Flows& f, std::span<const double> x, std::span<const double> u, std::span<double> dx) const;
   void signals(const Flows& f, std::span<const double> x, std::span<double> y) const;
   Flows evaluate(std::span<const double> x) const;
+  double pressure(std::span<const double> x, X m, X T, double V_m3) const;
 
   std::string name_;
   AirpathParameters p_;
