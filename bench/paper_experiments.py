@@ -405,12 +405,12 @@ def experiment_5(tmp: Path) -> Section:
           "grid against the monolithic model (RK4 at 50 us), mean |difference| / mean |reference|. Strict "
           "runs the cylinders first. The paper's cases are on its CFM model.", "")
     s.table(["output", "case 1 [%]", "paper case 1", "case 2 [%]", "paper case 2"], rows)
-    worst = [label for i, (label, _, _, p2) in enumerate(signals)
-             if max(errors[names[0]][i], errors[names[1]][i]) > p2]
-    s.add("Found: " + ("every error of both cases is at or below the paper's case 2, the goal."
-                       if not worst else
-                       f"above the paper's case 2 (the goal) on: {', '.join(worst)}; every other error is at or "
-                       "below it. Relaxed coupling delays the pulsating torque by one step."), "")
+    over = [f"{label} in {case.split(':')[0]} ({errors[case][i]:.2f} % against the paper's case 2, {p2:.2f} %; "
+            f"its case 1: {p1:.2f} %)"
+            for i, (label, _, p1, p2) in enumerate(signals) for case in names if errors[case][i] > p2]
+    s.add("Found: " + ("every error of both cases is at or below the paper's case 2, the goal." if not over else
+                       "every error is at or below the paper's case 2 (the goal) except " + "; ".join(over) +
+                       ". Relaxed coupling delays the pulsating torque by one step."), "")
     return s
 
 
@@ -438,17 +438,16 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
     s.table(["period [us]", "worker", "policy", "overruns per million steps", "p99 turnaround / period",
              "p99.9 turnaround / period", "wake p99 hilsim / cyclictest [us]",
              "wake p99.9 hilsim / cyclictest [us]"], rows)
-    by_period: dict[str, list[list[str]]] = {}
-    for r in rows:
-        by_period.setdefault(r[0], []).append(r)
     found = []
-    for period, rs in by_period.items():
-        found.append(f"at {period} us, at most {max(int(r[3]) for r in rs)} overruns per million steps, p99.9 "
-                     f"turnaround up to {max(float(r[5]) for r in rs):.2f} of the period, wake-latency p99 "
-                     f"{' and '.join(r[6] for r in rs)} us (hilsim / cyclictest)")
-    s.add("Found: " + "; ".join(found) + ". The workers wake as promptly as cyclictest does on the same CPU; "
-          "the overruns come from the machine's wake-latency tail (a shared VM, stock kernel), which cyclictest "
-          "sees too.", "")
+    for period in sorted({r[0] for r in rows}, key=float):
+        rs = [r for r in rows if r[0] == period]
+        ratio = lambda col: [float(a) / float(b) for a, b in (r[col].split(" / ") for r in rs)]  # noqa: E731
+        found.append(f"at {period} us: at most {max(int(r[3]) for r in rs)} overruns per million steps, p99.9 "
+                     f"turnaround up to {max(float(r[5]) for r in rs):.2f} of the period; hilsim's wake-latency "
+                     f"p99 is {min(ratio(6)):.1f}-{max(ratio(6)):.1f}x cyclictest's, its p99.9 "
+                     f"{min(ratio(7)):.1f}-{max(ratio(7)):.1f}x")
+    s.add("Found: " + "; ".join(found) + ". The overruns follow the machine's wake-latency tail (a shared VM "
+          "with a stock kernel), which cyclictest shows too; cyclictest ran on CPU 1, worker 1's CPU.", "")
     return s
 
 
@@ -460,15 +459,16 @@ def machine_line() -> str:
     ncpu = len([line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("processor")])
     kernel = Path("/proc/sys/kernel/osrelease").read_text().strip()
     commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                           text=True).stdout.strip()
+    # What this script writes itself does not make the tree dirty.
+    dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no", "--", ".",
+                            ":!bench/results.md", ":!bench/figures"], capture_output=True, text=True).stdout.strip()
     return (f"Machine: {ncpu} vCPU \"{cpu}\", kernel {kernel}. Date {datetime.date.today()}, commit {commit}"
             f"{' with local changes' if dirty else ''}.")
 
 
-def write_results(sections: list[Section], command: str) -> None:
+def write_results(sections: list[Section], command: str, machine: str) -> None:
     body = [BEGIN, "## The seed paper's experiments (`bench/paper_experiments.py`)", "",
-            machine_line() + f" Command: `{command}`.", ""]
+            machine + f" Command: `{command}`.", ""]
     for s in sections:
         body += [f"### {s.title}", ""] + s.lines
     body.append(END)
@@ -498,6 +498,7 @@ def main() -> int:
         print(f"--only: unknown experiment(s) {', '.join(unknown)}; expected 1, 2, 3, 4, 5, rt", file=sys.stderr)
         return 2
     FIGURES.mkdir(parents=True, exist_ok=True)
+    machine = machine_line()  # before the run writes its figures
     sections = []
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
@@ -509,7 +510,7 @@ def main() -> int:
             print(f"\n### {section.title}\n" + "\n".join(section.lines), flush=True)
             sections.append(section)
     if not args.no_write:
-        write_results(sections, "bench/paper_experiments.py " + " ".join(sys.argv[1:]))
+        write_results(sections, "bench/paper_experiments.py " + " ".join(sys.argv[1:]), machine)
         print(f"wrote {RESULTS}")
     return 0
 
