@@ -25,7 +25,8 @@ Diagram::Diagram(std::string name,
     : name_(std::move(name)) {
   std::size_t nx = 0, nu = 0, ny = 0;
   for (auto& s : parts) {
-    parts_.push_back(Part{s, nx, nu, ny, num_g_});
+    parts_.push_back(Part{s, nx, nu, ny, num_g_, s->num_states(), s->num_inputs(), s->num_outputs(),
+                          s->num_event_indicators()});
     nx += s->num_states();
     nu += s->num_inputs();
     ny += s->num_outputs();
@@ -97,7 +98,7 @@ Diagram::Diagram(std::string name,
   // that reads a diagram input.
   for (const Part& p : parts_) {
     if (!p.system->has_direct_feedthrough()) continue;
-    for (std::size_t j = 0; j < p.system->num_inputs(); ++j)
+    for (std::size_t j = 0; j < p.nu; ++j)
       if (!sources_[p.u0 + j].internal) feedthrough_ = true;
   }
   for (const Wire& w : wires) parts_[w.from].feeds_wire = true;
@@ -111,15 +112,15 @@ Diagram::Diagram(std::string name,
 }
 
 std::span<const double> Diagram::part_x(const Part& p, std::span<const double> x) const {
-  return x.subspan(p.x0, p.system->num_states());
+  return x.subspan(p.x0, p.nx);
 }
 
 std::span<const double> Diagram::part_u(const Part& p) const {
-  return std::span<const double>(u_scratch_).subspan(p.u0, p.system->num_inputs());
+  return std::span<const double>(u_scratch_).subspan(p.u0, p.nu);
 }
 
 void Diagram::gather_inputs(const Part& p, std::span<const double> u) const {
-  for (std::size_t j = 0; j < p.system->num_inputs(); ++j) {
+  for (std::size_t j = 0; j < p.nu; ++j) {
     const Source& s = sources_[p.u0 + j];
     u_scratch_[p.u0 + j] = s.internal ? y_scratch_[s.index] : u[s.index];
   }
@@ -134,14 +135,14 @@ void Diagram::evaluate_signals(double t_s, std::span<const double> x,
     // inputs gathered here may still be stale: they are gathered again below.
     gather_inputs(p, u);
     p.system->outputs(t_s, part_x(p, x), part_u(p),
-                      std::span<double>(y_scratch_).subspan(p.y0, p.system->num_outputs()));
+                      std::span<double>(y_scratch_).subspan(p.y0, p.ny));
   }
   for (const Part& p : parts_) gather_inputs(p, u);
 }
 
 void Diagram::initial_state(std::span<double> x) const {
   for (const Part& p : parts_)
-    p.system->initial_state(x.subspan(p.x0, p.system->num_states()));
+    p.system->initial_state(x.subspan(p.x0, p.nx));
 }
 
 void Diagram::derivatives(double t_s, std::span<const double> x,
@@ -152,8 +153,8 @@ void Diagram::derivatives(double t_s, std::span<const double> x,
     const Part& p = parts_[i];
     if (!p.feeds_wire) continue;
     gather_inputs(p, u);
-    auto y = std::span<double>(y_scratch_).subspan(p.y0, p.system->num_outputs());
-    auto d = dx.subspan(p.x0, p.system->num_states());
+    auto y = std::span<double>(y_scratch_).subspan(p.y0, p.ny);
+    auto d = dx.subspan(p.x0, p.nx);
     if (p.one_call) {
       p.system->outputs_and_derivatives(t_s, part_x(p, x), part_u(p), y, d);
     } else {
@@ -164,7 +165,7 @@ void Diagram::derivatives(double t_s, std::span<const double> x,
   for (const Part& p : parts_) {
     if (p.one_call) continue;
     gather_inputs(p, u);
-    p.system->derivatives(t_s, part_x(p, x), part_u(p), dx.subspan(p.x0, p.system->num_states()));
+    p.system->derivatives(t_s, part_x(p, x), part_u(p), dx.subspan(p.x0, p.nx));
   }
 }
 
@@ -180,7 +181,7 @@ void Diagram::event_indicators(double t_s, std::span<const double> x,
   evaluate_signals(t_s, x, u, false);
   for (const Part& p : parts_)
     p.system->event_indicators(t_s, part_x(p, x), part_u(p),
-                               g.subspan(p.g0, p.system->num_event_indicators()));
+                               g.subspan(p.g0, p.ng));
 }
 
 void Diagram::discrete_update(double t_s, std::span<double> x,
@@ -188,9 +189,9 @@ void Diagram::discrete_update(double t_s, std::span<double> x,
                               std::span<const Crossing> crossed) const {
   evaluate_signals(t_s, x, u, false);
   for (const Part& p : parts_) {
-    auto mine = crossed.subspan(p.g0, p.system->num_event_indicators());
+    auto mine = crossed.subspan(p.g0, p.ng);
     if (std::any_of(mine.begin(), mine.end(), [](Crossing c) { return c != Crossing::none; }))
-      p.system->discrete_update(t_s, x.subspan(p.x0, p.system->num_states()), part_u(p), mine);
+      p.system->discrete_update(t_s, x.subspan(p.x0, p.nx), part_u(p), mine);
   }
 }
 

@@ -50,6 +50,7 @@ class Diagram final : public Subsystem {
   struct Part {
     std::shared_ptr<const Subsystem> system;
     std::size_t x0, u0, y0, g0;  // offsets into x, the input scratch, y, g
+    std::size_t nx, nu, ny, ng;  // its sizes, kept: the hot loops must not ask virtually
     bool feeds_wire = false;     // its outputs are needed inside the diagram
     // Its inputs are all computed before its turn in order_, so outputs and
     // derivatives can come from one outputs_and_derivatives() call.
