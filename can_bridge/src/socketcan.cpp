@@ -33,8 +33,8 @@ CanSocket CanSocket::open(const std::string& ifname) {
     if (err == EAFNOSUPPORT)
       throw CanError("this kernel has no SocketCAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): " +
                      std::string(std::strerror(err)) +
-                     "). Run inside the qemu guest harness (see README, 'CAN on a host without "
-                     "SocketCAN'), or " + vcan_help(ifname));
+                     "). Run it inside the qemu guest harness, tools/vcan_guest.sh -- COMMAND "
+                     "(README, 'CAN on a Linux host'), or " + vcan_help(ifname));
     throw CanError("socket(PF_CAN, SOCK_RAW, CAN_RAW): " + std::string(std::strerror(err)));
   }
   unsigned index = if_nametoindex(ifname.c_str());

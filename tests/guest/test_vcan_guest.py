@@ -1,0 +1,47 @@
+"""The qemu guest harness (tools/vcan_guest.sh): a real kernel with a real vcan0
+for the CAN tests on hosts without SocketCAN, as these machines are."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+HARNESS = ROOT / "tools/vcan_guest.sh"
+
+
+def in_guest(*command: object, timeout_s: int = 180) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([HARNESS, "--", *command], capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
+
+
+def test_output_exit_code_and_working_folder_come_back() -> None:
+    r = in_guest("sh", "-c", "pwd; echo from-the-guest; ip -details link show vcan0; exit 3")
+    assert r.returncode == 3, r.stderr
+    assert r.stdout.splitlines()[0] == str(ROOT)
+    assert "from-the-guest" in r.stdout
+    assert "vcan" in r.stdout and "UP" in r.stdout
+
+
+def test_the_can_socket_tests_run_against_a_real_vcan_in_the_guest() -> None:
+    r = in_guest(ROOT / "build/tests/can_bridge_test")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "OnARealInterfaceAFrameGoesFromOneSocketToAnother" in r.stdout
+    assert "SKIPPED" not in r.stdout  # it ran on the guest's vcan0, not skipped
+
+
+def test_python_can_carries_frames_on_the_guests_vcan() -> None:
+    script = (
+        "import can\n"
+        "with can.Bus(interface='socketcan', channel='vcan0') as a, can.Bus(interface='socketcan', channel='vcan0') as b:\n"
+        "    for i in range(100):\n"
+        "        a.send(can.Message(arbitration_id=0x100 + i, data=[i, 255 - i], is_extended_id=False))\n"
+        "    got = [b.recv(timeout=1.0) for _ in range(100)]\n"
+        "    assert all(m is not None for m in got), 'frames lost'\n"
+        "    assert [m.arbitration_id for m in got] == [0x100 + i for i in range(100)]\n"
+        "    assert [list(m.data) for m in got] == [[i, 255 - i] for i in range(100)]\n"
+        "print('100 frames ok')\n"
+    )
+    r = in_guest(sys.executable, "-c", script)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "100 frames ok" in r.stdout
