@@ -18,8 +18,7 @@ namespace hilsim::solvers {
 
 // Everything SUNDIALS, and what its callbacks need.
 struct CvodeIntegrator::Sundials {
-  const models::Subsystem* system = nullptr;
-  SolverStats* stats = nullptr;
+  CvodeIntegrator* owner = nullptr;  // its system, statistics and counting rhs()
   SUNContext ctx = nullptr;
   void* mem = nullptr;
   N_Vector y = nullptr, abstol = nullptr;
@@ -36,15 +35,15 @@ struct CvodeIntegrator::Sundials {
 
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) {
     auto* s = static_cast<Sundials*>(self);
-    const std::size_t n = s->system->num_states();
-    ++s->stats->rhs_evaluations;
-    s->system->derivatives(t, {N_VGetArrayPointer(y), n}, s->u, {N_VGetArrayPointer(ydot), n});
+    const std::size_t n = s->owner->system_.num_states();
+    s->owner->rhs(t, {N_VGetArrayPointer(y), n}, s->u, {N_VGetArrayPointer(ydot), n});  // counted there
     return 0;
   }
   static int roots_fn(sunrealtype t, N_Vector y, sunrealtype* g, void* self) {
     auto* s = static_cast<Sundials*>(self);
-    s->system->event_indicators(t, {N_VGetArrayPointer(y), s->system->num_states()}, s->u,
-                                {g, s->system->num_event_indicators()});
+    const models::Subsystem& system = s->owner->system_;
+    system.event_indicators(t, {N_VGetArrayPointer(y), system.num_states()}, s->u,
+                            {g, system.num_event_indicators()});
     return 0;
   }
   static void on_error(int, const char*, const char*, char* msg, void* self) {
@@ -58,9 +57,10 @@ struct CvodeIntegrator::Sundials {
     CVodeGetNumJacEvals(mem, &jac);
     CVodeGetNumErrTestFails(mem, &etf);
     CVodeGetNumNonlinSolvConvFails(mem, &ncf);
-    stats->jacobian_evaluations += static_cast<std::uint64_t>(jac - seen_jac);
-    stats->error_test_failures += static_cast<std::uint64_t>(etf - seen_etf);
-    stats->convergence_failures += static_cast<std::uint64_t>(ncf - seen_ncf);
+    SolverStats& stats = owner->stats_;
+    stats.jacobian_evaluations += static_cast<std::uint64_t>(jac - seen_jac);
+    stats.error_test_failures += static_cast<std::uint64_t>(etf - seen_etf);
+    stats.convergence_failures += static_cast<std::uint64_t>(ncf - seen_ncf);
     seen_jac = jac, seen_etf = etf, seen_ncf = ncf;
   }
   // Restarts at t from y. (Seeding the first step with the last one taken
@@ -111,8 +111,7 @@ CvodeIntegrator::CvodeIntegrator(const models::Subsystem& system, SolverSettings
   Sundials& s = *s_;
   const auto n = static_cast<sunindextype>(system.num_states());
   if (n == 0) throw std::invalid_argument("CVODE needs a partition with states");
-  s.system = &system;
-  s.stats = &stats_;
+  s.owner = this;
   s.u_last.assign(system.num_inputs(), 0.0);
   s.g.assign(system.num_event_indicators(), 0.0);
   s.roots.assign(system.num_event_indicators(), 0);
@@ -155,7 +154,10 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
   N_VSetArrayPointer(x.data(), s.y);
   s.u = u;
   bool restart = !s.initialised || t_s != s.t_last || !std::equal(u.begin(), u.end(), s.u_last.begin());
-  if (apply_boundary_crossings(t_s, u, x)) restart = true;
+  if (!s.g.empty()) {
+    system_.event_indicators(t_s, x, u, s.g);
+    if (apply_crossings(t_s, u, x, s.g)) restart = true;
+  }
   if (restart) {
     if (int flag = s.reinit(t_s); flag < 0) return {false, flag, "CVodeReInit failed"};
     s.initialised = true;

@@ -20,9 +20,11 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
   const auto n = static_cast<long>(std::ceil(span_s / settings_.step_s - 1e-9));
   const double h_s = span_s / static_cast<double>(n);
   const bool events = num_indicators() > 0;
+  // g_start_ holds the indicators where each step starts: evaluated once
+  // here, then handed on from the end of the step before.
   if (events) {
-    apply_boundary_crossings(t_s, u, x);
     system_.event_indicators(t_s, x, u, g_start_);
+    if (apply_crossings(t_s, u, x, g_start_)) system_.event_indicators(t_s, x, u, g_start_);
   }
   for (long i = 0; i < n; ++i) {
     double t = t_s + static_cast<double>(i) * h_s;
@@ -49,6 +51,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
       if (first == models::npos) {
         record_step(h);
         t = t_step_end;
+        std::swap(g_start_, g_end_);
       } else {
         // Illinois regula falsi on g_first inside [lo, hi] (fractions of
         // the step), each try a redone step from the step's start, until the
@@ -79,9 +82,9 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         }
         record_step(hi * h);
         t = hi == 1.0 ? t_step_end : t + hi * h;
-        apply_crossings(t, u, x, g_end_);
+        if (apply_crossings(t, u, x, g_end_)) system_.event_indicators(t, x, u, g_end_);
+        std::swap(g_start_, g_end_);
       }
-      system_.event_indicators(t, x, u, g_start_);
     }
   }
   return {};

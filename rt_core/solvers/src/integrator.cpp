@@ -17,8 +17,7 @@ Integrator::Integrator(const models::Subsystem& system, SolverSettings settings)
     : system_(system),
       settings_(std::move(settings)),
       side_(system.num_event_indicators(), 0),
-      crossed_(system.num_event_indicators(), models::Crossing::none),
-      g_boundary_(system.num_event_indicators()) {}
+      crossed_(system.num_event_indicators(), models::Crossing::none) {}
 
 bool Integrator::apply_crossings(double t_s, std::span<const double> u, std::span<double> x,
                                  std::span<const double> g) {
@@ -38,12 +37,6 @@ bool Integrator::apply_crossings(double t_s, std::span<const double> u, std::spa
     on_discrete_update();
   }
   return any;
-}
-
-bool Integrator::apply_boundary_crossings(double t_s, std::span<const double> u, std::span<double> x) {
-  if (side_.empty()) return false;
-  system_.event_indicators(t_s, x, u, g_boundary_);
-  return apply_crossings(t_s, u, x, g_boundary_);
 }
 
 StepResult Integrator::advance(double t_s, double t_end_s,

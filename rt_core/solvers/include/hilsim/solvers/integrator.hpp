@@ -82,11 +82,10 @@ class Integrator {
   bool changed_side(std::size_t i, double g) const { return side_[i] != 0 && side_of(g) != side_[i]; }
   // Records the sides of g (the indicators at t), and where some changed
   // side applies the discrete update there once and counts the event.
-  // Returns whether it did.
-  bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x, std::span<const double> g);
-  // The same at the start of an advance: new inputs may have moved an
+  // Returns whether it did: then x may have changed, and g with it. At the
+  // start of an advance this also catches new inputs that moved an
   // indicator across zero at the communication boundary.
-  bool apply_boundary_crossings(double t_s, std::span<const double> u, std::span<double> x);
+  bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x, std::span<const double> g);
   // Called after each discrete update (a method may drop cached Jacobians).
   virtual void on_discrete_update() {}
 
@@ -98,7 +97,6 @@ class Integrator {
   static signed char side_of(double g) { return g >= 0.0 ? 1 : -1; }
   std::vector<signed char> side_;
   std::vector<models::Crossing> crossed_;
-  std::vector<double> g_boundary_;
 };
 
 // Throws std::invalid_argument for an unknown method or a bad setting,
