@@ -126,16 +126,20 @@ void Diagram::gather_inputs(const Part& p, std::span<const double> u) const {
   }
 }
 
-void Diagram::evaluate_signals(double t_s, std::span<const double> x,
-                               std::span<const double> u, bool all_outputs) const {
+void Diagram::evaluate_signals(double t_s, std::span<const double> x, std::span<const double> u,
+                               bool all_outputs, std::span<double> dx) const {
   for (std::size_t i : order_) {
     const Part& p = parts_[i];
     if (!all_outputs && !p.feeds_wire) continue;
     // Parts without feedthrough ignore their inputs in outputs(), so the
     // inputs gathered here may still be stale: they are gathered again below.
     gather_inputs(p, u);
-    p.system->outputs(t_s, part_x(p, x), part_u(p),
-                      std::span<double>(y_scratch_).subspan(p.y0, p.ny));
+    auto y = std::span<double>(y_scratch_).subspan(p.y0, p.ny);
+    if (!dx.empty() && p.one_call) {
+      p.system->outputs_and_derivatives(t_s, part_x(p, x), part_u(p), y, dx.subspan(p.x0, p.nx));
+    } else {
+      p.system->outputs(t_s, part_x(p, x), part_u(p), y);
+    }
   }
   for (const Part& p : parts_) gather_inputs(p, u);
 }
@@ -147,26 +151,12 @@ void Diagram::initial_state(std::span<double> x) const {
 
 void Diagram::derivatives(double t_s, std::span<const double> x,
                           std::span<const double> u, std::span<double> dx) const {
-  // Pass 1, in feedthrough order: the outputs that feed wires, with the
-  // derivatives in the same call where the inputs are already known.
-  for (std::size_t i : order_) {
-    const Part& p = parts_[i];
-    if (!p.feeds_wire) continue;
-    gather_inputs(p, u);
-    auto y = std::span<double>(y_scratch_).subspan(p.y0, p.ny);
-    auto d = dx.subspan(p.x0, p.nx);
-    if (p.one_call) {
-      p.system->outputs_and_derivatives(t_s, part_x(p, x), part_u(p), y, d);
-    } else {
-      p.system->outputs(t_s, part_x(p, x), part_u(p), y);
-    }
-  }
-  // Pass 2: every other part's derivatives, all signals now known.
-  for (const Part& p : parts_) {
-    if (p.one_call) continue;
-    gather_inputs(p, u);
-    p.system->derivatives(t_s, part_x(p, x), part_u(p), dx.subspan(p.x0, p.nx));
-  }
+  // The outputs that feed wires, with the derivatives in the same call
+  // where a part's inputs are already known; then every other part's
+  // derivatives, all signals known.
+  evaluate_signals(t_s, x, u, false, dx);
+  for (const Part& p : parts_)
+    if (!p.one_call) p.system->derivatives(t_s, part_x(p, x), part_u(p), dx.subspan(p.x0, p.nx));
 }
 
 void Diagram::outputs(double t_s, std::span<const double> x,

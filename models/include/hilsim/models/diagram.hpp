@@ -65,9 +65,10 @@ class Diagram final : public Subsystem {
 
   // Evaluates component outputs in feedthrough order into y_scratch_ (all
   // of them, or only those that feed a wire) and gathers every component
-  // input into u_scratch_.
-  void evaluate_signals(double t_s, std::span<const double> x,
-                        std::span<const double> u, bool all_outputs) const;
+  // input into u_scratch_. Given dx, a part marked one_call also writes its
+  // derivatives there in the same call.
+  void evaluate_signals(double t_s, std::span<const double> x, std::span<const double> u,
+                        bool all_outputs, std::span<double> dx = {}) const;
   std::span<const double> part_x(const Part& p, std::span<const double> x) const;
   std::span<const double> part_u(const Part& p) const;
   void gather_inputs(const Part& p, std::span<const double> u) const;
