@@ -11,8 +11,9 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 AirpathParameters AirpathParameters::read(const ParameterSet& p) {
   AirpathParameters a;
-  a.air = {p.get("gas.R_J_kgK", 200, 400), p.get("gas.gamma_fresh", 1.1, 1.67)};
-  a.exhaust = {a.air.R_J_kgK, p.get("gas.gamma_burned", 1.1, 1.67)};
+  const Gases gases = read_gases(p);
+  a.air = gases.fresh;
+  a.exhaust = gases.burned;
   a.afr_stoich = p.get("fuel.afr_stoich", 1, 30);
   a.p_ambient_Pa = p.get("ambient.p_Pa", 5e4, 1.2e5);
   a.T_ambient_K = p.get("ambient.T_K", 220, 330);

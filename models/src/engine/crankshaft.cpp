@@ -1,7 +1,8 @@
 #include "hilsim/models/engine/crankshaft.hpp"
 
-#include <cmath>
 #include <numbers>
+
+#include "hilsim/models/engine/gas_dynamics.hpp"
 
 namespace hilsim::models::engine {
 
@@ -48,8 +49,7 @@ void Crankshaft::derivatives(double, std::span<const double> x, std::span<const 
 void Crankshaft::outputs(double, std::span<const double> x, std::span<const double>,
                          std::span<double> y) const {
   y[y_theta] = x[theta];
-  const double deg = std::fmod(x[theta] * 180.0 / std::numbers::pi, 720.0);
-  y[y_theta_deg] = deg < 0.0 ? deg + 720.0 : deg;
+  y[y_theta_deg] = cycle_angle(x[theta]) * 180.0 / std::numbers::pi;
   y[y_omega] = x[omega];
   y[y_speed_rpm] = x[omega] / kRpm;
 }

@@ -8,16 +8,10 @@ namespace hilsim::models::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kCycle_rad = 4.0 * kPi;  // one four-stroke cycle, 720 CAD
 constexpr double kDeg = kPi / 180.0;
 
-// Angle on the cylinder's own cycle, in [0, 4 pi): 0 = firing TDC.
-double cycle_angle(double theta_rad) {
-  double a = std::fmod(theta_rad, kCycle_rad);
-  return a < 0.0 ? a + kCycle_rad : a;
-}
-
-// The same angle in (-2 pi, 2 pi]: combustion straddles firing TDC.
+// The cylinder's cycle angle (0 = firing TDC) in (-2 pi, 2 pi]: combustion
+// straddles firing TDC.
 double around_firing_tdc(double theta_mod_rad) {
   return theta_mod_rad > 2.0 * kPi ? theta_mod_rad - kCycle_rad : theta_mod_rad;
 }
@@ -26,8 +20,9 @@ double around_firing_tdc(double theta_mod_rad) {
 
 CylinderParameters CylinderParameters::read(const ParameterSet& p) {
   CylinderParameters c;
-  c.fresh = {p.get("gas.R_J_kgK", 200, 400), p.get("gas.gamma_fresh", 1.1, 1.67)};
-  c.burned = {c.fresh.R_J_kgK, p.get("gas.gamma_burned", 1.1, 1.67)};
+  const Gases gases = read_gases(p);
+  c.fresh = gases.fresh;
+  c.burned = gases.burned;
   c.lhv_J_kg = p.get("fuel.lhv_J_kg", 1e7, 1e8);
   c.afr_stoich = p.get("fuel.afr_stoich", 1, 30);
   c.bore_m = p.get("geometry.bore_m", 0.01, 0.5);

@@ -1,6 +1,5 @@
 #include "hilsim/models/engine/sensors.hpp"
 
-#include <cmath>
 #include <numbers>
 
 #include "hilsim/models/engine/gas_dynamics.hpp"
@@ -78,8 +77,7 @@ void Sensors::outputs(double, std::span<const double> x, std::span<const double>
   y[y_cam_in] = u[cam_in];
   y[y_cam_ex] = u[cam_ex];
   y[y_speed_rpm] = u[omega] * rpm_per_rad_s;
-  const double deg = std::fmod(u[theta] * 180.0 / std::numbers::pi, 720.0);
-  y[y_crank_deg] = deg < 0.0 ? deg + 720.0 : deg;
+  y[y_crank_deg] = cycle_angle(u[theta]) * 180.0 / std::numbers::pi;
   y[y_torque_ind] = indicated_torque(u);
   y[y_torque_brake] = indicated_torque(u) - u[tau_friction];
   y[y_torque_brake_avg] = x[torque_avg];

@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+
+#include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
 
@@ -16,6 +19,16 @@ struct Gas {
   double cv_J_kgK() const { return R_J_kgK / (gamma - 1.0); }
   double cp_J_kgK() const { return gamma * R_J_kgK / (gamma - 1.0); }
 };
+
+// The engine's two gases, from the `gas` section: fresh charge (air, with
+// fuel vapour in the cylinder) and burned gas, with one gas constant.
+struct Gases {
+  Gas fresh, burned;
+};
+inline Gases read_gases(const ParameterSet& p) {
+  const double R = p.get("gas.R_J_kgK", 200, 400);
+  return {{R, p.get("gas.gamma_fresh", 1.1, 1.67)}, {R, p.get("gas.gamma_burned", 1.1, 1.67)}};
+}
 
 // Compressible flow through an orifice (Heywood, ICE Fundamentals, app. C):
 //   mdot = CdA p_up / sqrt(R T_up) Psi(Pi),  Pi = p_down / p_up,
@@ -84,6 +97,14 @@ inline double volume_dT(double m_kg, double T_K, double dm_kg_s, double dH_W, do
 // First-order actuator towards a setpoint clipped to its range.
 inline double actuator_rate(double position, double command, double lo, double hi, double tau_s) {
   return (std::clamp(command, lo, hi) - position) / tau_s;
+}
+
+inline constexpr double kCycle_rad = 4.0 * std::numbers::pi;  // one four-stroke cycle, 720 CAD
+
+// A crank angle on its 4*pi (720 CAD) cycle, in [0, 4 pi).
+inline double cycle_angle(double theta_rad) {
+  const double a = std::fmod(theta_rad, kCycle_rad);
+  return a < 0.0 ? a + kCycle_rad : a;
 }
 
 // An event indicator for a window [open, close] of the 4*pi (720 CAD)
