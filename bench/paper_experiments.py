@@ -108,15 +108,11 @@ def rel_error(y: np.ndarray, ref: np.ndarray) -> float:
     return 100.0 * float(np.sum(np.abs(y - ref)) / np.sum(np.abs(ref)))
 
 
-def median_wall(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float, Run]:
+def timed(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float, float, Run]:
+    """Median and best wall time of `repeats` runs, and the first run (its figures do not vary)."""
     runs = [run(config, tmp, f"{name}_{i}") for i in range(repeats)]
-    return statistics.median(r.wall_s for r in runs), runs[0]
-
-
-def walls(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float, float]:
-    """Median and best wall time of `repeats` runs."""
-    w = [run(config, tmp, f"{name}_{i}").wall_s for i in range(repeats)]
-    return statistics.median(w), min(w)
+    walls = [r.wall_s for r in runs]
+    return statistics.median(walls), min(walls), runs[0]
 
 
 @dataclass
@@ -133,7 +129,11 @@ class Section:
         self.add("")
 
 
-def figure(name: str) -> str:
+def save_figure(fig: "plt.Figure", name: str) -> str:
+    """Writes bench/figures/<name>.png and returns its markdown link."""
+    fig.tight_layout()
+    fig.savefig(FIGURES / f"{name}.png", dpi=90)
+    plt.close(fig)
     return f"![{name}](figures/{name}.png)"
 
 
@@ -210,10 +210,7 @@ def experiment_1(tmp: Path) -> Section:
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
-    fig.tight_layout()
-    fig.savefig(FIGURES / "paper_exp1_lags.png", dpi=90)
-    plt.close(fig)
-    s.add(figure("paper_exp1_lags"), "")
+    s.add(save_figure(fig, "paper_exp1_lags"), "")
     return s
 
 
@@ -223,15 +220,15 @@ def experiment_2(tmp: Path, repeats: int) -> Section:
     s = Section("Experiment 2: variable step (CVODE, 500 us) vs fixed step (RK4, 50 us), monolithic")
     duration, t0 = 0.5, 0.5 - 2 * CYCLE_S
     mono = one_core(["monolithic"])
-    wall_rk4, ref = median_wall(engine_config(layout="monolithic", workers=mono, duration=duration, trace_start=t0),
-                                tmp, "exp2_rk4", repeats)
+    wall_rk4, _, ref = timed(engine_config(layout="monolithic", workers=mono, duration=duration, trace_start=t0),
+                             tmp, "exp2_rk4", repeats)
     rows, traces = [], {}
     for method, tol, paper_ratio in (("cvode_bdf", 1e-4, "4x slower"), ("cvode_bdf", 1e-5, "6x slower"),
                                      ("cvode_adams", 1e-5, "-")):
         solver = {"method": method, "step_s": 500e-6, "rtol": tol, "atol": tol}
         cfg = engine_config(layout="monolithic", h=500e-6, solver=solver, workers=mono, duration=duration,
                             trace_start=t0)
-        wall, r = median_wall(cfg, tmp, f"exp2_{method}_{tol}", repeats)
+        wall, _, r = timed(cfg, tmp, f"exp2_{method}_{tol}", repeats)
         e_map = rel_error(on_grid(r, "sensors.map", t0, duration, 500e-6), on_grid(ref, "sensors.map", t0, duration, 500e-6))
         e_tq = rel_error(on_grid(r, "sensors.torque_brake", t0, duration, 500e-6),
                          on_grid(ref, "sensors.torque_brake", t0, duration, 500e-6))
@@ -266,10 +263,7 @@ def experiment_2(tmp: Path, repeats: int) -> Section:
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
         ax.legend()
-    fig.tight_layout()
-    fig.savefig(FIGURES / "paper_exp2_cvode_vs_rk4.png", dpi=90)
-    plt.close(fig)
-    s.add(figure("paper_exp2_cvode_vs_rk4"), "")
+    s.add(save_figure(fig, "paper_exp2_cvode_vs_rk4"), "")
     return s
 
 
@@ -278,11 +272,11 @@ def experiment_2(tmp: Path, repeats: int) -> Section:
 def experiment_3(tmp: Path, repeats: int) -> Section:
     s = Section("Experiment 3: splitting alone on one core, CVODE")
     solver = {"method": "cvode_bdf", "step_s": 500e-6, "rtol": 1e-5, "atol": 1e-5}
-    wall_mono, mono = median_wall(engine_config(layout="monolithic", h=500e-6, solver=solver, duration=0.3,
-                                                workers=one_core(["monolithic"])), tmp, "exp3_mono", repeats)
+    wall_mono, _, mono = timed(engine_config(layout="monolithic", h=500e-6, solver=solver, duration=0.3,
+                                             workers=one_core(["monolithic"])), tmp, "exp3_mono", repeats)
     parts = ["airpath", "cyl1", "cyl2", "cyl3", "cyl4"]
-    wall_split, split = median_wall(engine_config(h=500e-6, solver=solver, duration=0.3, workers=one_core(parts)),
-                                    tmp, "exp3_split", repeats)
+    wall_split, _, split = timed(engine_config(h=500e-6, solver=solver, duration=0.3, workers=one_core(parts)),
+                                 tmp, "exp3_split", repeats)
     paper = {"monolithic": ("851", "148", "422"), "airpath": ("119", "229", "500"), "cylinder": ("203", "215", "500")}
     rows = []
     st = mono.solver("monolithic")
@@ -320,10 +314,7 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     ax.bar(list(events), list(events.values()))
     ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")
     ax.grid(True, axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(FIGURES / "paper_exp3_events.png", dpi=90)
-    plt.close(fig)
-    s.add(figure("paper_exp3_events"), "")
+    s.add(save_figure(fig, "paper_exp3_events"), "")
     return s
 
 
@@ -345,7 +336,7 @@ def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
     ]
     med, best = {}, {}
     for name, cfg, _ in cases:
-        med[name], best[name] = walls(cfg, tmp, "exp4_" + name.replace(" ", "_").replace(",", ""), repeats)
+        med[name], best[name], _ = timed(cfg, tmp, "exp4_" + name.replace(" ", "_").replace(",", ""), repeats)
     base, base_part = med["monolithic, 1 core"], med["partitioned relaxed, 1 core"]
     rows = [[name, str(cores), f"{med[name]:.3f}", f"{best[name]:.3f}", f"{base / med[name]:.2f}",
              f"{best['monolithic, 1 core'] / best[name]:.2f}", f"{base_part / med[name]:.2f}"]
@@ -372,10 +363,7 @@ def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
     ax.set(xlabel="cores", ylabel="speedup vs monolithic on 1 core", xticks=[1, 2, 4, 5])
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(FIGURES / "paper_exp4_speedup.png", dpi=90)
-    plt.close(fig)
-    s.add(figure("paper_exp4_speedup"), "")
+    s.add(save_figure(fig, "paper_exp4_speedup"), "")
     return s
 
 
