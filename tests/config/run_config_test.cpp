@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "source_tree.hpp"
+
 namespace hilsim::config {
 namespace {
 
@@ -202,10 +204,8 @@ TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {
 }
 
 TEST_F(RunConfigTest, ShippedConfigsAreValid) {
-  const char* src = std::getenv("HILSIM_SOURCE_DIR");
-  ASSERT_NE(src, nullptr);
   int n = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(src) / "configs")) {
+  for (const auto& e : fs::directory_iterator(fs::path(testing::source_path("configs")))) {
     if (e.path().extension() != ".yaml") continue;
     EXPECT_NO_THROW(load_run_config(e.path().string())) << e.path();
     ++n;
