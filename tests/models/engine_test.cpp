@@ -31,6 +31,19 @@ TEST(EngineModel, ReportsTensOfStatesAndIndicatorsAndThePaperPartitions) {
   EXPECT_EQ(states, m.num_states());
 }
 
+// The gas the cylinders have sent through their valves and the airpath has
+// not (yet) absorbed: zero in one partition; under the exchange of
+// integrated flows, the flow of the last step or two.
+double mass_in_transit_kg(const EngineTestCell& cell) {
+  double sent_iv = 0.0, sent_ev = 0.0;
+  for (int c = 1; c <= 4; ++c) {
+    sent_iv += cell.value("cyl" + std::to_string(c) + ".m_iv");
+    sent_ev += cell.value("cyl" + std::to_string(c) + ".m_ev");
+  }
+  return std::abs(sent_iv - cell.value("airpath.m_iv_absorbed")) +
+         std::abs(sent_ev - cell.value("airpath.m_ev_absorbed"));
+}
+
 // All gas in the engine, less what came in from ambient and the injectors,
 // plus what left to ambient, and the exchange still in transit between
 // partitions (sent by a cylinder, not yet absorbed by the airpath).
@@ -50,16 +63,28 @@ double mass_balance_kg(const EngineTestCell& cell) {
 class MassConservation : public ::testing::TestWithParam<bool> {};
 
 TEST_P(MassConservation, OverAFullCycleToRoundOff) {
-  EngineTestCell cell({.config = kPartLoad, .monolithic = GetParam(), .lambda_target = 1.0});
+  const bool monolithic = GetParam();
+  EngineTestCell cell({.config = kPartLoad, .monolithic = monolithic, .lambda_target = 1.0});
   cell.run(0.2);
   const double before = mass_balance_kg(cell);
   double throughput = -cell.value("airpath.m_from_ambient");
-  cell.run(0.048);  // one cycle at 2500 rpm
+  double most_in_transit = 0.0;
+  cell.run(0.048, [&] { most_in_transit = std::max(most_in_transit, mass_in_transit_kg(cell)); });  // one cycle
   throughput += cell.value("airpath.m_from_ambient");
   const double after = mass_balance_kg(cell);
   EXPECT_GT(throughput, 3e-4);  // the engine breathes: ~0.5 g per cycle here
   // Round-off only: 1e-9 of what flowed through in that cycle.
   EXPECT_NEAR(after, before, 1e-9 * throughput) << "throughput " << throughput << " kg";
+  // What the cylinders send is what the airpath absorbs: at once in one
+  // partition, within two 50 us steps of valve flow across partitions
+  // (a cycle is 960 steps; peak flows are a few times the mean).
+  if (monolithic) {
+    EXPECT_LT(most_in_transit, 1e-9 * throughput);
+  } else {
+    EXPECT_LT(most_in_transit, 0.02 * throughput);
+  }
+  std::printf("%s: most mass in transit %.3g kg, %.3g of the cycle's throughput\n",
+              monolithic ? "monolithic" : "partitioned", most_in_transit, most_in_transit / throughput);
 }
 INSTANTIATE_TEST_SUITE_P(Layouts, MassConservation, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "monolithic" : "partitioned"; });
