@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(hilsim VERSION 0.1.0 LANGUAGES CXX)
+project(hilsim VERSION 0.1.0 LANGUAGES C CXX)
 
 # Release with debug info unless the caller chose otherwise: timing figures
 # must come from optimised code, and a crash still needs a usable backtrace.

@@ -9,9 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <unistd.h>
 
-#include "hilsim/can_bridge/socketcan.hpp"
+#include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/report/run_report.hpp"
 #include "hilsim/report/trace_recorder.hpp"
@@ -42,19 +43,34 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
               << (ec ? ": " + ec.message() : std::string()) << " (set run.output_dir or --out)\n";
     return 3;
   }
-  if (cfg.can_enabled) {
-    try {
-      can_bridge::CanSocket::open(cfg.can_interface);
-    } catch (const can_bridge::CanError& e) {
-      std::cerr << "hilsim: CAN is enabled (can.enabled in " << cfg.file << ") but " << e.what() << "\n";
-      return 3;
-    }
-  }
-
   executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling,
                                   cfg.communication_step_s, cfg.inputs);
   report::TraceRecorder trace(system, cfg.steps(), cfg.trace_every,
                               std::llround(cfg.trace_start_s / cfg.communication_step_s));
+  std::vector<executive::Observer*> observers{&trace};
+  std::unique_ptr<can_bridge::CanBridge> can;
+  if (cfg.can_enabled) {
+    can_bridge::Bindings bindings;
+    try {
+      bindings = can_bridge::load_bindings(cfg.can_bindings_file, can_bridge::compiled_dbc(), system);
+    } catch (const config::ConfigError& e) {
+      std::cerr << "hilsim: configuration error: " << e.what() << "\n";
+      return 2;
+    }
+    std::vector<std::uint32_t> command_ids;
+    for (const auto& f : bindings.receive) command_ids.push_back(f.message->id);
+    try {
+      can = std::make_unique<can_bridge::CanBridge>(
+          can_bridge::CanSocket::open(cfg.can_interface, command_ids), std::move(bindings), system,
+          can_bridge::CanBridgeSettings{static_cast<std::size_t>(cfg.can_queue_ticks),
+                                        {cfg.can_cpu, cfg.can_priority, false}});
+    } catch (const can_bridge::CanError& e) {
+      std::cerr << "hilsim: CAN is enabled (can.enabled in " << cfg.file << ") but " << e.what() << "\n";
+      return 3;
+    }
+    observers.push_back(can.get());
+  }
+
   executive::ExecutiveSettings settings;
   settings.mode = cfg.mode;
   settings.realtime_factor = cfg.realtime_factor;
@@ -62,7 +78,7 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   settings.workers = cfg.workers;
   settings.overrun_policy = cfg.overrun_policy;
   settings.stop_after_n = static_cast<std::uint64_t>(cfg.stop_after_n);
-  executive::Executive exec(system, settings, {&trace});
+  executive::Executive exec(system, settings, observers);
 
   std::size_t states = 0, indicators = 0;
   for (std::size_t i = 0; i < system.num_partitions(); ++i) {
@@ -75,20 +91,29 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
             << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
             << "  mode " << (cfg.mode == executive::Mode::realtime ? "realtime" : "as fast as possible");
   if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor;
-  std::cout << ", " << cfg.duration_s << " s simulated\n" << std::flush;
+  std::cout << ", " << cfg.duration_s << " s simulated\n";
+  if (can) {
+    std::cout << "  CAN on " << cfg.can_interface << ": " << can->stats().transmit.size() << " frames out, "
+              << can->stats().receive.size() << " command frames in (" << cfg.can_bindings_file << ")\n";
+    if (cfg.mode == executive::Mode::afap)
+      std::cout << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
+  }
+  std::cout << std::flush;
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   // The live status line goes to a terminal only; logs stay clean.
   const bool tty = isatty(STDERR_FILENO);
+  if (can) can->start(exec);
   executive::RunResult result = exec.run(g_stop, [tty](const executive::Progress& p) {
     if (!tty) return;
     std::fprintf(stderr, "\r  t = %8.3f s  real-time factor %5.3f  overruns %llu ", p.sim_time_s,
                  p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0, static_cast<unsigned long long>(p.overruns));
   });
   if (tty) std::fprintf(stderr, "\n");
+  if (can) can->stop();
 
-  report::RunRecord record{cfg, system, result, executive::read_machine_context()};
+  report::RunRecord record{cfg, system, result, executive::read_machine_context(), can ? &can->stats() : nullptr};
   report::print_summary(std::cout, record);
   const std::string json_path = cfg.output_dir + "/report.json";
   const std::string csv_path = cfg.output_dir + "/outputs.csv";
@@ -112,8 +137,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("hilsim ") + HILSIM_VERSION);
   app.require_subcommand(1);
 
-  std::string config_path, mode, out;
-  double duration = 0;
+  std::string config_path, mode, out, can_interface;
+  double duration = 0, realtime_factor = 0;
   CLI::App* run_cmd = app.add_subcommand("run", "run a configuration and write its report");
   run_cmd->add_option("CONFIG", config_path, "run configuration (YAML)")->required();
   run_cmd->add_option("--duration", duration, "simulated seconds (overrides run.duration_s)")
@@ -121,6 +146,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--mode", mode, "realtime or afap (overrides run.mode)")
       ->check(CLI::IsMember({"realtime", "afap"}));
   run_cmd->add_option("--out", out, "output folder (overrides run.output_dir)");
+  run_cmd->add_option("--realtime-factor", realtime_factor,
+                      "simulated s per wall s, e.g. 0.1 in the qemu guest (overrides run.realtime_factor)")
+      ->check(CLI::Range(1e-3, 1e3));
+  run_cmd->add_option("--can-interface", can_interface, "CAN interface (overrides can.interface)");
 
   try {
     app.parse(argc, argv);
@@ -138,6 +167,8 @@ int main(int argc, char** argv) {
   if (!mode.empty())
     overrides.mode = mode == "afap" ? hilsim::executive::Mode::afap : hilsim::executive::Mode::realtime;
   if (!out.empty()) overrides.output_dir = out;
+  if (run_cmd->count("--realtime-factor")) overrides.realtime_factor = realtime_factor;
+  if (!can_interface.empty()) overrides.can_interface = can_interface;
   try {
     return run(config_path, overrides);
   } catch (const std::exception& e) {

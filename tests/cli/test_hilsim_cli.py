@@ -69,15 +69,30 @@ def test_unwritable_output_folder_is_named(hilsim: Path, tmp_path: Path) -> None
 
 
 def test_can_enabled_without_socketcan_says_what_to_do(hilsim: Path, tmp_path: Path) -> None:
-    (tmp_path / "params").mkdir()
-    (tmp_path / "params/two_lags.yaml").write_text((ROOT / "configs/params/two_lags.yaml").read_text())
-    cfg = tmp_path / "can.yaml"
-    cfg.write_text((ROOT / "configs/two_lags.yaml").read_text() + "can:\n  enabled: true\n  interface: hilsimx0\n")
-    r = run(hilsim, "run", cfg, "--mode", "afap", "--out", tmp_path / "out")
+    r = run(hilsim, "run", ROOT / "configs/engine_can.yaml", "--can-interface", "hilsimx0", "--duration", "0.01",
+            "--out", tmp_path / "out")
     assert r.returncode == 3
-    assert "CAN is enabled" in r.stderr
-    assert ("this kernel has no SocketCAN" in r.stderr) or ("no network interface 'hilsimx0'" in r.stderr)
+    assert "CAN is enabled (can.enabled in" in r.stderr
+    if "this kernel has no SocketCAN" in r.stderr:
+        assert "tools/vcan_guest.sh" in r.stderr
+    else:
+        assert "no network interface 'hilsimx0'" in r.stderr
+    assert "ip link add dev hilsimx0 type vcan" in r.stderr
     assert "Errno" not in r.stderr
+
+
+def test_can_bindings_are_checked_before_the_interface(hilsim: Path, tmp_path: Path) -> None:
+    """A wrong binding is a configuration error (exit 2) on any host, found before a socket is opened."""
+    bindings = (ROOT / "configs/can/engine_bindings.yaml").read_text()
+    bindings = bindings.replace("dbc: ../engine.dbc", f"dbc: {ROOT / 'configs/engine.dbc'}")
+    (tmp_path / "bindings.yaml").write_text(bindings.replace("Lambda: sensors.lambda", "Lambda: sensors.lamda"))
+    cfg = (ROOT / "configs/engine_can.yaml").read_text()
+    cfg = cfg.replace("params/engine.yaml", str(ROOT / "configs/params/engine.yaml"))
+    (tmp_path / "run.yaml").write_text(cfg.replace("can/engine_bindings.yaml", "bindings.yaml"))
+    r = run(hilsim, "run", tmp_path / "run.yaml", "--duration", "0.01", "--out", tmp_path / "out")
+    assert r.returncode == 2, r.stderr
+    assert f"{tmp_path / 'bindings.yaml'}:" in r.stderr
+    assert "'transmit.ENG_Lambda.Lambda': no model output 'sensors.lamda' (did you mean 'sensors.lambda'?)" in r.stderr
 
 
 def test_sigterm_stops_cleanly_and_the_report_is_still_written(hilsim: Path, tmp_path: Path) -> None:

@@ -196,6 +196,21 @@ TEST_F(RunConfigTest, OverrunPolicyStopAfterNeedsN) {
   EXPECT_EQ(c.stop_after_n, 3);
 }
 
+TEST_F(RunConfigTest, CanSettings) {
+  std::string msg = error_of(config("", "can:\n  enabled: true\n"));
+  EXPECT_NE(msg.find("'can.bindings': missing"), std::string::npos) << msg;
+  msg = error_of(config("", "can:\n  enabled: true\n  bindings: b.yaml\n  priority: 100\n"));
+  EXPECT_NE(msg.find("'can.priority'"), std::string::npos) << msg;
+  RunConfig c = load_run_config(config("  priority: 70\n", "can:\n  enabled: true\n  bindings: can/b.yaml\n"));
+  EXPECT_TRUE(c.can_enabled);
+  EXPECT_EQ(c.can_interface, "vcan0");
+  EXPECT_EQ(c.can_bindings_file, (dir_ / "can/b.yaml").string());  // next to the config
+  EXPECT_EQ(c.can_priority, 69);  // just below the workers
+  Overrides ov;
+  ov.can_interface = "can1";
+  EXPECT_EQ(load_run_config(config(), ov).can_interface, "can1");
+}
+
 TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {
   std::string path = write("run.yaml", "run:\n  duration_s: [1,\n");
   std::string msg = error_of(path);

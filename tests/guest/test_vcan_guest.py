@@ -3,6 +3,7 @@ for the CAN tests on hosts without SocketCAN, as these machines are."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -23,11 +24,13 @@ def test_output_exit_code_and_working_folder_come_back() -> None:
     assert "vcan" in r.stdout and "UP" in r.stdout
 
 
-def test_the_can_socket_tests_run_against_a_real_vcan_in_the_guest() -> None:
-    r = in_guest(ROOT / "build/tests/can_bridge_test")
+def test_the_can_bridge_tests_run_against_a_real_vcan_in_the_guest() -> None:
+    r = in_guest("env", f"HILSIM_SOURCE_DIR={ROOT}", ROOT / "build/tests/can_bridge_test")
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "OnARealInterfaceAFrameGoesFromOneSocketToAnother" in r.stdout
-    assert "SKIPPED" not in r.stdout  # it ran on the guest's vcan0, not skipped
+    for test in ("OnARealInterfaceAFrameGoesFromOneSocketToAnother", "EachFrameCarriesTheOutputsOfItsStepOnItsCycle",
+                 "SilentCommandsDriveTheFailSafesAfterTheirTimeout", "IsCountedAndDrivesTheFailSafe/CounterJump"):
+        assert re.search(r"\[       OK \] \S*" + re.escape(test), r.stdout), test
+    assert "SKIPPED" not in r.stdout  # they ran on the guest's vcan0, not skipped
 
 
 def test_python_can_carries_frames_on_the_guests_vcan() -> None:

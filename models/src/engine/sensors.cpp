@@ -12,6 +12,7 @@ SensorParameters SensorParameters::read(const ParameterSet& p) {
   s.lambda_tau_s = p.get("sensors.lambda_tau_s", 1e-3, 1);
   s.T_exhaust_tau_s = p.get("sensors.T_exhaust_tau_s", 1e-3, 10);
   s.init_T_exhaust_K = p.get("airpath_init.T_exhaust_K", 250, 1500);
+  s.afr_stoich = p.get("fuel.afr_stoich", 1, 30);
   return s;
 }
 
@@ -21,7 +22,9 @@ Sensors::Sensors(std::string name, const SensorParameters& params, std::size_t c
       cylinders_(cylinders),
       states_{{"lambda_d1", "1", "", 1.0}, {"lambda_d2", "1", "", 1.0}, {"lambda_d3", "1", "", 1.0},
               {"lambda", "1", "", 1.0}, {"T_em", "K", "", 1000.0}, {"E_brake", "J", "", 1000.0},
-              {"E_brake_cycle_start", "J", "", 1000.0}, {"torque_brake_avg", "N m", "", 100.0}},
+              {"E_brake_cycle_start", "J", "", 1000.0}, {"torque_brake_avg", "N m", "", 100.0},
+              {"E_ind", "J", "", 1000.0}, {"E_ind_cycle_start", "J", "", 1000.0},
+              {"torque_ind_avg", "N m", "", 100.0}},
       inputs_{{"p_im", "Pa"}, {"T_im", "K"}, {"p_boost", "Pa"}, {"p_em", "Pa"}, {"T_em", "K"},
               {"lambda_em", "1"}, {"mdot_c", "kg/s"}, {"omega_tc", "rad/s"}, {"throttle", "%"},
               {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"omega", "rad/s"},
@@ -30,7 +33,7 @@ Sensors::Sensors(std::string name, const SensorParameters& params, std::size_t c
                {"maf", "kg/s"}, {"turbo_speed", "rpm"}, {"lambda", "1"}, {"throttle", "%"},
                {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"engine_speed", "rpm"},
                {"crank_angle", "deg"}, {"torque_ind", "N m"}, {"torque_brake", "N m"},
-               {"torque_brake_avg", "N m"}} {
+               {"torque_brake_avg", "N m"}, {"afr", "1"}, {"torque_ind_avg", "N m"}} {
   for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"tau_ind_" + std::to_string(c), "N m"});
 }
 
@@ -59,6 +62,9 @@ void Sensors::derivatives(double, std::span<const double> x, std::span<const dou
   dx[E_brake] = (indicated_torque(u) - u[tau_friction]) * u[omega];
   dx[E_brake_cycle_start] = 0.0;
   dx[torque_avg] = 0.0;
+  dx[E_ind] = indicated_torque(u) * u[omega];
+  dx[E_ind_cycle_start] = 0.0;
+  dx[torque_ind_avg] = 0.0;
 }
 
 void Sensors::outputs(double, std::span<const double> x, std::span<const double> u,
@@ -81,6 +87,8 @@ void Sensors::outputs(double, std::span<const double> x, std::span<const double>
   y[y_torque_ind] = indicated_torque(u);
   y[y_torque_brake] = indicated_torque(u) - u[tau_friction];
   y[y_torque_brake_avg] = x[torque_avg];
+  y[y_afr] = x[lambda_s] * p_.afr_stoich;  // what a wide-band controller reports
+  y[y_torque_ind_avg] = x[torque_ind_avg];
 }
 
 void Sensors::event_indicators(double, std::span<const double>, std::span<const double> u,
@@ -91,9 +99,11 @@ void Sensors::event_indicators(double, std::span<const double>, std::span<const 
 void Sensors::discrete_update(double, std::span<double> x, std::span<const double>,
                               std::span<const Crossing> crossed) const {
   if (crossed[first_half_cycle] != Crossing::rising) return;
-  // Mean brake torque over the cycle just ended: brake work / 4 pi.
+  // Mean torques over the cycle just ended: work / 4 pi.
   x[torque_avg] = (x[E_brake] - x[E_brake_cycle_start]) / (4.0 * std::numbers::pi);
   x[E_brake_cycle_start] = x[E_brake];
+  x[torque_ind_avg] = (x[E_ind] - x[E_ind_cycle_start]) / (4.0 * std::numbers::pi);
+  x[E_ind_cycle_start] = x[E_ind];
 }
 
 }  // namespace hilsim::models::engine

@@ -134,6 +134,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   std::string mode = run.choice("mode", "realtime", {"realtime", "afap"});
   c.mode = ov.mode ? *ov.mode : (mode == "afap" ? executive::Mode::afap : executive::Mode::realtime);
   c.realtime_factor = run.number("realtime_factor", 1.0, 1e-3, 1e3);
+  if (ov.realtime_factor) c.realtime_factor = *ov.realtime_factor;
   c.output_dir = run.string("output_dir", "runs/" + fs::path(path).stem().string());
   if (ov.output_dir) c.output_dir = *ov.output_dir;
   run.finish();
@@ -216,6 +217,12 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   Section can = top.section("can");
   c.can_enabled = can.boolean("enabled", false);
   c.can_interface = can.string("interface", "vcan0");
+  if (ov.can_interface) c.can_interface = *ov.can_interface;
+  const std::string bindings = can.string("bindings", c.can_enabled ? std::nullopt : std::optional<std::string>(""));
+  if (!bindings.empty()) c.can_bindings_file = (fs::path(path).parent_path() / bindings).lexically_normal().string();
+  c.can_cpu = static_cast<int>(can.integer("cpu", -1, -1, 4095));
+  c.can_priority = static_cast<int>(can.integer("priority", std::max(c.priority - 1, 0), 0, 99));
+  c.can_queue_ticks = can.integer("queue_ticks", 256, 2, 1 << 20);
   can.finish();
 
   Section trace = top.section("trace");

@@ -79,13 +79,13 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     parts_[pos[l.to]].sources[l.to_input] =
         Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output, l.average};
   }
-  external_values_.assign(externals_.size(), 0.0);
+  external_values_ = std::vector<std::atomic<double>>(externals_.size());
   std::vector<bool> given(externals_.size(), false);
   for (const InputValue& v : inputs) {
     std::size_t e = 0;
     while (e < externals_.size() && externals_[e].name != v.name) ++e;
     if (e == externals_.size()) throw std::invalid_argument("'" + v.name + "' is not an external input of this model");
-    external_values_[e] = v.value;
+    external_values_[e].store(v.value);
     given[e] = true;
   }
   for (std::size_t e = 0; e < externals_.size(); ++e) {
@@ -109,7 +109,7 @@ void CoupledSystem::gather(Part& p, std::int64_t k) {
     const Source& s = p.sources[j];
     double v = 0.0;
     switch (s.kind) {
-      case Source::external: v = external_values_[s.partition]; break;
+      case Source::external: v = external_values_[s.partition].load(std::memory_order_relaxed); break;
       case Source::same_step: v = parts_[s.partition].y[k & 1][s.index]; break;
       case Source::previous_step: v = parts_[s.partition].y[(k - 1) & 1][s.index]; break;
     }
@@ -157,7 +157,11 @@ std::span<const double> CoupledSystem::outputs(std::size_t i, std::int64_t k) co
 }
 
 void CoupledSystem::set_input(std::size_t external_index, double value) {
-  external_values_.at(external_index) = value;
+  external_values_.at(external_index).store(value, std::memory_order_relaxed);
+}
+
+double CoupledSystem::input_value(std::size_t external_index) const {
+  return external_values_.at(external_index).load(std::memory_order_relaxed);
 }
 
 }  // namespace hilsim::executive

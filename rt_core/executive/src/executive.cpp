@@ -63,6 +63,12 @@ Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vec
   overruns_live_ = std::vector<std::atomic<std::uint64_t>>(settings_.workers.size());
 }
 
+std::uint64_t Executive::overruns() const {
+  std::uint64_t n = 0;
+  for (const auto& o : overruns_live_) n += o.load(std::memory_order_relaxed);
+  return n;
+}
+
 void Executive::end_run(RunResult& r, RunResult::End end, std::string reason) {
   // The first reason wins; the others were caused by it.
   if (end_claimed_.fetch_add(1) == 0) {
@@ -108,8 +114,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
     while (!abort_.load() && system_.published_step() < last && !stop.load()) {
       if (done_cv_.wait_for(lock, std::chrono::milliseconds(250), [&] { return workers_done_ == threads.size(); }))
         break;
-      std::uint64_t overruns = 0;
-      for (const auto& o : overruns_live_) overruns += o.load(std::memory_order_relaxed);
+      const std::uint64_t overruns = this->overruns();
       lock.unlock();  // a finishing worker must not wait for the status line
       progress({static_cast<double>(std::max<std::int64_t>(system_.published_step() + 1, 0)) *
                     system_.communication_step_s(),

@@ -61,6 +61,85 @@ void row(std::ostream& out, const char* label, const executive::DurationStats& s
       << std::setw(9) << us(static_cast<double>(s.max_ns())) << "\n";
 }
 
+std::string hex_id(std::uint32_t id) {
+  std::ostringstream s;
+  s << "0x" << std::hex << std::uppercase << id;
+  return s.str();
+}
+
+json bindings_json(const std::vector<can_bridge::SignalBinding>& signals, bool received) {
+  json j = json::array();
+  for (const auto& s : signals) {
+    json one = {{"signal", s.signal}, {received ? "input" : "source", s.port}, {"unit", s.unit},
+                {"scale", s.scale}, {"offset", s.offset}};
+    if (received) one["failsafe"] = s.failsafe;
+    j.push_back(one);
+  }
+  return j;
+}
+
+json can_json(const can_bridge::CanStats& c) {
+  json tx = json::array(), rx = json::array();
+  for (const auto& f : c.transmit)
+    tx.push_back({{"frame", f.name}, {"signals", bindings_json(f.signals, false)}, {"id", hex_id(f.id)}, {"cycle_ms", f.cycle_ms}, {"sent", f.sent},
+                  {"queue_full", f.queue_full}, {"failed", f.failed}, {"clamped", f.clamped},
+                  {"interval", stats_json(f.interval)}, {"latency", stats_json(f.latency)}});
+  for (const auto& f : c.receive)
+    rx.push_back({{"frame", f.name}, {"signals", bindings_json(f.signals, true)}, {"id", hex_id(f.id)}, {"cycle_ms", f.cycle_ms}, {"timeout_s", f.timeout_s},
+                  {"accepted", f.accepted}, {"timeouts", f.timeouts}, {"wrong_length", f.wrong_length},
+                  {"bad_checksum", f.bad_checksum}, {"counter_jumps", f.counter_jumps},
+                  {"out_of_range", f.out_of_range}, {"failsafe_entries", f.failsafe_entries},
+                  {"first_failsafe_s", f.first_failsafe_s}, {"first_fault", can_bridge::to_string(f.first_fault)},
+                  {"in_failsafe_at_end", f.in_failsafe_at_end}, {"interval", stats_json(f.interval)}});
+  return {{"interface", c.interface_name},
+          {"bindings", c.bindings_file},
+          {"transmit", tx},
+          {"receive", rx},
+          {"bus",
+           {{"error_frames", c.bus.error_frames},
+            {"bus_off", c.bus.bus_off},
+            {"unexpected_frames", c.bus.unexpected_frames},
+            {"kernel_drops", c.bus.kernel_drops},
+            {"receive_errors", c.bus.receive_errors},
+            {"ticks_dropped", c.bus.ticks_dropped}}},
+          {"io_thread",
+           {{"policy", c.io_thread.policy}, {"priority", c.io_thread.priority}, {"warnings", c.io_thread.warnings}}}};
+}
+
+void print_can(std::ostream& out, const can_bridge::CanStats& c) {
+  out << "CAN on " << c.interface_name << " (I/O thread " << c.io_thread.policy
+      << (c.io_thread.priority ? " " + std::to_string(c.io_thread.priority) : "") << "):\n";
+  out << "  " << std::left << std::setw(15) << "sent" << std::setw(7) << "id" << std::right << std::setw(7)
+      << "cycle" << std::setw(9) << "frames" << std::setw(11) << "dropped" << std::setw(9) << "clamped"
+      << std::setw(26) << "interval mean/max [ms]" << "\n";
+  auto ms = [](double ns) { return ns / 1e6; };
+  for (const auto& f : c.transmit) {
+    std::ostringstream iv;
+    iv << std::fixed << std::setprecision(2) << ms(f.interval.mean_ns()) << " / "
+       << ms(static_cast<double>(f.interval.max_ns()));
+    out << "  " << std::left << std::setw(15) << f.name << std::setw(7) << hex_id(f.id) << std::right
+        << std::setw(5) << f.cycle_ms << "ms" << std::setw(9) << f.sent << std::setw(11) << (f.queue_full + f.failed)
+        << std::setw(9) << f.clamped << std::setw(26) << iv.str() << "\n";
+  }
+  out << "  " << std::left << std::setw(15) << "received" << std::setw(7) << "id" << std::right << std::setw(7)
+      << "cycle" << std::setw(9) << "valid" << std::setw(9) << "timeout" << std::setw(8) << "length" << std::setw(8)
+      << "crc" << std::setw(9) << "counter" << std::setw(7) << "range" << std::setw(11) << "fail-safe" << "\n";
+  for (const auto& f : c.receive) {
+    out << "  " << std::left << std::setw(15) << f.name << std::setw(7) << hex_id(f.id) << std::right
+        << std::setw(5) << f.cycle_ms << "ms" << std::setw(9) << f.accepted << std::setw(9) << f.timeouts
+        << std::setw(8) << f.wrong_length << std::setw(8) << f.bad_checksum << std::setw(9) << f.counter_jumps
+        << std::setw(7) << f.out_of_range << std::setw(11) << f.failsafe_entries;
+    if (f.first_failsafe_s >= 0)
+      out << "  first at t = " << std::setprecision(3) << f.first_failsafe_s << " s (" << can_bridge::to_string(f.first_fault)
+          << ")" << (f.in_failsafe_at_end ? ", still in fail-safe at the end" : "");
+    out << "\n";
+  }
+  out << "  bus: " << c.bus.error_frames << " error frames (" << c.bus.bus_off << " bus-off), "
+      << c.bus.unexpected_frames << " unexpected frames, " << c.bus.kernel_drops << " dropped by the kernel, "
+      << c.bus.ticks_dropped << " ticks dropped (I/O thread behind), " << c.bus.receive_errors << " receive errors\n";
+  for (const auto& warn : c.io_thread.warnings) out << "  warning: " << warn << "\n";
+}
+
 }  // namespace
 
 json to_json(const RunRecord& r) {
@@ -111,7 +190,7 @@ json to_json(const RunRecord& r) {
                        {"skipped_releases", w.skipped_releases},
                        {"worst_turnaround_step", w.worst_turnaround_step}});
   }
-  return {
+  json j = {
       {"config", c.file},
       {"model", {{"name", c.model_name}, {"layout", c.layout}, {"parameters", c.parameters_file}}},
       {"mode", c.mode == executive::Mode::realtime ? "realtime" : "afap"},
@@ -136,6 +215,8 @@ json to_json(const RunRecord& r) {
         {"sched_rt_period_us", r.machine.rt_period_us},
         {"preempt_rt", r.machine.preempt_rt}}},
   };
+  if (r.can) j["can"] = can_json(*r.can);
+  return j;
 }
 
 void print_summary(std::ostream& out, const RunRecord& r) {
@@ -197,6 +278,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     }
     for (const auto& warn : wr.rt.warnings) out << "  warning: " << warn << "\n";
   }
+  if (r.can) print_can(out, *r.can);
 }
 
 void write_step_timing_csv(const std::string& path, const executive::RunResult& result) {

@@ -1,8 +1,17 @@
-// SocketCAN access (CAN_RAW). Opening checks, in order, that the kernel has
-// SocketCAN, that the interface exists and that it can be bound, and says
-// what to do when one of them fails: never a bare errno.
+// SocketCAN access (CAN_RAW), after can-utils' candump/cansend: one
+// non-blocking socket bound to one interface, receive filters on the IDs the
+// caller wants, error frames enabled, kernel receive timestamps
+// (SO_TIMESTAMPNS) and the kernel's drop counter (SO_RXQ_OVFL). Opening
+// checks, in order, that the kernel has SocketCAN, that the interface exists
+// and that it can be bound, and says what to do when one of them fails:
+// never a bare errno. send() and receive() never block and never allocate.
 #pragma once
 
+#include <linux/can.h>
+
+#include <cstdint>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -13,11 +22,27 @@ class CanError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+enum class SendResult {
+  sent,
+  queue_full,  // ENOBUFS / EAGAIN: the interface's queue is full, frame dropped
+  failed,      // anything else (interface down, ...): frame dropped
+};
+
+struct ReceivedFrame {
+  can_frame frame;
+  std::int64_t kernel_time_ns;  // SO_TIMESTAMPNS (CLOCK_REALTIME), 0 if absent
+  std::uint32_t kernel_drops;   // SO_RXQ_OVFL: frames the kernel dropped so far
+};
+
 // A bound, non-blocking CAN_RAW socket on one interface. Move-only.
 class CanSocket {
  public:
-  // Throws CanError with the reason and the remedy.
-  static CanSocket open(const std::string& interface_name);
+  // `only_ids`: receive just these standard-format IDs (data frames; an
+  // empty span receives no data frames); nullopt receives everything.
+  // Error frames are always received. Throws CanError with the reason and
+  // the remedy.
+  static CanSocket open(const std::string& interface_name,
+                        std::optional<std::span<const std::uint32_t>> only_ids = std::nullopt);
 
   CanSocket(CanSocket&& other) noexcept;
   CanSocket& operator=(CanSocket&& other) noexcept;
@@ -25,12 +50,19 @@ class CanSocket {
   CanSocket& operator=(const CanSocket&) = delete;
   ~CanSocket();
 
+  SendResult send(const can_frame& frame) noexcept;
+  // The next queued frame, or false when none is queued (or the socket
+  // failed: last_error() then says why).
+  bool receive(ReceivedFrame& out) noexcept;
+  int last_error() const { return last_error_; }
+
   int fd() const { return fd_; }
   const std::string& interface_name() const { return name_; }
 
  private:
   CanSocket(int fd, std::string name) : fd_(fd), name_(std::move(name)) {}
   int fd_ = -1;
+  int last_error_ = 0;
   std::string name_;
 };
 

@@ -56,6 +56,7 @@ struct Link {
 // command or a constant sets it.
 struct ExternalInput {
   std::string name;  // "component.input"
+  std::string unit;
   std::size_t partition = 0, input = 0;
 };
 

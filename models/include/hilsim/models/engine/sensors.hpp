@@ -2,8 +2,8 @@
 // boost, exhaust pressure and temperature (thermocouple lag), MAF, turbo
 // speed, wide-band lambda (transport delay as three equal first-order
 // stages, then the sensor lag), actuator positions, engine speed, and brake
-// torque both instantaneous and averaged over each 720-degree cycle (held,
-// updated at the cycle-start event).
+// and indicated torque both instantaneous and averaged over each 720-degree
+// cycle (held, updated at the cycle-start event), AFR from the lambda sensor.
 #pragma once
 
 #include <string>
@@ -15,7 +15,7 @@
 namespace hilsim::models::engine {
 
 struct SensorParameters {
-  double lambda_delay_s, lambda_tau_s, T_exhaust_tau_s, init_T_exhaust_K;
+  double lambda_delay_s, lambda_tau_s, T_exhaust_tau_s, init_T_exhaust_K, afr_stoich;
   static SensorParameters read(const ParameterSet& p);
 };
 
@@ -25,10 +25,14 @@ class Sensors final : public Subsystem {
     p_im, T_im, p_boost, p_em, T_em, lambda_em, mdot_c, omega_tc, throttle, wastegate, cam_in, cam_ex,
     omega, theta, tau_friction, tau_ind_first  // then one tau_ind per cylinder
   };
-  enum X : std::size_t { lambda_d1, lambda_d2, lambda_d3, lambda_s, T_em_s, E_brake, E_brake_cycle_start, torque_avg, n_x };
+  enum X : std::size_t {
+    lambda_d1, lambda_d2, lambda_d3, lambda_s, T_em_s, E_brake, E_brake_cycle_start, torque_avg,
+    E_ind, E_ind_cycle_start, torque_ind_avg, n_x
+  };
   enum Y : std::size_t {
     y_map, y_T_im, y_boost, y_p_em, y_T_em, y_maf, y_turbo_rpm, y_lambda, y_throttle, y_wastegate,
-    y_cam_in, y_cam_ex, y_speed_rpm, y_crank_deg, y_torque_ind, y_torque_brake, y_torque_brake_avg, n_y
+    y_cam_in, y_cam_ex, y_speed_rpm, y_crank_deg, y_torque_ind, y_torque_brake, y_torque_brake_avg,
+    y_afr, y_torque_ind_avg, n_y
   };
   enum G : std::size_t { first_half_cycle, n_g };  // falls at 360, rises at 720 = 0: a new cycle
 

@@ -48,6 +48,10 @@ struct RunConfig {
   // can:
   bool can_enabled = false;
   std::string can_interface = "vcan0";
+  std::string can_bindings_file;  // resolved against the config's folder
+  int can_cpu = -1;               // the bridge's I/O thread
+  int can_priority = 0;           // default: executive.priority - 1
+  long can_queue_ticks = 256;
 
   // trace:
   long trace_every = 1;  // record outputs every N communication steps
@@ -62,6 +66,8 @@ struct Overrides {
   std::optional<double> duration_s;
   std::optional<executive::Mode> mode;
   std::optional<std::string> output_dir;
+  std::optional<double> realtime_factor;
+  std::optional<std::string> can_interface;
 };
 
 // Reads, validates and assembles. Throws ConfigError with a message that

@@ -83,8 +83,11 @@ class CoupledSystem {
   // The inputs partition i used in its last step.
   std::span<const double> inputs(std::size_t i) const { return parts_[i].u; }
 
-  // Overwrites an external input from now on (a manipulator: scenario, CAN).
+  // Overwrites an external input from now on (a manipulator: scenario,
+  // CAN). Any thread may call it while partitions step; a partition reads
+  // the value when it next gathers its inputs.
   void set_input(std::size_t external_index, double value);
+  double input_value(std::size_t external_index) const;
   const std::vector<models::ExternalInput>& externals() const { return externals_; }
 
  private:
@@ -113,7 +116,7 @@ class CoupledSystem {
   // inputs for; written by its own thread, read by the others.
   std::vector<std::atomic<std::int64_t>> published_, gathered_;
   std::vector<models::ExternalInput> externals_;
-  std::vector<double> external_values_;
+  std::vector<std::atomic<double>> external_values_;
   Coupling coupling_;
   double h_s_;
 };

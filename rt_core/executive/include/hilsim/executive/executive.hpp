@@ -105,6 +105,9 @@ class Executive {
   // `progress`, if given, is called about every 250 ms from this thread.
   RunResult run(const std::atomic<bool>& stop, const std::function<void(const Progress&)>& progress = {});
 
+  // Overruns of all workers so far; any thread may ask during run().
+  std::uint64_t overruns() const;
+
  private:
   void worker(std::size_t w, const std::atomic<bool>& stop, RunResult& result);
   void end_run(RunResult& r, RunResult::End end, std::string reason);

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <string>
 
+#include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
@@ -17,6 +18,7 @@ struct RunRecord {
   const executive::CoupledSystem& system;
   const executive::RunResult& result;
   executive::MachineContext machine;
+  const can_bridge::CanStats* can = nullptr;  // when CAN was on
 };
 
 nlohmann::json to_json(const RunRecord& record);

@@ -1,0 +1,160 @@
+// The CAN bridge: engine outputs out as DBC frames, ECU commands in as
+// sample-and-hold external inputs, on one SocketCAN interface.
+//
+// Real-time split (libcosim's observer/manipulator, with the I/O off the
+// workers): at every CAN tick (the greatest common divisor of the frames'
+// cycle times, in communication steps) worker 0, as an Observer, copies the
+// transmitted outputs of step k into a preallocated single-producer ring and
+// signals an eventfd; that is all a worker does. The bridge's own I/O thread
+// waits in poll() on the eventfd and the socket: it sends each frame whose
+// cycle divides k (so frames are phase-locked to simulated time, never to
+// the kernel's broadcast-manager timers), and decodes, checks and applies
+// received commands with CoupledSystem::set_input. A command frame that is
+// silent for its timeout (simulated time) or arrives malformed (wrong
+// length, bad checksum, counter jump, value out of range) puts its inputs to
+// their fail-safe values until the next valid frame; every such event is
+// counted for the run report. A full ring or socket queue drops and counts.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hilsim/can_bridge/bindings.hpp"
+#include "hilsim/can_bridge/socketcan.hpp"
+#include "hilsim/executive/executive.hpp"
+#include "hilsim/executive/rt_thread.hpp"
+#include "hilsim/executive/timing_stats.hpp"
+
+namespace hilsim::can_bridge {
+
+// What a signal carries, for the report (and tools that compare frames
+// with outputs.csv): DBC value = model value * scale + offset.
+struct SignalBinding {
+  std::string signal, port, unit;
+  double scale = 1.0, offset = 0.0;
+  double failsafe = 0.0;  // received signals, DBC unit
+};
+
+struct TxFrameStats {
+  std::string name;
+  std::vector<SignalBinding> signals;
+  std::uint32_t id = 0;
+  std::uint32_t cycle_ms = 0;
+  std::uint64_t sent = 0, queue_full = 0, failed = 0;
+  std::uint64_t clamped = 0;  // frames with a value clamped into the DBC range
+  executive::DurationStats interval;  // between sends, wall clock
+  executive::DurationStats latency;   // step published -> frame sent
+};
+
+enum class RxFault { none, timeout, wrong_length, bad_checksum, counter_jump, out_of_range };
+const char* to_string(RxFault fault);
+
+struct RxFrameStats {
+  std::string name;
+  std::vector<SignalBinding> signals;
+  std::uint32_t id = 0;
+  std::uint32_t cycle_ms = 0;
+  double timeout_s = 0.0;
+  std::uint64_t accepted = 0, timeouts = 0, wrong_length = 0, bad_checksum = 0, counter_jumps = 0,
+                out_of_range = 0;
+  std::uint64_t failsafe_entries = 0;
+  double first_failsafe_s = -1.0;   // simulated time, -1: never
+  RxFault first_fault = RxFault::none;
+  bool in_failsafe_at_end = false;
+  executive::DurationStats interval;  // between arrivals, kernel timestamps
+};
+
+struct BusStats {
+  std::uint64_t error_frames = 0, bus_off = 0;
+  std::uint64_t unexpected_frames = 0;  // IDs, RTR or extended frames nobody bound
+  std::uint64_t kernel_drops = 0;       // SO_RXQ_OVFL
+  std::uint64_t receive_errors = 0;
+  std::uint64_t ticks_dropped = 0;      // ring full: the I/O thread fell behind
+};
+
+struct CanStats {
+  std::string interface_name, bindings_file;
+  std::vector<TxFrameStats> transmit;
+  std::vector<RxFrameStats> receive;
+  BusStats bus;
+  executive::RtObtained io_thread;
+};
+
+struct CanBridgeSettings {
+  std::size_t queue_ticks = 256;   // ring capacity, in CAN ticks
+  executive::RtRequest io_thread{-1, 0, false};
+};
+
+class CanBridge final : public executive::Observer {
+ public:
+  // Throws CanError if the eventfd cannot be made.
+  CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSystem& system, CanBridgeSettings settings);
+  ~CanBridge() override;
+  CanBridge(const CanBridge&) = delete;
+  CanBridge& operator=(const CanBridge&) = delete;
+
+  // Starts the I/O thread; `exec` feeds the status frame's overrun count.
+  void start(const executive::Executive& exec);
+  // Sends what is still queued, stops and joins the I/O thread.
+  void stop();
+
+  void on_step_end(std::int64_t k, const executive::CoupledSystem& system) override;
+
+  std::int64_t tick_steps() const { return tick_steps_; }
+  // Complete after stop().
+  const CanStats& stats() const { return stats_; }
+
+ private:
+  struct RxState {
+    std::int64_t last_valid_step = 0;
+    std::uint8_t last_counter = 0;
+    bool resync = true;       // accept any counter next (start, after a fault)
+    bool failsafe = false;
+    std::int64_t last_arrival_ns = 0;
+  };
+
+  void io_loop();
+  void drain_ticks();
+  void drain_socket();
+  void send_frames(std::int64_t k, std::int64_t published_ns, const double* values);
+  void check_timeouts(std::int64_t k);
+  void handle(const ReceivedFrame& f);
+  void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
+
+  CanSocket socket_;
+  Bindings bindings_;
+  executive::CoupledSystem& system_;
+  CanBridgeSettings settings_;
+  const executive::Executive* exec_ = nullptr;
+  int event_fd_ = -1;
+  std::int64_t tick_steps_ = 1;
+  double h_s_;
+
+  // The ring: per slot the step, when it was published, and one value per
+  // transmitted port signal.
+  struct Tick {
+    std::int64_t k, published_ns;
+  };
+  std::size_t num_values_ = 0;
+  std::vector<Tick> ring_ticks_;
+  std::vector<double> ring_values_;
+  std::atomic<std::uint64_t> head_{0}, tail_{0};
+  std::atomic<std::uint64_t> ticks_dropped_{0};
+
+  // Per transmitted frame.
+  std::vector<std::size_t> port_signals_;  // its values in a ring slot
+  std::vector<std::uint8_t> counters_;
+  std::vector<std::int64_t> last_send_ns_;
+  std::vector<RxState> rx_;
+  std::vector<double> decoded_;         // scratch, kMaxSignals
+  std::vector<double> tx_values_;       // scratch, kMaxSignals
+  std::atomic<bool> stopping_{false};
+  std::thread io_;
+  CanStats stats_;
+};
+
+}  // namespace hilsim::can_bridge

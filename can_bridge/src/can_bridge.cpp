@@ -1,0 +1,300 @@
+#include "hilsim/can_bridge/can_bridge.hpp"
+
+#include <linux/can/error.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <cmath>
+#include <numeric>
+
+namespace hilsim::can_bridge {
+
+namespace {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+}  // namespace
+
+const char* to_string(RxFault fault) {
+  switch (fault) {
+    case RxFault::none: return "none";
+    case RxFault::timeout: return "timeout";
+    case RxFault::wrong_length: return "wrong length";
+    case RxFault::bad_checksum: return "bad checksum";
+    case RxFault::counter_jump: return "counter jump";
+    case RxFault::out_of_range: return "out of range";
+  }
+  return "?";
+}
+
+CanBridge::CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSystem& system,
+                     CanBridgeSettings settings)
+    : socket_(std::move(socket)),
+      bindings_(std::move(bindings)),
+      system_(system),
+      settings_(settings),
+      h_s_(system.communication_step_s()) {
+  event_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (event_fd_ < 0) throw CanError(std::string("eventfd: ") + std::strerror(errno));
+
+  // One tick serves every frame: the gcd of all cycles, in steps.
+  std::int64_t g = 0;
+  for (const TxFrame& f : bindings_.transmit) g = std::gcd(g, f.period_steps);
+  for (const RxFrame& f : bindings_.receive)
+    g = std::gcd(g, std::max<std::int64_t>(1, std::llround(f.message->cycle_ms * 1e-3 / h_s_)));
+  tick_steps_ = std::max<std::int64_t>(g, 1);
+
+  for (const TxFrame& f : bindings_.transmit) {
+    std::size_t ports = 0;
+    for (const TxSource& s : f.signals) ports += s.kind == TxSource::port;
+    port_signals_.push_back(ports);
+    num_values_ += ports;
+    TxFrameStats st;
+    st.name = f.message->name;
+    for (std::size_t i = 0; i < f.signals.size(); ++i)
+      st.signals.push_back({std::string(f.message->signals[i].name), f.signals[i].name,
+                            std::string(f.message->signals[i].unit), f.signals[i].to_dbc.scale,
+                            f.signals[i].to_dbc.offset, 0.0});
+    st.id = f.message->id;
+    st.cycle_ms = f.message->cycle_ms;
+    stats_.transmit.push_back(std::move(st));
+  }
+  for (const RxFrame& f : bindings_.receive) {
+    RxFrameStats st;
+    st.name = f.message->name;
+    for (std::size_t i = 0; i < f.signals.size(); ++i) {
+      // Reported the way round of the transmitted ones: DBC = model * scale + offset.
+      const Conversion& c = f.signals[i].to_model;
+      st.signals.push_back({std::string(f.message->signals[i].name), system.externals()[f.signals[i].external].name,
+                            std::string(f.message->signals[i].unit), 1.0 / c.scale, -c.offset / c.scale,
+                            f.signals[i].failsafe_dbc});
+    }
+    st.id = f.message->id;
+    st.cycle_ms = f.message->cycle_ms;
+    st.timeout_s = f.timeout_s;
+    stats_.receive.push_back(std::move(st));
+  }
+  std::size_t capacity = 1;
+  while (capacity < settings_.queue_ticks) capacity <<= 1;
+  settings_.queue_ticks = capacity;
+  ring_ticks_.resize(capacity);
+  ring_values_.resize(capacity * num_values_);
+  counters_.assign(bindings_.transmit.size(), 0);
+  last_send_ns_.assign(bindings_.transmit.size(), 0);
+  rx_.resize(bindings_.receive.size());
+  decoded_.resize(kMaxSignals);
+  tx_values_.resize(kMaxSignals);
+  stats_.interface_name = socket_.interface_name();
+  stats_.bindings_file = bindings_.file;
+}
+
+CanBridge::~CanBridge() {
+  stop();
+  if (event_fd_ >= 0) ::close(event_fd_);
+}
+
+void CanBridge::start(const executive::Executive& exec) {
+  exec_ = &exec;
+  io_ = std::thread([this] {
+    stats_.io_thread = executive::make_current_thread_realtime(settings_.io_thread);
+    io_loop();
+  });
+}
+
+void CanBridge::stop() {
+  if (!io_.joinable()) return;
+  stopping_.store(true);
+  const std::uint64_t one = 1;
+  [[maybe_unused]] ssize_t n = ::write(event_fd_, &one, sizeof one);
+  io_.join();
+  stats_.bus.ticks_dropped = ticks_dropped_.load();
+  for (std::size_t r = 0; r < rx_.size(); ++r) stats_.receive[r].in_failsafe_at_end = rx_[r].failsafe;
+}
+
+// Worker 0, in the periodic path: a copy into the ring and one eventfd
+// write per tick; no allocation, no lock, no wait.
+void CanBridge::on_step_end(std::int64_t k, const executive::CoupledSystem& system) {
+  if (k % tick_steps_ != 0) return;
+  const std::uint64_t head = head_.load(std::memory_order_relaxed);
+  if (head - tail_.load(std::memory_order_acquire) == ring_ticks_.size()) {
+    ticks_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  const std::size_t slot = head & (ring_ticks_.size() - 1);
+  ring_ticks_[slot] = {k, monotonic_ns()};
+  double* v = &ring_values_[slot * num_values_];
+  for (const TxFrame& f : bindings_.transmit)
+    for (const TxSource& s : f.signals)
+      if (s.kind == TxSource::port) *v++ = system.outputs(s.partition, k)[s.output];
+  head_.store(head + 1, std::memory_order_release);
+  const std::uint64_t one = 1;
+  [[maybe_unused]] ssize_t n = ::write(event_fd_, &one, sizeof one);  // EAGAIN only if 2^64 - 1 pending
+}
+
+void CanBridge::io_loop() {
+  pollfd fds[2] = {{socket_.fd(), POLLIN, 0}, {event_fd_, POLLIN, 0}};
+  while (!stopping_.load()) {
+    // Bounded so that a stop is seen even if no wake-up arrives.
+    if (::poll(fds, 2, 100) < 0 && errno != EINTR) break;
+    if (fds[1].revents & POLLIN) {
+      std::uint64_t pending;
+      [[maybe_unused]] ssize_t n = ::read(event_fd_, &pending, sizeof pending);
+    }
+    drain_socket();
+    drain_ticks();
+  }
+  drain_ticks();  // whatever the last steps published
+}
+
+void CanBridge::drain_ticks() {
+  std::uint64_t tail = tail_.load(std::memory_order_relaxed);
+  const std::uint64_t head = head_.load(std::memory_order_acquire);
+  for (; tail != head; ++tail) {
+    const std::size_t slot = tail & (ring_ticks_.size() - 1);
+    const Tick tick = ring_ticks_[slot];
+    send_frames(tick.k, tick.published_ns, &ring_values_[slot * num_values_]);
+    check_timeouts(tick.k);
+    tail_.store(tail + 1, std::memory_order_release);
+  }
+}
+
+void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const double* values) {
+  bool any_failsafe = false;
+  for (const RxState& r : rx_) any_failsafe |= r.failsafe;
+  for (std::size_t f = 0; f < bindings_.transmit.size(); ++f) {
+    const TxFrame& frame = bindings_.transmit[f];
+    const double* port_value = values;
+    values += port_signals_[f];
+    if (k % frame.period_steps != 0) continue;
+    bool clamped = false;
+    for (std::size_t i = 0; i < frame.signals.size(); ++i) {
+      const TxSource& s = frame.signals[i];
+      double v = 0.0;
+      switch (s.kind) {
+        case TxSource::port: v = s.to_dbc(*port_value++); break;
+        case TxSource::sim_time: v = static_cast<double>(k) * h_s_; break;
+        case TxSource::overruns: v = exec_ ? static_cast<double>(exec_->overruns()) : 0.0; break;
+        case TxSource::failsafe_active: v = any_failsafe ? 1.0 : 0.0; break;
+      }
+      // Saturate into the DBC range: beyond it the raw value would wrap.
+      const SignalInfo& info = frame.message->signals[i];
+      const double c = std::isnan(v) ? info.minimum : std::clamp(v, info.minimum, info.maximum);
+      clamped |= c != v;
+      tx_values_[i] = c;
+    }
+    TxFrameStats& st = stats_.transmit[f];
+    can_frame out{};
+    out.can_id = frame.message->id | (frame.message->extended ? CAN_EFF_FLAG : 0u);
+    out.len = frame.message->length;
+    std::array<std::uint8_t, 8> data{};
+    encode_frame(*frame.message, tx_values_.data(), counters_[f], data);
+    std::memcpy(out.data, data.data(), out.len);
+    counters_[f] = static_cast<std::uint8_t>((counters_[f] + 1) & 0x0F);
+    st.clamped += clamped;
+    const std::int64_t now = monotonic_ns();
+    switch (socket_.send(out)) {
+      case SendResult::sent:
+        if (st.sent > 0) st.interval.record(now - last_send_ns_[f]);
+        last_send_ns_[f] = now;
+        st.latency.record(now - published_ns);
+        ++st.sent;
+        break;
+      case SendResult::queue_full: ++st.queue_full; break;
+      case SendResult::failed: ++st.failed; break;
+    }
+  }
+}
+
+void CanBridge::check_timeouts(std::int64_t k) {
+  for (std::size_t r = 0; r < rx_.size(); ++r)
+    if (!rx_[r].failsafe &&
+        static_cast<double>(k - rx_[r].last_valid_step) * h_s_ > bindings_.receive[r].timeout_s * (1.0 + 1e-9))
+      enter_failsafe(r, RxFault::timeout, k);
+}
+
+void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
+  RxFrameStats& st = stats_.receive[r];
+  switch (why) {
+    case RxFault::timeout: ++st.timeouts; rx_[r].resync = true; break;
+    case RxFault::wrong_length: ++st.wrong_length; rx_[r].resync = true; break;
+    case RxFault::bad_checksum: ++st.bad_checksum; rx_[r].resync = true; break;
+    case RxFault::counter_jump: ++st.counter_jumps; break;
+    case RxFault::out_of_range: ++st.out_of_range; break;
+    case RxFault::none: return;
+  }
+  if (rx_[r].failsafe) return;
+  rx_[r].failsafe = true;
+  ++st.failsafe_entries;
+  if (st.first_failsafe_s < 0) {
+    st.first_failsafe_s = static_cast<double>(std::max<std::int64_t>(k, 0)) * h_s_;
+    st.first_fault = why;
+  }
+  for (const RxSignal& s : bindings_.receive[r].signals) system_.set_input(s.external, s.to_model(s.failsafe_dbc));
+}
+
+void CanBridge::drain_socket() {
+  ReceivedFrame f{};
+  while (socket_.receive(f)) {
+    stats_.bus.kernel_drops = f.kernel_drops;
+    handle(f);
+  }
+  if (socket_.last_error() != 0) {
+    ++stats_.bus.receive_errors;
+    // A persistent error (interface down) would make poll() return at once
+    // forever; this thread is not a worker, so it may pause.
+    timespec pause{0, 1'000'000};
+    nanosleep(&pause, nullptr);
+  }
+}
+
+void CanBridge::handle(const ReceivedFrame& f) {
+  const canid_t id = f.frame.can_id;
+  if (id & CAN_ERR_FLAG) {
+    ++stats_.bus.error_frames;
+    stats_.bus.bus_off += (id & CAN_ERR_BUSOFF) != 0;
+    return;
+  }
+  std::size_t r = 0;
+  while (r < bindings_.receive.size() && bindings_.receive[r].message->id != (id & CAN_EFF_MASK)) ++r;
+  if (r == bindings_.receive.size() || (id & CAN_RTR_FLAG) ||
+      static_cast<bool>(id & CAN_EFF_FLAG) != bindings_.receive[r].message->extended) {
+    ++stats_.bus.unexpected_frames;
+    return;
+  }
+  RxState& state = rx_[r];
+  RxFrameStats& st = stats_.receive[r];
+  const std::int64_t k = std::max<std::int64_t>(system_.published_step(), 0);
+  if (f.kernel_time_ns != 0) {
+    if (state.last_arrival_ns != 0) st.interval.record(f.kernel_time_ns - state.last_arrival_ns);
+    state.last_arrival_ns = f.kernel_time_ns;
+  }
+  const RxFrame& frame = bindings_.receive[r];
+  const DecodedFrame d = decode_frame(*frame.message, f.frame.data, f.frame.len, decoded_.data());
+  switch (d.check) {
+    case FrameCheck::wrong_length: return enter_failsafe(r, RxFault::wrong_length, k);
+    case FrameCheck::bad_checksum: return enter_failsafe(r, RxFault::bad_checksum, k);
+    case FrameCheck::out_of_range:
+    case FrameCheck::ok: break;
+  }
+  const bool counter_ok = state.resync || d.counter == ((state.last_counter + 1) & 0x0F);
+  state.last_counter = d.counter;
+  state.resync = false;
+  if (!counter_ok) return enter_failsafe(r, RxFault::counter_jump, k);
+  if (d.check == FrameCheck::out_of_range) return enter_failsafe(r, RxFault::out_of_range, k);
+  for (std::size_t i = 0; i < frame.signals.size(); ++i)
+    system_.set_input(frame.signals[i].external, frame.signals[i].to_model(decoded_[i]));
+  state.last_valid_step = k;
+  state.failsafe = false;
+  ++st.accepted;
+}
+
+}  // namespace hilsim::can_bridge

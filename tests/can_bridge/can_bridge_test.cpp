@@ -1,0 +1,246 @@
+// The bridge on a real interface (vcan0 in the qemu guest, tests/guest/):
+// the engine runs as fast as possible with the bridge as an observer, and a
+// peer socket plays the ECU. On a host without SocketCAN these skip.
+#include "hilsim/can_bridge/can_bridge.hpp"
+
+#include <gtest/gtest.h>
+#include <linux/can/error.h>
+#include <sys/socket.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+
+#include "hilsim/config/run_config.hpp"
+#include "source_tree.hpp"
+
+namespace hilsim::can_bridge {
+namespace {
+
+bool kernel_has_socketcan() {
+  int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+std::string interface_name() {
+  const char* env = std::getenv("HILSIM_CAN_INTERFACE");
+  return env ? env : "vcan0";
+}
+
+// Every output of every step, for comparing with what went out.
+class OutputLog final : public executive::Observer {
+ public:
+  void on_step_end(std::int64_t, const executive::CoupledSystem& system) override {
+    std::vector<std::vector<double>> step;
+    for (std::size_t i = 0; i < system.num_partitions(); ++i) {
+      auto y = system.outputs(i, system.published_step());
+      step.emplace_back(y.begin(), y.end());
+    }
+    steps.push_back(std::move(step));
+  }
+  std::vector<std::vector<std::vector<double>>> steps;
+};
+
+class BridgeRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
+    cfg_ = config::load_run_config(testing::source_path("configs/engine_can.yaml"));
+    system_ = std::make_unique<executive::CoupledSystem>(cfg_.assembly, cfg_.partitions, cfg_.coupling,
+                                                         cfg_.communication_step_s, cfg_.inputs);
+    Bindings b = load_bindings(cfg_.can_bindings_file, compiled_dbc(), *system_);
+    bindings_ = b;
+    std::vector<std::uint32_t> ids;
+    for (const auto& f : b.receive) ids.push_back(f.message->id);
+    bridge_ = std::make_unique<CanBridge>(CanSocket::open(interface_name(), ids), std::move(b), *system_,
+                                          CanBridgeSettings{});
+    peer_ = std::make_unique<CanSocket>(CanSocket::open(interface_name()));
+    const int big = 4 << 20;
+    ::setsockopt(peer_->fd(), SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);
+  }
+
+  executive::RunResult run(double seconds) {
+    executive::ExecutiveSettings s;
+    s.mode = executive::Mode::afap;
+    s.steps = std::llround(seconds / cfg_.communication_step_s);
+    executive::Executive exec(*system_, s, {&log_, bridge_.get()});
+    bridge_->start(exec);
+    std::atomic<bool> stop{false};
+    executive::RunResult r = exec.run(stop);
+    bridge_->stop();
+    return r;
+  }
+
+  // A command frame as an ECU would send it.
+  void send(const char* frame, std::vector<double> values, std::uint8_t counter, int length = 8,
+            int flip_bit = -1) {
+    const MessageCodec& m = *compiled_dbc().find(frame);
+    std::array<std::uint8_t, 8> data{};
+    encode_frame(m, values.data(), counter, data);
+    if (flip_bit >= 0) data[flip_bit / 8] ^= static_cast<std::uint8_t>(1u << (flip_bit % 8));
+    can_frame f{};
+    f.can_id = m.id;
+    f.len = static_cast<std::uint8_t>(length);
+    std::memcpy(f.data, data.data(), 8);
+    ASSERT_EQ(peer_->send(f), SendResult::sent);
+  }
+  void send_all_valid(std::uint8_t counter) {
+    send("ECU_Airpath", airpath_, counter);
+    send("ECU_Ignition", ignition_, counter);
+    send("ECU_Fuel", fuel_, counter);
+  }
+
+  double input(const std::string& name) const {
+    for (std::size_t e = 0; e < system_->externals().size(); ++e)
+      if (system_->externals()[e].name == name) return system_->input_value(e);
+    ADD_FAILURE() << "no input " << name;
+    return NAN;
+  }
+  const RxFrameStats& rx(const char* name) const {
+    for (const auto& r : bridge_->stats().receive)
+      if (r.name == name) return r;
+    throw std::runtime_error(name);
+  }
+  void expect_failsafe_inputs() const {
+    EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 0.0);
+    EXPECT_DOUBLE_EQ(input("airpath.wastegate_cmd"), 1.0);
+    EXPECT_DOUBLE_EQ(input("cyl2.spark_adv"), 0.0);
+    EXPECT_DOUBLE_EQ(input("cyl3.fuel_mass"), 0.0);
+  }
+
+  config::RunConfig cfg_;
+  std::unique_ptr<executive::CoupledSystem> system_;
+  Bindings bindings_;
+  std::unique_ptr<CanBridge> bridge_;
+  std::unique_ptr<CanSocket> peer_;
+  OutputLog log_;
+  std::vector<double> airpath_{30.0, 50.0, 10.0, 5.0}, ignition_{20.0, 21.0, 22.0, 23.0},
+      fuel_{10.0, 11.0, 12.5, 13.0};
+};
+
+TEST_F(BridgeRun, EachFrameCarriesTheOutputsOfItsStepOnItsCycle) {
+  const executive::RunResult r = run(0.2);
+  ASSERT_EQ(r.steps_done, 4000);
+  std::map<std::uint32_t, std::vector<can_frame>> got;
+  for (ReceivedFrame f{}; peer_->receive(f);) got[f.frame.can_id].push_back(f.frame);
+  for (std::size_t t = 0; t < bindings_.transmit.size(); ++t) {
+    const TxFrame& tx = bindings_.transmit[t];
+    const MessageCodec& m = *tx.message;
+    const auto& frames = got[m.id];
+    // Steps 0 .. 3999: one frame at every multiple of the cycle.
+    EXPECT_EQ(frames.size(), static_cast<std::size_t>((4000 + tx.period_steps - 1) / tx.period_steps)) << m.name;
+    EXPECT_EQ(bridge_->stats().transmit[t].sent, frames.size()) << m.name;
+    for (std::size_t j = 0; j < frames.size(); ++j) {
+      std::vector<double> v(m.signals.size());
+      const DecodedFrame d = decode_frame(m, frames[j].data, frames[j].len, v.data());
+      ASSERT_EQ(d.check, FrameCheck::ok) << m.name;
+      EXPECT_EQ(d.counter, j & 0x0F) << m.name;
+      const auto k = static_cast<std::size_t>(j) * static_cast<std::size_t>(tx.period_steps);
+      for (std::size_t i = 0; i < m.signals.size(); ++i) {
+        const TxSource& s = tx.signals[i];
+        double want = 0.0;
+        switch (s.kind) {
+          case TxSource::port: want = s.to_dbc(log_.steps[k][s.partition][s.output]); break;
+          case TxSource::sim_time: want = static_cast<double>(k) * cfg_.communication_step_s; break;
+          case TxSource::overruns: want = 0.0; break;  // as fast as possible: no deadlines
+          case TxSource::failsafe_active: want = k >= 1200 ? 1.0 : 0.0; break;  // silent ECU, 50 ms timeout
+        }
+        want = std::clamp(want, m.signals[i].minimum, m.signals[i].maximum);
+        EXPECT_NEAR(v[i], want, m.signals[i].scale / 2 * (1 + 1e-6)) << m.name << "." << m.signals[i].name << " frame " << j;
+      }
+    }
+  }
+}
+
+TEST_F(BridgeRun, ValidCommandsBecomeTheInputs) {
+  send_all_valid(0);
+  send_all_valid(1);
+  run(0.02);  // shorter than the 50 ms timeout
+  EXPECT_EQ(rx("ECU_Airpath").accepted, 2u);
+  EXPECT_EQ(rx("ECU_Fuel").failsafe_entries, 0u);
+  EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 30.0);
+  EXPECT_DOUBLE_EQ(input("airpath.wastegate_cmd"), 0.5);
+  EXPECT_DOUBLE_EQ(input("airpath.cam_ex_cmd"), 5.0);
+  EXPECT_DOUBLE_EQ(input("cyl4.spark_adv"), 23.0);
+  EXPECT_NEAR(input("cyl3.fuel_mass"), 12.5e-6, 1e-15);
+}
+
+TEST_F(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
+  const executive::RunResult r = run(0.1);
+  EXPECT_EQ(r.end, executive::RunResult::End::completed);
+  for (const char* name : {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel"}) {
+    const RxFrameStats& s = rx(name);
+    EXPECT_EQ(s.timeouts, 1u) << name;
+    EXPECT_EQ(s.failsafe_entries, 1u) << name;
+    EXPECT_EQ(s.first_fault, RxFault::timeout) << name;
+    // Checked at each 10 ms tick: after the 50 ms timeout, within one tick.
+    EXPECT_GT(s.first_failsafe_s, 0.05) << name;
+    EXPECT_LE(s.first_failsafe_s, 0.06 + 1e-9) << name;
+    EXPECT_TRUE(s.in_failsafe_at_end) << name;
+  }
+  expect_failsafe_inputs();
+}
+
+TEST_F(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
+  send_all_valid(0);
+  send("ECU_Airpath", airpath_, 1, 8, 3);  // corrupted in transit
+  airpath_[0] = 40.0;
+  send("ECU_Airpath", airpath_, 9, 8);      // any counter after a fault
+  run(0.02);
+  const RxFrameStats& s = rx("ECU_Airpath");
+  EXPECT_EQ(s.bad_checksum, 1u);
+  EXPECT_EQ(s.failsafe_entries, 1u);
+  EXPECT_FALSE(s.in_failsafe_at_end);
+  EXPECT_EQ(s.accepted, 2u);
+  EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 40.0);
+}
+
+TEST_F(BridgeRun, BusErrorFramesAreCounted) {
+  can_frame e{};
+  e.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+  e.len = CAN_ERR_DLC;
+  if (peer_->send(e) != SendResult::sent) GTEST_SKIP() << "this kernel does not let a raw socket send error frames";
+  run(0.01);
+  EXPECT_EQ(bridge_->stats().bus.error_frames, 1u);
+  EXPECT_EQ(bridge_->stats().bus.bus_off, 1u);
+}
+
+// Each malformed frame: counted under its own fault, the frame's inputs go
+// to their fail-safes, and the run goes on to its end.
+class MalformedFrame : public BridgeRun, public ::testing::WithParamInterface<int> {};
+
+TEST_P(MalformedFrame, IsCountedAndDrivesTheFailSafe) {
+  send_all_valid(0);
+  std::uint64_t RxFrameStats::*counter = nullptr;
+  switch (GetParam()) {
+    case 0: send("ECU_Airpath", airpath_, 1, 6), counter = &RxFrameStats::wrong_length; break;
+    case 1: send("ECU_Airpath", airpath_, 1, 8, 20), counter = &RxFrameStats::bad_checksum; break;
+    case 2: send("ECU_Airpath", airpath_, 3, 8), counter = &RxFrameStats::counter_jumps; break;
+    case 3: airpath_[1] = 150.0, send("ECU_Airpath", airpath_, 1, 8), counter = &RxFrameStats::out_of_range; break;
+  }
+  send("ECU_Ignition", {0.0, 0.0, 0.0, 0.0}, 2, 8, 0);  // and a corrupted one of another frame
+  send("ECU_Fuel", fuel_, 7, 8);                        // and a counter jump of the third
+  const executive::RunResult r = run(0.02);
+  EXPECT_EQ(r.end, executive::RunResult::End::completed);
+  EXPECT_EQ(r.steps_done, 400);
+  const RxFrameStats& s = rx("ECU_Airpath");
+  EXPECT_EQ(s.*counter, 1u);
+  EXPECT_EQ(s.accepted, 1u);
+  EXPECT_EQ(s.failsafe_entries, 1u);
+  EXPECT_TRUE(s.in_failsafe_at_end);
+  EXPECT_EQ(rx("ECU_Ignition").bad_checksum, 1u);
+  EXPECT_EQ(rx("ECU_Fuel").counter_jumps, 1u);
+  expect_failsafe_inputs();
+}
+
+std::string fault_name(const ::testing::TestParamInfo<int>& info) {
+  static const char* const names[] = {"WrongLength", "BadChecksum", "CounterJump", "OutOfRange"};
+  return names[info.param];
+}
+INSTANTIATE_TEST_SUITE_P(Faults, MalformedFrame, ::testing::Range(0, 4), fault_name);
+
+}  // namespace
+}  // namespace hilsim::can_bridge

@@ -1,0 +1,187 @@
+"""The simulator on a real vcan0 in the qemu guest, checked with the tools a
+bench engineer would use: candump captures, `cantools decode` decodes with
+the same DBC, cansend injects bad frames. One guest boot runs three
+simulator runs (as fast as possible; real time x0.1 with no ECU; real time
+x0.1 with a small ECU and bad frames), the tests then read what they left."""
+
+from __future__ import annotations
+
+import json
+import re
+import statistics
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import cantools
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HARNESS = ROOT / "tools/vcan_guest.sh"
+DBC = ROOT / "configs/engine.dbc"
+CONFIG = "configs/engine_can.yaml"
+FACTOR = 0.1  # TCG runs the engine several times slower than the host
+
+# A minimal ECU for the bad-frame run: valid commands every 10 ms of
+# simulated time (100 ms wall at x0.1), counters rolling.
+ECU = """
+import sys, time, can
+from ecu_stub.frames import FrameCodec
+codec = FrameCodec('configs/engine.dbc')
+commands = {
+    'ECU_Airpath': {'ThrottleCmd': 12.0, 'WastegateCmd': 100.0, 'CamIntakeCmd': 0.0, 'CamExhaustCmd': 0.0},
+    'ECU_Ignition': {f'SparkAdvCyl{c}': 25.0 for c in range(1, 5)},
+    'ECU_Fuel': {f'FuelMassCyl{c}': 15.4 for c in range(1, 5)},
+}
+with can.Bus(interface='socketcan', channel='vcan0') as bus:
+    open(sys.argv[2], 'w').close()  # ready: imports take seconds under TCG
+    start, n = time.monotonic(), 0
+    while time.monotonic() - start < float(sys.argv[1]):
+        for name, values in commands.items():
+            m = codec.db.get_message_by_name(name)
+            bus.send(can.Message(arbitration_id=m.frame_id, data=codec.encode(name, values, n), is_extended_id=False))
+        n += 1
+        time.sleep(max(0.0, start + n * 0.1 - time.monotonic()))
+"""
+
+SCRIPT = f"""
+set -u
+out=build/guest_can
+rm -rf $out && mkdir -p $out
+run() {{  # NAME ARGS...: candump around one simulator run
+  name=$1; shift
+  candump -L vcan0 > $out/$name.log & dump=$!
+  sleep 0.3
+  build/hilsim run {CONFIG} --out $out/$name "$@" > $out/$name.txt 2>&1
+  echo $? > $out/$name.rc
+  sleep 0.3; kill $dump
+}}
+run afap --mode afap --duration 0.3
+run silent --realtime-factor {FACTOR} --duration 0.5
+{sys.executable} build/guest_can_ecu.py 60 $out/ecu.ready & ecu=$!
+for i in $(seq 300); do [ -e $out/ecu.ready ] && break; sleep 0.1; done
+(sleep 2.5; cansend vcan0 200#0011; cansend vcan0 201#0000000000000000; cansend vcan0 202#R
+ cansend vcan0 7FF#DEADBEEF; cansend vcan0 12345678#00) &
+run bad_frames --realtime-factor {FACTOR} --duration 0.4
+kill $ecu 2>/dev/null
+true
+"""
+
+OUT = ROOT / "build/guest_can"
+
+
+@pytest.fixture(scope="module")
+def guest_runs() -> Path:
+    (ROOT / "build/guest_can_ecu.py").write_text(ECU)
+    r = subprocess.run([HARNESS, "--timeout", "240", "--", "bash", "-c", SCRIPT],
+                       capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    for name in ("afap", "silent", "bad_frames"):
+        rc = (OUT / f"{name}.rc").read_text().strip()
+        assert rc == "0", (OUT / f"{name}.txt").read_text()
+    return OUT
+
+
+def decoded_frames(log: Path) -> list[tuple[float, str, dict[str, float]]]:
+    """candump -L log -> `cantools decode` -> (time, frame, signals)."""
+    r = subprocess.run([sys.executable, "-m", "cantools", "decode", "--single-line", str(DBC)],
+                       input=log.read_text(), capture_output=True, text=True, check=True)
+    frames = []
+    for line in r.stdout.splitlines():
+        m = re.match(r"\((\d+\.\d+)\) vcan0 \w+#\w* :: (\w+)\((.*)\)$", line)
+        if not m:
+            continue
+        values = {k: float(v) for k, v in re.findall(r"(\w+): (-?[\d.]+(?:e[-+]?\d+)?)", m.group(3))}
+        frames.append((float(m.group(1)), m.group(2), values))
+    return frames
+
+
+def report(run: Path) -> dict:
+    return json.loads((run / "report.json").read_text())
+
+
+def test_frames_decoded_by_cantools_carry_the_outputs_of_their_step(guest_runs: Path) -> None:
+    rep = report(guest_runs / "afap")
+    h = rep["communication_step_s"]
+    db = cantools.database.load_file(str(DBC))
+    header = (guest_runs / "afap/outputs.csv").read_text().splitlines()[0].split(",")
+    rows = {round(float(line.split(",")[0]) / h): [float(x) for x in line.split(",")]
+            for line in (guest_runs / "afap/outputs.csv").read_text().splitlines()[1:]}
+    by_frame: dict[str, list[dict[str, float]]] = defaultdict(list)
+    for _, name, values in decoded_frames(guest_runs / "afap.log"):
+        by_frame[name].append(values)
+    checked = 0
+    for tx in rep["can"]["transmit"]:
+        frames = by_frame[tx["frame"]]
+        period = round(tx["cycle_ms"] * 1e-3 / h)
+        assert len(frames) == tx["sent"] == -(-rep["steps_done"] // period), tx["frame"]
+        message = db.get_message_by_name(tx["frame"])
+        for j, values in enumerate(frames):
+            assert values["Counter"] == j % 16
+            k = j * period
+            for s in tx["signals"]:
+                signal = message.get_signal_by_name(s["signal"])
+                if s["source"] == "bridge.sim_time":
+                    want = k * h
+                elif s["source"].startswith("bridge."):
+                    continue
+                else:
+                    column = next(i for i, c in enumerate(header) if c.startswith(s["source"] + " ["))
+                    want = rows[k][column] * s["scale"] + s["offset"]
+                want = min(max(want, signal.minimum), signal.maximum)
+                assert abs(values[s["signal"]] - want) <= signal.scale / 2 * (1 + 1e-6) + 1e-9, (tx["frame"], j, s)
+                checked += 1
+    assert checked > 200
+
+
+def test_cycle_times_measured_from_candump_timestamps_match_the_dbc(guest_runs: Path) -> None:
+    db = cantools.database.load_file(str(DBC))
+    times: dict[str, list[float]] = defaultdict(list)
+    for t, name, _ in decoded_frames(guest_runs / "silent.log"):
+        times[name].append(t)
+    for message in db.messages:
+        if message.senders != ["HILSIM"]:
+            continue
+        t = times[message.name]
+        nominal = message.cycle_time * 1e-3 / FACTOR  # wall seconds
+        assert len(t) >= 5, message.name
+        gaps = [b - a for a, b in zip(t, t[1:])]
+        # Phase-locked to the step counter: drift-free on average, each gap
+        # within the guest's scheduling jitter.
+        assert statistics.mean(gaps) == pytest.approx(nominal, rel=0.02), message.name
+        assert statistics.median(gaps) == pytest.approx(nominal, rel=0.10), message.name
+
+
+def test_a_silent_ecu_drives_every_command_to_its_failsafe_after_the_timeout(guest_runs: Path) -> None:
+    rep = report(guest_runs / "silent")
+    for rx in rep["can"]["receive"]:
+        assert rx["accepted"] == 0
+        assert rx["timeouts"] == 1, rx["frame"]
+        assert rx["first_fault"] == "timeout"
+        assert rx["timeout_s"] < rx["first_failsafe_s"] <= rx["timeout_s"] + 0.01 + 1e-9
+        assert rx["in_failsafe_at_end"]
+    outputs = {p["name"]: p["final_outputs"] for p in rep["partitions"]}
+    assert outputs["airpath"]["airpath.throttle"]["value"] < 1.0  # closed (fail-safe 0 %), from 12 %
+    assert outputs["cyl1"]["cyl1.m_injected"]["value"] >= 0.0
+    summary = (guest_runs / "silent.txt").read_text()
+    assert "first at t = 0.060 s (timeout), still in fail-safe at the end" in summary
+    status = [v for _, name, v in decoded_frames(guest_runs / "silent.log") if name == "ENG_Status"]
+    assert [s["FailsafeActive"] for s in status][:1] == [0.0] and status[-1]["FailsafeActive"] == 1.0
+
+
+def test_bad_frames_from_cansend_are_counted_and_harmless(guest_runs: Path) -> None:
+    rep = report(guest_runs / "bad_frames")
+    assert rep["end"] == "completed" and rep["steps_done"] == rep["steps_planned"]
+    rx = {r["frame"]: r for r in rep["can"]["receive"]}
+    assert rx["ECU_Airpath"]["wrong_length"] == 1      # 200#0011
+    assert rx["ECU_Ignition"]["bad_checksum"] == 1     # 201#00...
+    for name in ("ECU_Airpath", "ECU_Ignition"):
+        assert rx[name]["failsafe_entries"] == 1, name
+        assert not rx[name]["in_failsafe_at_end"], name  # the ECU's next frame restored it
+    assert rx["ECU_Fuel"]["failsafe_entries"] == 0
+    for r in rx.values():
+        assert r["timeouts"] == 0 and r["accepted"] > 10, r
+    # RTR, foreign and extended frames never reach the bridge: the kernel filters them.
+    assert rep["can"]["bus"]["unexpected_frames"] == 0
+    assert rep["can"]["bus"]["kernel_drops"] == 0
