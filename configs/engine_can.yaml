@@ -22,7 +22,7 @@ solver:
   method: rk4
   step_s: 50.0e-6
 trace:
-  every_n_steps: 20    # 1 ms
+  every_n_steps: 200   # 10 ms, the CAN frames' cycle
 can:
   enabled: true
   interface: vcan0

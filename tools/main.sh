@@ -1,11 +1,35 @@
 #!/usr/bin/env bash
-# The main job: set up, run the default configuration in real time, print
-# its summary and deadline report, and plot its outputs.
+# The main job: set up, then the closed-loop run: the simulator in real time
+# with the engine on vcan0, the stub ECU and the bench (ecu-stub scenario),
+# the default scenario's verdict and the deadline summary on screen, the
+# report folder in runs/<scenario>/. On a host whose kernel has no SocketCAN
+# the same run goes inside the qemu guest (tools/vcan_guest.sh), slowed down.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 tools/setup.sh
-config="${1:-configs/two_lags.yaml}"
-out="runs/$(basename "${config%.yaml}")"
-build/hilsim run "$config" --out "$out"
-.venv/bin/ecu-stub plot "$out"
+scenario="${1:-configs/scenarios/tip_in_2500rpm.yaml}"
+out="runs/$(basename "${scenario%.yaml}")"
+run=(.venv/bin/ecu-stub scenario "$scenario" --out "$root/$out")
+
+if .venv/bin/python -c 'import socket; socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()' 2>/dev/null; then
+  if ! ip link show vcan0 >/dev/null 2>&1; then
+    if [[ $(id -u) -eq 0 ]]; then
+      modprobe vcan 2>/dev/null || true
+      ip link add dev vcan0 type vcan && ip link set up vcan0
+    else
+      echo "main: no vcan0: 'sudo modprobe vcan && sudo ip link add dev vcan0 type vcan && sudo ip link set up vcan0'" >&2
+      exit 3
+    fi
+  fi
+  exec "${run[@]}"
+fi
+
+# TCG emulation runs the engine several times slower than this machine: a
+# tenth of real time, a 100 us communication step (the paper's Table 2 case
+# 2 accuracy), the bench and ECU above the workers on the guest's two CPUs.
+factor=0.1
+echo "main: this kernel has no SocketCAN, so the closed loop runs inside the qemu guest (tools/vcan_guest.sh)"
+echo "main: at x$factor real time with a 100 us communication step; deadlines there are reported, not judged"
+exec tools/vcan_guest.sh --timeout 1200 -- "${run[@]}" --realtime-factor "$factor" --priority 85 --emulated \
+  --sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4

@@ -90,7 +90,7 @@ printf "%q " "$@" > "$job/job.sh"
 echo >> "$job/job.sh"
 
 set +e
-timeout "$timeout_s" qemu-system-x86_64 -accel tcg -m 1024 -smp 2 -nographic -no-reboot -nic none \
+timeout "$timeout_s" qemu-system-x86_64 -accel tcg -cpu Nehalem -m 1024 -smp 2 -nographic -no-reboot -nic none \
   -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 quiet panic=-1 hilsim_job=$job" \
   -fsdev "local,id=hostroot,path=/,security_model=passthrough" \
   -device "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot" > "$job/console.log" 2>&1

@@ -187,8 +187,11 @@ Bindings load_bindings(const std::string& path, const Dbc& dbc, const executive:
       std::size_t e = 0;
       while (e < inputs.size() && inputs[e] != input) ++e;
       if (e == inputs.size()) sig.fail("input", "no external input " + quote(input) + nearest(input, inputs));
-      RxSignal r{e, convert_or_fail(std::string(s.unit), system.externals()[e].unit, sig, "input"),
-                 sig.number("failsafe", std::nullopt, s.minimum, s.maximum)};
+      RxSignal r{e, convert_or_fail(std::string(s.unit), system.externals()[e].unit, sig, "input"), 0.0, false};
+      if (sig.has("failsafe") && sig.node()["failsafe"].IsScalar() && sig.node()["failsafe"].Scalar() == "hold")
+        r.hold = sig.string("failsafe", std::nullopt) == "hold";
+      else
+        r.failsafe_dbc = sig.number("failsafe", std::nullopt, s.minimum, s.maximum);
       for (const RxFrame& other : b.receive)
         for (const RxSignal& o : other.signals)
           if (o.external == e) sig.fail("input", quote(input) + " is already driven by frame " + quote(other.message->name));

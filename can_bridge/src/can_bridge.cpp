@@ -76,7 +76,7 @@ CanBridge::CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSyst
       const Conversion& c = f.signals[i].to_model;
       st.signals.push_back({std::string(f.message->signals[i].name), system.externals()[f.signals[i].external].name,
                             std::string(f.message->signals[i].unit), 1.0 / c.scale, -c.offset / c.scale,
-                            f.signals[i].failsafe_dbc});
+                            f.signals[i].hold ? std::nan("") : f.signals[i].failsafe_dbc});
     }
     st.id = f.message->id;
     st.cycle_ms = f.message->cycle_ms;
@@ -238,7 +238,8 @@ void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
     st.first_failsafe_s = static_cast<double>(std::max<std::int64_t>(k, 0)) * h_s_;
     st.first_fault = why;
   }
-  for (const RxSignal& s : bindings_.receive[r].signals) system_.set_input(s.external, s.to_model(s.failsafe_dbc));
+  for (const RxSignal& s : bindings_.receive[r].signals)
+    if (!s.hold) system_.set_input(s.external, s.to_model(s.failsafe_dbc));
 }
 
 void CanBridge::drain_socket() {

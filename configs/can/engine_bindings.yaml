@@ -37,7 +37,7 @@ transmit:                       # engine -> ECU, each on its GenMsgCycleTime
 # ECU -> engine: sample-and-hold inputs. Until the first frame the run
 # config's `inputs:` hold; a frame silent for timeout_ms of simulated time
 # (default 5 cycles) or malformed puts its signals to `failsafe` (in the
-# DBC's unit) until the next valid frame.
+# DBC's unit, or `hold`: keep the last value) until the next valid frame.
 receive:
   ECU_Airpath:
     timeout_ms: 50
@@ -60,3 +60,7 @@ receive:
       FuelMassCyl2: {input: cyl2.fuel_mass, failsafe: 0.0}
       FuelMassCyl3: {input: cyl3.fuel_mass, failsafe: 0.0}
       FuelMassCyl4: {input: cyl4.fuel_mass, failsafe: 0.0}
+  BENCH_Dyno:                    # the test bench's dynamometer
+    signals:
+      SpeedSetpoint: {input: crankshaft.speed_setpoint, failsafe: hold}
+      LoadTorque: {input: crankshaft.load_torque, failsafe: hold}

@@ -8,6 +8,11 @@ from pathlib import Path
 
 from . import __version__
 from .engine_plots import plot_engine
+from .yaml_file import ConfigError
+
+# Defaults inside the source tree (the package is installed editable from it).
+REPO = Path(__file__).resolve().parents[2]
+DBC = REPO / "configs/engine.dbc"
 from .plotting import plot_outputs, plot_timing
 from .run_folder import RunFolderError, load_report, load_trace
 from .summary import deadline_table
@@ -44,6 +49,86 @@ def _engine_plots(args: argparse.Namespace) -> int:
     return 0
 
 
+class CanUnavailable(Exception):
+    """No SocketCAN or no such interface; the message says what to do."""
+
+
+def _open_bus_or_explain(channel: str) -> None:
+    """Fails early, in words, where the kernel or the interface is missing."""
+    import socket
+
+    if not hasattr(socket, "AF_CAN"):
+        raise CanUnavailable("this Python has no AF_CAN support")
+    try:
+        s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    except OSError as e:
+        raise CanUnavailable(
+            f"this kernel has no SocketCAN ({e.strerror}). Run it inside the qemu guest harness, "
+            "tools/vcan_guest.sh -- COMMAND, or on a Linux host: 'modprobe vcan && ip link add dev "
+            f"{channel} type vcan && ip link set up {channel}'") from e
+    try:
+        s.bind((channel,))
+    except OSError as e:
+        raise CanUnavailable(f"CAN interface '{channel}': {e.strerror}; create it: 'ip link add dev {channel} "
+                               f"type vcan && ip link set up {channel}'") from e
+    finally:
+        s.close()
+
+
+def _ecu(args: argparse.Namespace) -> int:
+    import time
+
+    import can
+
+    from .control import Calibration
+    from .ecu import EcuNode, run_periodic
+    from .frames import FrameCodec
+
+    cal = Calibration.load(args.calibration)
+    _open_bus_or_explain(args.channel)
+    with can.Bus(interface="socketcan", channel=args.channel) as bus:
+        node = EcuNode(bus, FrameCodec(args.dbc), cal, args.realtime_factor,
+                       lambda line: print(f"ecu-stub: {line}", flush=True))
+        end = time.monotonic() + args.duration if args.duration else float("inf")
+        print(f"ecu-stub: ECU on {args.channel}, task every {cal.period_s * 1e3:g} ms simulated "
+              f"(x{args.realtime_factor:g}), waiting for engine frames", flush=True)
+        try:
+            run_periodic([node.step], cal.period_s / args.realtime_factor, lambda: time.monotonic() > end)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def _scenario(args: argparse.Namespace) -> int:
+    from .frames import FrameCodec
+    from .scenario import Runner, Scenario, units, verdict_table, write_junit
+    from .scenario_plots import plot_scenario
+
+    codec = FrameCodec(args.dbc)
+    scenario = Scenario.load(args.scenario, codec)
+    if not args.hilsim.exists():
+        raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
+    _open_bus_or_explain(args.channel)
+    out = args.out or REPO / "runs" / scenario.file.stem
+    print(f"ecu-stub: scenario '{scenario.name}' ({scenario.duration_s:g} s simulated at x{args.realtime_factor:g} "
+          f"on {args.channel}, {'stub ECU' if not args.no_ecu else 'no ECU from this process'})", flush=True)
+    result = Runner(scenario, codec, out, channel=args.channel, realtime_factor=args.realtime_factor,
+                    hilsim=args.hilsim, with_ecu=not args.no_ecu, simulator_settings=tuple(args.sim_set), priority=args.priority, emulated=args.emulated).run()
+    print((out / "sim/stdout.txt").read_text(), end="")
+    if result.ecu_log:
+        print("ECU log:\n" + "\n".join("  " + line for line in result.ecu_log))
+    (out / "ecu.log").write_text("\n".join(result.ecu_log) + "\n")
+    result.recording.write_csv(out / "scenario.csv", units(codec))
+    write_junit(result, out / "junit.xml")
+    written = [out / "scenario.csv", out / "junit.xml", out / "ecu.log"]
+    if result.recording.rows:
+        written.append(plot_scenario(result.recording, scenario.name, out / "scenario.png"))
+    print(verdict_table(result))
+    (out / "verdict.txt").write_text(verdict_table(result) + "\n")
+    print("Scenario files: " + ", ".join(str(p) for p in written) + f"; simulator report in {out / 'sim'}")
+    return 0 if result.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ecu-stub", description=__doc__)
     p.add_argument("--version", action="version", version=f"ecu-stub {__version__}")
@@ -61,6 +146,35 @@ def build_parser() -> argparse.ArgumentParser:
     ep.add_argument("run_dir", type=Path)
     ep.add_argument("-o", "--output", type=Path, help="folder for the PNGs (default RUN_DIR)")
     ep.set_defaults(func=_engine_plots)
+
+    ecu = sub.add_parser("ecu", help="run the emulated ECU on a CAN interface until stopped")
+    ecu.add_argument("--channel", default="vcan0", help="SocketCAN interface (default vcan0)")
+    ecu.add_argument("--dbc", type=Path, default=DBC, help="frame contract (default configs/engine.dbc)")
+    ecu.add_argument("--calibration", type=Path, default=REPO / "configs/ecu/ecu_stub.yaml",
+                     help="ECU calibration (default configs/ecu/ecu_stub.yaml)")
+    ecu.add_argument("--realtime-factor", type=float, default=1.0,
+                     help="the simulator's real-time factor: the ECU's tasks run in simulated time")
+    ecu.add_argument("--duration", type=float, default=0.0, help="wall seconds to run (default: until Ctrl-C)")
+    ecu.set_defaults(func=_ecu)
+
+    sc = sub.add_parser("scenario", help="run a closed-loop scenario: simulator, bench, ECU, verdict")
+    sc.add_argument("scenario", type=Path, help="scenario file (configs/scenarios/*.yaml)")
+    sc.add_argument("--out", type=Path, help="output folder (default runs/<scenario name>)")
+    sc.add_argument("--channel", default="vcan0", help="SocketCAN interface (default vcan0)")
+    sc.add_argument("--dbc", type=Path, default=DBC, help="frame contract (default configs/engine.dbc)")
+    sc.add_argument("--realtime-factor", type=float, default=1.0,
+                    help="slower than real time where the machine cannot keep up (the qemu guest: 0.1)")
+    sc.add_argument("--hilsim", type=Path, default=REPO / "build/hilsim", help="the simulator binary")
+    sc.add_argument("--sim-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="passed to the simulator as --set (e.g. executive.communication_step_s=1e-4)")
+    sc.add_argument("--priority", type=int, default=0, choices=range(0, 100), metavar="0-99",
+                    help="SCHED_FIFO priority for the bench and ECU (0: leave SCHED_OTHER); above the "
+                         "simulator's workers where they share CPUs")
+    sc.add_argument("--emulated", action="store_true",
+                    help="this machine is an emulator (the qemu guest): deadline assertions are reported, not judged")
+    sc.add_argument("--no-ecu", action="store_true",
+                    help="do not run the stub ECU (another controller drives the engine, or none)")
+    sc.set_defaults(func=_scenario)
     return p
 
 
@@ -68,9 +182,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except RunFolderError as e:
+    except (RunFolderError, ConfigError) as e:
         print(f"ecu-stub: {e}", file=sys.stderr)
         return 2
+    except CanUnavailable as e:
+        print(f"ecu-stub: {e}", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

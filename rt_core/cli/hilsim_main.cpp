@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string config_path, mode, out, can_interface;
+  std::vector<std::string> settings;
   double duration = 0, realtime_factor = 0;
   CLI::App* run_cmd = app.add_subcommand("run", "run a configuration and write its report");
   run_cmd->add_option("CONFIG", config_path, "run configuration (YAML)")->required();
@@ -150,6 +151,7 @@ int main(int argc, char** argv) {
                       "simulated s per wall s, e.g. 0.1 in the qemu guest (overrides run.realtime_factor)")
       ->check(CLI::Range(1e-3, 1e3));
   run_cmd->add_option("--can-interface", can_interface, "CAN interface (overrides can.interface)");
+  run_cmd->add_option("--set", settings, "KEY=VALUE: any configuration key, dotted (executive.coupling=strict)");
 
   try {
     app.parse(argc, argv);
@@ -169,6 +171,7 @@ int main(int argc, char** argv) {
   if (!out.empty()) overrides.output_dir = out;
   if (run_cmd->count("--realtime-factor")) overrides.realtime_factor = realtime_factor;
   if (!can_interface.empty()) overrides.can_interface = can_interface;
+  overrides.settings = settings;
   try {
     return run(config_path, overrides);
   } catch (const std::exception& e) {

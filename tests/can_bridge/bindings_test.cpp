@@ -79,7 +79,7 @@ class BindingsTest : public ::testing::Test {
 TEST_F(BindingsTest, TheShippedBindingsCoverEveryFrameWithItsUnitConversions) {
   const Bindings b = load_bindings(testing::source_path("configs/can/engine_bindings.yaml"), compiled_dbc(), system_);
   EXPECT_EQ(b.transmit.size(), 7u);
-  ASSERT_EQ(b.receive.size(), 3u);
+  ASSERT_EQ(b.receive.size(), 4u);
   for (const TxFrame& f : b.transmit) {
     EXPECT_EQ(f.signals.size(), f.message->signals.size());
     EXPECT_EQ(f.period_steps, std::llround(f.message->cycle_ms * 1e-3 / 50e-6)) << f.message->name;
@@ -95,6 +95,11 @@ TEST_F(BindingsTest, TheShippedBindingsCoverEveryFrameWithItsUnitConversions) {
   const RxFrame& fuel = b.receive[2];
   EXPECT_EQ(fuel.signals[3].external, external("cyl4.fuel_mass"));
   EXPECT_NEAR(fuel.signals[3].to_model(15.4), 1.54e-5, 1e-18);  // mg -> kg
+  EXPECT_FALSE(fuel.signals[3].hold);
+  const RxFrame& dyno = b.receive[3];
+  ASSERT_EQ(dyno.message->name, "BENCH_Dyno");
+  EXPECT_TRUE(dyno.signals[0].hold);  // the dynamometer keeps its speed
+  EXPECT_EQ(dyno.signals[0].external, external("crankshaft.speed_setpoint"));
 }
 
 TEST_F(BindingsTest, ErrorsNameTheFileLineKeyAndWhatWasExpected) {

@@ -105,6 +105,7 @@ class BridgeRun : public ::testing::Test {
     throw std::runtime_error(name);
   }
   void expect_failsafe_inputs() const {
+    EXPECT_DOUBLE_EQ(input("crankshaft.speed_setpoint"), 2500.0);  // held
     EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 0.0);
     EXPECT_DOUBLE_EQ(input("airpath.wastegate_cmd"), 1.0);
     EXPECT_DOUBLE_EQ(input("cyl2.spark_adv"), 0.0);
@@ -158,6 +159,7 @@ TEST_F(BridgeRun, EachFrameCarriesTheOutputsOfItsStepOnItsCycle) {
 TEST_F(BridgeRun, ValidCommandsBecomeTheInputs) {
   send_all_valid(0);
   send_all_valid(1);
+  send("BENCH_Dyno", {3000.0, 55.5}, 0);
   run(0.02);  // shorter than the 50 ms timeout
   EXPECT_EQ(rx("ECU_Airpath").accepted, 2u);
   EXPECT_EQ(rx("ECU_Fuel").failsafe_entries, 0u);
@@ -166,12 +168,14 @@ TEST_F(BridgeRun, ValidCommandsBecomeTheInputs) {
   EXPECT_DOUBLE_EQ(input("airpath.cam_ex_cmd"), 5.0);
   EXPECT_DOUBLE_EQ(input("cyl4.spark_adv"), 23.0);
   EXPECT_NEAR(input("cyl3.fuel_mass"), 12.5e-6, 1e-15);
+  EXPECT_DOUBLE_EQ(input("crankshaft.speed_setpoint"), 3000.0);
+  EXPECT_DOUBLE_EQ(input("crankshaft.load_torque"), 55.5);
 }
 
 TEST_F(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
   const executive::RunResult r = run(0.1);
   EXPECT_EQ(r.end, executive::RunResult::End::completed);
-  for (const char* name : {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel"}) {
+  for (const char* name : {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "BENCH_Dyno"}) {
     const RxFrameStats& s = rx(name);
     EXPECT_EQ(s.timeouts, 1u) << name;
     EXPECT_EQ(s.failsafe_entries, 1u) << name;

@@ -122,10 +122,36 @@ models::ParameterSet load_parameters(const std::string& path) {
   return params;
 }
 
+// Applies each "a.b.c=value" of --set to the loaded tree, before the
+// schema reads it: the value is checked like one written in the file.
+YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settings) {
+  for (const std::string& s : settings) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError("--set '" + s + "': expected KEY=VALUE with a dotted key, e.g. executive.coupling=strict");
+    const std::string key = s.substr(0, eq);
+    YAML::Node value;
+    try {
+      value = YAML::Load(s.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw ConfigError("--set '" + s + "': the value is not YAML: " + e.msg);
+    }
+    YAML::Node node = root;
+    std::size_t from = 0;
+    for (std::size_t dot; (dot = key.find('.', from)) != std::string::npos; from = dot + 1) {
+      const std::string part = key.substr(from, dot - from);
+      if (!node[part] || !node[part].IsMap()) node[part] = YAML::Node(YAML::NodeType::Map);
+      node.reset(node[part]);  // rebind, not assign (yaml-cpp)
+    }
+    node[key.substr(from)] = value;
+  }
+  return root;
+}
+
 RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   RunConfig c;
   c.file = path;
-  Section top(load_yaml_file(path), path, "");
+  Section top(with_settings(load_yaml_file(path), ov.settings), path, "");
 
   Section run = top.section("run");
   // Read every key even when overridden, so a typo is still caught.

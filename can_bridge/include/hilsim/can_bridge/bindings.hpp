@@ -39,6 +39,7 @@ struct RxSignal {
   std::size_t external = 0;  // CoupledSystem external input index
   Conversion to_model;       // DBC unit -> model unit
   double failsafe_dbc = 0.0; // in the DBC's unit
+  bool hold = false;         // fail-safe: keep the last value
 };
 
 struct RxFrame {

@@ -36,7 +36,7 @@ namespace hilsim::can_bridge {
 struct SignalBinding {
   std::string signal, port, unit;
   double scale = 1.0, offset = 0.0;
-  double failsafe = 0.0;  // received signals, DBC unit
+  double failsafe = 0.0;  // received signals, DBC unit; NaN: holds the last value
 };
 
 struct TxFrameStats {

@@ -68,6 +68,7 @@ struct Overrides {
   std::optional<std::string> output_dir;
   std::optional<double> realtime_factor;
   std::optional<std::string> can_interface;
+  std::vector<std::string> settings;  // "executive.coupling=strict": any key, as if in the file
 };
 
 // Reads, validates and assembles. Throws ConfigError with a message that

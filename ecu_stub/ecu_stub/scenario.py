@@ -1,0 +1,419 @@
+"""Closed-loop scenarios: a YAML file schedules the bench (pedal, dynamometer
+speed and load, sent as the DBC's BENCH frames) over simulated time and
+states what must hold. The runner starts the simulator in real time on the
+interface, runs the stub ECU beside it (or leaves the bus to another
+controller), records the decoded bus traffic, and judges the assertions on
+that traffic and on the simulator's report."""
+
+from __future__ import annotations
+
+import bisect
+import json
+import os
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import can
+
+from .control import Calibration
+from .ecu import BusView, EcuNode, run_periodic
+from .frames import FrameCodec
+from .yaml_file import ConfigError, Node, load
+
+BENCH_PERIOD_S = 0.010  # the BENCH frames' GenMsgCycleTime
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Value over simulated time through (t, value) points, linear between
+    them; two points at one time make a step."""
+
+    t: tuple[float, ...]
+    v: tuple[float, ...]
+
+    def __call__(self, t_s: float) -> float:
+        i = bisect.bisect_right(self.t, t_s)
+        if i == 0:
+            return self.v[0]
+        if i == len(self.t):
+            return self.v[-1]
+        t0, t1, v0, v1 = self.t[i - 1], self.t[i], self.v[i - 1], self.v[i]
+        return v1 if t1 == t0 else v0 + (v1 - v0) * (t_s - t0) / (t1 - t0)
+
+
+def _profile(node: Node, key: str) -> Profile:
+    points = node.get(key)
+    if (not isinstance(points, list) or not points
+            or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, (int, float)) for x in p) for p in points)):
+        raise node.fail(key, "expected a list of [time_s, value] points")
+    t = tuple(float(p[0]) for p in points)
+    if any(b < a for a, b in zip(t, t[1:])):
+        raise node.fail(key, "the times must not decrease")
+    return Profile(t, tuple(float(p[1]) for p in points))
+
+
+@dataclass(frozen=True)
+class Assertion:
+    name: str
+    kind: str                    # within, reaches, overruns_below, no_failsafe
+    signal: str = ""
+    low: float = 0.0
+    high: float = 0.0
+    from_s: float = 0.0
+    to_s: float = 0.0
+    value: float = 0.0
+    max_fraction: float = 0.0
+
+
+def _assertion(n: Node, signals: set[str]) -> Assertion:
+    name = n.string("name")
+    kinds = [k for k in ("within", "reaches", "overruns_below", "no_failsafe") if k in n.values]
+    if len(kinds) != 1:
+        raise n.fail(None, "expected exactly one of: within, reaches, overruns_below, no_failsafe")
+    kind = kinds[0]
+    if kind in ("within", "reaches"):
+        n.check_keys({"name", kind, "signal", "from_s", "to_s"})
+        signal = n.string("signal")
+        if signal not in signals:
+            raise n.fail("signal", f"no signal '{signal}' in the DBC's engine frames")
+        window = (n.number("from_s", lo=0), n.number("to_s", lo=0))
+        if window[1] <= window[0]:
+            raise n.fail("to_s", "must be after from_s")
+        if kind == "within":
+            band = n.get("within")
+            if not (isinstance(band, list) and len(band) == 2 and all(isinstance(x, (int, float)) for x in band)
+                    and band[0] < band[1]):
+                raise n.fail("within", "expected [low, high] with low < high")
+            return Assertion(name, kind, signal, float(band[0]), float(band[1]), *window)
+        return Assertion(name, kind, signal, from_s=window[0], to_s=window[1], value=n.number("reaches"))
+    if kind == "overruns_below":
+        n.check_keys({"name", kind})
+        return Assertion(name, kind, max_fraction=n.number("overruns_below", lo=0, hi=1))
+    n.check_keys({"name", kind})
+    if n.get("no_failsafe") is not True:
+        raise n.fail("no_failsafe", "expected true")
+    return Assertion(name, kind)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    file: Path
+    name: str
+    simulator_config: Path
+    calibration: Path
+    duration_s: float
+    pedal: Profile
+    speed: Profile
+    load_torque: Profile
+    assertions: list[Assertion]
+
+    @staticmethod
+    def load(path: str | Path, codec: FrameCodec) -> Scenario:
+        n = load(path)
+        n.check_keys({"name", "simulator", "ecu", "duration_s", "profiles", "assertions"})
+        base = Path(path).parent
+        prof = n.section("profiles")
+        prof.check_keys({"pedal_pct", "speed_rpm", "load_Nm"})
+        engine_signals = {s.name for m in codec.db.messages if m.senders == ["HILSIM"] for s in m.signals}
+        items = n.get("assertions")
+        if not isinstance(items, list) or not all(isinstance(a, Node) for a in items):
+            raise n.fail("assertions", "expected a list of assertions (maps)")
+        simulator = base / n.string("simulator")
+        if not simulator.exists():
+            raise n.fail("simulator", f"no simulator config '{simulator}'")
+        return Scenario(Path(path), n.string("name"), simulator, base / n.string("ecu"),
+                        n.number("duration_s", lo=0.01, hi=1e5), _profile(prof, "pedal_pct"),
+                        _profile(prof, "speed_rpm"), _profile(prof, "load_Nm"),
+                        [_assertion(a, engine_signals) for a in items])
+
+
+@dataclass
+class Recording:
+    """Rows of the decoded bus at each bench tick (simulated time), plus the ECU's internals."""
+
+    columns: list[str] = field(default_factory=list)
+    rows: list[list[float]] = field(default_factory=list)
+
+    def column(self, name: str) -> list[float]:
+        i = self.columns.index(name)
+        return [r[i] for r in self.rows]
+
+    def write_csv(self, path: Path, units: dict[str, str]) -> None:
+        with path.open("w") as f:
+            f.write(",".join(f"{c} [{units.get(c, '')}]" for c in self.columns) + "\n")
+            for r in self.rows:
+                f.write(",".join(f"{x:.9g}" for x in r) + "\n")
+
+
+INTERNALS = ["ecu.boost_target", "ecu.air", "ecu.fuel_desired", "ecu.lambda_trim", "ecu.film", "ecu.safe_state"]
+
+
+def decode_recording(codec: FrameCodec, raw: list[tuple[int, bytes]], ticks: list[tuple[float, int, list[float]]]) -> Recording:
+    """One row per bench tick: the latest decoded value of every signal, then the ECU's internals."""
+    view = BusView(codec)
+    signals = [n for m in codec.db.messages for n in codec.payload_signals(m.name)]
+    rec = Recording(["t", *signals, *INTERNALS])
+    done = 0
+    for t, upto, internals in ticks:
+        for frame_id, data in raw[done:upto]:
+            view.take(can.Message(arbitration_id=frame_id, data=data, is_extended_id=False), 0.0)
+        done = upto
+        rec.rows.append([t, *(view.values.get(c, float("nan")) for c in signals), *internals])
+    return rec
+
+
+class SimClock:
+    """Simulated time as the engine frames tell it, not the wall clock: the
+    frames are phase-locked to the simulator's steps, so the n-th ENG_Speed
+    frame is at (n - 1) cycles, and each ENG_Status frame gives the time
+    itself. A simulator that falls behind real time slows this clock too."""
+
+    def __init__(self, codec: FrameCodec, cycle_s: float = 0.010) -> None:
+        self.speed_id = codec.db.get_message_by_name("ENG_Speed").frame_id
+        self.status = codec.db.get_message_by_name("ENG_Status")
+        self.cycle_s = cycle_s
+        self.t_s = 0.0
+        self._status_t: float | None = None
+        self._speed_frames = 0
+        self._speed_frames_at_status = 0
+
+    @property
+    def started(self) -> bool:
+        return self._speed_frames > 0
+
+    def raw_frame(self, frame_id: int, data: bytes) -> None:
+        if frame_id == self.speed_id:
+            self._speed_frames += 1
+        elif frame_id == self.status.frame_id and len(data) == self.status.length:
+            # Sent at the same step as an ENG_Speed frame, after it.
+            self._status_t = float(self.status.decode(data)["SimTime"])
+            self._speed_frames_at_status = self._speed_frames
+        else:
+            return
+        if self._status_t is None:
+            self.t_s = (self._speed_frames - 1) * self.cycle_s
+        else:
+            self.t_s = self._status_t + (self._speed_frames - self._speed_frames_at_status) * self.cycle_s
+
+
+@dataclass
+class Outcome:
+    name: str
+    passed: bool
+    detail: str
+    judged: bool = True  # False: reported only (timing under an emulator)
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    recording: Recording
+    report: dict | None
+    simulator_rc: int
+    ecu_log: list[str]
+    watchdog_trips_s: list[float]  # simulated time of each trip
+    outcomes: list[Outcome] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(o.passed or not o.judged for o in self.outcomes)
+
+
+class Runner:
+    def __init__(self, scenario: Scenario, codec: FrameCodec, out_dir: Path, *, channel: str, realtime_factor: float,
+                 hilsim: Path, with_ecu: bool = True, simulator_settings: tuple[str, ...] = (),
+                 priority: int = 0, emulated: bool = False) -> None:
+        self.s, self.codec, self.out = scenario, codec, out_dir
+        self.channel, self.factor, self.hilsim, self.with_ecu = channel, realtime_factor, hilsim, with_ecu
+        self.settings = simulator_settings
+        self.priority = priority
+        self.emulated = emulated
+
+    def run(self) -> RunResult:
+        self.out.mkdir(parents=True, exist_ok=True)
+        log: list[str] = []
+        clock = SimClock(self.codec)
+
+        def note(line: str) -> None:
+            log.append(f"t = {clock.t_s:8.3f} s  {line}")
+
+        buses = [can.Bus(interface="socketcan", channel=self.channel) for _ in range(3)]
+        bench_bus, record_bus, ecu_bus = buses
+        try:
+            ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note)
+            ecu.sim_clock = lambda: clock.t_s
+            raw: list[tuple[int, bytes]] = []
+            ticks: list[tuple[float, int, list[float]]] = []
+            bench_counter = [0]
+            sim_out = self.out / "sim"
+            sim_out.mkdir(exist_ok=True)
+            with (sim_out / "stdout.txt").open("w") as stdout:
+                proc = subprocess.Popen(
+                    [str(self.hilsim), "run", str(self.s.simulator_config), "--duration", repr(self.s.duration_s),
+                     "--realtime-factor", repr(self.factor), "--can-interface", self.channel, "--out", str(sim_out),
+                     *(a for kv in self.settings for a in ("--set", kv))],
+                    stdout=stdout, stderr=subprocess.STDOUT)
+                note(f"simulator started: {self.s.simulator_config}")
+                if self.priority:
+                    # After the launch, so the simulator does not inherit it.
+                    try:
+                        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.priority))
+                        note(f"bench and ECU at SCHED_FIFO {self.priority}")
+                    except PermissionError:
+                        note(f"no permission for SCHED_FIFO {self.priority}: bench and ECU stay at SCHED_OTHER")
+
+                def bench(now: float) -> None:
+                    t = clock.t_s
+                    for name, values in (("BENCH_Dyno", {"SpeedSetpoint": self.s.speed(t), "LoadTorque": self.s.load_torque(t)}),
+                                         ("BENCH_Pedal", {"PedalPos": self.s.pedal(t)})):
+                        m = self.codec.db.get_message_by_name(name)
+                        bench_bus.send(can.Message(arbitration_id=m.frame_id, is_extended_id=False,
+                                                   data=self.codec.encode(name, values, bench_counter[0])))
+                    bench_counter[0] = (bench_counter[0] + 1) & 0x0F
+
+                def record(now: float) -> None:
+                    # Raw frames only while running; decoded after the run.
+                    while (msg := record_bus.recv(timeout=0)) is not None:
+                        if msg.is_error_frame or msg.is_remote_frame:
+                            continue
+                        raw.append((msg.arbitration_id, bytes(msg.data)))
+                        clock.raw_frame(msg.arbitration_id, bytes(msg.data))
+                    if clock.started:
+                        i = ecu.ecu.internals
+                        ticks.append((clock.t_s, len(raw), [i.boost_target_kPa, i.air_mg, i.fuel_desired_mg,
+                                                            i.lambda_trim, i.film_mg, float(ecu.state == "safe")]))
+
+                tasks = [bench, record] + ([ecu.step] if self.with_ecu else [])
+                # The bench and the ECU share the period; both scale with the real-time factor.
+                cpu0, wall0 = time.process_time(), time.monotonic()
+                late = run_periodic(tasks, BENCH_PERIOD_S / self.factor, lambda: proc.poll() is not None)
+                note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s wall, "
+                     f"{late} periods late")
+                # The ECU sees the simulator's end as its frames stopping.
+                end = time.monotonic() + 2 * ecu.cal.watchdog_s / self.factor
+                if self.with_ecu:
+                    run_periodic([ecu.step], ecu.cal.period_s / self.factor, lambda: time.monotonic() > end)
+            rc = proc.returncode
+            note(f"simulator exited with code {rc}")
+        finally:
+            for b in buses:
+                b.shutdown()
+        report_path = sim_out / "report.json"
+        report = json.loads(report_path.read_text()) if report_path.exists() else None
+        result = RunResult(self.s, decode_recording(self.codec, raw, ticks), report, rc, log, ecu.watchdog_trips_s)
+        result.outcomes = judge(result, self.with_ecu, self.emulated)
+        return result
+
+
+def judge(r: RunResult, with_ecu: bool, emulated: bool = False) -> list[Outcome]:
+    """Every assertion, plus the run itself: the simulator must complete and
+    (with the stub) the ECU's watchdog must never trip while it runs. Under
+    an emulator (the qemu guest) deadline figures say nothing about the
+    machine, so they are reported, not judged."""
+    out: list[Outcome] = []
+    rep = r.report
+    ended = rep["end"] if rep else "no report"
+    sim_ok = r.simulator_rc == 0 and rep is not None and rep["end"] == "completed"
+    out.append(Outcome("simulator run", sim_ok,
+                       f"completed {rep['steps_done']} steps" if sim_ok else
+                       f"simulator ended early: exit code {r.simulator_rc}, {ended}"
+                       + (f" ({rep['end_reason']})" if rep and rep.get("end_reason") else "")
+                       + (f" at t = {rep['sim_time_s']:.3f} s" if rep else "")))
+    if with_ecu:
+        # The trip when a completed simulator's frames stop at its end is
+        # the plan; any other trip means the engine frames went missing.
+        t_end = r.recording.rows[-1][0] if r.recording.rows else 0.0
+        early = [t for t in r.watchdog_trips_s if not (sim_ok and t >= t_end - 0.02)]
+        out.append(Outcome("ECU watchdog", not early, "never tripped during the run" if not early else
+                           f"tripped at t = {early[0]:.3f} s: no engine frames, safe state"))
+    t = r.recording.column("t") if r.recording.rows else []
+    for a in r.scenario.assertions:
+        o = _judge_one(a, r, t)
+        if emulated and a.kind == "overruns_below":
+            o.judged = False
+            o.detail += "; not judged: emulated machine (qemu TCG), timing says nothing about real time"
+        out.append(o)
+    return out
+
+
+def _judge_one(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
+    rep = r.report
+    if a.kind == "overruns_below":
+        if not rep:
+            return Outcome(a.name, False, "no simulator report")
+        overruns = sum(w["overruns"] for w in rep["workers"])
+        steps = max(rep["steps_done"], 1) * len(rep["workers"])
+        fraction = overruns / steps
+        return Outcome(a.name, fraction <= a.max_fraction,
+                       f"{overruns} overruns in {steps} worker steps ({fraction:.2%}, limit {a.max_fraction:.2%})")
+    if a.kind == "no_failsafe":
+        if not rep or "can" not in rep:
+            return Outcome(a.name, False, "no CAN section in the simulator report")
+        bad = [f"{rx['frame']} {rx['first_fault']} at t = {rx['first_failsafe_s']:.3f} s"
+               for rx in rep["can"]["receive"] if rx["failsafe_entries"] > 0]
+        return Outcome(a.name, not bad, "no command went to its fail-safe" if not bad
+                       else "fail-safe engaged: " + "; ".join(bad))
+    if a.signal not in r.recording.columns:
+        return Outcome(a.name, False, f"no {a.signal} on the bus (no engine frames recorded)")
+    values = r.recording.column(a.signal)
+    window = [(ti, v) for ti, v in zip(t, values) if a.from_s <= ti <= a.to_s]
+    if not window:
+        return Outcome(a.name, False, f"no samples between {a.from_s} s and {a.to_s} s (the run ended at "
+                       f"{t[-1] if t else 0:.3f} s)")
+    if a.kind == "within":
+        outside = [(ti, v) for ti, v in window if not a.low <= v <= a.high]
+        if not outside:
+            return Outcome(a.name, True, f"{a.signal} in [{a.low:g}, {a.high:g}] from {a.from_s:g} to {a.to_s:g} s "
+                                         f"(min {min(v for _, v in window):.4g}, max {max(v for _, v in window):.4g})")
+        worst = max(outside, key=lambda p: max(a.low - p[1], p[1] - a.high))
+        return Outcome(a.name, False, f"{a.signal} left [{a.low:g}, {a.high:g}] at t = {outside[0][0]:.3f} s "
+                                      f"({outside[0][1]:.4g}); worst {worst[1]:.4g} at {worst[0]:.3f} s")
+    reached = next(((ti, v) for ti, v in window if v >= a.value), None)
+    if reached:
+        return Outcome(a.name, True, f"{a.signal} reached {a.value:g} at t = {reached[0]:.3f} s "
+                                     f"(by {a.to_s:g} s)")
+    best = max(window, key=lambda p: p[1])
+    return Outcome(a.name, False, f"{a.signal} did not reach {a.value:g} by {a.to_s:g} s (highest {best[1]:.4g} "
+                                  f"at {best[0]:.3f} s)")
+
+
+def verdict_table(r: RunResult) -> str:
+    width = max(len(o.name) for o in r.outcomes)
+    lines = [f"Scenario: {r.scenario.name} ({r.scenario.file})"]
+    lines += [f"  {'SKIP' if not o.judged else 'PASS' if o.passed else 'FAIL'}  {o.name:<{width}}  {o.detail}"
+              for o in r.outcomes]
+    judged = [o for o in r.outcomes if o.judged]
+    n_fail = sum(not o.passed for o in judged)
+    skipped = len(r.outcomes) - len(judged)
+    lines.append(f"Verdict: {'PASS' if not n_fail else 'FAIL'} ({len(judged) - n_fail} of {len(judged)} passed"
+                 + (f", {skipped} not judged)" if skipped else ")"))
+    return "\n".join(lines)
+
+
+def write_junit(r: RunResult, path: Path) -> None:
+    from xml.sax.saxutils import escape, quoteattr
+
+    failures = sum(o.judged and not o.passed for o in r.outcomes)
+    skipped = sum(not o.judged for o in r.outcomes)
+    cases = []
+    for o in r.outcomes:
+        body = (f"<skipped message={quoteattr(o.detail)}/>" if not o.judged else "" if o.passed
+                else f"<failure message={quoteattr(o.detail)}>{escape(o.detail)}</failure>")
+        cases.append(f'    <testcase classname={quoteattr(r.scenario.file.stem)} name={quoteattr(o.name)}>'
+                     f"{body}<system-out>{escape(o.detail)}</system-out></testcase>")
+    path.write_text(
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        f'<testsuites><testsuite name={quoteattr(r.scenario.name)} tests="{len(r.outcomes)}" '
+        f'failures="{failures}" skipped="{skipped}">\n' + "\n".join(cases) + "\n</testsuite></testsuites>\n")
+
+
+def units(codec: FrameCodec) -> dict[str, str]:
+    u = {s.name: s.unit or "1" for m in codec.db.messages for s in m.signals}
+    u.update({"t": "s", "ecu.boost_target": "kPa", "ecu.air": "mg", "ecu.fuel_desired": "mg",
+              "ecu.lambda_trim": "1", "ecu.film": "mg", "ecu.safe_state": "1"})
+    return u
+
+
+__all__ = ["ConfigError", "Scenario", "Runner", "RunResult", "verdict_table", "write_junit", "units"]

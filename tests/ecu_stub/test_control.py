@@ -1,0 +1,151 @@
+"""The ECU's control laws alone (no bus): maps, PI, wall-wetting inverse, the
+fuel, boost and spark paths, and the calibration file's errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ecu_stub.control import PI, Calibration, Ecu, EngineData, Map1D, WallWetting
+from ecu_stub.yaml_file import ConfigError
+
+ROOT = Path(__file__).resolve().parents[2]
+CAL = ROOT / "configs/ecu/ecu_stub.yaml"
+
+
+def test_a_map_interpolates_and_clamps() -> None:
+    m = Map1D((0.0, 10.0, 20.0), (0.0, 5.0, 25.0))
+    assert m(5.0) == 2.5 and m(15.0) == 15.0
+    assert m(-1.0) == 0.0 and m(99.0) == 25.0
+    with pytest.raises(ValueError):
+        Map1D((0.0, 0.0), (1.0, 2.0))
+
+
+def test_pi_stops_integrating_while_saturated() -> None:
+    pi = PI(kp=1.0, ki=10.0, lo=-1.0, hi=1.0)
+    for _ in range(100):
+        assert pi.step(5.0, 0.01) == 1.0
+    wound = pi.integral
+    assert wound < 0.2  # would be 5.0 without the clamp
+    # Coming back, the output leaves saturation at once, not after unwinding.
+    assert pi.step(-0.5, 0.01) < 1.0
+
+
+def x_tau_plant(fraction: float, tau_s: float):
+    """The model's film (cylinder.cpp): dM/dt = X mdot_inj - M/tau, fuel in = (1 - X) mdot_inj + M/tau."""
+    film = [0.0]
+
+    def step(inject_mg: float, cycles_per_s: float, dt_s: float) -> float:
+        mdot = inject_mg * cycles_per_s
+        delivered = (1 - fraction) * mdot + film[0] / tau_s
+        film[0] += dt_s * (fraction * mdot - film[0] / tau_s)
+        return delivered / cycles_per_s  # mg per cycle
+
+    return step
+
+
+def test_wall_wetting_compensation_delivers_the_desired_fuel_through_a_step() -> None:
+    ww, plant, bare = WallWetting(0.3, 0.2), x_tau_plant(0.3, 0.2), x_tau_plant(0.3, 0.2)
+    f_c, dt = 2500 / 120, 0.001
+    errors, bare_errors = [], []
+    for k in range(2000):
+        desired = 15.0 if k < 1000 else 30.0
+        errors.append(abs(plant(ww.injection(desired, f_c, dt), f_c, dt) - desired) / desired)
+        bare_errors.append(abs(bare(desired, f_c, dt) - desired) / desired)
+    assert max(errors[1:]) < 0.01          # compensated: on target from the first step
+    assert max(bare_errors[1001:1100]) > 0.1  # without it, the film lags for ~tau
+
+
+@pytest.fixture()
+def ecu() -> Ecu:
+    return Ecu(Calibration.load(CAL))
+
+
+def engine(lambda_: float = 1.0, boost_kPa: float = 100.0, maf_g_s: float = 19.0) -> EngineData:
+    return EngineData(2500.0, 50.0, boost_kPa, maf_g_s, lambda_, 45.0)
+
+
+def test_part_load_pedal_gives_the_calibrated_throttle_and_no_boost_control(ecu: Ecu) -> None:
+    c = ecu.step(engine(), 20.0, 0.01)
+    assert c.throttle_pct == 12.0
+    assert c.wastegate_pct == 100.0 and ecu.internals.boost_target_kPa == 0.0
+    assert c.spark_deg == [25.0] * 4  # spark map at 50 kPa
+
+
+def test_a_lean_lambda_raises_the_fuel(ecu: Ecu) -> None:
+    for _ in range(300):  # settle the film at lambda 1
+        ecu.step(engine(1.0), 20.0, 0.01)
+    at_one = ecu.step(engine(1.0), 20.0, 0.01).fuel_mg[0]
+    for _ in range(50):
+        lean = ecu.step(engine(1.1), 20.0, 0.01).fuel_mg[0]
+    assert lean > at_one * 1.05
+    assert ecu.internals.lambda_trim > 0.05
+
+
+def test_boost_below_target_closes_the_wastegate(ecu: Ecu) -> None:
+    first = ecu.step(engine(boost_kPa=100.0), 100.0, 0.01).wastegate_pct
+    for _ in range(100):
+        last = ecu.step(engine(boost_kPa=100.0), 100.0, 0.01).wastegate_pct
+    assert ecu.internals.boost_target_kPa == 160.0
+    assert last == 0.0 and first < 25.0  # feed-forward 25 %, minus the PI
+
+
+def test_rising_boost_is_not_taken_for_cylinder_air(ecu: Ecu) -> None:
+    """The volume between compressor and throttle fills through the MAF: the air estimate excludes it."""
+    for _ in range(100):
+        ecu.step(engine(boost_kPa=120.0, maf_g_s=60.0), 100.0, 0.01)
+    steady = ecu.internals.air_mg
+    for k in range(50):  # boost rising 20 kPa/s, the same MAF
+        ecu.step(engine(boost_kPa=120.0 + 0.2 * (k + 1), maf_g_s=60.0), 100.0, 0.01)
+    assert ecu.internals.air_mg < steady * 0.97
+
+
+def test_calibration_errors_name_file_line_and_key(tmp_path: Path) -> None:
+    bad = tmp_path / "cal.yaml"
+    bad.write_text(CAL.read_text().replace("kp: 0.2", "kp: high"))
+    with pytest.raises(ConfigError, match=r"cal\.yaml:\d+: 'lambda\.kp': expected a number"):
+        Calibration.load(bad)
+    bad.write_text(CAL.read_text().replace("  throttle_pct: [0, 6, 12, 18, 35, 70, 100]", "  throttle_pct: [0, 6]"))
+    with pytest.raises(ConfigError, match=r"'throttle\.throttle_pct': a map needs as many y as x"):
+        Calibration.load(bad)
+    bad.write_text(CAL.read_text() + "extra: 1\n")
+    with pytest.raises(ConfigError, match=r"'extra': unknown key"):
+        Calibration.load(bad)
+
+
+def test_the_ecu_node_waits_for_every_signal_it_reads_then_sends_its_three_frames() -> None:
+    """On python-can's in-process virtual bus (beside the guest's real vcan0 tests)."""
+    import can
+
+    from ecu_stub.ecu import EcuNode
+    from ecu_stub.frames import FrameCodec
+
+    codec = FrameCodec(ROOT / "configs/engine.dbc")
+    engine_bus = can.Bus(interface="virtual", channel="ecu-test", receive_own_messages=False)
+    ecu_bus = can.Bus(interface="virtual", channel="ecu-test", receive_own_messages=False)
+    log: list[str] = []
+    node = EcuNode(ecu_bus, codec, Calibration.load(CAL), 1.0, log.append)
+
+    def send(name: str, values: dict[str, float]) -> None:
+        m = codec.db.get_message_by_name(name)
+        engine_bus.send(can.Message(arbitration_id=m.frame_id, data=codec.encode(name, values, 0), is_extended_id=False))
+
+    try:
+        send("ENG_Speed", {"EngineSpeed": 2500, "CrankAngle": 0})
+        node.step(0.0)
+        assert node.state == "waiting" and engine_bus.recv(timeout=0.05) is None  # no MAP yet: nothing sent
+        send("ENG_Intake", {"MAP": 50, "BoostPressure": 100, "MAF": 19})
+        send("ENG_Lambda", {"Lambda": 1.0, "AFR": 14.6, "TurboSpeed": 50000})
+        send("ENG_Exhaust", {"ExhaustPressure": 105, "ExhaustTemp": 700, "IntakeAirTemp": 45})
+        send("BENCH_Pedal", {"PedalPos": 20})
+        node.step(0.0)
+        got = {codec.decode(m.arbitration_id, bytes(m.data)).name: codec.decode(m.arbitration_id, bytes(m.data))
+               for m in iter(lambda: engine_bus.recv(timeout=0.05), None)}
+        assert set(got) == {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel"}
+        assert all(d.checksum_ok for d in got.values())
+        assert got["ECU_Airpath"].values["ThrottleCmd"] == 12.0
+        assert node.state == "running" and log == ["engine frames seen: running"]
+    finally:
+        engine_bus.shutdown()
+        ecu_bus.shutdown()

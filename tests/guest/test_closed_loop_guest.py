@@ -1,0 +1,96 @@
+"""The closed loop in the qemu guest: the default scenario with the stub ECU
+passes; without an ECU the simulator's fail-safes engage and the scenario
+fails saying so; a killed simulator trips the ECU's watchdog; the ECU's
+frames leave on their period (candump timestamps). One guest boot runs all
+three scenarios; the tests read what they left. The guest runs at x0.1 with
+a 100 us step, as tools/main.sh does there."""
+
+from __future__ import annotations
+
+import json
+import re
+import statistics
+import subprocess
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HARNESS = ROOT / "tools/vcan_guest.sh"
+OUT = ROOT / "build/guest_closed_loop"
+FACTOR = 0.1
+ECU_PERIOD_S = 0.010  # configs/ecu/ecu_stub.yaml period_ms, simulated
+
+# tools/main.sh's guest settings, shared by the three runs.
+RUN = (f".venv/bin/ecu-stub scenario {{scenario}} --realtime-factor {FACTOR} --priority 85 --emulated "
+       "--sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4 --out {out}")
+
+SCRIPT = f"""
+set -u
+out={OUT}
+rm -rf $out && mkdir -p $out
+candump -L vcan0,200:7F0 > $out/ecu_frames.log & dump=$!
+{RUN.format(scenario="configs/scenarios/tip_in_2500rpm.yaml", out="$out/default")} > $out/default.txt 2>&1
+echo $? > $out/default.rc
+kill $dump
+{RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/no_ecu")} --no-ecu > $out/no_ecu.txt 2>&1
+echo $? > $out/no_ecu.rc
+(while ! pgrep -x hilsim > /dev/null; do sleep 0.2; done; sleep 20; pkill -9 -x hilsim) &
+{RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/killed")} > $out/killed.txt 2>&1
+echo $? > $out/killed.rc
+true
+"""
+
+
+@pytest.fixture(scope="module")
+def runs() -> Path:
+    r = subprocess.run([HARNESS, "--timeout", "900", "--", "bash", "-c", SCRIPT],
+                       capture_output=True, text=True, timeout=960, cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return OUT
+
+
+def output(runs: Path, name: str) -> tuple[int, str]:
+    return int((runs / f"{name}.rc").read_text()), (runs / f"{name}.txt").read_text()
+
+
+def test_the_default_scenario_passes_with_the_stub_ecu(runs: Path) -> None:
+    rc, text = output(runs, "default")
+    assert rc == 0, text[-6000:]
+    assert re.search(r"Verdict: PASS \(\d+ of \d+ passed, 1 not judged\)", text), text[-3000:]
+    for name in ("scenario.csv", "scenario.png", "junit.xml", "sim/report.json", "sim/outputs.csv"):
+        assert (runs / "default" / name).exists(), name
+    report = json.loads((runs / "default/sim/report.json").read_text())
+    assert all(rx["failsafe_entries"] == 0 for rx in report["can"]["receive"])
+
+
+def test_without_an_ecu_the_failsafes_engage_and_the_scenario_fails_saying_why(runs: Path) -> None:
+    rc, text = output(runs, "no_ecu")
+    assert rc == 1
+    assert "FAIL  no command fail-safe" in text
+    assert re.search(r"fail-safe engaged: ECU_Airpath timeout at t = 0\.0[5-7]\d s", text), text[-3000:]
+    assert "Verdict: FAIL" in text
+
+
+def test_a_killed_simulator_trips_the_ecu_watchdog(runs: Path) -> None:
+    rc, text = output(runs, "killed")
+    assert rc == 1
+    assert "FAIL  simulator run" in text and "simulator ended early: exit code -9" in text, text[-3000:]
+    assert re.search(r"watchdog: no engine frame for \d+ ms \(limit 100 ms\): safe state", text)
+    assert "FAIL  ECU watchdog" in text and "no engine frames, safe state" in text
+
+
+def test_the_ecu_frames_leave_on_their_period(runs: Path) -> None:
+    times: dict[str, list[float]] = defaultdict(list)
+    for line in (runs / "ecu_frames.log").read_text().splitlines():
+        m = re.match(r"\((\d+\.\d+)\) vcan0 (\w+)#", line)
+        if m:
+            times[m.group(2)].append(float(m.group(1)))
+    nominal = ECU_PERIOD_S / FACTOR
+    for frame_id in ("200", "201", "202"):
+        t = times[frame_id]
+        assert len(t) > 100, frame_id
+        gaps = [b - a for a, b in zip(t, t[1:])]
+        assert statistics.mean(gaps) == pytest.approx(nominal, rel=0.10), frame_id
+        assert statistics.median(gaps) == pytest.approx(nominal, rel=0.10), frame_id
