@@ -131,7 +131,7 @@ void CanBridge::on_step_end(std::int64_t k, const executive::CoupledSystem& syst
   }
   const std::size_t slot = head & (ring_ticks_.size() - 1);
   ring_ticks_[slot] = {k, monotonic_ns()};
-  double* v = &ring_values_[slot * num_values_];
+  double* v = ring_values_.data() + slot * num_values_;
   for (const TxFrame& f : bindings_.transmit)
     for (const TxSource& s : f.signals)
       if (s.kind == TxSource::port) *v++ = system.outputs(s.partition, k)[s.output];
@@ -161,7 +161,7 @@ void CanBridge::drain_ticks() {
   for (; tail != head; ++tail) {
     const std::size_t slot = tail & (ring_ticks_.size() - 1);
     const Tick tick = ring_ticks_[slot];
-    send_frames(tick.k, tick.published_ns, &ring_values_[slot * num_values_]);
+    send_frames(tick.k, tick.published_ns, ring_values_.data() + slot * num_values_);
     check_timeouts(tick.k);
     tail_.store(tail + 1, std::memory_order_release);
   }
