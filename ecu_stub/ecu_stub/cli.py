@@ -76,16 +76,21 @@ def _open_bus_or_explain(channel: str) -> None:
 
 
 def _ecu(args: argparse.Namespace) -> int:
+    import signal
     import time
 
     import can
 
     from .control import Calibration
-    from .ecu import EcuNode, run_periodic
+    from .ecu import EcuNode, raise_to_fifo, run_periodic
     from .frames import FrameCodec
 
     cal = Calibration.load(args.calibration)
     _open_bus_or_explain(args.channel)
+    stop = [False]
+    signal.signal(signal.SIGTERM, lambda *_: stop.__setitem__(0, True))
+    if args.priority:
+        print(f"ecu-stub: {raise_to_fifo(args.priority)}", flush=True)
     with can.Bus(interface="socketcan", channel=args.channel) as bus:
         node = EcuNode(bus, FrameCodec(args.dbc), cal, args.realtime_factor,
                        lambda line: print(f"ecu-stub: {line}", flush=True))
@@ -93,7 +98,7 @@ def _ecu(args: argparse.Namespace) -> int:
         print(f"ecu-stub: ECU on {args.channel}, task every {cal.period_s * 1e3:g} ms simulated "
               f"(x{args.realtime_factor:g}), waiting for engine frames", flush=True)
         try:
-            run_periodic([node.step], cal.period_s / args.realtime_factor, lambda: time.monotonic() > end)
+            run_periodic([node.step], cal.period_s / args.realtime_factor, lambda: stop[0] or time.monotonic() > end)
         except KeyboardInterrupt:
             pass
     return 0
@@ -154,7 +159,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="ECU calibration (default configs/ecu/ecu_stub.yaml)")
     ecu.add_argument("--realtime-factor", type=float, default=1.0,
                      help="the simulator's real-time factor: the ECU's tasks run in simulated time")
-    ecu.add_argument("--duration", type=float, default=0.0, help="wall seconds to run (default: until Ctrl-C)")
+    ecu.add_argument("--duration", type=float, default=0.0,
+                     help="wall seconds to run (default: until Ctrl-C or SIGTERM)")
+    ecu.add_argument("--priority", type=int, default=0, choices=range(0, 100), metavar="0-99",
+                     help="SCHED_FIFO priority (0: leave SCHED_OTHER)")
     ecu.set_defaults(func=_ecu)
 
     sc = sub.add_parser("scenario", help="run a closed-loop scenario: simulator, bench, ECU, verdict")

@@ -5,6 +5,7 @@ time: safe state, logged; they come back: running again, logged)."""
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -121,6 +122,16 @@ class EcuNode:
                                       data=self.codec.encode(name, clamped, self.counter)))
         self.counter = (self.counter + 1) & 0x0F
         self.last_commands = c
+
+
+def raise_to_fifo(priority: int) -> str:
+    """SCHED_FIFO for this process (where the simulator's workers share its
+    CPUs, the ECU must not starve behind them); says what it got."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        return f"running at SCHED_FIFO {priority}"
+    except PermissionError:
+        return f"no permission for SCHED_FIFO {priority}: staying at SCHED_OTHER"
 
 
 def run_periodic(tasks: list[Callable[[float], None]], period_s: float, done: Callable[[], bool]) -> int:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import bisect
 import json
-import os
 import subprocess
 import time
 from dataclasses import dataclass, field
@@ -18,7 +17,7 @@ from pathlib import Path
 import can
 
 from .control import Calibration
-from .ecu import BusView, EcuNode, run_periodic
+from .ecu import BusView, EcuNode, raise_to_fifo, run_periodic
 from .frames import FrameCodec
 from .yaml_file import ConfigError, Node, load
 
@@ -257,12 +256,7 @@ class Runner:
                     stdout=stdout, stderr=subprocess.STDOUT)
                 note(f"simulator started: {self.s.simulator_config}")
                 if self.priority:
-                    # After the launch, so the simulator does not inherit it.
-                    try:
-                        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.priority))
-                        note(f"bench and ECU at SCHED_FIFO {self.priority}")
-                    except PermissionError:
-                        note(f"no permission for SCHED_FIFO {self.priority}: bench and ECU stay at SCHED_OTHER")
+                    note(raise_to_fifo(self.priority))  # after the launch: the simulator must not inherit it
 
                 def bench(now: float) -> None:
                     t = clock.t_s

@@ -36,6 +36,11 @@ echo $? > $out/default.rc
 kill $dump
 {RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/no_ecu")} --no-ecu > $out/no_ecu.txt 2>&1
 echo $? > $out/no_ecu.rc
+.venv/bin/ecu-stub ecu --realtime-factor {FACTOR} --priority 85 --duration 120 > $out/ecu_alone.txt 2>&1 & ecu=$!
+sleep 8  # its imports, under TCG
+build/hilsim run configs/engine_can.yaml --realtime-factor {FACTOR} --duration 1 --set executive.communication_step_s=1e-4 \
+  --set solver.step_s=1e-4 --out $out/ecu_alone > $out/ecu_alone_sim.txt 2>&1
+sleep 2; kill $ecu; wait $ecu; echo $? > $out/ecu_alone.rc
 (while ! pgrep -x hilsim > /dev/null; do sleep 0.2; done; sleep 20; pkill -9 -x hilsim) &
 {RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/killed")} > $out/killed.txt 2>&1
 echo $? > $out/killed.rc
@@ -79,6 +84,18 @@ def test_a_killed_simulator_trips_the_ecu_watchdog(runs: Path) -> None:
     assert "FAIL  simulator run" in text and "simulator ended early: exit code -9" in text, text[-3000:]
     assert re.search(r"watchdog: no engine frame for \d+ ms \(limit 100 ms\): safe state", text)
     assert "FAIL  ECU watchdog" in text and "no engine frames, safe state" in text
+
+
+def test_the_ecu_alone_closes_the_loop_with_a_simulator_started_by_hand(runs: Path) -> None:
+    """`ecu-stub ecu` beside `hilsim run`, as a user runs their own pair."""
+    report = json.loads((runs / "ecu_alone/report.json").read_text())
+    rx = {r["frame"]: r for r in report["can"]["receive"]}
+    for name in ("ECU_Airpath", "ECU_Ignition", "ECU_Fuel"):
+        assert rx[name]["accepted"] > 80 and rx[name]["failsafe_entries"] == 0, rx[name]
+    log = (runs / "ecu_alone.txt").read_text()
+    assert (runs / "ecu_alone.rc").read_text().strip() == "0", log  # SIGTERM ends it cleanly
+    assert "ECU on vcan0" in log and "engine frames seen: running" in log
+    assert "watchdog: no engine frame" in log  # the simulator's end, seen by the ECU
 
 
 def test_the_ecu_frames_leave_on_their_period(runs: Path) -> None:
