@@ -7,7 +7,6 @@
 #include <tuple>
 
 #include "hilsim/config/yaml_schema.hpp"
-#include "hilsim/models/parameters.hpp"
 
 namespace hilsim::can_bridge {
 
@@ -38,16 +37,6 @@ const std::map<std::string, UnitDef>& units() {
 
 std::string quote(std::string_view s) { return "'" + std::string(s) + "'"; }
 
-std::string nearest(const std::string& name, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto& c : candidates) {
-    const std::size_t d = models::edit_distance(name, c);
-    if (d < best_d) best_d = d, best = c;
-  }
-  return best.empty() ? "" : " (did you mean " + quote(best) + "?)";
-}
-
 // "sensors.map" (any partition) or "airpath/sensors.map".
 TxSource find_output(const std::string& ref, const executive::CoupledSystem& system, Section& where,
                      const char* key, std::string& unit) {
@@ -75,7 +64,7 @@ TxSource find_output(const std::string& ref, const executive::CoupledSystem& sys
     }
   }
   if (found.empty())
-    where.fail(key, "no model output " + quote(ref) + nearest(port, all) +
+    where.fail(key, "no model output " + quote(ref) + config::did_you_mean(port, all) +
                         "; expected an output port ('sensors.map', 'airpath/sensors.map') or bridge.sim_time, "
                         "bridge.overruns, bridge.failsafe_active");
   if (found.size() > 1) where.fail(key, "output " + quote(port) + " is in several partitions; write 'partition/" + port + "'");
@@ -108,12 +97,8 @@ void for_each_frame(Section& parent, const char* key, const Dbc& dbc, Direction 
       throw ConfigError(config::location(parent.file(), kv.first.Mark()) + ": " + quote(path) + ": " +
                         (m ? "frame " + quote(name) + " is sent by the " +
                                  (direction == Direction::transmit ? "ECU" : "simulator") + " in " + std::string(dbc.file_name)
-                           : "no frame " + quote(name) + " in " + std::string(dbc.file_name) + nearest(name, names)) +
-                        "; expected one of: " + [&] {
-                          std::string s;
-                          for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-                          return s;
-                        }());
+                           : "no frame " + quote(name) + " in " + std::string(dbc.file_name) + config::did_you_mean(name, names)) +
+                        "; expected one of: " + config::join(names));
     Section frame(kv.second, parent.file(), path);
     read(*m, frame);
     frame.finish();
@@ -131,6 +116,12 @@ Conversion unit_conversion(const std::string& from, const std::string& to) {
                                 "K/degC, kg/s/g/s/kg/h, kg/g/mg, 1/%)");
   // SI = v * f + o_f;  to = (SI - o_t) / f_t
   return {f->second.factor / t->second.factor, (f->second.offset - t->second.offset) / t->second.factor};
+}
+
+std::vector<std::uint32_t> Bindings::receive_ids() const {
+  std::vector<std::uint32_t> ids;
+  for (const RxFrame& f : receive) ids.push_back(f.message->id);
+  return ids;
 }
 
 Bindings load_bindings(const std::string& path, const Dbc& dbc, const executive::CoupledSystem& system) {
@@ -186,7 +177,7 @@ Bindings load_bindings(const std::string& path, const Dbc& dbc, const executive:
       const std::string input = sig.string("input", std::nullopt);
       std::size_t e = 0;
       while (e < inputs.size() && inputs[e] != input) ++e;
-      if (e == inputs.size()) sig.fail("input", "no external input " + quote(input) + nearest(input, inputs));
+      if (e == inputs.size()) sig.fail("input", "no external input " + quote(input) + config::did_you_mean(input, inputs));
       RxSignal r{e, convert_or_fail(std::string(s.unit), system.externals()[e].unit, sig, "input"), 0.0, false};
       if (sig.has("failsafe") && sig.node()["failsafe"].IsScalar() && sig.node()["failsafe"].Scalar() == "hold")
         r.hold = sig.string("failsafe", std::nullopt) == "hold";

@@ -19,6 +19,10 @@ from .frames import FrameCodec
 SIMULATOR_NODE = "HILSIM"
 
 
+def is_data_frame(msg: can.Message) -> bool:
+    return not (msg.is_error_frame or msg.is_remote_frame)
+
+
 @dataclass
 class BusView:
     """The latest value of every signal seen on the bus, checked."""
@@ -30,12 +34,10 @@ class BusView:
     unknown: int = 0
     last_engine_frame: float | None = None  # monotonic time
 
-    def take(self, msg: can.Message, now: float) -> str | None:
-        """Decodes one frame; returns its name, or None if it is not usable."""
-        if msg.is_error_frame or msg.is_remote_frame:
-            return None
+    def take(self, frame_id: int, data: bytes, now: float) -> str | None:
+        """Decodes one data frame; returns its name, or None if it is not usable."""
         try:
-            d = self.codec.decode(msg.arbitration_id, bytes(msg.data))
+            d = self.codec.decode(frame_id, data)
         except (KeyError, cantools.database.errors.Error):  # not in the DBC, or the wrong length
             self.unknown += 1
             return None
@@ -52,7 +54,7 @@ class BusView:
         """Takes every queued frame; returns the names of those it used, in order."""
         names = []
         while (msg := bus.recv(timeout=0)) is not None:
-            if (name := self.take(msg, time.monotonic())) is not None:
+            if is_data_frame(msg) and (name := self.take(msg.arbitration_id, bytes(msg.data), time.monotonic())):
                 names.append(name)
         return names
 

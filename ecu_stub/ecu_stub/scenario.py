@@ -17,7 +17,7 @@ from pathlib import Path
 import can
 
 from .control import Calibration
-from .ecu import BusView, EcuNode, raise_to_fifo, run_periodic
+from .ecu import BusView, EcuNode, is_data_frame, raise_to_fifo, run_periodic
 from .frames import FrameCodec
 from .yaml_file import ConfigError, Node, load
 
@@ -146,7 +146,15 @@ class Recording:
                 f.write(",".join(f"{x:.9g}" for x in r) + "\n")
 
 
-INTERNALS = ["ecu.boost_target", "ecu.air", "ecu.fuel_desired", "ecu.lambda_trim", "ecu.film", "ecu.safe_state"]
+# The stub ECU's variables recorded beside the bus, with their units.
+INTERNALS = {"ecu.boost_target": "kPa", "ecu.air": "mg", "ecu.fuel_desired": "mg", "ecu.lambda_trim": "1",
+             "ecu.film": "mg", "ecu.safe_state": "1"}
+
+
+def internal_values(ecu: EcuNode) -> list[float]:
+    """The ECU's INTERNALS now, in that order."""
+    i = ecu.ecu.internals
+    return [i.boost_target_kPa, i.air_mg, i.fuel_desired_mg, i.lambda_trim, i.film_mg, float(ecu.state == "safe")]
 
 
 def decode_recording(codec: FrameCodec, raw: list[tuple[int, bytes]], ticks: list[tuple[float, int, list[float]]]) -> Recording:
@@ -157,7 +165,7 @@ def decode_recording(codec: FrameCodec, raw: list[tuple[int, bytes]], ticks: lis
     done = 0
     for t, upto, internals in ticks:
         for frame_id, data in raw[done:upto]:
-            view.take(can.Message(arbitration_id=frame_id, data=data, is_extended_id=False), 0.0)
+            view.take(frame_id, data, 0.0)
         done = upto
         rec.rows.append([t, *(view.values.get(c, float("nan")) for c in signals), *internals])
     return rec
@@ -270,14 +278,12 @@ class Runner:
                 def record(now: float) -> None:
                     # Raw frames only while running; decoded after the run.
                     while (msg := record_bus.recv(timeout=0)) is not None:
-                        if msg.is_error_frame or msg.is_remote_frame:
+                        if not is_data_frame(msg):
                             continue
                         raw.append((msg.arbitration_id, bytes(msg.data)))
                         clock.raw_frame(msg.arbitration_id, bytes(msg.data))
                     if clock.started:
-                        i = ecu.ecu.internals
-                        ticks.append((clock.t_s, len(raw), [i.boost_target_kPa, i.air_mg, i.fuel_desired_mg,
-                                                            i.lambda_trim, i.film_mg, float(ecu.state == "safe")]))
+                        ticks.append((clock.t_s, len(raw), internal_values(ecu)))
 
                 tasks = [bench, record] + ([ecu.step] if self.with_ecu else [])
                 # The bench and the ECU share the period; both scale with the real-time factor.
@@ -405,9 +411,7 @@ def write_junit(r: RunResult, path: Path) -> None:
 
 def units(codec: FrameCodec) -> dict[str, str]:
     u = {s.name: s.unit or "1" for m in codec.db.messages for s in m.signals}
-    u.update({"t": "s", "ecu.boost_target": "kPa", "ecu.air": "mg", "ecu.fuel_desired": "mg",
-              "ecu.lambda_trim": "1", "ecu.film": "mg", "ecu.safe_state": "1"})
-    return u
+    return {**u, "t": "s", **INTERNALS}
 
 
 __all__ = ["ConfigError", "Scenario", "Runner", "RunResult", "verdict_table", "write_junit", "units"]

@@ -57,11 +57,9 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
       std::cerr << "hilsim: configuration error: " << e.what() << "\n";
       return 2;
     }
-    std::vector<std::uint32_t> command_ids;
-    for (const auto& f : bindings.receive) command_ids.push_back(f.message->id);
     try {
       can = std::make_unique<can_bridge::CanBridge>(
-          can_bridge::CanSocket::open(cfg.can_interface, command_ids), std::move(bindings), system,
+          can_bridge::CanSocket::open(cfg.can_interface, bindings.receive_ids()), std::move(bindings), system,
           can_bridge::CanBridgeSettings{static_cast<std::size_t>(cfg.can_queue_ticks),
                                         {cfg.can_cpu, cfg.can_priority, false}});
     } catch (const can_bridge::CanError& e) {

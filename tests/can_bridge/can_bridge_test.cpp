@@ -14,21 +14,10 @@
 
 #include "hilsim/config/run_config.hpp"
 #include "source_tree.hpp"
+#include "vcan.hpp"
 
 namespace hilsim::can_bridge {
 namespace {
-
-bool kernel_has_socketcan() {
-  int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (fd < 0) return false;
-  ::close(fd);
-  return true;
-}
-
-std::string interface_name() {
-  const char* env = std::getenv("HILSIM_CAN_INTERFACE");
-  return env ? env : "vcan0";
-}
 
 // Every output of every step, for comparing with what went out.
 class OutputLog final : public executive::Observer {
@@ -47,17 +36,15 @@ class OutputLog final : public executive::Observer {
 class BridgeRun : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
+    if (!testing::kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
     cfg_ = config::load_run_config(testing::source_path("configs/engine_can.yaml"));
     system_ = std::make_unique<executive::CoupledSystem>(cfg_.assembly, cfg_.partitions, cfg_.coupling,
                                                          cfg_.communication_step_s, cfg_.inputs);
     Bindings b = load_bindings(cfg_.can_bindings_file, compiled_dbc(), *system_);
     bindings_ = b;
-    std::vector<std::uint32_t> ids;
-    for (const auto& f : b.receive) ids.push_back(f.message->id);
-    bridge_ = std::make_unique<CanBridge>(CanSocket::open(interface_name(), ids), std::move(b), *system_,
+    bridge_ = std::make_unique<CanBridge>(CanSocket::open(testing::test_can_interface(), b.receive_ids()), std::move(b), *system_,
                                           CanBridgeSettings{});
-    peer_ = std::make_unique<CanSocket>(CanSocket::open(interface_name()));
+    peer_ = std::make_unique<CanSocket>(CanSocket::open(testing::test_can_interface()));
     const int big = 4 << 20;
     ::setsockopt(peer_->fd(), SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);
   }

@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "vcan.hpp"
+
 namespace hilsim::can_bridge {
 namespace {
 
@@ -22,16 +24,9 @@ std::string error_of(const std::string& ifname) {
   return "";
 }
 
-bool kernel_has_socketcan() {
-  int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (fd < 0) return false;
-  ::close(fd);
-  return true;
-}
-
 TEST(CanSocket, FailureSaysWhatIsMissingAndWhatToDo) {
   std::string msg = error_of("hilsimnone0");
-  if (kernel_has_socketcan()) {
+  if (testing::kernel_has_socketcan()) {
     EXPECT_NE(msg.find("no network interface 'hilsimnone0'"), std::string::npos) << msg;
   } else {
     EXPECT_NE(msg.find("this kernel has no SocketCAN"), std::string::npos) << msg;
@@ -49,9 +44,8 @@ TEST(CanSocket, RejectsBadInterfaceNames) {
 // sockets, a frame from one reaches the other, and an empty socket does not
 // block. On a host without SocketCAN there is nothing to test here.
 TEST(CanSocket, OnARealInterfaceAFrameGoesFromOneSocketToAnother) {
-  if (!kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
-  const char* env = std::getenv("HILSIM_CAN_INTERFACE");
-  const std::string ifname = env ? env : "vcan0";
+  if (!testing::kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
+  const std::string ifname = testing::test_can_interface();
   CanSocket tx = CanSocket::open(ifname), rx = CanSocket::open(ifname);
   can_frame none{};
   EXPECT_EQ(::read(rx.fd(), &none, sizeof none), -1);

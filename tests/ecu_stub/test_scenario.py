@@ -120,3 +120,21 @@ def test_deadlines_are_judged_except_under_an_emulator(tmp_path: Path) -> None:
     write_junit(r, tmp_path / "junit.xml")
     failed = ET.parse(tmp_path / "junit.xml").getroot().find("testsuite/testcase[@name='deadlines']/failure")
     assert failed is not None and "limit 0.05%" in failed.get("message", "")
+
+
+def test_the_recording_decodes_the_raw_frames_up_to_each_tick() -> None:
+    from ecu_stub.scenario import INTERNALS, decode_recording, units
+
+    lam = {"AFR": 14.6, "TurboSpeed": 50000}
+    raw = [frame("ENG_Speed", {"EngineSpeed": 2500, "CrankAngle": 0}),
+           frame("ENG_Lambda", {"Lambda": 1.05, **lam}),
+           (0x103, b"\x00" * 8),  # bad checksum: ignored
+           frame("ENG_Lambda", {"Lambda": 0.98, **lam}, 1)]
+    rec = decode_recording(CODEC, raw, [(0.0, 2, [160.0, 300.0, 20.0, 0.01, 5.0, 0.0]),
+                                        (0.01, 4, [160.0, 310.0, 21.0, 0.02, 5.0, 1.0])])
+    assert rec.column("t") == [0.0, 0.01]
+    assert rec.column("EngineSpeed") == [2500.0, 2500.0]
+    assert rec.column("Lambda") == pytest.approx([1.05, 0.98])
+    assert rec.column("ecu.air") == [300.0, 310.0] and rec.column("ecu.safe_state") == [0.0, 1.0]
+    assert rec.columns[-len(INTERNALS):] == list(INTERNALS)
+    assert units(CODEC)["Lambda"] == "1" and units(CODEC)["ecu.boost_target"] == "kPa"

@@ -12,13 +12,14 @@ import statistics
 import subprocess
 import sys
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 import cantools
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-HARNESS = ROOT / "tools/vcan_guest.sh"
+InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
 DBC = ROOT / "configs/engine.dbc"
 CONFIG = "configs/engine_can.yaml"
 # TCG runs the engine several times slower than the host: real-time runs go
@@ -75,10 +76,9 @@ OUT = ROOT / "build/guest_can"
 
 
 @pytest.fixture(scope="module")
-def guest_runs() -> Path:
+def guest_runs(in_guest: InGuest) -> Path:
     (ROOT / "build/guest_can_ecu.py").write_text(ECU)
-    r = subprocess.run([HARNESS, "--timeout", "240", "--", "bash", "-c", SCRIPT],
-                       capture_output=True, text=True, timeout=300, cwd=ROOT)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=240)
     assert r.returncode == 0, r.stdout + r.stderr
     for name in ("afap", "silent", "bad_frames"):
         rc = (OUT / f"{name}.rc").read_text().strip()
@@ -168,7 +168,8 @@ def test_a_silent_ecu_drives_every_command_to_its_failsafe_after_the_timeout(gue
         assert rx["in_failsafe_at_end"]
     outputs = {p["name"]: p["final_outputs"] for p in rep["partitions"]}
     assert outputs["airpath"]["airpath.throttle"]["value"] < 1.0  # closed (fail-safe 0 %), from 12 %
-    assert outputs["cyl1"]["cyl1.m_injected"]["value"] >= 0.0
+    # Fuel cut at 0.06 s: at most the cycle then under way was injected (15.4 mg), not 0.5 s worth (~160 mg).
+    assert outputs["cyl1"]["cyl1.m_injected"]["value"] < 2 * 15.4e-6
     summary = (guest_runs / "silent.txt").read_text()
     assert "first at t = 0.060 s (timeout), still in fail-safe at the end" in summary
     status = [v for _, name, v in decoded_frames(guest_runs / "silent.log") if name == "ENG_Status"]

@@ -12,12 +12,13 @@ import re
 import statistics
 import subprocess
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-HARNESS = ROOT / "tools/vcan_guest.sh"
+InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
 OUT = ROOT / "build/guest_closed_loop"
 FACTOR = 0.1
 ECU_PERIOD_S = 0.010  # configs/ecu/ecu_stub.yaml period_ms, simulated
@@ -50,9 +51,8 @@ true
 
 
 @pytest.fixture(scope="module")
-def runs() -> Path:
-    r = subprocess.run([HARNESS, "--timeout", "900", "--", "bash", "-c", SCRIPT],
-                       capture_output=True, text=True, timeout=960, cwd=ROOT)
+def runs(in_guest: InGuest) -> Path:
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=900)
     assert r.returncode == 0, r.stdout + r.stderr
     return OUT
 

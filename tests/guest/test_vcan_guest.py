@@ -6,17 +6,14 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-HARNESS = ROOT / "tools/vcan_guest.sh"
+InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
 
 
-def in_guest(*command: object, timeout_s: int = 180) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([HARNESS, "--", *command], capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
-
-
-def test_output_exit_code_and_working_folder_come_back() -> None:
+def test_output_exit_code_and_working_folder_come_back(in_guest: InGuest) -> None:
     r = in_guest("sh", "-c", "pwd; echo from-the-guest; ip -details link show vcan0; exit 3")
     assert r.returncode == 3, r.stderr
     assert r.stdout.splitlines()[0] == str(ROOT)
@@ -24,7 +21,7 @@ def test_output_exit_code_and_working_folder_come_back() -> None:
     assert "vcan" in r.stdout and "UP" in r.stdout
 
 
-def test_the_can_bridge_tests_run_against_a_real_vcan_in_the_guest() -> None:
+def test_the_can_bridge_tests_run_against_a_real_vcan_in_the_guest(in_guest: InGuest) -> None:
     r = in_guest("env", f"HILSIM_SOURCE_DIR={ROOT}", ROOT / "build/tests/can_bridge_test")
     assert r.returncode == 0, r.stdout + r.stderr
     for test in ("OnARealInterfaceAFrameGoesFromOneSocketToAnother", "EachFrameCarriesTheOutputsOfItsStepOnItsCycle",
@@ -33,7 +30,7 @@ def test_the_can_bridge_tests_run_against_a_real_vcan_in_the_guest() -> None:
     assert "SKIPPED" not in r.stdout  # they ran on the guest's vcan0, not skipped
 
 
-def test_python_can_carries_frames_on_the_guests_vcan() -> None:
+def test_python_can_carries_frames_on_the_guests_vcan(in_guest: InGuest) -> None:
     script = (
         "import can\n"
         "with can.Bus(interface='socketcan', channel='vcan0') as a, can.Bus(interface='socketcan', channel='vcan0') as b:\n"

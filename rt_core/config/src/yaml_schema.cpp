@@ -8,15 +8,21 @@
 
 namespace hilsim::config {
 
-namespace {
-
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
 }
 
-}  // namespace
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = 3;
+  for (const auto& c : candidates) {
+    const std::size_t d = models::edit_distance(name, c);
+    if (d < best_d) best_d = d, best = c;
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
 
 std::string location(const std::string& file, const YAML::Mark& mark) {
   if (mark.is_null()) return file;
@@ -154,11 +160,8 @@ void Section::finish() const {
     std::string k = kv.first.as<std::string>();
     if (known_.count(k)) continue;
     std::vector<std::string> opts(known_.begin(), known_.end());
-    std::string hint;
-    for (const auto& o : opts)
-      if (models::edit_distance(k, o) <= 2) hint = " (did you mean '" + o + "'?)";
     throw ConfigError(location(file_, kv.first.Mark()) + ": '" + key_path(k.c_str()) +
-                      "': unknown key" + hint + "; expected one of: " + join(opts));
+                      "': unknown key" + did_you_mean(k, opts) + "; expected one of: " + join(opts));
   }
 }
 

@@ -52,6 +52,9 @@ struct Bindings {
   std::string file;
   std::vector<TxFrame> transmit;
   std::vector<RxFrame> receive;
+
+  // The IDs the socket must let in (its receive filter).
+  std::vector<std::uint32_t> receive_ids() const;
 };
 
 // Reads a bindings file against `dbc` (which must be the DBC file the file

@@ -14,7 +14,7 @@
 
 namespace hilsim::can_bridge {
 
-// Most payload signals in one frame (the table generator checks it).
+// Most payload signals in one frame (the generated table asserts it).
 inline constexpr std::size_t kMaxSignals = 32;
 
 // A payload signal (Counter and Checksum are handled by the codec).

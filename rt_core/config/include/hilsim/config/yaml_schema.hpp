@@ -59,6 +59,13 @@ class Section {
   std::set<std::string> known_;
 };
 
+// " (did you mean 'x'?)" for the candidate closest to `name` within two
+// edits, or "" when none is that close.
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
+
+// "a, b, c"
+std::string join(const std::vector<std::string>& items);
+
 // "file:line:col" of a node (yaml-cpp counts from 0; people count from 1).
 std::string location(const std::string& file, const YAML::Mark& mark);
 
