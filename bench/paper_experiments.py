@@ -85,6 +85,7 @@ def engine_config(*, layout: str = "partitioned", h: float = 50e-6, coupling: st
         "executive": executive,
         "solver": solver or {"method": "rk4", "step_s": 50e-6},
         "trace": {"start_s": duration if trace_start is None else trace_start},
+        "logging": {"enabled": False},
         "inputs": base["inputs"],
     }
 

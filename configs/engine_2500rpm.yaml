@@ -20,6 +20,11 @@ solver:
   step_s: 50.0e-6
 trace:
   every_n_steps: 2     # 100 us, 1.5 CAD: enough for the pressure trace
+logging:
+  # As fast as possible with a worker on each CPU the logger thread gets
+  # only what real-time throttling leaves (5 %): the rings must hold the
+  # whole run (12 000 steps; about 25 MB in all).
+  ring_capacity: 16384
 inputs:
   airpath.throttle_cmd: 12.0       # %: MAP ~0.49 bar
   airpath.wastegate_cmd: 1.0       # open

@@ -27,6 +27,8 @@ can:
   enabled: true
   interface: vcan0
   bindings: can/engine_bindings.yaml
+logging:
+  every_n_steps: 20    # 1 ms: 20 s of closed loop in ~50 MB of log
 inputs:                            # until the ECU's first frames
   airpath.throttle_cmd: 12.0       # %
   airpath.wastegate_cmd: 1.0       # open

@@ -21,6 +21,11 @@ solver:
   step_s: 50.0e-6
 trace:
   every_n_steps: 4
+logging:
+  # 120 000 steps as fast as possible, a worker on each CPU: one record
+  # every 10 steps (0.5 ms, 9 CAD) so that the rings hold the run.
+  every_n_steps: 10
+  ring_capacity: 16384
 inputs:
   airpath.throttle_cmd: 100.0      # %
   airpath.wastegate_cmd: 0.13      # calibrated: ~1.8 bar MAP, ~300 N m

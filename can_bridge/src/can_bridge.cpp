@@ -36,6 +36,16 @@ const char* to_string(RxFault fault) {
   return "?";
 }
 
+const char* to_string(CanEvent::Kind kind) {
+  switch (kind) {
+    case CanEvent::Kind::fault: return "fault";
+    case CanEvent::Kind::failsafe_left: return "failsafe_left";
+    case CanEvent::Kind::bus_error: return "bus_error";
+    case CanEvent::Kind::status: return "status";
+  }
+  return "?";
+}
+
 CanBridge::CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSystem& system,
                      CanBridgeSettings settings)
     : socket_(std::move(socket)),
@@ -48,7 +58,10 @@ CanBridge::CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSyst
 
   // One tick serves every frame: the gcd of all cycles, in steps.
   std::int64_t g = 0;
-  for (const TxFrame& f : bindings_.transmit) g = std::gcd(g, f.period_steps);
+  for (const TxFrame& f : bindings_.transmit) {
+    g = std::gcd(g, f.period_steps);
+    status_steps_ = std::max(status_steps_, f.period_steps);
+  }
   for (const RxFrame& f : bindings_.receive)
     g = std::gcd(g, std::max<std::int64_t>(1, std::llround(f.message->cycle_ms * 1e-3 / h_s_)));
   tick_steps_ = std::max<std::int64_t>(g, 1);
@@ -102,8 +115,9 @@ CanBridge::~CanBridge() {
   if (event_fd_ >= 0) ::close(event_fd_);
 }
 
-void CanBridge::start(const executive::Executive& exec) {
+void CanBridge::start(const executive::Executive& exec, CanEventSink* events) {
   exec_ = &exec;
+  events_ = events;
   io_ = std::thread([this] {
     stats_.io_thread = executive::make_current_thread_realtime(settings_.io_thread);
     io_loop();
@@ -212,6 +226,23 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
       case SendResult::failed: ++st.failed; break;
     }
   }
+  if (k % status_steps_ == 0) emit(CanEvent::Kind::status, k);
+}
+
+void CanBridge::emit(CanEvent::Kind kind, std::int64_t k, std::size_t r, RxFault fault) {
+  if (!events_) return;
+  CanTotals t;
+  for (const TxFrameStats& f : stats_.transmit) {
+    t.sent += f.sent;
+    t.dropped += f.queue_full;
+  }
+  for (const RxFrameStats& f : stats_.receive) {
+    t.accepted += f.accepted;
+    t.command_faults += f.timeouts + f.wrong_length + f.bad_checksum + f.counter_jumps + f.out_of_range;
+  }
+  t.error_frames = stats_.bus.error_frames;
+  t.dropped += ticks_dropped_.load(std::memory_order_relaxed) + stats_.bus.kernel_drops;
+  events_->on_can_event({kind, k, r, fault, t});
 }
 
 void CanBridge::check_timeouts(std::int64_t k) {
@@ -231,6 +262,7 @@ void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
     case RxFault::out_of_range: ++st.out_of_range; break;
     case RxFault::none: return;
   }
+  emit(CanEvent::Kind::fault, k, r, why);
   if (rx_[r].failsafe) return;
   rx_[r].failsafe = true;
   ++st.failsafe_entries;
@@ -262,7 +294,7 @@ void CanBridge::handle(const ReceivedFrame& f) {
   if (id & CAN_ERR_FLAG) {
     ++stats_.bus.error_frames;
     stats_.bus.bus_off += (id & CAN_ERR_BUSOFF) != 0;
-    return;
+    return emit(CanEvent::Kind::bus_error, std::max<std::int64_t>(system_.published_step(), 0));
   }
   std::size_t r = 0;
   while (r < bindings_.receive.size() && bindings_.receive[r].message->id != (id & CAN_EFF_MASK)) ++r;
@@ -294,8 +326,11 @@ void CanBridge::handle(const ReceivedFrame& f) {
   for (std::size_t i = 0; i < frame.signals.size(); ++i)
     system_.set_input(frame.signals[i].external, frame.signals[i].to_model(decoded_[i]));
   state.last_valid_step = k;
-  state.failsafe = false;
   ++st.accepted;
+  if (state.failsafe) {
+    state.failsafe = false;
+    emit(CanEvent::Kind::failsafe_left, k, r);
+  }
 }
 
 }  // namespace hilsim::can_bridge

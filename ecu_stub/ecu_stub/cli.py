@@ -13,7 +13,8 @@ from .yaml_file import ConfigError
 # Defaults inside the source tree (the package is installed editable from it).
 REPO = Path(__file__).resolve().parents[2]
 DBC = REPO / "configs/engine.dbc"
-from .plotting import plot_outputs, plot_timing
+from .lcm_log import LcmLogError, gap_report, read_log, signal_series, write_csvs
+from .plotting import plot_outputs, plot_series, plot_timing
 from .run_folder import RunFolderError, load_report, load_trace
 from .summary import deadline_table
 
@@ -46,6 +47,28 @@ def _engine_plots(args: argparse.Namespace) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = plot_engine(load_trace(args.run_dir), out_dir)
     print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _lcm_csv(args: argparse.Namespace) -> int:
+    log = read_log(args.log)
+    out = args.output or log.path.parent / (log.path.stem + "_csv")
+    written = write_csvs(log, out)
+    print(gap_report(log))
+    print(f"wrote {len(written)} files to {out}")
+    missing = sum(ch.missing for ch in log.channels.values())
+    return 1 if args.strict and (missing or log.summary is None) else 0
+
+
+def _lcm_plot(args: argparse.Namespace) -> int:
+    log = read_log(args.log)
+    out = args.output or log.path.with_suffix(".png")
+    try:
+        plot_series([signal_series(log, name) for name in args.signal], out)
+    except KeyError as e:
+        print(f"ecu-stub: {e.args[0]}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}")
     return 0
 
 
@@ -152,6 +175,20 @@ def build_parser() -> argparse.ArgumentParser:
     ep.add_argument("-o", "--output", type=Path, help="folder for the PNGs (default RUN_DIR)")
     ep.set_defaults(func=_engine_plots)
 
+    lc = sub.add_parser("lcm-csv", help="an LCM log (hilsim's or lcm-logger's) to one CSV per channel, "
+                                         "with its sequence gaps")
+    lc.add_argument("log", type=Path, help="the log, or a run folder (its run.lcmlog)")
+    lc.add_argument("-o", "--output", type=Path, help="folder for the CSVs (default LOG_csv beside the log)")
+    lc.add_argument("--strict", action="store_true",
+                    help="exit 1 when a record is missing or the log has no summary")
+    lc.set_defaults(func=_lcm_csv)
+    lp = sub.add_parser("lcm-plot", help="plot signals of an LCM log to PNG")
+    lp.add_argument("log", type=Path, help="the log, or a run folder (its run.lcmlog)")
+    lp.add_argument("-s", "--signal", action="append", required=True,
+                    help="PARTITION/PORT, as in outputs.csv (repeatable), e.g. airpath/intake.p")
+    lp.add_argument("-o", "--output", type=Path, help="PNG path (default: the log's name with .png)")
+    lp.set_defaults(func=_lcm_plot)
+
     ecu = sub.add_parser("ecu", help="run the emulated ECU on a CAN interface until stopped")
     ecu.add_argument("--channel", default="vcan0", help="SocketCAN interface (default vcan0)")
     ecu.add_argument("--dbc", type=Path, default=DBC, help="frame contract (default configs/engine.dbc)")
@@ -190,7 +227,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (RunFolderError, ConfigError) as e:
+    except (RunFolderError, ConfigError, LcmLogError) as e:
         print(f"ecu-stub: {e}", file=sys.stderr)
         return 2
     except CanUnavailable as e:

@@ -15,16 +15,23 @@ from .run_folder import Trace  # noqa: E402
 
 def plot_outputs(trace: Trace, path: Path, columns: list[str] | None = None) -> Path:
     """One panel per unit, every chosen column against time."""
-    chosen = columns or trace.columns
-    by_unit: dict[str, list[str]] = {}
-    for c in chosen:
+    series = []
+    for c in columns or trace.columns:
         unit = c.rsplit("[", 1)[-1].rstrip("]") if "[" in c else ""
-        by_unit.setdefault(unit, []).append(c)
+        series.append((c.split(" [")[0], unit, trace.time_s, trace.column(c)))
+    return plot_series(series, path)
+
+
+def plot_series(series: list[tuple[str, str, np.ndarray, np.ndarray]], path: Path) -> Path:
+    """(label, unit, t, y) curves, each on its own time base, one panel per unit."""
+    by_unit: dict[str, list[tuple[str, np.ndarray, np.ndarray]]] = {}
+    for label, unit, t, y in series:
+        by_unit.setdefault(unit, []).append((label, t, y))
     fig, axes = plt.subplots(len(by_unit), 1, sharex=True, squeeze=False,
                              figsize=(8, 2.5 + 2.0 * len(by_unit)))
-    for ax, (unit, cols) in zip(axes[:, 0], by_unit.items()):
-        for c in cols:
-            ax.plot(trace.time_s, trace.column(c), label=c.split(" [")[0])
+    for ax, (unit, curves) in zip(axes[:, 0], by_unit.items()):
+        for label, t, y in curves:
+            ax.plot(t, y, label=label)
         ax.set_ylabel(unit)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="small")

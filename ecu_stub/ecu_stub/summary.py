@@ -31,4 +31,9 @@ def deadline_table(report: dict) -> str:
             f"  overruns: {w['overruns']} (longest run {w['longest_overrun_run']}, "
             f"{w['skipped_releases']} releases skipped)"
         )
+    if "logging" in report:
+        log = report["logging"]
+        dropped = {c["channel"]: c["dropped"] for c in log["channels"] if c["dropped"]}
+        lines.append(f"LCM log on {log['url']}: {log['dropped']} records dropped by full rings"
+                     + (" (" + ", ".join(f"{k} {v}" for k, v in dropped.items()) + ")" if dropped else ""))
     return "\n".join(lines)

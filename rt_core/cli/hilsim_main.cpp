@@ -14,6 +14,7 @@
 
 #include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/logger/lcm_logger.hpp"
 #include "hilsim/report/run_report.hpp"
 #include "hilsim/report/trace_recorder.hpp"
 
@@ -69,7 +70,27 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
     observers.push_back(can.get());
   }
 
+  std::unique_ptr<logger::LcmLogger> log;
+  if (cfg.log_enabled) {
+    logger::LoggerSettings ls{logger::resolve_url(cfg.log_url, cfg.output_dir),
+                              static_cast<std::size_t>(cfg.log_ring_capacity),
+                              cfg.log_drain_period_s,
+                              cfg.log_every,
+                              cfg.log_channel_every,
+                              {cfg.log_cpu, cfg.log_priority, false}};
+    try {
+      log = std::make_unique<logger::LcmLogger>(system, cfg.workers, can ? &can->stats() : nullptr, std::move(ls));
+    } catch (const config::ConfigError& e) {
+      std::cerr << "hilsim: configuration error: " << e.what() << "\n";
+      return 2;
+    } catch (const logger::LoggerError& e) {
+      std::cerr << "hilsim: logging is enabled (logging.enabled in " << cfg.file << ") but " << e.what() << "\n";
+      return 3;
+    }
+  }
+
   executive::ExecutiveSettings settings;
+  settings.probe = log.get();
   settings.mode = cfg.mode;
   settings.realtime_factor = cfg.realtime_factor;
   settings.steps = cfg.steps();
@@ -96,13 +117,17 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
     if (cfg.mode == executive::Mode::afap)
       std::cout << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
   }
+  if (log) std::cout << "  LCM log on " << log->stats().url << "\n";
   std::cout << std::flush;
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   // The live status line goes to a terminal only; logs stay clean.
   const bool tty = isatty(STDERR_FILENO);
-  if (can) can->start(exec);
+  if (log)
+    log->start({HILSIM_VERSION, cfg.file, cfg.model_name, cfg.layout,
+                cfg.mode == executive::Mode::realtime ? "realtime" : "afap", cfg.realtime_factor, cfg.steps()});
+  if (can) can->start(exec, log.get());
   executive::RunResult result = exec.run(g_stop, [tty](const executive::Progress& p) {
     if (!tty) return;
     std::fprintf(stderr, "\r  t = %8.3f s  real-time factor %5.3f  overruns %llu ", p.sim_time_s,
@@ -110,8 +135,10 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   });
   if (tty) std::fprintf(stderr, "\n");
   if (can) can->stop();
+  if (log) log->stop(result.steps_done);  // after the bridge: its last events are in
 
-  report::RunRecord record{cfg, system, result, executive::read_machine_context(), can ? &can->stats() : nullptr};
+  report::RunRecord record{cfg, system, result, executive::read_machine_context(), can ? &can->stats() : nullptr,
+                           log ? &log->stats() : nullptr};
   report::print_summary(std::cout, record);
   const std::string json_path = cfg.output_dir + "/report.json";
   const std::string csv_path = cfg.output_dir + "/outputs.csv";

@@ -33,6 +33,19 @@ class OutputLog final : public executive::Observer {
   std::vector<std::vector<std::vector<double>>> steps;
 };
 
+// Every event the bridge reports (on its I/O thread; read after stop()).
+class EventLog final : public CanEventSink {
+ public:
+  void on_can_event(const CanEvent& e) override { events.push_back(e); }
+  std::vector<CanEvent> of(CanEvent::Kind kind) const {
+    std::vector<CanEvent> out;
+    for (const auto& e : events)
+      if (e.kind == kind) out.push_back(e);
+    return out;
+  }
+  std::vector<CanEvent> events;
+};
+
 class BridgeRun : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -54,7 +67,7 @@ class BridgeRun : public ::testing::Test {
     s.mode = executive::Mode::afap;
     s.steps = std::llround(seconds / cfg_.communication_step_s);
     executive::Executive exec(*system_, s, {&log_, bridge_.get()});
-    bridge_->start(exec);
+    bridge_->start(exec, &events_);
     std::atomic<bool> stop{false};
     executive::RunResult r = exec.run(stop);
     bridge_->stop();
@@ -105,6 +118,7 @@ class BridgeRun : public ::testing::Test {
   std::unique_ptr<CanBridge> bridge_;
   std::unique_ptr<CanSocket> peer_;
   OutputLog log_;
+  EventLog events_;
   std::vector<double> airpath_{30.0, 50.0, 10.0, 5.0}, ignition_{20.0, 21.0, 22.0, 23.0},
       fuel_{10.0, 11.0, 12.5, 13.0};
 };
@@ -173,6 +187,19 @@ TEST_F(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
     EXPECT_TRUE(s.in_failsafe_at_end) << name;
   }
   expect_failsafe_inputs();
+  // One timeout event per command frame, at the step that saw it; one
+  // status event per 100 ms (ENG_Status's cycle): the one at t = 0.
+  const auto faults = events_.of(CanEvent::Kind::fault);
+  ASSERT_EQ(faults.size(), bridge_->stats().receive.size());
+  for (const CanEvent& e : faults) {
+    EXPECT_EQ(e.fault, RxFault::timeout);
+    EXPECT_NEAR(static_cast<double>(e.step) * cfg_.communication_step_s,
+                bridge_->stats().receive[e.rx_frame].first_failsafe_s, 1e-12);
+  }
+  const auto status = events_.of(CanEvent::Kind::status);
+  ASSERT_EQ(status.size(), 1u);
+  EXPECT_EQ(status[0].step, 0);
+  EXPECT_EQ(events_.events.size(), faults.size() + status.size());
 }
 
 TEST_F(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
@@ -187,6 +214,14 @@ TEST_F(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
   EXPECT_FALSE(s.in_failsafe_at_end);
   EXPECT_EQ(s.accepted, 2u);
   EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 40.0);
+  const auto faults = events_.of(CanEvent::Kind::fault);
+  const auto left = events_.of(CanEvent::Kind::failsafe_left);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].fault, RxFault::bad_checksum);
+  EXPECT_EQ(bridge_->stats().receive[faults[0].rx_frame].name, "ECU_Airpath");
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0].rx_frame, faults[0].rx_frame);
+  EXPECT_EQ(left[0].totals.command_faults, 1u);
 }
 
 TEST_F(BridgeRun, BusErrorFramesAreCounted) {
@@ -197,6 +232,9 @@ TEST_F(BridgeRun, BusErrorFramesAreCounted) {
   run(0.01);
   EXPECT_EQ(bridge_->stats().bus.error_frames, 1u);
   EXPECT_EQ(bridge_->stats().bus.bus_off, 1u);
+  const auto bus = events_.of(CanEvent::Kind::bus_error);
+  ASSERT_EQ(bus.size(), 1u);
+  EXPECT_EQ(bus[0].totals.error_frames, 1u);
 }
 
 // Each malformed frame: counted under its own fault, the frame's inputs go

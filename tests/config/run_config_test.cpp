@@ -211,6 +211,28 @@ TEST_F(RunConfigTest, CanSettings) {
   EXPECT_EQ(load_run_config(config(), ov).can_interface, "can1");
 }
 
+TEST_F(RunConfigTest, LoggingSettings) {
+  RunConfig d = load_run_config(config());
+  EXPECT_TRUE(d.log_enabled);  // on by default: every run leaves its LCM log
+  EXPECT_EQ(d.log_url, "");
+  EXPECT_EQ(d.log_every, 1);
+  EXPECT_EQ(d.log_ring_capacity, 8192);
+  RunConfig c = load_run_config(config("", "logging:\n  url: udpm://239.1.1.1:7667?ttl=0\n  every_n_steps: 4\n"
+                                           "  every:\n    HILSIM_SIGNALS_lag1: 10\n    HILSIM_TIMING_W0: 1\n"));
+  EXPECT_EQ(c.log_url, "udpm://239.1.1.1:7667?ttl=0");
+  EXPECT_EQ(c.log_every, 4);
+  ASSERT_EQ(c.log_channel_every.size(), 2u);
+  EXPECT_EQ(c.log_channel_every[0].channel, "HILSIM_SIGNALS_lag1");
+  EXPECT_EQ(c.log_channel_every[0].every_n_steps, 10);
+  EXPECT_NE(c.log_channel_every[0].where.find("run.yaml:17:"), std::string::npos) << c.log_channel_every[0].where;
+  std::string msg = error_of(config("", "logging:\n  every:\n    HILSIM_SIGNALS_lag1: 0\n"));
+  EXPECT_NE(msg.find("'logging.every.HILSIM_SIGNALS_lag1'"), std::string::npos) << msg;
+  msg = error_of(config("", "logging:\n  ring_capacity: 0\n"));
+  EXPECT_NE(msg.find("'logging.ring_capacity'"), std::string::npos) << msg;
+  msg = error_of(config("", "logging:\n  drain_period: 0.1\n"));
+  EXPECT_NE(msg.find("drain_period_s"), std::string::npos) << msg;  // did you mean
+}
+
 TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {
   std::string path = write("run.yaml", "run:\n  duration_s: [1,\n");
   std::string msg = error_of(path);

@@ -31,6 +31,7 @@ def test_deadline_table_reports_the_run(two_lags_run: Path) -> None:
     assert "worker 1 (lag2)" in table
     assert "execution" in table
     assert "wake latency" not in table  # afap has no releases to be late for
+    assert f"LCM log on file://{two_lags_run}/run.lcmlog?mode=w: 0 records dropped by full rings" in table
 
 
 def test_plot_writes_a_png(two_lags_run: Path, tmp_path: Path) -> None:

@@ -9,10 +9,12 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 
 #include "engine_test_cell.hpp"
 #include "hilsim/executive/executive.hpp"
+#include "hilsim/logger/lcm_logger.hpp"
 #include "two_lags_exact.hpp"
 
 namespace {
@@ -59,6 +61,37 @@ TEST(NoAllocation, PeriodicPathAllocatesNothingAfterStart) {
       EXPECT_EQ(probe.at_last, probe.at_first) << "allocations inside the periodic path";
     }
   }
+}
+
+// The logger's push path: a worker copies each step's outputs and timing
+// into its rings, and once they are full counts the drops, with no
+// allocation either way (the logger thread, which does allocate, is not
+// started here: its drain would land in the count).
+TEST(NoAllocation, LoggingFromTheWorkersAllocatesNothing) {
+  models::Model m = testing::two_lags_model(0.5);
+  CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)),
+                    {{"lag1", {"rk4", 5e-4}}, {"lag2", {"rk4", 5e-4}}}, Coupling::relaxed, 1e-3, {{"lag1.u", 1.0}});
+  ExecutiveSettings s;
+  s.mode = Mode::afap;
+  s.steps = 300;
+  s.workers = {{{-1, 0, false}, {0}}, {{-1, 0, false}, {1}}};
+  char dir[] = "/tmp/hilsim_noalloc_XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  logger::LoggerSettings ls;
+  ls.url = logger::resolve_url("", dir);
+  ls.ring_capacity = 100;  // steps 10..99 push, 100..299 drop
+  {
+    logger::LcmLogger log(sys, s.workers, nullptr, ls);
+    s.probe = &log;
+    AllocationProbe probe(10, 299);
+    std::atomic<bool> stop{false};
+    RunResult r = Executive(sys, s, {&probe}).run(stop);
+    ASSERT_EQ(r.steps_done, 300);
+    EXPECT_EQ(probe.at_last, probe.at_first) << "allocations in the logger's push path";
+    log.stop(r.steps_done);
+    EXPECT_EQ(log.stats().channels.at(0).dropped, 200u);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // The engine: every component's derivatives, outputs, event indicators and

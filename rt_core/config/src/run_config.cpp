@@ -251,6 +251,26 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   c.can_queue_ticks = can.integer("queue_ticks", 256, 2, 1 << 20);
   can.finish();
 
+  Section log = top.section("logging");
+  c.log_enabled = log.boolean("enabled", true);
+  c.log_url = log.string("url", "");
+  c.log_ring_capacity = log.integer("ring_capacity", 8192, 1, 1 << 24);
+  c.log_drain_period_s = log.number("drain_period_s", 0.01, 1e-4, 10.0);
+  c.log_every = log.integer("every_n_steps", 1, 1, 1'000'000'000);
+  c.log_cpu = static_cast<int>(log.integer("cpu", -1, -1, 4095));
+  c.log_priority = static_cast<int>(log.integer("priority", 0, 0, 99));
+  {
+    Section every = log.section("every");
+    // The channel names are checked by the logger, which knows them.
+    for (const auto& kv : every.node()) {
+      const std::string channel = kv.first.as<std::string>();
+      c.log_channel_every.push_back({channel, every.integer(channel.c_str(), std::nullopt, 1, 1'000'000'000),
+                                     every.where(channel.c_str())});
+    }
+    every.finish();
+  }
+  log.finish();
+
   Section trace = top.section("trace");
   c.trace_every = trace.integer("every_n_steps", 1, 1, 1'000'000'000);
   c.trace_start_s = trace.number("start_s", 0.0, 0.0, 1e6);

@@ -148,6 +148,8 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
   std::uint64_t overrun_run = 0;
   std::int64_t worst_turnaround = -1;
   std::int64_t release_offset = 0;  // releases skipped so far (skip policy)
+  StepProbe* const probe = settings_.probe;
+  std::vector<std::int64_t> partition_ns(setup.partitions.size());  // this step's, for the probe
 
   for (std::int64_t k = 0; k < settings_.steps; ++k) {
     if (abort_.load(std::memory_order_relaxed)) break;
@@ -164,10 +166,12 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
       wake = release = now_ns();
     }
     std::int64_t t_part = wake;
-    for (std::size_t i : setup.partitions) {
+    for (std::size_t j = 0; j < setup.partitions.size(); ++j) {
+      const std::size_t i = setup.partitions[j];
       const StepOutcome step = system_.step(i, k, &abort_);
       if (step.aborted) return;  // another worker ended the run
       std::int64_t t_done = now_ns();
+      partition_ns[j] = t_done - t_part;
       r.partition_execution[i].record(t_done - t_part);
       if (realtime) r.partition_turnaround[i].record(t_done - release);
       t_part = t_done;
@@ -183,6 +187,7 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
         return;
       }
     }
+    if (probe) probe->on_partitions_stepped(w, k, system_);
     if (w == 0 && !observers_.empty()) {
       if (!system_.wait_all_published(k, &abort_)) return;
       for (Observer* o : observers_) o->on_step_end(k, system_);
@@ -196,7 +201,9 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
       worst_turnaround = end - release;
       me.worst_turnaround_step = k;
     }
-    if (!realtime || end <= release + period_ns_) {
+    const bool overrun = realtime && end > release + period_ns_;
+    if (probe) probe->on_step_timed(w, k, {wake - release, end - wake, end - release, overrun, partition_ns});
+    if (!overrun) {
       overrun_run = 0;
       continue;
     }

@@ -140,6 +140,36 @@ void print_can(std::ostream& out, const can_bridge::CanStats& c) {
   for (const auto& warn : c.io_thread.warnings) out << "  warning: " << warn << "\n";
 }
 
+json logging_json(const logger::LoggerStats& l) {
+  json channels = json::array();
+  for (const auto& c : l.channels)
+    channels.push_back({{"channel", c.name}, {"every_n_steps", c.every_n_steps}, {"offered", c.offered},
+                        {"published", c.published}, {"dropped", c.dropped}, {"failed", c.failed},
+                        {"max_fill", c.max_fill}});
+  return {{"url", l.url},
+          {"ring_capacity", l.ring_capacity},
+          {"drain_period_s", l.drain_period_s},
+          {"dropped", l.dropped()},
+          {"channels", channels},
+          {"thread", {{"policy", l.thread.policy}, {"priority", l.thread.priority}, {"warnings", l.thread.warnings}}}};
+}
+
+void print_logging(std::ostream& out, const logger::LoggerStats& l) {
+  out << "LCM log on " << l.url << " (ring " << l.ring_capacity << " records, drained every "
+      << std::setprecision(1) << l.drain_period_s * 1e3 << " ms, logger " << l.thread.policy << "):\n";
+  out << "  " << std::left << std::setw(28) << "channel" << std::right << std::setw(7) << "every" << std::setw(11)
+      << "offered" << std::setw(11) << "published" << std::setw(10) << "dropped" << std::setw(9) << "failed"
+      << std::setw(10) << "max fill" << "\n";
+  for (const auto& c : l.channels)
+    out << "  " << std::left << std::setw(28) << c.name << std::right << std::setw(7) << c.every_n_steps
+        << std::setw(11) << c.offered << std::setw(11) << c.published << std::setw(10) << c.dropped << std::setw(9)
+        << c.failed << std::setw(10) << c.max_fill << "\n";
+  if (l.dropped())
+    out << "  " << l.dropped() << " records dropped by full rings: raise logging.ring_capacity, lower "
+        << "logging.drain_period_s, or decimate with logging.every\n";
+  for (const auto& warn : l.thread.warnings) out << "  warning: " << warn << "\n";
+}
+
 }  // namespace
 
 json to_json(const RunRecord& r) {
@@ -216,6 +246,7 @@ json to_json(const RunRecord& r) {
         {"preempt_rt", r.machine.preempt_rt}}},
   };
   if (r.can) j["can"] = can_json(*r.can);
+  if (r.logging) j["logging"] = logging_json(*r.logging);
   return j;
 }
 
@@ -279,6 +310,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     for (const auto& warn : wr.rt.warnings) out << "  warning: " << warn << "\n";
   }
   if (r.can) print_can(out, *r.can);
+  if (r.logging) print_logging(out, *r.logging);
 }
 
 void write_step_timing_csv(const std::string& path, const executive::RunResult& result) {

@@ -84,6 +84,33 @@ struct CanStats {
   executive::RtObtained io_thread;
 };
 
+// Running totals over all frames, for an event record.
+struct CanTotals {
+  std::uint64_t sent = 0, accepted = 0, command_faults = 0, error_frames = 0;
+  std::uint64_t dropped = 0;  // socket queue full, ticks dropped, kernel drops
+};
+
+// Something a log should show: a command frame's fault (each one, whether
+// or not it entered the fail-safe), a valid frame ending a fail-safe, a bus
+// error frame, and once per cycle of the slowest transmitted frame the
+// totals.
+struct CanEvent {
+  enum class Kind : std::uint8_t { fault, failsafe_left, bus_error, status } kind;
+  std::int64_t step;
+  std::size_t rx_frame;  // index into CanStats::receive (fault, failsafe_left)
+  RxFault fault;
+  CanTotals totals;
+};
+const char* to_string(CanEvent::Kind kind);
+
+// Receives the bridge's events on its I/O thread: must not block (push into
+// a preallocated ring).
+class CanEventSink {
+ public:
+  virtual ~CanEventSink() = default;
+  virtual void on_can_event(const CanEvent& event) = 0;
+};
+
 struct CanBridgeSettings {
   std::size_t queue_ticks = 256;   // ring capacity, in CAN ticks
   executive::RtRequest io_thread{-1, 0, false};
@@ -98,7 +125,8 @@ class CanBridge final : public executive::Observer {
   CanBridge& operator=(const CanBridge&) = delete;
 
   // Starts the I/O thread; `exec` feeds the status frame's overrun count.
-  void start(const executive::Executive& exec);
+  // `events`, if given, sees every CanEvent (not owned).
+  void start(const executive::Executive& exec, CanEventSink* events = nullptr);
   // Sends what is still queued, stops and joins the I/O thread.
   void stop();
 
@@ -124,12 +152,15 @@ class CanBridge final : public executive::Observer {
   void check_timeouts(std::int64_t k);
   void handle(const ReceivedFrame& f);
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
+  void emit(CanEvent::Kind kind, std::int64_t k, std::size_t r = 0, RxFault fault = RxFault::none);
 
   CanSocket socket_;
   Bindings bindings_;
   executive::CoupledSystem& system_;
   CanBridgeSettings settings_;
   const executive::Executive* exec_ = nullptr;
+  CanEventSink* events_ = nullptr;
+  std::int64_t status_steps_ = 1;  // the slowest transmitted frame's cycle
   int event_fd_ = -1;
   std::int64_t tick_steps_ = 1;
   double h_s_;

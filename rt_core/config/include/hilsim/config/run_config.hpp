@@ -14,6 +14,13 @@
 
 namespace hilsim::config {
 
+// logging.every.<channel>: one record every N steps on that channel.
+struct ChannelEvery {
+  std::string channel;
+  long every_n_steps = 1;
+  std::string where;  // "file:line:col" of the key, for the logger's errors
+};
+
 struct RunConfig {
   std::string file;  // the run config's path
 
@@ -52,6 +59,16 @@ struct RunConfig {
   int can_cpu = -1;               // the bridge's I/O thread
   int can_priority = 0;           // default: executive.priority - 1
   long can_queue_ticks = 256;
+
+  // logging:
+  bool log_enabled = true;
+  std::string log_url;             // "": $LCM_DEFAULT_URL, else run.lcmlog in output_dir
+  long log_ring_capacity = 8192;   // records per ring
+  double log_drain_period_s = 0.01;
+  long log_every = 1;              // every channel's default decimation
+  std::vector<ChannelEvery> log_channel_every;
+  int log_cpu = -1;
+  int log_priority = 0;            // 0: SCHED_OTHER
 
   // trace:
   long trace_every = 1;  // record outputs every N communication steps

@@ -3,7 +3,8 @@
 // t0 + k*T/factor; a worker sleeps to it with clock_nanosleep(TIMER_ABSTIME),
 // steps its partitions in order, and records wake latency, execution time,
 // turnaround and overrun. Worker 0 also notifies the observers once all
-// partitions have published step k. As-fast-as-possible mode runs the same
+// partitions have published step k; a StepProbe (the logger) sees every
+// worker's step on that worker. As-fast-as-possible mode runs the same
 // steps without sleeping, so both modes give bit-identical outputs.
 #pragma once
 
@@ -42,6 +43,8 @@ struct WorkerSetup {
 // One worker that runs partitions 0 .. n-1 in order: the default layout.
 WorkerSetup one_worker_for_all(std::size_t num_partitions, RtRequest rt);
 
+class StepProbe;
+
 struct ExecutiveSettings {
   Mode mode = Mode::realtime;
   double realtime_factor = 1.0;  // simulated s per wall s; < 1 slows down
@@ -50,6 +53,7 @@ struct ExecutiveSettings {
   OverrunPolicy overrun_policy = OverrunPolicy::continue_late;
   std::uint64_t stop_after_n = 0;
   bool record_step_timing = true;    // keep each step's figures for plots
+  StepProbe* probe = nullptr;    // not owned; sees every step of every worker
 };
 
 // Reads values at the end of each step, on worker 0: it must not allocate,
@@ -58,6 +62,26 @@ class Observer {
  public:
   virtual ~Observer() = default;
   virtual void on_step_end(std::int64_t k, const CoupledSystem& system) = 0;
+};
+
+// What worker `w` measured in its step k, for a StepProbe.
+struct StepRecord {
+  std::int64_t wake_latency_ns, execution_ns, turnaround_ns;
+  bool overrun;
+  std::span<const std::int64_t> partition_execution_ns;  // its partitions, in run order
+};
+
+// Sees every step on the worker thread that ran it, so each worker is the
+// single producer of what it hands on: it must be wait-free (push into a
+// preallocated ring), never allocate, block or do I/O. What
+// on_partitions_stepped costs counts in the worker's execution time.
+class StepProbe {
+ public:
+  virtual ~StepProbe() = default;
+  // Worker `w` has stepped its partitions in step k: their y_k are readable.
+  virtual void on_partitions_stepped(std::size_t w, std::int64_t k, const CoupledSystem& system) = 0;
+  // ... and has measured the step, observers included.
+  virtual void on_step_timed(std::size_t w, std::int64_t k, const StepRecord& record) = 0;
 };
 
 // One step as a worker saw it, for the plot of execution time over the run.

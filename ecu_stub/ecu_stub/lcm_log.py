@@ -1,0 +1,250 @@
+"""hilsim's LCM logs: read (the simulator's run.lcmlog or one that lcm-logger
+recorded), check every channel for sequence gaps, write one CSV per channel.
+
+The message types are generated from rt_core/logger/types/*.lcm by lcm-gen at
+build time; this module imports them from the build folder
+(build/rt_core/logger/python, or $HILSIM_LCM_TYPES).
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+TYPES_DIR = REPO / "build/rt_core/logger/python"
+
+# Every LCM log event starts with it (LCM's file format; lcm-logger's too).
+SYNC_WORD = bytes.fromhex("EDA1DA01")
+RUN, CATALOG, SUMMARY = "HILSIM_RUN", "HILSIM_CATALOG", "HILSIM_SUMMARY"
+SIGNALS_PREFIX, TIMING_PREFIX, CAN = "HILSIM_SIGNALS_", "HILSIM_TIMING_W", "HILSIM_CAN"
+
+
+class LcmLogError(Exception):
+    """A log that cannot be read, or types that are not built."""
+
+
+def lcm_types() -> ModuleType:
+    """The generated hilsim_lcm package."""
+    where = Path(os.environ.get("HILSIM_LCM_TYPES", TYPES_DIR))
+    if not (where / "hilsim_lcm/__init__.py").is_file():
+        raise LcmLogError(f"the generated LCM types are not in {where}: build the project "
+                          "(tools/setup.sh or cmake --build build), or set HILSIM_LCM_TYPES")
+    if str(where) not in sys.path:
+        sys.path.insert(0, str(where))
+    return importlib.import_module("hilsim_lcm")
+
+
+@dataclass(frozen=True)
+class Gap:
+    """Records first_seq .. first_seq + count - 1 of a channel are not in the log."""
+
+    first_seq: int
+    count: int
+
+
+@dataclass
+class Channel:
+    """One channel's records, in the order they were logged."""
+
+    name: str
+    kind: str  # signals | timing | can
+    messages: list[Any] = field(default_factory=list)
+    gaps: list[Gap] = field(default_factory=list)
+    offered: int | None = None   # from the summary: records the simulator's producers offered
+    dropped: int | None = None   # ... that a full ring dropped
+    published: int | None = None
+
+    @property
+    def missing(self) -> int:
+        return sum(g.count for g in self.gaps)
+
+    @property
+    def lost_in_transport(self) -> int | None:
+        """Missing records the simulator did publish: lost between it and this log."""
+        return None if self.dropped is None else self.missing - self.dropped
+
+
+@dataclass
+class RunLog:
+    path: Path
+    metadata: Any | None
+    catalogs: dict[str, Any]   # signals channel -> signal_catalog_t
+    channels: dict[str, Channel]
+    summary: Any | None
+    other: dict[str, int]      # channels that are not hilsim's (lcm-logger records them all): count
+
+
+def _kind(channel: str) -> str | None:
+    if channel.startswith(SIGNALS_PREFIX):
+        return "signals"
+    if channel.startswith(TIMING_PREFIX):
+        return "timing"
+    return "can" if channel == CAN else None
+
+
+def find_gaps(seqs: list[int], offered: int | None) -> list[Gap]:
+    """Missing sequence numbers: before the first, between records, and (when
+    the summary says how many were offered) after the last."""
+    gaps: list[Gap] = []
+    expected = 0
+    for s in sorted(set(seqs)):
+        if s > expected:
+            gaps.append(Gap(expected, s - expected))
+        expected = s + 1
+    if offered is not None and offered > expected:
+        gaps.append(Gap(expected, offered - expected))
+    return gaps
+
+
+def read_log(path: Path) -> RunLog:
+    """Reads an LCM log; `path` may be a run folder (its run.lcmlog)."""
+    import lcm
+
+    path = Path(path)
+    if path.is_dir():
+        path = path / "run.lcmlog"
+    if not path.is_file():
+        raise LcmLogError(f"{path}: no such LCM log")
+    with path.open("rb") as f:
+        if f.read(4) != SYNC_WORD:
+            raise LcmLogError(f"{path}: not an LCM log (it does not start with LCM's sync word)")
+    t = lcm_types()
+    decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "can": t.can_event_t}
+    log = RunLog(path, None, {}, {}, None, {})
+    events = lcm.EventLog(str(path), "r")
+    for ev in events:
+        channel = ev.channel
+        try:
+            if channel == RUN:
+                log.metadata = t.run_metadata_t.decode(ev.data)
+            elif channel == CATALOG:
+                cat = t.signal_catalog_t.decode(ev.data)
+                log.catalogs[cat.channel] = cat
+            elif channel == SUMMARY:
+                log.summary = t.log_summary_t.decode(ev.data)
+            elif (kind := _kind(channel)) is not None:
+                log.channels.setdefault(channel, Channel(channel, kind)).messages.append(
+                    decoders[kind].decode(ev.data))
+            else:
+                log.other[channel] = log.other.get(channel, 0) + 1
+        except ValueError as e:  # a wrong fingerprint: not the type this channel carries
+            raise LcmLogError(f"{path}: event {ev.eventnum} on {channel}: {e}") from e
+    events.close()
+    if log.summary is not None:
+        s = log.summary
+        for i, name in enumerate(s.channels):
+            ch = log.channels.setdefault(name, Channel(name, _kind(name) or "signals"))
+            ch.offered, ch.published, ch.dropped = s.offered[i], s.published[i], s.dropped[i]
+    for ch in log.channels.values():
+        ch.gaps = find_gaps([m.seq for m in ch.messages], ch.offered)
+    return log
+
+
+def _partitions_of_worker(log: RunLog, worker: int) -> list[str]:
+    m = log.metadata
+    if m is None:
+        return []
+    return [p for p, w in zip(m.partitions, m.partition_worker) if w == worker]
+
+
+def signal_columns(log: RunLog, ch: Channel) -> list[str]:
+    """"partition/name [unit]" per value, as in outputs.csv."""
+    cat = log.catalogs.get(ch.name)
+    width = ch.messages[0].num_values if ch.messages else 0
+    if cat is None:  # e.g. lcm-logger started after the run did
+        return [f"value{i}" for i in range(width)]
+    return [f"{cat.partition}/{n} [{u}]" for n, u in zip(cat.names, cat.units)]
+
+
+def channel_table(ch: Channel, log: RunLog) -> tuple[list[str], list[list[Any]]]:
+    """The header and rows of a channel's CSV."""
+    ms = ch.messages
+    if ch.kind == "signals":
+        head = ["seq", "step", "t_s"] + signal_columns(log, ch)
+        return head, [[m.seq, m.step, m.t_s, *m.values] for m in ms]
+    if ch.kind == "timing":
+        worker = int(ch.name.removeprefix(TIMING_PREFIX))
+        parts = _partitions_of_worker(log, worker)
+        width = ms[0].num_partitions if ms else len(parts)
+        names = parts if len(parts) == width else [f"partition{i}" for i in range(width)]
+        head = ["seq", "step", "t_s", "wake_latency_us", "execution_us", "turnaround_us", "overrun"] + \
+               [f"{p}_execution_us" for p in names]
+        return head, [[m.seq, m.step, m.t_s, m.wake_latency_ns / 1e3, m.execution_ns / 1e3,
+                       m.turnaround_ns / 1e3, int(m.overrun), *(ns / 1e3 for ns in m.partition_execution_ns)]
+                      for m in ms]
+    head = ["seq", "step", "t_s", "kind", "frame", "frame_id", "fault", "frames_sent", "frames_accepted",
+            "command_faults", "error_frames", "frames_dropped"]
+    return head, [[m.seq, m.step, m.t_s, m.kind, m.frame, f"0x{m.frame_id:X}", m.fault, m.frames_sent,
+                   m.frames_accepted, m.command_faults, m.error_frames, m.frames_dropped] for m in ms]
+
+
+def write_csvs(log: RunLog, out_dir: Path) -> list[Path]:
+    """One CSV per channel (CHANNEL.csv) and channels.csv with each channel's
+    records, gaps and where the missing ones went."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for ch in log.channels.values():
+        head, rows = channel_table(ch, log)
+        p = out_dir / f"{ch.name}.csv"
+        with p.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(head)
+            w.writerows(rows)
+        written.append(p)
+    p = out_dir / "channels.csv"
+    with p.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["channel", "records", "offered", "missing", "gaps", "dropped_in_ring", "lost_in_transport",
+                    "first_gap_seq"])
+        for ch in log.channels.values():
+            w.writerow([ch.name, len(ch.messages), _blank(ch.offered), ch.missing, len(ch.gaps),
+                        _blank(ch.dropped), _blank(ch.lost_in_transport),
+                        ch.gaps[0].first_seq if ch.gaps else ""])
+    written.append(p)
+    return written
+
+
+def _blank(v: int | None) -> Any:
+    return "" if v is None else v
+
+
+def gap_report(log: RunLog) -> str:
+    """A table of every channel's records and gaps, for people."""
+    lines = [f"LCM log {log.path}" + (f": {log.metadata.config_file}, {log.metadata.mode}, "
+                                      f"{log.metadata.steps} steps" if log.metadata else ": no HILSIM_RUN record")]
+    lines.append(f"  {'channel':<28}{'records':>9}{'missing':>9}{'gaps':>6}{'ring drops':>12}{'transport':>11}")
+    for ch in log.channels.values():
+        lost = ch.lost_in_transport
+        lines.append(f"  {ch.name:<28}{len(ch.messages):>9}{ch.missing:>9}{len(ch.gaps):>6}"
+                     f"{'?' if ch.dropped is None else ch.dropped:>12}{'?' if lost is None else lost:>11}")
+    if log.summary is None:
+        lines.append("  no HILSIM_SUMMARY record (the run or the recording ended early): "
+                     "records missing after each channel's last are not counted")
+    for name, n in log.other.items():
+        lines.append(f"  also {n} events on {name} (not hilsim's)")
+    return "\n".join(lines)
+
+
+def signal_series(log: RunLog, name: str) -> tuple[str, str, np.ndarray, np.ndarray]:
+    """(label, unit, t, y) of a signal named "partition/port" (as in outputs.csv)."""
+    known = []
+    for ch in log.channels.values():
+        if ch.kind != "signals":
+            continue
+        for i, col in enumerate(signal_columns(log, ch)):
+            label, _, unit = col.partition(" [")
+            known.append(label)
+            if label == name:
+                t = np.array([m.t_s for m in ch.messages])
+                y = np.array([m.values[i] for m in ch.messages])
+                return label, unit.rstrip("]"), t, y
+    raise KeyError(f"no signal {name!r} in {log.path}; signals are: {', '.join(known)}")

@@ -1,0 +1,145 @@
+// The inter-partition log over LCM, kept off the real-time path.
+//
+// As the executive's StepProbe, each worker copies the outputs y_k of the
+// partitions it runs, and its own timing of step k, into rings of which it
+// is the only producer (one per partition, one per worker); the CAN
+// bridge's I/O thread does the same with its events. Decimation happens
+// there: a channel set to every N steps offers a record when k % N == 0,
+// numbered seq = k / N, so a reader sees any lost record as a gap. A full
+// ring refuses the record and counts it; nothing waits. One logger thread
+// wakes every drain period, empties the rings in order and publishes each
+// record as an LCM message (types in rt_core/logger/types/*.lcm), on the
+// LCM URL of the run: by default LCM's file provider writing run.lcmlog
+// into the run folder, udpm:// (or anything LCM takes) on request.
+//
+// Channels: HILSIM_RUN (run_metadata_t, first), HILSIM_CATALOG
+// (signal_catalog_t, one per partition), HILSIM_SIGNALS_<partition>
+// (partition_signals_t), HILSIM_TIMING_W<worker> (step_timing_t),
+// HILSIM_CAN (can_event_t, CAN runs only), HILSIM_SUMMARY (log_summary_t,
+// last).
+#pragma once
+
+#include <condition_variable>
+#include <mutex>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hilsim/can_bridge/can_bridge.hpp"
+#include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/coupling.hpp"
+#include "hilsim/executive/executive.hpp"
+#include "hilsim/executive/rt_thread.hpp"
+
+namespace lcm {
+class LCM;
+}
+
+namespace hilsim::logger {
+
+// LCM cannot be opened on the URL (bad URL, unwritable log file).
+class LoggerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LoggerSettings {
+  std::string url;                   // resolve_url() gives the default
+  std::size_t ring_capacity = 8192;  // records per ring
+  double drain_period_s = 0.01;      // wall clock
+  long every_n_steps = 1;            // every channel's default decimation
+  std::vector<config::ChannelEvery> every;  // per-channel overrides
+  executive::RtRequest thread{-1, 0, false};
+};
+
+// What the run was, for run_metadata_t.
+struct RunDescription {
+  std::string hilsim_version, config_file, model, layout, mode;
+  double realtime_factor = 1.0;
+  std::int64_t steps = 0;
+};
+
+// The URL a run logs to: `configured` if not empty, else $LCM_DEFAULT_URL
+// if set, else the file provider writing <output_dir>/run.lcmlog.
+std::string resolve_url(const std::string& configured, const std::string& output_dir);
+
+struct ChannelStats {
+  std::string name;
+  long every_n_steps = 1;
+  std::uint64_t offered = 0;    // records the producer tried to push
+  std::uint64_t dropped = 0;    // refused by a full ring
+  std::uint64_t published = 0;  // handed to LCM
+  std::uint64_t failed = 0;     // LCM refused them
+  std::uint64_t max_fill = 0;   // most records the logger found waiting in its ring
+};
+
+struct LoggerStats {
+  std::string url;
+  std::size_t ring_capacity = 0;
+  double drain_period_s = 0.0;
+  std::vector<ChannelStats> channels;
+  executive::RtObtained thread;
+  std::uint64_t dropped() const;
+};
+
+// The channel names of a run, in log order (without HILSIM_RUN, _CATALOG
+// and _SUMMARY): what logging.every may name.
+std::string signals_channel(const std::string& partition);
+std::string timing_channel(std::size_t worker);
+inline constexpr const char* kCanChannel = "HILSIM_CAN";
+
+class LcmLogger final : public executive::StepProbe, public can_bridge::CanEventSink {
+ public:
+  // Sizes every ring now. `can`: the bridge's stats (frame names), for a
+  // CAN channel; null without CAN. Throws config::ConfigError for a
+  // logging.every entry that names no channel, and LoggerError when LCM
+  // cannot open the URL.
+  LcmLogger(const executive::CoupledSystem& system, const std::vector<executive::WorkerSetup>& workers,
+            const can_bridge::CanStats* can, LoggerSettings settings);
+  ~LcmLogger() override;
+  LcmLogger(const LcmLogger&) = delete;
+  LcmLogger& operator=(const LcmLogger&) = delete;
+
+  // Publishes the run metadata and the catalogs, then starts the logger
+  // thread.
+  void start(const RunDescription& run);
+  // Drains what is left, publishes the summary, joins the thread; stats()
+  // is complete afterwards.
+  void stop(std::int64_t steps_done);
+
+  void on_partitions_stepped(std::size_t w, std::int64_t k, const executive::CoupledSystem& system) override;
+  void on_step_timed(std::size_t w, std::int64_t k, const executive::StepRecord& record) override;
+  void on_can_event(const can_bridge::CanEvent& event) override;
+
+  const LoggerStats& stats() const { return stats_; }
+
+ private:
+  struct Channel;
+  void drain_all();
+  void drain(Channel& c);
+  // Decimates, claims, fills (the callback) and counts: the one push path.
+  template <class Fill>
+  void offer(Channel& c, std::int64_t k, Fill&& fill);
+  template <class Message>
+  int publish(const std::string& channel, const Message& msg);
+
+  const executive::CoupledSystem& system_;
+  std::vector<executive::WorkerSetup> workers_;
+  LoggerSettings settings_;
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::vector<std::uint8_t> encoded_;  // the logger thread's encode buffer
+  std::vector<std::unique_ptr<Channel>> channels_;  // partitions, workers, CAN
+  std::vector<std::string> can_frames_;             // command frame names, for events
+  std::vector<std::uint32_t> can_ids_;
+  Channel* can_channel_ = nullptr;                  // null without CAN
+  // Wakes the logger thread early to stop; the workers never touch it.
+  std::mutex wake_mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::thread thread_;
+  LoggerStats stats_;
+};
+
+}  // namespace hilsim::logger
