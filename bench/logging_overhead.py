@@ -3,8 +3,9 @@
 RK4 at 50 us) with logging off and on (every step, every channel, file
 provider), alternated `--repeats` times. Prints each worker's mean and p99
 execution time per step from report.json and the added mean in percent
-(goal: under 5 %), in real time (the logger thread runs beside the workers)
-and as fast as possible (the workers on every CPU: only their push cost).
+(goal: under 5 %), in real time (default rings; the logger thread runs
+beside the workers) and as fast as possible (the workers on every CPU, the
+logger drains at the end: rings for the whole run, only the push cost).
 
 Usage: bench/logging_overhead.py [--seconds 5] [--repeats 3]
 """
@@ -43,8 +44,9 @@ def main() -> int:
             for i in range(args.repeats):
                 for logging in (False, True):
                     cfg = engine_config(workers=workers, duration=args.seconds, mode=mode)
-                    # Rings for the whole run: as fast as possible the logger only drains at the end.
-                    cfg["logging"] = {"enabled": logging, "ring_capacity": int(args.seconds / 50e-6) + 1}
+                    cfg["logging"] = {"enabled": logging}
+                    if mode == "afap":  # the logger drains only at the end: rings for the whole run
+                        cfg["logging"]["ring_capacity"] = int(args.seconds / 50e-6) + 1
                     r = run(cfg, Path(tmp), f"{mode}_{logging}_{i}").report
                     figures[logging].append(worker_execution(r))
                     if logging:
