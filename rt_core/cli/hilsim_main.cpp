@@ -106,7 +106,7 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   }
   std::cout << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
             << "  model " << cfg.model_name << " (" << cfg.layout << "): " << states << " states, " << indicators
-            << " event indicators, " << system.num_partitions() << " partition(s), coupling " << (cfg.coupling == executive::Coupling::strict ? "strict" : "relaxed")
+            << " event indicators, " << system.num_partitions() << " partition(s), coupling " << executive::to_string(cfg.coupling)
             << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
             << "  mode " << (cfg.mode == executive::Mode::realtime ? "realtime" : "as fast as possible");
   if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor;
@@ -126,7 +126,7 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   const bool tty = isatty(STDERR_FILENO);
   if (log)
     log->start({HILSIM_VERSION, cfg.file, cfg.model_name, cfg.layout,
-                cfg.mode == executive::Mode::realtime ? "realtime" : "afap", cfg.realtime_factor, cfg.steps()});
+                executive::to_string(cfg.mode), cfg.realtime_factor, cfg.steps()});
   if (can) can->start(exec, log.get());
   executive::RunResult result = exec.run(g_stop, [tty](const executive::Progress& p) {
     if (!tty) return;

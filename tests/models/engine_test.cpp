@@ -234,7 +234,7 @@ Errors against_monolithic(const TestCellOptions& partitioned) {
   const Errors e{relative_error(part.map, mono.map), relative_error(part.torque, mono.torque),
                  relative_error(part.lambda, mono.lambda)};
   std::printf("partitioned (%s) vs monolithic, 50 us, two cycles: MAP %.3f %%, torque %.3f %%, lambda %.3f %%\n",
-              partitioned.coupling == executive::Coupling::strict ? "strict" : "relaxed", 100 * e.map, 100 * e.torque,
+              executive::to_string(partitioned.coupling), 100 * e.map, 100 * e.torque,
               100 * e.lambda);
   EXPECT_GT(e.map, 0.0);  // two different computations, not one twice
   return e;

@@ -29,6 +29,8 @@ bool wait_for(const std::atomic<std::int64_t>& value, std::int64_t target,
 
 }  // namespace
 
+const char* to_string(Coupling coupling) { return coupling == Coupling::strict ? "strict" : "relaxed"; }
+
 CoupledSystem::CoupledSystem(models::Assembly assembly,
                              std::vector<PartitionSetup> order, Coupling coupling,
                              double communication_step_s,

@@ -31,6 +31,8 @@ float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns)
 
 }  // namespace
 
+const char* to_string(Mode mode) { return mode == Mode::realtime ? "realtime" : "afap"; }
+
 const char* to_string(OverrunPolicy policy) {
   switch (policy) {
     case OverrunPolicy::continue_late: return "continue";

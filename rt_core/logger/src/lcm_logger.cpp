@@ -187,7 +187,7 @@ void LcmLogger::start(const RunDescription& run) {
   meta.host = host;
   meta.model = run.model;
   meta.layout = run.layout;
-  meta.coupling = system_.coupling() == executive::Coupling::strict ? "strict" : "relaxed";
+  meta.coupling = executive::to_string(system_.coupling());
   meta.mode = run.mode;
   meta.realtime_factor = run.realtime_factor;
   meta.communication_step_s = system_.communication_step_s();

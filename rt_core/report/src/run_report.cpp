@@ -78,6 +78,11 @@ json bindings_json(const std::vector<can_bridge::SignalBinding>& signals, bool r
   return j;
 }
 
+// A helper thread's real-time set-up (the bridge's I/O thread, the logger).
+json thread_json(const executive::RtObtained& t) {
+  return {{"policy", t.policy}, {"priority", t.priority}, {"warnings", t.warnings}};
+}
+
 json can_json(const can_bridge::CanStats& c) {
   json tx = json::array(), rx = json::array();
   for (const auto& f : c.transmit)
@@ -102,8 +107,7 @@ json can_json(const can_bridge::CanStats& c) {
             {"kernel_drops", c.bus.kernel_drops},
             {"receive_errors", c.bus.receive_errors},
             {"ticks_dropped", c.bus.ticks_dropped}}},
-          {"io_thread",
-           {{"policy", c.io_thread.policy}, {"priority", c.io_thread.priority}, {"warnings", c.io_thread.warnings}}}};
+          {"io_thread", thread_json(c.io_thread)}};
 }
 
 void print_can(std::ostream& out, const can_bridge::CanStats& c) {
@@ -151,12 +155,12 @@ json logging_json(const logger::LoggerStats& l) {
           {"drain_period_s", l.drain_period_s},
           {"dropped", l.dropped()},
           {"channels", channels},
-          {"thread", {{"policy", l.thread.policy}, {"priority", l.thread.priority}, {"warnings", l.thread.warnings}}}};
+          {"thread", thread_json(l.thread)}};
 }
 
 void print_logging(std::ostream& out, const logger::LoggerStats& l) {
   out << "LCM log on " << l.url << " (ring " << l.ring_capacity << " records, drained every "
-      << std::setprecision(1) << l.drain_period_s * 1e3 << " ms, logger " << l.thread.policy << "):\n";
+      << std::fixed << std::setprecision(1) << l.drain_period_s * 1e3 << " ms, logger " << l.thread.policy << "):\n";
   out << "  " << std::left << std::setw(28) << "channel" << std::right << std::setw(7) << "every" << std::setw(11)
       << "offered" << std::setw(11) << "published" << std::setw(10) << "dropped" << std::setw(9) << "failed"
       << std::setw(10) << "max fill" << "\n";
@@ -223,10 +227,10 @@ json to_json(const RunRecord& r) {
   json j = {
       {"config", c.file},
       {"model", {{"name", c.model_name}, {"layout", c.layout}, {"parameters", c.parameters_file}}},
-      {"mode", c.mode == executive::Mode::realtime ? "realtime" : "afap"},
+      {"mode", executive::to_string(c.mode)},
       {"realtime_factor", c.realtime_factor},
       {"communication_step_s", c.communication_step_s},
-      {"coupling", c.coupling == executive::Coupling::strict ? "strict" : "relaxed"},
+      {"coupling", executive::to_string(c.coupling)},
       {"end", end_name(res.end)},
       {"end_reason", res.end_reason},
       {"steps_planned", c.steps()},

@@ -30,6 +30,8 @@
 namespace hilsim::executive {
 
 enum class Coupling { strict, relaxed };
+// The name used in configs and reports: "strict", "relaxed".
+const char* to_string(Coupling coupling);
 
 struct PartitionSetup {
   std::string name;

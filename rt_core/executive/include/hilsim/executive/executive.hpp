@@ -24,6 +24,8 @@
 namespace hilsim::executive {
 
 enum class Mode { realtime, afap };
+// The name used in configs and reports: "realtime", "afap".
+const char* to_string(Mode mode);
 
 // What a worker does when a step ends after its deadline.
 enum class OverrunPolicy {
