@@ -191,9 +191,12 @@ TEST(LcmLogger, DecimatesPerChannel) {
   EXPECT_EQ(l.all<hilsim_lcm::signal_catalog_t>("HILSIM_CATALOG").at(1).every_n_steps, 7);
 }
 
-// A ring too small for the logger's pace: the workers never wait for it,
-// in real time no step overruns, and every record is either in the log or
-// counted as dropped.
+// A ring too small for the logger's pace, in real time: every record is
+// either in the log or counted as dropped, and no worker ever waits for the
+// logger. The logger drains every 5 s, so a push that waited for room would
+// hold its step for seconds; the check is on that, not on the overrun count,
+// which a loaded shared machine moves by itself (seen: 1-2 of 300 steps at
+// 1 ms under ctest -j2, SCHED_OTHER workers).
 TEST(LcmLogger, AFullRingDropsAndCountsWithoutDelayingTheWorkers) {
   TempDir dir;
   auto sys = two_lags();
@@ -204,7 +207,9 @@ TEST(LcmLogger, AFullRingDropsAndCountsWithoutDelayingTheWorkers) {
   constexpr std::int64_t kSteps = 300;
   const executive::RunResult r = run(sys, log, executive::Mode::realtime, kSteps);
   ASSERT_EQ(r.steps_done, kSteps);
-  for (const auto& w : r.workers) EXPECT_EQ(w.overruns, 0u) << "a full ring must not make a step late";
+  for (const auto& w : r.workers)
+    EXPECT_LT(w.execution.max_ns(), 500'000'000) << "a step waited for the logger's drain";
+  EXPECT_LT(r.wall_time_s, 2.5) << "300 steps of 1 ms took as long as a drain period";
   for (const ChannelStats& c : log.stats().channels) {
     EXPECT_EQ(c.offered, static_cast<std::uint64_t>(kSteps)) << c.name;
     EXPECT_EQ(c.dropped, static_cast<std::uint64_t>(kSteps - 4)) << c.name;
