@@ -1,3 +1,3 @@
 # Benchmarks: programs that print figures (bench/results.md records them).
 add_executable(rhs_cost rhs_cost.cpp)
-target_link_libraries(rhs_cost PRIVATE hilsim_config hilsim_warnings)
+target_link_libraries(rhs_cost PRIVATE hilsim_config CLI11::CLI11 hilsim_warnings)

@@ -1,14 +1,18 @@
 // Cost of one right-hand-side evaluation (Subsystem::derivatives) of the
-// whole engine (monolithic) and of each partition, in ns, averaged over 96
+// whole model (monolithic) and of each partition, in ns, averaged over 96
 // states spread over one engine cycle of a settled run of the given config
-// (valves, combustion and injection each cost differently). A benchmark, not a test: it
-// prints figures; bench/results.md records them with the machine.
+// (valves, combustion and injection each cost differently; a model without
+// a crankshaft: over 96 steps). A benchmark, not a test: it prints figures;
+// bench/results.md records them with the machine.
 //
-//   build/bench/rhs_cost [CONFIG] [EVALUATIONS]
+//   build/bench/rhs_cost [CONFIG] [--evaluations N]
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <memory>
 #include <cstdio>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -38,7 +42,11 @@ Snapshots settled(const config::RunConfig& cfg, const models::Grouping& grouping
   s.x.resize(sys.num_partitions());
   s.u.resize(sys.num_partitions());
   const auto settle = static_cast<std::int64_t>(0.3 / cfg.communication_step_s);
-  const auto cycle = static_cast<std::int64_t>(0.048 / cfg.communication_step_s);  // 2500 rpm
+  // One four-stroke cycle (two revolutions) at the dynamometer's set point.
+  double cycle_s = kSnapshots * cfg.communication_step_s;
+  for (const auto& in : cfg.inputs)
+    if (in.name == "crankshaft.speed_setpoint" && in.value > 0) cycle_s = 120.0 / in.value;
+  const auto cycle = std::max<std::int64_t>(kSnapshots, std::llround(cycle_s / cfg.communication_step_s));
   for (std::int64_t k = 0; k < settle + cycle; ++k) {
     for (std::size_t i = 0; i < sys.num_partitions(); ++i) {
       sys.step(i, k);
@@ -77,10 +85,27 @@ double ns_per_rhs(const Snapshots& snaps, std::size_t i, long n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string path = argc > 1 ? argv[1] : "configs/engine_2500rpm.yaml";
-  const long n = argc > 2 ? std::stol(argv[2]) : 200000;
-  const config::RunConfig cfg = config::load_run_config(path);
-  const models::Model m = models::make_model(cfg.model_name, config::load_parameters(cfg.parameters_file));
+  CLI::App app{"rhs_cost: ns per right-hand-side evaluation of a run config's model, whole and per partition"};
+  std::string path = "configs/engine_2500rpm.yaml";
+  long n = 200000;
+  app.add_option("CONFIG", path, "run configuration (YAML)")->capture_default_str();
+  app.add_option("--evaluations", n, "evaluations per timed run (7 runs, median)")
+      ->capture_default_str()
+      ->check(CLI::Range(1L, 1'000'000'000L));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help is no error; the rest are bad usage, as in hilsim
+  }
+  config::RunConfig cfg;
+  models::Model m;
+  try {
+    cfg = config::load_run_config(path);
+    m = models::make_model(cfg.model_name, config::load_parameters(cfg.parameters_file));
+  } catch (const config::ConfigError& e) {
+    std::cerr << "rhs_cost: configuration error: " << e.what() << "\n";
+    return 2;
+  }
 
   std::printf("RHS cost, %s, median of 7 x %ld evaluations\n", path.c_str(), n);
   std::printf("  %-12s %7s %11s %9s\n", "subsystem", "states", "indicators", "ns/RHS");

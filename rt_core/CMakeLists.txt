@@ -1,5 +1,6 @@
 add_subdirectory(solvers)
 add_subdirectory(executive)
+add_subdirectory(host)
 add_subdirectory(config)
 add_subdirectory(logger)
 add_subdirectory(report)

@@ -17,6 +17,8 @@ hilsim_test(solvers_test solvers/fixed_step_test.cpp solvers/integrator_test.cpp
   solvers/linearly_implicit_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_executive)
 hilsim_test(executive_test executive/coupling_test.cpp executive/executive_test.cpp executive/timing_stats_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_host)
+hilsim_test(host_test host/host_check_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_logger)
 hilsim_test(executive_no_allocation_test executive/no_allocation_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_config)

@@ -16,10 +16,13 @@ namespace hilsim::can_bridge {
 
 namespace {
 
+// How to bring the interface up: a virtual bus takes no bit rate, a real one needs it.
 std::string vcan_help(const std::string& ifname) {
-  return "on a Linux host: 'modprobe vcan && ip link add dev " + ifname +
-         " type vcan && ip link set up " + ifname +
-         "' (a real interface: 'ip link set " + ifname + " up type can bitrate 500000')";
+  if (ifname.rfind("vcan", 0) == 0)
+    return "on a Linux host: 'modprobe vcan && ip link add dev " + ifname + " type vcan && ip link set up " + ifname +
+           "'";
+  return "on a Linux host: 'ip link set " + ifname + " up type can bitrate 500000' (the bus's bit rate), or a "
+         "virtual bus: 'modprobe vcan && ip link add dev " + ifname + " type vcan && ip link set up " + ifname + "'";
 }
 
 // setsockopt that must succeed: the socket is unusable for the bridge otherwise.

@@ -3,6 +3,7 @@
 // 3 the environment cannot run it (no SocketCAN, unwritable output).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -14,6 +15,7 @@
 
 #include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/host/host_check.hpp"
 #include "hilsim/logger/lcm_logger.hpp"
 #include "hilsim/report/run_report.hpp"
 #include "hilsim/report/trace_recorder.hpp"
@@ -96,8 +98,25 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   settings.steps = cfg.steps();
   settings.workers = cfg.workers;
   settings.overrun_policy = cfg.overrun_policy;
+  settings.pacing = cfg.pacing;
+  settings.spin_margin_ns = std::llround(cfg.spin_margin_us * 1e3);
+  settings.cpu_latency_us = cfg.cpu_latency_us;
   settings.stop_after_n = static_cast<std::uint64_t>(cfg.stop_after_n);
   executive::Executive exec(system, settings, observers);
+  // The host as the run found it, for the worker CPUs (all when one is unpinned).
+  std::vector<host::Finding> host_findings;
+  if (cfg.mode == executive::Mode::realtime) {
+    std::vector<int> cpus;
+    for (const auto& w : cfg.workers) {
+      if (w.rt.core < 0) {
+        cpus.clear();
+        break;
+      }
+      cpus.push_back(w.rt.core);
+    }
+    std::sort(cpus.begin(), cpus.end());
+    host_findings = host::check_host(cpus);
+  }
 
   std::size_t states = 0, indicators = 0;
   for (std::size_t i = 0; i < system.num_partitions(); ++i) {
@@ -109,8 +128,9 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
             << " event indicators, " << system.num_partitions() << " partition(s), coupling " << executive::to_string(cfg.coupling)
             << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
             << "  mode " << (cfg.mode == executive::Mode::realtime ? "realtime" : "as fast as possible");
-  if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor;
+  if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor << ", pacing " << executive::to_string(cfg.pacing);
   std::cout << ", " << cfg.duration_s << " s simulated\n";
+  for (const auto& warn : exec.warnings()) std::cout << "  warning: " << warn << "\n";
   if (can) {
     std::cout << "  CAN on " << cfg.can_interface << ": " << can->stats().transmit.size() << " frames out, "
               << can->stats().receive.size() << " command frames in (" << cfg.can_bindings_file << ")\n";
@@ -137,8 +157,8 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   if (can) can->stop();
   if (log) log->stop(result.steps_done);  // after the bridge: its last events are in
 
-  report::RunRecord record{cfg, system, result, executive::read_machine_context(), can ? &can->stats() : nullptr,
-                           log ? &log->stats() : nullptr};
+  report::RunRecord record{cfg, system, result, executive::read_machine_context(), host_findings,
+                           can ? &can->stats() : nullptr, log ? &log->stats() : nullptr};
   report::print_summary(std::cout, record);
   const std::string json_path = cfg.output_dir + "/report.json";
   const std::string csv_path = cfg.output_dir + "/outputs.csv";
@@ -153,6 +173,24 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   }
   std::cout << "Report: " << json_path << ", " << csv_path << ", " << timing_path << "\n";
   return result.end == executive::RunResult::End::completed ? 0 : 1;
+}
+
+int check_host(const std::string& cpu_list) {
+  using namespace hilsim;
+  std::vector<int> cpus;
+  try {
+    if (!cpu_list.empty()) cpus = host::parse_cpu_list(cpu_list);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hilsim check-host: --cpus " << e.what() << "\n";
+    return 2;
+  }
+  const auto findings = host::check_host(cpus);
+  std::cout << "hilsim check-host: what decides real-time quality here (for the CPUs that carry workers)\n";
+  host::print_findings(std::cout, findings);
+  int counts[3] = {0, 0, 0};
+  for (const auto& f : findings) ++counts[static_cast<int>(f.status)];
+  std::cout << counts[0] << " OK, " << counts[1] << " WARN, " << counts[2] << " FAIL\n";
+  return counts[2] ? 1 : 0;
 }
 
 }  // namespace
@@ -178,6 +216,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--can-interface", can_interface, "CAN interface (overrides can.interface)");
   run_cmd->add_option("--set", settings, "KEY=VALUE: any configuration key, dotted (executive.coupling=strict)");
 
+  std::string check_cpus;
+  CLI::App* check_cmd = app.add_subcommand(
+      "check-host", "what decides real-time quality on this host: each item OK, WARN or FAIL with its fix; "
+                    "exit 1 if any FAILs");
+  check_cmd->add_option("--cpus", check_cpus, "the CPUs that will carry workers, e.g. 0,1 or 2-3 (default: all online)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -188,6 +232,8 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;
   }
+
+  if (check_cmd->parsed()) return check_host(check_cpus);
 
   hilsim::config::Overrides overrides;
   if (run_cmd->count("--duration")) overrides.duration_s = duration;

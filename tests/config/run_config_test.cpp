@@ -196,6 +196,69 @@ TEST_F(RunConfigTest, OverrunPolicyStopAfterNeedsN) {
   EXPECT_EQ(c.stop_after_n, 3);
 }
 
+TEST_F(RunConfigTest, PacingAndCpuLatency) {
+  RunConfig d = load_run_config(config());
+  EXPECT_EQ(d.pacing, executive::Pacing::sleep);
+  EXPECT_EQ(d.cpu_latency_us, 0);
+  EXPECT_DOUBLE_EQ(d.spin_margin_us, kDefaultSpinMarginUs);
+  RunConfig c = load_run_config(config("  pacing: hybrid\n  spin_margin_us: 80\n  cpu_latency_us: -1\n"));
+  EXPECT_EQ(c.pacing, executive::Pacing::hybrid);
+  EXPECT_DOUBLE_EQ(c.spin_margin_us, 80.0);
+  EXPECT_EQ(c.cpu_latency_us, -1);
+  EXPECT_EQ(load_run_config(config("  pacing: spin\n")).pacing, executive::Pacing::spin);
+  std::string msg = error_of(config("  pacing: busy\n"));
+  EXPECT_NE(msg.find("'executive.pacing'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("hybrid"), std::string::npos) << msg;
+  msg = error_of(config("  cpu_latency_us: -2\n"));
+  EXPECT_NE(msg.find("'executive.cpu_latency_us'"), std::string::npos) << msg;
+  msg = error_of(config("  spin_margin_us: -5\n"));
+  EXPECT_NE(msg.find("'executive.spin_margin_us'"), std::string::npos) << msg;
+}
+
+// Paths written in a config are the config's; the default output folder is
+// the working folder's, as is --out.
+TEST_F(RunConfigTest, OutputDirInTheFileIsRelativeToIt) {
+  const std::string path = config();
+  EXPECT_EQ(load_run_config(path).output_dir, "runs/run");
+  const std::string text = [&] {
+    std::ifstream f(path);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
+  write("run.yaml", "run:\n  output_dir: out/here\n" + text.substr(text.find("model:")));
+  EXPECT_EQ(load_run_config(path).output_dir, (dir_ / "out/here").lexically_normal().string());
+  Overrides ov;
+  ov.output_dir = "elsewhere";
+  EXPECT_EQ(load_run_config(path, ov).output_dir, "elsewhere");
+}
+
+// --set reaches every kind of key the README lists, checked as if in the file.
+TEST_F(RunConfigTest, SetReachesEveryKindOfKey) {
+  Overrides ov;
+  ov.settings = {"executive.coupling=strict",          // plain
+                 "partitions.lag2.method=euler",       // per partition
+                 "inputs.lag1.u=2.5",                  // an input: its name has a dot
+                 "logging.every.HILSIM_SIGNALS_lag1=10",  // a logging channel
+                 "executive.workers=[{cpu: -1, partitions: [lag1, lag2]}]"};  // a YAML value
+  RunConfig c = load_run_config(config(), ov);
+  EXPECT_EQ(c.coupling, executive::Coupling::strict);
+  EXPECT_EQ(c.partitions[1].solver.method, "euler");
+  ASSERT_EQ(c.inputs.size(), 1u);
+  EXPECT_EQ(c.inputs[0].name, "lag1.u");
+  EXPECT_DOUBLE_EQ(c.inputs[0].value, 2.5);
+  ASSERT_EQ(c.log_channel_every.size(), 1u);
+  EXPECT_EQ(c.log_channel_every[0].channel, "HILSIM_SIGNALS_lag1");
+  EXPECT_EQ(c.log_channel_every[0].every_n_steps, 10);
+  EXPECT_EQ(c.workers.size(), 1u);
+  // A name that is not an input is named whole.
+  ov.settings = {"inputs.lag3.u=1"};
+  try {
+    load_run_config(config(), ov);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'inputs.lag3.u': unknown key"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(RunConfigTest, CanSettings) {
   std::string msg = error_of(config("", "can:\n  enabled: true\n"));
   EXPECT_NE(msg.find("'can.bindings': missing"), std::string::npos) << msg;

@@ -3,7 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <set>
+#include <thread>
+#include <unistd.h>
 
 #include "test_systems.hpp"
 #include "two_lags_exact.hpp"
@@ -101,6 +106,172 @@ TEST(Executive, StopFlagEndsTheRunEarly) {
   EXPECT_EQ(r.steps_done, 0);
 }
 
+// A signal lands while one worker is a step ahead of the other: the run
+// must still end after the same step on every worker, so that every
+// partition's figures count exactly the steps done (seen broken: 1483
+// turnarounds for 1482 steps). The probe makes that moment happen: worker 1
+// raises the stop once worker 0 has already stepped the next step.
+class StopWhileAhead final : public StepProbe {
+ public:
+  StopWhileAhead(std::atomic<bool>& stop, std::int64_t at) : stop_(stop), at_(at) {}
+  void on_partitions_stepped(std::size_t w, std::int64_t k, const CoupledSystem&) override {
+    if (w == 0) ahead_.store(k);
+    if (w != 1 || k != at_) return;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (ahead_.load() < k + 1 && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
+    stop_.store(true);
+  }
+  void on_step_timed(std::size_t, std::int64_t, const StepRecord&) override {}
+  std::atomic<std::int64_t> ahead_{-1};
+
+ private:
+  std::atomic<bool>& stop_;
+  std::int64_t at_;
+};
+
+TEST(Executive, AStopEndsEveryWorkerAfterTheSameStep) {
+  for (std::int64_t at : {0, 1, 7, 100}) {
+    std::atomic<bool> stop{false};
+    auto sys = two_lags(1e-3);
+    StopWhileAhead probe(stop, at);
+    ExecutiveSettings s = settings(Mode::afap, 10'000, {{0}, {1}});
+    s.probe = &probe;
+    RunResult r = Executive(sys, s).run(stop);
+    ASSERT_EQ(r.end, RunResult::End::stopped);
+    ASSERT_GE(probe.ahead_.load(), at + 1);  // the situation happened
+    EXPECT_LT(r.steps_done, 10'000);
+    for (std::size_t i = 0; i < 2; ++i)
+      EXPECT_EQ(r.partition_execution[i].count(), static_cast<std::uint64_t>(r.steps_done)) << "stop at " << at;
+    for (const auto& w : r.workers) EXPECT_EQ(w.execution.count(), static_cast<std::uint64_t>(r.steps_done));
+  }
+}
+
+// Every pacing waits for the same releases: same outputs, one wake-up per
+// step, and polling never wakes before its release.
+TEST(Executive, EveryPacingKeepsTheReleasesAndTheOutputs) {
+  const std::int64_t steps = 100;
+  auto run_with = [&](Pacing pacing, std::int64_t margin_ns) {
+    std::atomic<bool> stop{false};
+    auto sys = two_lags(1e-3);
+    Recorder rec(steps);
+    ExecutiveSettings s = settings(Mode::realtime, steps, {{0, 1}});
+    s.pacing = pacing;
+    s.spin_margin_ns = margin_ns;
+    RunResult r = Executive(sys, s, {&rec}).run(stop);
+    EXPECT_EQ(r.end, RunResult::End::completed);
+    EXPECT_EQ(r.workers[0].wake_latency.count(), static_cast<std::uint64_t>(steps));
+    EXPECT_GE(r.workers[0].wake_latency.min_ns(), 0) << to_string(pacing);
+    EXPECT_GE(r.wall_time_s, 0.1);
+    return rec.values;
+  };
+  const auto slept = run_with(Pacing::sleep, 0);
+  EXPECT_EQ(run_with(Pacing::spin, 0), slept);
+  EXPECT_EQ(run_with(Pacing::hybrid, 200'000), slept);
+  EXPECT_EQ(run_with(Pacing::hybrid, 5'000'000), slept);  // margin beyond the period: polls throughout
+}
+
+MachineContext machine(long rt_runtime_us, long rt_period_us = 1'000'000) {
+  MachineContext m;
+  m.rt_runtime_us = rt_runtime_us;
+  m.rt_period_us = rt_period_us;
+  return m;
+}
+
+ExecutiveSettings polling(Pacing pacing, std::vector<int> cpus, int priority = 80, std::int64_t steps = 20'000) {
+  ExecutiveSettings s;
+  s.steps = steps;
+  s.pacing = pacing;
+  s.spin_margin_ns = 100'000;
+  for (std::size_t w = 0; w < cpus.size(); ++w) s.workers.push_back({{cpus[w], priority, false}, {w}});
+  return s;
+}
+
+bool any_mentions(const std::vector<std::string>& warnings, const std::string& text) {
+  for (const auto& w : warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(PacingHazards, APollingWorkerOnEveryCpuIsNamedWithTheRemedy) {
+  // 1 ms period, 20 s: spin on both CPUs of a 2-CPU machine, no throttling.
+  auto w = pacing_hazards(polling(Pacing::spin, {0, 1}), 1'000'000, machine(-1), 2);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("every CPU this process may use (2)"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("executive.workers"), std::string::npos) << w[0];
+  // One CPU left free: nothing to say. Unpinned workers count as a CPU each.
+  EXPECT_TRUE(pacing_hazards(polling(Pacing::spin, {1}), 1'000'000, machine(-1), 2).empty());
+  EXPECT_FALSE(pacing_hazards(polling(Pacing::spin, {-1, -1}), 1'000'000, machine(-1), 2).empty());
+  // Sleeping, SCHED_OTHER or as fast as possible: nothing polls at FIFO priority.
+  EXPECT_TRUE(pacing_hazards(polling(Pacing::sleep, {0, 1}), 1'000'000, machine(950'000), 2).empty());
+  EXPECT_TRUE(pacing_hazards(polling(Pacing::spin, {0, 1}, 0), 1'000'000, machine(950'000), 2).empty());
+  ExecutiveSettings afap = polling(Pacing::spin, {0, 1});
+  afap.mode = Mode::afap;
+  EXPECT_TRUE(pacing_hazards(afap, 1'000'000, machine(950'000), 2).empty());
+}
+
+TEST(PacingHazards, ThrottlingThatWouldStopAPollingWorkerIsNamed) {
+  // Spin for 20 s under the stock 950 ms per 1 s budget.
+  auto w = pacing_hazards(polling(Pacing::spin, {1}), 1'000'000, machine(950'000), 2);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("sched_rt_runtime_us = 950000 of 1000000"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("for 50 ms of every 1000 ms"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("sysctl -w kernel.sched_rt_runtime_us=-1"), std::string::npos) << w[0];
+  // Hybrid with a margin as long as the period polls throughout; a short one does not.
+  EXPECT_TRUE(any_mentions(pacing_hazards(polling(Pacing::hybrid, {1}), 50'000, machine(950'000), 2), "throttling"));
+  EXPECT_TRUE(pacing_hazards(polling(Pacing::hybrid, {1}), 1'000'000, machine(950'000), 2).empty());
+  // A run shorter than the budget is never throttled; nor is one with throttling off.
+  EXPECT_TRUE(pacing_hazards(polling(Pacing::spin, {1}, 80, 500), 1'000'000, machine(950'000), 2).empty());
+  EXPECT_TRUE(pacing_hazards(polling(Pacing::spin, {1}), 1'000'000, machine(-1), 2).empty());
+}
+
+TEST(CpuLatencyRequest, WritesTheValueAndHoldsItUntilDestroyed) {
+  // A regular file stands in for the device: what is written is what the
+  // kernel would read, and a descriptor held open is visible in /proc.
+  const std::string path = (std::filesystem::temp_directory_path() / ("hilsim_qos_" + std::to_string(getpid()))).string();
+  std::ofstream(path).close();
+  auto fds_on = [&] {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+      std::error_code ec;
+      if (std::filesystem::read_symlink(e.path(), ec) == path) ++n;
+    }
+    return n;
+  };
+  {
+    CpuLatencyRequest req(7, path);
+    EXPECT_TRUE(req.obtained().held);
+    EXPECT_EQ(req.obtained().requested_us, 7);
+    EXPECT_TRUE(req.obtained().warning.empty());
+    EXPECT_EQ(fds_on(), 1);
+    std::ifstream f(path, std::ios::binary);
+    std::int32_t v = -1;
+    ASSERT_TRUE(f.read(reinterpret_cast<char*>(&v), sizeof v));
+    EXPECT_EQ(v, 7);
+  }
+  EXPECT_EQ(fds_on(), 0);  // released with the object
+  std::filesystem::remove(path);
+}
+
+TEST(CpuLatencyRequest, RefusalIsAWarningThatNamesTheDeviceAndTheWayOut) {
+  CpuLatencyRequest req(0, "/nonexistent/cpu_dma_latency");
+  EXPECT_FALSE(req.obtained().held);
+  EXPECT_NE(req.obtained().warning.find("/nonexistent/cpu_dma_latency"), std::string::npos) << req.obtained().warning;
+  EXPECT_NE(req.obtained().warning.find("executive.cpu_latency_us: -1"), std::string::npos) << req.obtained().warning;
+  CpuLatencyRequest none(-1, "/nonexistent/cpu_dma_latency");
+  EXPECT_FALSE(none.obtained().held);
+  EXPECT_TRUE(none.obtained().warning.empty());
+}
+
+TEST(Executive, AsFastAsPossibleMakesNoLatencyRequest) {
+  std::atomic<bool> stop{false};
+  auto sys = two_lags(1e-3);
+  ExecutiveSettings s = settings(Mode::afap, 10);
+  s.cpu_latency_us = 0;
+  RunResult r = Executive(sys, s).run(stop);
+  EXPECT_EQ(r.cpu_latency.requested_us, -1);
+  EXPECT_FALSE(r.cpu_latency.held);
+}
+
 TEST(Executive, RejectsAPartitionInTwoWorkersOrNone) {
   auto sys = two_lags(1e-3);
   EXPECT_THROW(Executive(sys, settings(Mode::afap, 10, {{0, 1}, {1}})), std::invalid_argument);
@@ -174,6 +345,18 @@ TEST(Executive, StopAfterPolicyEndsTheRunAndSaysWhy) {
   EXPECT_EQ(r.steps_done, 7);  // steps 0..6 done, the run ended after step 6
   EXPECT_NE(r.end_reason.find("2 consecutive overruns"), std::string::npos) << r.end_reason;
   EXPECT_NE(r.end_reason.find("step 6"), std::string::npos) << r.end_reason;
+}
+
+// The first steps of a run are warm-up, not steady state: stop_after does
+// not judge them until a step meets its deadline (overruns still counted),
+// nor beyond 100 ms of the run.
+TEST(Executive, StopAfterPolicyDoesNotJudgeWarmUp) {
+  RunResult r = run_spinner({0, 1, 2}, OverrunPolicy::stop_after, 2);
+  EXPECT_EQ(r.end, RunResult::End::completed) << r.end_reason;
+  EXPECT_EQ(r.workers[0].overruns, 4u);  // steps 0-2 and step 3, which started 10 ms late
+  r = run_spinner({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, OverrunPolicy::stop_after, 2);
+  EXPECT_EQ(r.end, RunResult::End::overrun_limit);
+  EXPECT_EQ(r.steps_done, 6);  // step 5 is released at 100 ms: judged, six in a row
 }
 
 // A partition whose solution escapes to infinity at t = 1 s, beside a

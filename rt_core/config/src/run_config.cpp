@@ -138,7 +138,11 @@ YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settin
     }
     YAML::Node node = root;
     std::size_t from = 0;
-    for (std::size_t dot; (dot = key.find('.', from)) != std::string::npos; from = dot + 1) {
+    // An input's name has a dot of its own (inputs.lag1.u): after inputs.
+    // the rest of the key is one name.
+    const auto last = key.rfind("inputs.", 0) == 0 ? std::string("inputs.").size() - 1 : std::string::npos;
+    for (std::size_t dot; (dot = key.find('.', from)) != std::string::npos && (last == std::string::npos || dot <= last);
+         from = dot + 1) {
       const std::string part = key.substr(from, dot - from);
       if (!node[part] || !node[part].IsMap()) node[part] = YAML::Node(YAML::NodeType::Map);
       node.reset(node[part]);  // rebind, not assign (yaml-cpp)
@@ -161,7 +165,11 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   c.mode = ov.mode ? *ov.mode : (mode == "afap" ? executive::Mode::afap : executive::Mode::realtime);
   c.realtime_factor = run.number("realtime_factor", 1.0, 1e-3, 1e3);
   if (ov.realtime_factor) c.realtime_factor = *ov.realtime_factor;
-  c.output_dir = run.string("output_dir", "runs/" + fs::path(path).stem().string());
+  // Written in the file, a path is the file's (like every path in it); the
+  // default and --out are the working folder's.
+  const std::string out_rel = run.string("output_dir", "");
+  c.output_dir = out_rel.empty() ? "runs/" + fs::path(path).stem().string()
+                                 : (fs::path(path).parent_path() / out_rel).lexically_normal().string();
   if (ov.output_dir) c.output_dir = *ov.output_dir;
   run.finish();
 
@@ -182,6 +190,13 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
                    : executive::Coupling::relaxed;
   c.priority = static_cast<int>(ex.integer("priority", 80, 0, 99));
   c.lock_memory = ex.boolean("lock_memory", true);
+  const std::string pacing = ex.choice("pacing", "sleep", {"sleep", "spin", "hybrid"});
+  c.pacing = pacing == "spin" ? executive::Pacing::spin
+             : pacing == "hybrid" ? executive::Pacing::hybrid
+                                  : executive::Pacing::sleep;
+  c.spin_margin_us = ex.number("spin_margin_us", kDefaultSpinMarginUs, 0.0, 1e6);
+  // The kernel's limit for a PM QoS CPU latency request is an s32 of us.
+  c.cpu_latency_us = static_cast<int>(ex.integer("cpu_latency_us", 0, -1, 2'000'000'000));
   const std::string policy = ex.choice("overrun_policy", "continue", {"continue", "skip", "stop_after"});
   c.overrun_policy = policy == "skip"         ? executive::OverrunPolicy::skip
                      : policy == "stop_after" ? executive::OverrunPolicy::stop_after

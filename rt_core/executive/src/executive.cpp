@@ -14,6 +14,11 @@ namespace hilsim::executive {
 namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
+constexpr std::int64_t kStartLeadNs = 5'000'000;
+// The stop_after policy does not judge warm-up (cold caches, first page
+// touches): a worker's steps before its first one on time, within this
+// much of the run's start. Its overruns are still counted.
+constexpr std::int64_t kWarmUpNs = 100'000'000;
 
 std::int64_t now_ns() {
   timespec ts{};
@@ -25,6 +30,16 @@ void sleep_until_ns(std::int64_t t_ns) {
   timespec ts{static_cast<time_t>(t_ns / kNsPerS), static_cast<long>(t_ns % kNsPerS)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
+}
+
+// Tells the CPU this is a polling loop (less power, no memory-order stall
+// on exit, and the SMT sibling gets the pipeline).
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
 }
 
 float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) / 1e3); }
@@ -40,6 +55,54 @@ const char* to_string(OverrunPolicy policy) {
     case OverrunPolicy::stop_after: return "stop_after";
   }
   return "?";
+}
+
+const char* to_string(Pacing pacing) {
+  switch (pacing) {
+    case Pacing::sleep: return "sleep";
+    case Pacing::spin: return "spin";
+    case Pacing::hybrid: return "hybrid";
+  }
+  return "?";
+}
+
+std::vector<std::string> pacing_hazards(const ExecutiveSettings& s, std::int64_t period_ns,
+                                        const MachineContext& machine, int usable_cpus) {
+  std::vector<std::string> out;
+  if (s.mode != Mode::realtime || s.pacing == Pacing::sleep) return out;
+  // A worker polls for the whole period (spin), or for its margin (hybrid:
+  // all of it when the margin is not shorter than the period).
+  const bool polls_all_period = s.pacing == Pacing::spin || s.spin_margin_ns >= period_ns;
+  std::vector<int> pinned;
+  int fifo_pollers = 0, unpinned = 0;
+  for (const auto& w : s.workers) {
+    if (w.rt.priority <= 0) continue;
+    ++fifo_pollers;
+    if (w.rt.core < 0) ++unpinned;
+    else if (std::find(pinned.begin(), pinned.end(), w.rt.core) == pinned.end()) pinned.push_back(w.rt.core);
+  }
+  if (fifo_pollers == 0) return out;
+  const std::string what = std::string("executive.pacing: ") + to_string(s.pacing);
+  if (polls_all_period && static_cast<int>(pinned.size()) + unpinned >= usable_cpus)
+    out.push_back(what + " puts a polling SCHED_FIFO worker on every CPU this process may use (" +
+                  std::to_string(usable_cpus) + "): the rest of the system (the logger, the CAN I/O thread, "
+                  "the kernel's own threads) runs only when real-time throttling stops a worker. Leave one CPU "
+                  "without a worker (executive.workers), or use executive.pacing: sleep");
+  if (machine.rt_runtime_us >= 0 && machine.rt_period_us > 0 && machine.rt_runtime_us < machine.rt_period_us) {
+    const double duty = polls_all_period ? 1.0 : static_cast<double>(s.spin_margin_ns) / static_cast<double>(period_ns);
+    const double budget = static_cast<double>(machine.rt_runtime_us) / static_cast<double>(machine.rt_period_us);
+    const double wall_s = static_cast<double>(s.steps) * static_cast<double>(period_ns) / 1e9;
+    if (duty >= budget && wall_s * 1e6 > static_cast<double>(machine.rt_runtime_us)) {
+      std::ostringstream msg;
+      msg << what << ": real-time throttling (kernel.sched_rt_runtime_us = " << machine.rt_runtime_us << " of "
+          << machine.rt_period_us << ") will stop each polling worker for "
+          << (machine.rt_period_us - machine.rt_runtime_us) / 1000 << " ms of every " << machine.rt_period_us / 1000
+          << " ms: run `sysctl -w kernel.sched_rt_runtime_us=-1` for the run (and keep one CPU without a worker), "
+             "or use executive.pacing: sleep";
+      out.push_back(msg.str());
+    }
+  }
+  return out;
 }
 
 WorkerSetup one_worker_for_all(std::size_t num_partitions, RtRequest rt) {
@@ -62,7 +125,10 @@ Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vec
       throw std::invalid_argument("partition '" + system_.partition_name(i) + "' is in " +
                                   std::to_string(seen[i]) + " workers, expected exactly one");
   period_ns_ = std::llround(system_.communication_step_s() * kNsPerS / settings_.realtime_factor);
+  warnings_ = pacing_hazards(settings_, period_ns_, read_machine_context(), usable_cpu_count());
   overruns_live_ = std::vector<std::atomic<std::uint64_t>>(settings_.workers.size());
+  started_ = std::vector<std::atomic<std::int64_t>>(settings_.workers.size());
+  for (auto& s : started_) s.store(-1);
 }
 
 std::uint64_t Executive::overruns() const {
@@ -77,11 +143,52 @@ void Executive::end_run(RunResult& r, RunResult::End end, std::string reason) {
     r.end = end;
     r.end_reason = std::move(reason);
   }
-  abort_.store(true);
+  if (end != RunResult::End::stopped) abort_.store(true);
+}
+
+bool Executive::stops_before(std::size_t w, std::int64_t k, const std::atomic<bool>& stop, RunResult& r) {
+  // A stop ends every worker before the same step, so that each partition's
+  // figures count the same steps (a worker may be a step ahead of another
+  // when the signal lands). Each worker announces the step it is about to
+  // run; the first to see the signal sets stopping_ and then stops before
+  // its own step or after every step another worker announced, whichever
+  // is later. A worker that announces after that sees stopping_ (all
+  // sequentially consistent) and waits for the verdict, which comes without
+  // waiting on anyone. Workers run every step before it: they depend only
+  // on each other's earlier steps.
+  started_[w].store(k);
+  if (stop.load(std::memory_order_relaxed)) {
+    bool expected = false;
+    if (stopping_.compare_exchange_strong(expected, true)) {
+      std::int64_t at = k;
+      for (std::size_t v = 0; v < started_.size(); ++v)
+        if (v != w) at = std::max(at, started_[v].load() + 1);
+      stop_at_.store(at);
+      end_run(r, RunResult::End::stopped, "stopped by signal");
+    }
+  }
+  if (!stopping_.load()) return false;
+  std::int64_t at;
+  while ((at = stop_at_.load()) == INT64_MAX) cpu_relax();
+  return k >= at;
+}
+
+void Executive::wait_for_release(std::int64_t release_ns) const {
+  switch (settings_.pacing) {
+    case Pacing::sleep: sleep_until_ns(release_ns); return;
+    case Pacing::hybrid: sleep_until_ns(release_ns - settings_.spin_margin_ns); [[fallthrough]];
+    case Pacing::spin:
+      while (now_ns() < release_ns) cpu_relax();
+      return;
+  }
 }
 
 RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void(const Progress&)>& progress) {
   RunResult result;
+  // Held from before the workers start until the last one has finished.
+  const CpuLatencyRequest latency(settings_.mode == Mode::realtime ? settings_.cpu_latency_us : -1);
+  result.cpu_latency = latency.obtained();
+  result.warnings = warnings_;
   result.partition_execution.resize(system_.num_partitions());
   result.partition_turnaround.resize(system_.num_partitions());
   result.workers.resize(settings_.workers.size());
@@ -103,10 +210,12 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
       done_cv_.notify_all();
     });
 
-  // Start all workers together, one period after the last finished its
-  // set-up, so that set-up costs do not land in step 0.
+  // Start all workers together once the last has finished its set-up, far
+  // enough ahead (at least kStartLeadNs) that every worker is woken from the
+  // start handshake and waiting for release 0 when it comes: with a release
+  // one short period ahead, the first steps woke 300-500 us late.
   while (ready_.load() < threads.size()) std::this_thread::sleep_for(std::chrono::microseconds(100));
-  const std::int64_t t0 = now_ns() + (settings_.mode == Mode::realtime ? period_ns_ : 0);
+  const std::int64_t t0 = now_ns() + (settings_.mode == Mode::realtime ? std::max(period_ns_, kStartLeadNs) : 0);
   t0_ns_.store(t0, std::memory_order_release);
   t0_ns_.notify_all();
 
@@ -148,21 +257,18 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
 
   const bool realtime = settings_.mode == Mode::realtime;
   std::uint64_t overrun_run = 0;
+  bool warmed_up = false;  // met a deadline: from then on stop_after judges
   std::int64_t worst_turnaround = -1;
   std::int64_t release_offset = 0;  // releases skipped so far (skip policy)
   StepProbe* const probe = settings_.probe;
   std::vector<std::int64_t> partition_ns(setup.partitions.size());  // this step's, for the probe
 
   for (std::int64_t k = 0; k < settings_.steps; ++k) {
-    if (abort_.load(std::memory_order_relaxed)) break;
-    if (stop.load(std::memory_order_relaxed)) {
-      end_run(r, RunResult::End::stopped, "stopped by signal");
-      break;
-    }
+    if (abort_.load(std::memory_order_relaxed) || stops_before(w, k, stop, r)) break;
     std::int64_t release = t0 + (k + release_offset) * period_ns_;
     std::int64_t wake;
     if (realtime) {
-      sleep_until_ns(release);
+      wait_for_release(release);
       wake = now_ns();
     } else {
       wake = release = now_ns();
@@ -207,6 +313,7 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
     if (probe) probe->on_step_timed(w, k, {wake - release, end - wake, end - release, overrun, partition_ns});
     if (!overrun) {
       overrun_run = 0;
+      warmed_up = true;
       continue;
     }
     ++me.overruns;
@@ -220,7 +327,8 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
         release_offset += missed;
         me.skipped_releases += static_cast<std::uint64_t>(missed);
       }
-    } else if (settings_.overrun_policy == OverrunPolicy::stop_after && overrun_run >= settings_.stop_after_n) {
+    } else if (settings_.overrun_policy == OverrunPolicy::stop_after && overrun_run >= settings_.stop_after_n &&
+               (warmed_up || release - t0 >= kWarmUpNs)) {
       end_run(r, RunResult::End::overrun_limit,
               std::to_string(overrun_run) + " consecutive overruns on worker " + std::to_string(w) +
                   " (limit " + std::to_string(settings_.stop_after_n) + ") ending at step " + std::to_string(k));
@@ -229,7 +337,7 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
   }
   // The last step's result is due at the end of its period: a real-time run
   // lasts as long as it simulates (plus any releases it skipped).
-  if (realtime && !abort_.load()) sleep_until_ns(t0 + (settings_.steps + release_offset) * period_ns_);
+  if (realtime && !abort_.load() && !stopping_.load()) sleep_until_ns(t0 + (settings_.steps + release_offset) * period_ns_);
 }
 
 }  // namespace hilsim::executive

@@ -1,12 +1,15 @@
 #include "hilsim/executive/rt_thread.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/prctl.h>
 #include <sys/mman.h>
 #include <sys/utsname.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -69,6 +72,9 @@ RtObtained make_current_thread_realtime(const RtRequest& req, std::size_t stack_
                              "): page faults may delay steps");
     }
   }
+  // A SCHED_OTHER sleep may otherwise end up to the slack (50 us) late;
+  // the kernel gives SCHED_FIFO sleeps none.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   prefault_stack(stack_bytes);
   return got;
 }
@@ -99,6 +105,36 @@ int usable_cpu_count() {
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) != 0) return 1;
   return CPU_COUNT(&set);
+}
+
+CpuLatencyRequest::CpuLatencyRequest(int max_latency_us, const std::string& device) {
+  obtained_.requested_us = max_latency_us;
+  if (max_latency_us < 0) return;
+  fd_ = open(device.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd_ < 0) {
+    const int err = errno;
+    obtained_.warning = "CPU latency request of " + std::to_string(max_latency_us) + " us refused (" +
+                        errno_text(("open " + device).c_str(), err) + "): idle states may add their exit latency "
+                        "to every wake-up; " + (err == EACCES || err == EPERM
+                                                     ? "run as root or give this user write access to " + device
+                                                     : std::string("this kernel offers no PM QoS device")) +
+                        ", or set executive.cpu_latency_us: -1 to run without it";
+    return;
+  }
+  // The kernel takes a binary s32 (or its text); the request lasts while fd_ is open.
+  const std::int32_t value = max_latency_us;
+  if (write(fd_, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    obtained_.warning = "CPU latency request of " + std::to_string(max_latency_us) + " us refused (" +
+                        errno_text(("write " + device).c_str(), errno) + ")";
+    close(fd_);
+    fd_ = -1;
+    return;
+  }
+  obtained_.held = true;
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() {
+  if (fd_ >= 0) close(fd_);
 }
 
 }  // namespace hilsim::executive

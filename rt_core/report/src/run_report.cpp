@@ -48,6 +48,17 @@ const char* end_name(executive::RunResult::End e) {
   return "?";
 }
 
+// How the summary says it.
+const char* end_text(executive::RunResult::End e) {
+  switch (e) {
+    case executive::RunResult::End::completed: return "Run completed";
+    case executive::RunResult::End::stopped: return "Run stopped";
+    case executive::RunResult::End::overrun_limit: return "Run stopped at the overrun limit";
+    case executive::RunResult::End::solver_failed: return "Run failed";
+  }
+  return "?";
+}
+
 // The step whose outputs are the latest complete ones.
 std::int64_t last_step(const RunRecord& r) { return r.result.steps_done - 1; }
 
@@ -238,6 +249,12 @@ json to_json(const RunRecord& r) {
       {"sim_time_s", res.sim_time_s},
       {"wall_time_s", res.wall_time_s},
       {"overrun_policy", executive::to_string(c.overrun_policy)},
+      {"pacing", {{"mode", executive::to_string(c.pacing)}, {"spin_margin_us", c.spin_margin_us}}},
+      {"cpu_latency",
+       {{"requested_us", res.cpu_latency.requested_us},
+        {"held", res.cpu_latency.held},
+        {"warning", res.cpu_latency.warning}}},
+      {"warnings", res.warnings},
       {"workers", workers},
       {"partitions", parts},
       {"machine",
@@ -247,7 +264,8 @@ json to_json(const RunRecord& r) {
         {"isolated_cpus", r.machine.isolated_cpus},
         {"sched_rt_runtime_us", r.machine.rt_runtime_us},
         {"sched_rt_period_us", r.machine.rt_period_us},
-        {"preempt_rt", r.machine.preempt_rt}}},
+        {"preempt_rt", r.machine.preempt_rt},
+        {"host_check", host::to_json(r.host)}}},
   };
   if (r.can) j["can"] = can_json(*r.can);
   if (r.logging) j["logging"] = logging_json(*r.logging);
@@ -257,10 +275,21 @@ json to_json(const RunRecord& r) {
 void print_summary(std::ostream& out, const RunRecord& r) {
   const auto& res = r.result;
   const bool realtime = r.config.mode == executive::Mode::realtime;
-  out << "Run " << end_name(res.end) << (res.end_reason.empty() ? "" : ": " + res.end_reason) << "\n";
+  out << end_text(res.end) << (res.end_reason.empty() ? "" : ": " + res.end_reason) << "\n";
   out << std::fixed << std::setprecision(3) << "  " << res.steps_done << " steps, " << res.sim_time_s
       << " s simulated in " << res.wall_time_s << " s wall (";
   out << (res.wall_time_s > 0 ? res.sim_time_s / res.wall_time_s : 0.0) << "x real time)\n";
+  if (realtime) {
+    out << "  pacing " << executive::to_string(r.config.pacing);
+    if (r.config.pacing == executive::Pacing::hybrid)
+      out << " (polling from " << std::setprecision(1) << r.config.spin_margin_us << " us before each release)";
+    out << "; CPU latency request: ";
+    if (res.cpu_latency.held) out << res.cpu_latency.requested_us << " us, held for the run\n";
+    else if (res.cpu_latency.requested_us < 0) out << "none (executive.cpu_latency_us: -1)\n";
+    else out << "refused\n";
+    if (!res.cpu_latency.warning.empty()) out << "  warning: " << res.cpu_latency.warning << "\n";
+    for (const auto& warn : res.warnings) out << "  warning: " << warn << "\n";
+  }
   if (res.steps_done > 0) {
     out << "Outputs at t = " << static_cast<double>(last_step(r)) * r.config.communication_step_s << " s:\n";
     for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
@@ -312,6 +341,18 @@ void print_summary(std::ostream& out, const RunRecord& r) {
       out << "  as fast as possible: no deadlines\n";
     }
     for (const auto& warn : wr.rt.warnings) out << "  warning: " << warn << "\n";
+  }
+  if (realtime && !r.host.empty()) {
+    std::size_t warn = 0, fail = 0;
+    for (const auto& f : r.host) (f.status == host::Status::fail ? fail : warn) += f.status != host::Status::ok;
+    out << "Host (before the run): " << r.host.size() - warn - fail << " OK, " << warn << " WARN, " << fail << " FAIL";
+    if (warn + fail) {
+      out << ":";
+      for (const auto& f : r.host)
+        if (f.status != host::Status::ok) out << " " << f.item << " (" << host::to_string(f.status) << ");";
+      out << " `hilsim check-host` explains each and what fixes it";
+    }
+    out << "\n";
   }
   if (r.can) print_can(out, *r.can);
   if (r.logging) print_logging(out, *r.logging);

@@ -21,6 +21,13 @@ struct ChannelEvery {
   std::string where;  // "file:line:col" of the key, for the logger's errors
 };
 
+// executive.spin_margin_us's default: above the wake latency that sleeping
+// to a release reaches with the CPU latency request held on the development
+// VM (p99.9 under 100 us there, bench/results.md), so that hybrid pacing
+// wakes in time on such a host; measure a bench host's with
+// bench/wake_latency_vs_cyclictest.py.
+inline constexpr double kDefaultSpinMarginUs = 150.0;
+
 struct RunConfig {
   std::string file;  // the run config's path
 
@@ -42,6 +49,9 @@ struct RunConfig {
   bool lock_memory = true;
   executive::OverrunPolicy overrun_policy = executive::OverrunPolicy::continue_late;
   long stop_after_n = 0;
+  executive::Pacing pacing = executive::Pacing::sleep;
+  double spin_margin_us = kDefaultSpinMarginUs;
+  int cpu_latency_us = 0;  // -1: no PM QoS request
   // executive.workers, resolved to partition indices in run order
   std::vector<executive::WorkerSetup> workers;
 

@@ -1,6 +1,7 @@
 // The execution: paces a CoupledSystem against CLOCK_MONOTONIC on one
 // pinned worker thread per core in use. Release k of every worker is due at
-// t0 + k*T/factor; a worker sleeps to it with clock_nanosleep(TIMER_ABSTIME),
+// t0 + k*T/factor; a worker waits for it (sleeping with
+// clock_nanosleep(TIMER_ABSTIME), polling the clock, or both: Pacing),
 // steps its partitions in order, and records wake latency, execution time,
 // turnaround and overrun. Worker 0 also notifies the observers once all
 // partitions have published step k; a StepProbe (the logger) sees every
@@ -37,6 +38,16 @@ enum class OverrunPolicy {
 // The name used in configs and reports: "continue", "skip", "stop_after".
 const char* to_string(OverrunPolicy policy);
 
+// How a worker waits for its next release.
+enum class Pacing {
+  sleep,   // clock_nanosleep to the release: the CPU is free between steps
+  spin,    // poll the clock: wakes within the clock's resolution, holds the CPU
+  hybrid,  // sleep until spin_margin before the release, then poll
+};
+
+// The name used in configs and reports: "sleep", "spin", "hybrid".
+const char* to_string(Pacing pacing);
+
 struct WorkerSetup {
   RtRequest rt;                        // CPU, priority, memory lock
   std::vector<std::size_t> partitions; // indices into the CoupledSystem, in run order
@@ -54,6 +65,11 @@ struct ExecutiveSettings {
   std::vector<WorkerSetup> workers;  // empty: one_worker_for_all, unpinned, SCHED_OTHER
   OverrunPolicy overrun_policy = OverrunPolicy::continue_late;
   std::uint64_t stop_after_n = 0;
+  Pacing pacing = Pacing::sleep;
+  std::int64_t spin_margin_ns = 0;   // hybrid: how long before a release the polling starts
+  // PM QoS CPU latency held for a real-time run (/dev/cpu_dma_latency), us;
+  // -1 leaves the machine's idle states alone.
+  int cpu_latency_us = -1;
   bool record_step_timing = true;    // keep each step's figures for plots
   StepProbe* probe = nullptr;    // not owned; sees every step of every worker
 };
@@ -103,6 +119,8 @@ struct WorkerResult {
 };
 
 struct RunResult {
+  CpuLatencyObtained cpu_latency;
+  std::vector<std::string> warnings;  // pacing hazards (pacing_hazards), for the report
   std::int64_t steps_done = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -120,6 +138,14 @@ struct Progress {
   std::uint64_t overruns;
 };
 
+// What would stall the machine or the workers with these settings on this
+// machine, each with the change that avoids it: every usable CPU carrying a
+// polling SCHED_FIFO worker (nothing else could run), or real-time
+// throttling (sched_rt_runtime_us) stopping a polling worker for the rest
+// of each throttling period. Empty when nothing would.
+std::vector<std::string> pacing_hazards(const ExecutiveSettings& settings, std::int64_t period_ns,
+                                        const MachineContext& machine, int usable_cpus);
+
 class Executive {
  public:
   // Throws std::invalid_argument if a partition is in no worker or in two.
@@ -134,20 +160,32 @@ class Executive {
   // Overruns of all workers so far; any thread may ask during run().
   std::uint64_t overruns() const;
 
+  // pacing_hazards() of this run on this machine, known before it starts.
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
  private:
   void worker(std::size_t w, const std::atomic<bool>& stop, RunResult& result);
   void end_run(RunResult& r, RunResult::End end, std::string reason);
+  void wait_for_release(std::int64_t release_ns) const;
+  // Whether worker w, about to start step k, ends here because of `stop`.
+  bool stops_before(std::size_t w, std::int64_t k, const std::atomic<bool>& stop, RunResult& r);
 
   CoupledSystem& system_;
   ExecutiveSettings settings_;
   std::vector<Observer*> observers_;
   std::int64_t period_ns_ = 0;
+  std::vector<std::string> warnings_;
   // Set-up handshake: workers report ready, then all start from t0_ns_.
   std::atomic<std::size_t> ready_{0};
   std::atomic<std::int64_t> t0_ns_{0};
   std::atomic<bool> abort_{false};
   std::atomic<int> end_claimed_{0};
   std::atomic<std::int64_t> failed_step_{INT64_MAX};  // first step a solver failed
+  // The stop protocol (stops_before): the step each worker last started, and
+  // the first step no worker runs once a stop is claimed.
+  std::vector<std::atomic<std::int64_t>> started_;
+  std::atomic<bool> stopping_{false};
+  std::atomic<std::int64_t> stop_at_{INT64_MAX};
   std::vector<std::atomic<std::uint64_t>> overruns_live_;  // for progress
   // When the last worker finished (the run's wall time ends there, not when
   // the main thread notices), and a signal for the status loop.

@@ -42,4 +42,31 @@ MachineContext read_machine_context();
 // Number of CPUs this process may run on.
 int usable_cpu_count();
 
+// What a PM QoS CPU latency request obtained.
+struct CpuLatencyObtained {
+  int requested_us = -1;  // -1: none asked for
+  bool held = false;
+  std::string warning;    // why it was refused, and what to do
+};
+
+// Holds a PM QoS CPU latency request for as long as it lives: while the
+// file descriptor of /dev/cpu_dma_latency stays open with a value written,
+// the kernel keeps every CPU out of idle states whose exit latency exceeds
+// it (cyclictest does the same for its whole run). Refusal is not an
+// error: it is recorded in obtained().warning. The descriptor is
+// close-on-exec, so no process this one starts inherits the request.
+class CpuLatencyRequest {
+ public:
+  explicit CpuLatencyRequest(int max_latency_us, const std::string& device = "/dev/cpu_dma_latency");
+  ~CpuLatencyRequest();
+  CpuLatencyRequest(const CpuLatencyRequest&) = delete;
+  CpuLatencyRequest& operator=(const CpuLatencyRequest&) = delete;
+
+  const CpuLatencyObtained& obtained() const { return obtained_; }
+
+ private:
+  int fd_ = -1;
+  CpuLatencyObtained obtained_;
+};
+
 }  // namespace hilsim::executive

@@ -10,6 +10,7 @@
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
+#include "hilsim/host/host_check.hpp"
 #include "hilsim/logger/lcm_logger.hpp"
 
 namespace hilsim::report {
@@ -19,6 +20,7 @@ struct RunRecord {
   const executive::CoupledSystem& system;
   const executive::RunResult& result;
   executive::MachineContext machine;
+  std::vector<host::Finding> host;  // check_host() for the worker CPUs, taken before the run
   const can_bridge::CanStats* can = nullptr;  // when CAN was on
   const logger::LoggerStats* logging = nullptr;  // when logging was on
 };
