@@ -17,6 +17,7 @@
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/host/host_check.hpp"
 #include "hilsim/logger/lcm_logger.hpp"
+#include "hilsim/report/run_folder.hpp"
 #include "hilsim/report/run_report.hpp"
 #include "hilsim/report/trace_recorder.hpp"
 
@@ -39,11 +40,11 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
     return 2;
   }
 
-  std::error_code ec;
-  std::filesystem::create_directories(cfg.output_dir, ec);
-  if (ec || access(cfg.output_dir.c_str(), W_OK) != 0) {
-    std::cerr << "hilsim: cannot write the output folder '" << cfg.output_dir << "'"
-              << (ec ? ": " + ec.message() : std::string()) << " (set run.output_dir or --out)\n";
+  std::unique_ptr<report::RunFolder> folder;
+  try {
+    folder = std::make_unique<report::RunFolder>(cfg.output_dir);
+  } catch (const report::RunFolderError& e) {
+    std::cerr << "hilsim: " << e.what() << "\n";
     return 3;
   }
   executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling,
@@ -138,6 +139,9 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
       std::cout << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
   }
   if (log) std::cout << "  LCM log on " << log->stats().url << "\n";
+  if (!folder->cleared().empty())
+    std::cout << "  cleared the earlier run's " << config::join(folder->cleared()) << " in " << cfg.output_dir
+              << " (a run owns its folder: give each run its own --out to keep them)\n";
   std::cout << std::flush;
 
   std::signal(SIGINT, on_signal);
