@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <vector>
 
 #include "engine_test_cell.hpp"
+#include "hilsim/models/engine/cylinder.hpp"
 #include "hilsim/models/engine/engine_model.hpp"
 
 namespace hilsim::testing {
@@ -131,6 +133,76 @@ TEST(EngineModel, PartLoadLandsInTheReferenceTable) {
   // shows the same lambda the cylinders trapped.
   EXPECT_NEAR(cell.value("sensors.lambda"), 1.0, 0.02);
   EXPECT_GT(cell.value("sensors.torque_brake_avg"), 20.0);
+}
+
+// The wall film (x-tau, Aquino): of what is injected, the share X wets the
+// port wall and evaporates with the time constant tau, the rest goes
+// straight to the port vapour. After a step of 20 % in injected fuel:
+// cylinder 1's film follows the x-tau solution driven by the model's own
+// injection; the fuel it lets through rises at once by the direct share,
+// then as the film fills; and the fuel the cylinder traps (its fuel mass
+// when lambda_trapped is sampled, at IVC) rises no faster than that (the
+// port vapour only delays it) and settles 20 % up.
+TEST(EngineModel, AFuelStepReachesTheCylinderAsTheXTauWallFilmSays) {
+  using models::engine::Cylinder;
+  EngineTestCell cell({.config = kPartLoad});
+  const auto params = config::load_parameters(testing::source_path("configs/params/engine.yaml"));
+  const double X = params.get("injection.film_fraction", 0, 1), tau_s = params.get("injection.film_tau_s", 0, 10);
+  const double h = 50e-6, cycle_s = 120.0 / cell.input("crankshaft.speed_setpoint");
+  const double F0 = cell.input("cyl1.fuel_mass"), F1 = 1.2 * F0;  // kg per cycle
+  std::size_t cyl1 = 0;
+  while (cell.system().partition_name(cyl1) != "cyl1") ++cyl1;
+  auto state = [&](Cylinder::X i) { return cell.system().state(cyl1)[i]; };
+  cell.run(6.0);  // a settled film
+  double last = cell.value("cyl1.lambda_trapped"), trapped_before = 0.0;
+  // The x-tau solution, stepped beside the model from the model's film.
+  double film = state(Cylinder::m_film), injected = state(Cylinder::m_inj), film_error = 0.0, film_peak = 0.0;
+  // Per cycle of cylinder 1 after the step (IVC to IVC): the fuel the film
+  // let through, and the trapped fuel.
+  std::vector<double> passed, trapped_fuel;
+  double passed_in_cycle = 0.0;
+  bool stepped = false;
+  cell.run(2.5, [&] {
+    const double inj = state(Cylinder::m_inj), dinj = inj - injected;
+    injected = inj;
+    const double evaporated = film * (1.0 - std::exp(-h / tau_s));
+    film += X * dinj - evaporated;
+    passed_in_cycle += (1.0 - X) * dinj + evaporated;
+    film_peak = std::max(film_peak, film);
+    film_error = std::max(film_error, std::abs(state(Cylinder::m_film) - film));
+    const double lambda = cell.value("cyl1.lambda_trapped");
+    if (lambda == last) return;
+    last = lambda;
+    if (stepped) {
+      passed.push_back(passed_in_cycle);
+      trapped_fuel.push_back(state(Cylinder::m_fuel));
+    } else {  // right after a cycle is trapped, before the next injection
+      for (int c = 1; c <= 4; ++c) cell.set_input("cyl" + std::to_string(c) + ".fuel_mass", F1);
+      stepped = true;
+      trapped_before = state(Cylinder::m_fuel);
+    }
+    passed_in_cycle = 0.0;
+  });
+  EXPECT_LT(film_error, 0.01 * film_peak) << "the film does not follow x-tau";
+  ASSERT_GT(trapped_fuel.size(), 40u);
+  EXPECT_NEAR(passed.back() / F1, 1.0, 0.01);
+  // 20 % more fuel trapped, and a little more: the residual gas keeps the
+  // unburned share of a richer charge.
+  EXPECT_NEAR(trapped_fuel.back() / trapped_before, 1.2, 0.03);
+  // The first cycle after the step: the direct share, plus what the film
+  // gained in it (at most X (1 - exp(-T/tau)) of the step).
+  const double first = (passed[0] - F0) / (F1 - F0);
+  EXPECT_GE(first, 1.0 - X - 0.02);
+  EXPECT_LE(first, 1.0 - X * std::exp(-cycle_s / tau_s) + 0.02);
+  double through_film = 0.0, trapped = 0.0;  // cumulative shares of the step
+  for (std::size_t n = 0; n < 12; ++n) {
+    through_film += (passed[n] - F0) / (F1 - F0);
+    const double trapped_share = (trapped_fuel[n] - trapped_before) / (trapped_fuel.back() - trapped_before);
+    trapped += trapped_share;
+    std::printf("cycle %2zu after the step: %.3f of the step through the film, %.3f trapped\n", n + 1,
+                (passed[n] - F0) / (F1 - F0), trapped_share);
+    EXPECT_LE(trapped, through_film + 0.02) << "cycle " << n + 1;
+  }
 }
 
 TEST(EngineModel, FullLoadAt3000RpmLandsInTheReferenceTable) {
