@@ -1,7 +1,8 @@
 # The seed paper's operating point: the partitioned engine on the
 # dynamometer at 2500 rpm, part load, relaxed coupling at a 50 us
 # communication step, RK4, as fast as possible. Fuel is open loop, set for
-# lambda ~1 at this point (closed-loop fuel is the ECU's job).
+# lambda ~1 at this point once the wall film has filled (0.97 after 6 s; at
+# the 0.6 s here it is still filling: 1.15). Closed-loop fuel is the ECU's job.
 run:
   duration_s: 0.6
   mode: afap
