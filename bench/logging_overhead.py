@@ -29,9 +29,11 @@ def worker_execution(report: dict) -> list[tuple[float, float]]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    # The whole description as written; argparse prints the usage itself.
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\nUsage:")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=3, help="runs with logging off and on each, alternated")
     args = ap.parse_args()
     workers = [{"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}]
     print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "

@@ -6,7 +6,8 @@ model partitioning", E-COSM 2012: section 4.2 (figures 3-4) and section 5.5. Eve
 figure comes from runs of build/hilsim made by this script (as fast as possible
 unless stated), read back from their report.json and outputs.csv; the paper's
 numbers are printed beside them. Writes its section of bench/results.md (between
-the paper-experiments markers) and PNGs under bench/figures/.
+the paper-experiments markers) and PNGs under bench/figures/; with --no-write,
+nothing in the tree.
 
 Usage: bench/paper_experiments.py [--only 1,2,3,4,5,rt] [--rt-seconds 60] [--repeats 3] [--no-write]
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -120,22 +122,21 @@ def timed(config: dict, tmp: Path, name: str, repeats: int) -> tuple[float, floa
 class Section:
     title: str
     lines: list[str] = field(default_factory=list)
+    figures: dict[str, "plt.Figure"] = field(default_factory=dict)  # name -> figure, for write_results
 
     def add(self, *text: str) -> None:
         self.lines.extend(text)
+
+    def figure(self, fig: "plt.Figure", name: str) -> None:
+        """Keeps bench/figures/<name>.png for main to write, and links it."""
+        fig.tight_layout()
+        self.figures[name] = fig
+        self.add(f"![{name}](figures/{name}.png)", "")
 
     def table(self, header: list[str], rows: list[list[str]]) -> None:
         self.add("| " + " | ".join(header) + " |", "|" + "---|" * len(header))
         self.lines.extend("| " + " | ".join(r) + " |" for r in rows)
         self.add("")
-
-
-def save_figure(fig: "plt.Figure", name: str) -> str:
-    """Writes bench/figures/<name>.png and returns its markdown link."""
-    fig.tight_layout()
-    fig.savefig(FIGURES / f"{name}.png", dpi=90)
-    plt.close(fig)
-    return f"![{name}](figures/{name}.png)"
 
 
 # --- Experiment 1: two first-order lags, strict at 2h against relaxed at h --------------------
@@ -211,7 +212,7 @@ def experiment_1(tmp: Path) -> Section:
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
-    s.add(save_figure(fig, "paper_exp1_lags"), "")
+    s.figure(fig, "paper_exp1_lags")
     return s
 
 
@@ -264,7 +265,7 @@ def experiment_2(tmp: Path, repeats: int) -> Section:
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
         ax.legend()
-    s.add(save_figure(fig, "paper_exp2_cvode_vs_rk4"), "")
+    s.figure(fig, "paper_exp2_cvode_vs_rk4")
     return s
 
 
@@ -315,11 +316,16 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     ax.bar(list(events), list(events.values()))
     ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")
     ax.grid(True, axis="y", alpha=0.3)
-    s.add(save_figure(fig, "paper_exp3_events"), "")
+    s.figure(fig, "paper_exp3_events")
     return s
 
 
 # --- Experiment 4: multicore, RK4 ---------------------------------------------------------------
+
+def multicore_note(cpus: int) -> str:
+    return ("This script measures 1 and 2 cores; the paper's 4- and 5-core figures need a machine with at least "
+            f"5 cores (this one has {cpus}).")
+
 
 def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
     s = Section("Experiment 4: multicore speedup, RK4 at 50 us, as fast as possible")
@@ -354,8 +360,7 @@ def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
           f"Part of it is splitting alone ({base / base_part:.2f} on one core: inside one diagram the airpath is "
           "evaluated twice per RHS, once for its outputs before the cylinders' flows are known). The two-core "
           "figure varies by up to 20 % between runs on this shared VM, whose CPU 0 also carries the rest of the "
-          "system. These machines have 2 vCPUs: the 4- and 5-core figures were not measured (no device "
-          "machine was lent to this task).", "")
+          f"system. {multicore_note(os.cpu_count() or 1)}", "")
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot([1, 2], [base / med["partitioned relaxed, 1 core"], relaxed2], "o-", label="relaxed (median)")
     ax.plot([1, 2], [base / med["partitioned strict, 1 core"], base / med["partitioned strict, 2 cores"]], "s-",
@@ -364,7 +369,7 @@ def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
     ax.set(xlabel="cores", ylabel="speedup vs monolithic on 1 core", xticks=[1, 2, 4, 5])
     ax.grid(True, alpha=0.3)
     ax.legend()
-    s.add(save_figure(fig, "paper_exp4_speedup"), "")
+    s.figure(fig, "paper_exp4_speedup")
     return s
 
 
@@ -445,17 +450,21 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
 def machine_line() -> str:
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                 if line.startswith("model name")), "unknown CPU")
-    ncpu = len([line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("processor")])
     kernel = Path("/proc/sys/kernel/osrelease").read_text().strip()
     commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     # What this script writes itself does not make the tree dirty.
     dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no", "--", ".",
                             ":!bench/results.md", ":!bench/figures"], capture_output=True, text=True).stdout.strip()
-    return (f"Machine: {ncpu} vCPU \"{cpu}\", kernel {kernel}. Date {datetime.date.today()}, commit {commit}"
+    return (f"Machine: {os.cpu_count()} vCPU \"{cpu}\", kernel {kernel}. Date {datetime.date.today()}, commit {commit}"
             f"{' with local changes' if dirty else ''}.")
 
 
 def write_results(sections: list[Section], command: str, machine: str) -> None:
+    """The figures under bench/figures/ and this script's section of bench/results.md."""
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    for s in sections:
+        for name, fig in s.figures.items():
+            fig.savefig(FIGURES / f"{name}.png", dpi=90)
     body = [BEGIN, "## The seed paper's experiments (`bench/paper_experiments.py`)", "",
             machine + f" Command: `{command}`.", ""]
     for s in sections:
@@ -471,13 +480,14 @@ def write_results(sections: list[Section], command: str, machine: str) -> None:
     RESULTS.write_text(text)
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--only", default="1,2,3,4,5,rt", help="experiments to run, comma-separated (1-5, rt)")
     p.add_argument("--rt-seconds", type=float, default=60.0, help="length of each real-time run")
     p.add_argument("--repeats", type=int, default=5, help="runs per timed case (median, and best where shown)")
-    p.add_argument("--no-write", action="store_true", help="print only; leave bench/results.md as it is")
-    args = p.parse_args()
+    p.add_argument("--no-write", action="store_true",
+                   help="print only; write nothing in the tree (neither bench/results.md nor bench/figures/)")
+    args = p.parse_args(argv)
     if not HILSIM.exists():
         print(f"{HILSIM} is not built: run tools/setup.sh", file=sys.stderr)
         return 2
@@ -486,8 +496,7 @@ def main() -> int:
     if unknown:
         print(f"--only: unknown experiment(s) {', '.join(unknown)}; expected 1, 2, 3, 4, 5, rt", file=sys.stderr)
         return 2
-    FIGURES.mkdir(parents=True, exist_ok=True)
-    machine = machine_line()  # before the run writes its figures
+    machine = machine_line()
     sections = []
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
@@ -499,8 +508,10 @@ def main() -> int:
             print(f"\n### {section.title}\n" + "\n".join(section.lines), flush=True)
             sections.append(section)
     if not args.no_write:
-        write_results(sections, "bench/paper_experiments.py " + " ".join(sys.argv[1:]), machine)
-        print(f"wrote {RESULTS}")
+        write_results(sections, "bench/paper_experiments.py " + " ".join(sys.argv[1:] if argv is None else argv),
+                      machine)
+        print(f"wrote {RESULTS} and the figures in {FIGURES}")
+    plt.close("all")
     return 0
 
 

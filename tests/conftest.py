@@ -39,3 +39,14 @@ def engine_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
         check=True, capture_output=True, text=True,
     )
     return out
+
+
+@pytest.fixture(scope="session")
+def two_lags_realtime_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """0.1 s of the default configuration in real time: releases, deadlines."""
+    out = tmp_path_factory.mktemp("two_lags_realtime")
+    subprocess.run(
+        [hilsim, "run", ROOT / "configs/two_lags.yaml", "--duration", "0.1", "--out", out],
+        check=True, capture_output=True, text=True,
+    )
+    return out

@@ -3,20 +3,54 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 from . import __version__
 from .engine_plots import plot_engine
+from .lcm_log import LcmLogError, gap_report, read_log, signal_series, write_csvs
+from .plotting import PANELS_PER_PAGE, plot_series, plot_timing, trace_series
+from .run_folder import RunFolderError, load_report, load_trace
+from .summary import deadline_table
 from .yaml_file import ConfigError
 
 # Defaults inside the source tree (the package is installed editable from it).
 REPO = Path(__file__).resolve().parents[2]
 DBC = REPO / "configs/engine.dbc"
-from .lcm_log import LcmLogError, gap_report, read_log, signal_series, write_csvs
-from .plotting import plot_outputs, plot_series, plot_timing
-from .run_folder import RunFolderError, load_report, load_trace
-from .summary import deadline_table
+
+
+class UsageError(Exception):
+    """A bad argument: exit 2, as hilsim's bad usage."""
+
+
+class OutputError(Exception):
+    """An output path this process cannot write: exit 3, as hilsim's unwritable --out."""
+
+
+def output_dir(path: Path) -> Path:
+    """Creates the folder `path` (and its parents) and checks that it can be written,
+    before any work that would be lost."""
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{path}: not a folder (expected a folder for the output files)")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"cannot create the output folder {path}: {e.strerror}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write in the output folder {path}: permission denied")
+    return path
+
+
+def output_file(path: Path) -> Path:
+    """Makes the folder of the file `path`, which must not be a folder itself."""
+    if path.is_dir():
+        raise UsageError(f"{path}: a folder (expected a file name, e.g. {path / 'plot.png'})")
+    try:
+        output_dir(path.parent)
+    except OutputError as e:
+        raise OutputError(f"cannot write {path}: {e}") from None
+    return path
 
 
 def _summary(args: argparse.Namespace) -> int:
@@ -25,34 +59,34 @@ def _summary(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    out = args.output or args.run_dir / "outputs.png"
     trace = load_trace(args.run_dir)
     try:
-        plot_outputs(trace, out, args.column or None)
+        series = trace_series(trace, args.column or None)
     except KeyError as e:
-        print(f"ecu-stub: {e.args[0]}", file=sys.stderr)
-        return 2
+        raise UsageError(e.args[0]) from None
+    out = output_file(args.output or args.run_dir / "outputs.png")
+    pages = plot_series(series, out)
+    written = list(pages)
     timing_csv = args.run_dir / "step_timing.csv"
     if timing_csv.exists():
-        timing_png = out.with_name("timing.png")
-        plot_timing(load_report(args.run_dir), timing_csv, timing_png)
-        print(f"wrote {out}, {timing_png}")
-    else:
-        print(f"wrote {out}")
+        written.append(plot_timing(load_report(args.run_dir), timing_csv, out.with_name("timing.png")))
+    print("wrote " + ", ".join(str(p) for p in written))
+    if len(pages) > 1:
+        print(f"the outputs take {len(pages)} pages of at most {PANELS_PER_PAGE} panels; "
+              "-c PARTITION/PORT (repeatable) plots chosen columns")
     return 0
 
 
 def _engine_plots(args: argparse.Namespace) -> int:
-    out_dir = args.output or args.run_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
-    paths = plot_engine(load_trace(args.run_dir), out_dir)
+    trace = load_trace(args.run_dir)
+    paths = plot_engine(trace, output_dir(args.output or args.run_dir))
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 
 
 def _lcm_csv(args: argparse.Namespace) -> int:
     log = read_log(args.log)
-    out = args.output or log.path.parent / (log.path.stem + "_csv")
+    out = output_dir(args.output or log.path.parent / (log.path.stem + "_csv"))
     written = write_csvs(log, out)
     print(gap_report(log))
     print(f"wrote {len(written)} files to {out}")
@@ -62,13 +96,12 @@ def _lcm_csv(args: argparse.Namespace) -> int:
 
 def _lcm_plot(args: argparse.Namespace) -> int:
     log = read_log(args.log)
-    out = args.output or log.path.with_suffix(".png")
     try:
-        plot_series([signal_series(log, name) for name in args.signal], out)
+        series = [signal_series(log, name) for name in args.signal]
     except KeyError as e:
-        print(f"ecu-stub: {e.args[0]}", file=sys.stderr)
-        return 2
-    print(f"wrote {out}")
+        raise UsageError(e.args[0]) from None
+    written = plot_series(series, output_file(args.output or log.path.with_suffix(".png")))
+    print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 
@@ -136,8 +169,8 @@ def _scenario(args: argparse.Namespace) -> int:
     scenario = Scenario.load(args.scenario, codec)
     if not args.hilsim.exists():
         raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
+    out = output_dir(args.out or REPO / "runs" / scenario.file.stem)
     _open_bus_or_explain(args.channel)
-    out = args.out or REPO / "runs" / scenario.file.stem
     print(f"ecu-stub: scenario '{scenario.name}' ({scenario.duration_s:g} s simulated at x{args.realtime_factor:g} "
           f"on {args.channel}, {'stub ECU' if not args.no_ecu else 'no ECU from this process'})", flush=True)
     result = Runner(scenario, codec, out, channel=args.channel, realtime_factor=args.realtime_factor,
@@ -223,16 +256,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+# Every command's failures, by kind, with hilsim's exit codes (1, a failed run
+# or verdict, is the commands' own return value).
+EXIT_CODES: tuple[tuple[type[Exception], int], ...] = (
+    (UsageError, 2), (RunFolderError, 2), (ConfigError, 2), (LcmLogError, 2),
+    (OutputError, 3), (CanUnavailable, 3),
+    (OSError, 3),  # anything else the machine refused (a full disk, a file it may not read)
+)
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(argv)  # bad usage: argparse exits 2 itself
     try:
         return int(args.func(args))
-    except (RunFolderError, ConfigError, LcmLogError) as e:
-        print(f"ecu-stub: {e}", file=sys.stderr)
-        return 2
-    except CanUnavailable as e:
-        print(f"ecu-stub: {e}", file=sys.stderr)
-        return 3
+    except tuple(kind for kind, _ in EXIT_CODES) as e:
+        code = next(code for kind, code in EXIT_CODES if isinstance(e, kind))
+        what = f"{e.filename}: {e.strerror}" if isinstance(e, OSError) and e.filename else str(e)
+        print(f"ecu-stub: {what}", file=sys.stderr)
+        return code
 
 
 if __name__ == "__main__":

@@ -11,7 +11,9 @@ import numpy as np
 
 matplotlib.use("Agg")  # files only, never a window
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
+from .plotting import plain_log_ticks  # noqa: E402
 from .run_folder import RunFolderError, Trace  # noqa: E402
 
 CYCLE_RAD = 4 * math.pi  # one four-stroke cycle, 720 CAD
@@ -30,43 +32,44 @@ def last_cycles(trace: Trace, cycles: int) -> tuple[np.ndarray, np.ndarray]:
     return rows, np.degrees(theta[rows] - start)
 
 
-def plot_engine(trace: Trace, out_dir: Path) -> list[Path]:
-    """Writes engine_pressure.png, engine_pv.png and engine_map_torque.png."""
+def engine_figures(trace: Trace) -> dict[str, Figure]:
+    """The three figures by file name. The speed and MAP in the titles are
+    means over the plotted cycles: at a dynamometer point the speed the
+    dynamometer holds, not a mean that includes the run's start from
+    crankshaft.speed0_rpm."""
     try:
         trace.port("cyl1.p")
     except KeyError:
         raise RunFolderError("no cylinder pressure in this run: is it a run of the engine model?") from None
-    speed = float(np.mean(trace.port("sensors.engine_speed")))
-    paths = [out_dir / "engine_pressure.png", out_dir / "engine_pv.png", out_dir / "engine_map_torque.png"]
+    figs: dict[str, Figure] = {}
     rows, deg = last_cycles(trace, 1)
-    point = f"{speed:.0f} rpm, MAP {np.mean(trace.port('sensors.map')[rows]) / 1e5:.2f} bar"
+    point = (f"{np.mean(trace.port('sensors.engine_speed')[rows]):.0f} rpm, "
+             f"MAP {np.mean(trace.port('sensors.map')[rows]) / 1e5:.2f} bar (means over the cycle)")
 
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     for cyl in CYLINDERS:
         ax.plot(deg, trace.port(f"{cyl}.p")[rows] / 1e5, label=cyl)
     ax.set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC; firing order 1-3-4-2)")
     ax.set_ylabel("cylinder pressure [bar]")
     ax.set_xlim(0, 720)
     ax.set_xticks(range(0, 721, 90))
-    ax.set_title(f"Cylinder pressure over one cycle, {point}")
+    ax.set_title(f"Cylinder pressure over one cycle\n{point}")
     ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(paths[0], dpi=100)
-    plt.close(fig)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)  # beside the peaks, never on them
+    figs["engine_pressure.png"] = fig
 
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig, ax = plt.subplots(figsize=(6, 5), layout="constrained")
     ax.loglog(trace.port("cyl1.V")[rows] * 1e3, trace.port("cyl1.p")[rows] / 1e5)
+    plain_log_ticks(ax.xaxis)  # the volume spans one decade
+    plain_log_ticks(ax.yaxis)
     ax.set_xlabel("cylinder volume [L]")
     ax.set_ylabel("cylinder pressure [bar]")
-    ax.set_title(f"p-V diagram, cylinder 1, {point}")
+    ax.set_title(f"p-V diagram, cylinder 1\n{point}")
     ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(paths[1], dpi=100)
-    plt.close(fig)
+    figs["engine_pv.png"] = fig
 
     rows, deg = last_cycles(trace, 2)
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), layout="constrained")
     ax1.plot(deg, trace.port("sensors.map")[rows] / 1e5)
     ax1.set_ylabel("MAP [bar]")
     ax1.grid(True, alpha=0.3)
@@ -77,9 +80,18 @@ def plot_engine(trace: Trace, out_dir: Path) -> list[Path]:
     ax2.set_xlim(0, 1440)
     ax2.set_xticks(range(0, 1441, 180))
     ax2.grid(True, alpha=0.3)
-    ax2.legend()
-    ax1.set_title(f"MAP and brake torque over two cycles, {speed:.0f} rpm")
-    fig.tight_layout()
-    fig.savefig(paths[2], dpi=100)
-    plt.close(fig)
+    ax2.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, frameon=False)  # between the panels
+    ax1.set_title(f"MAP and brake torque over two cycles, "
+                  f"{np.mean(trace.port('sensors.engine_speed')[rows]):.0f} rpm (mean over them)")
+    figs["engine_map_torque.png"] = fig
+    return figs
+
+
+def plot_engine(trace: Trace, out_dir: Path) -> list[Path]:
+    """Writes engine_pressure.png, engine_pv.png and engine_map_torque.png."""
+    paths = []
+    for name, fig in engine_figures(trace).items():
+        paths.append(out_dir / name)
+        fig.savefig(paths[-1], dpi=100)
+        plt.close(fig)
     return paths

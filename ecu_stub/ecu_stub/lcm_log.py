@@ -1,9 +1,9 @@
 """hilsim's LCM logs: read (the simulator's run.lcmlog or one that lcm-logger
 recorded), check every channel for sequence gaps, write one CSV per channel.
 
-The message types are generated from rt_core/logger/types/*.lcm by lcm-gen at
-build time; this module imports them from the build folder
-(build/rt_core/logger/python, or $HILSIM_LCM_TYPES).
+The message types (package hilsim_lcm) are generated from
+rt_core/logger/types/*.lcm by lcm-gen at build time; tools/setup.sh makes the
+build's copy importable from the venv, and $HILSIM_LCM_TYPES names another.
 """
 
 from __future__ import annotations
@@ -19,8 +19,7 @@ from typing import Any
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[2]
-TYPES_DIR = REPO / "build/rt_core/logger/python"
+from .run_folder import split_column
 
 # Every LCM log event starts with it (LCM's file format; lcm-logger's too).
 SYNC_WORD = bytes.fromhex("EDA1DA01")
@@ -33,14 +32,21 @@ class LcmLogError(Exception):
 
 
 def lcm_types() -> ModuleType:
-    """The generated hilsim_lcm package."""
-    where = Path(os.environ.get("HILSIM_LCM_TYPES", TYPES_DIR))
-    if not (where / "hilsim_lcm/__init__.py").is_file():
-        raise LcmLogError(f"the generated LCM types are not in {where}: build the project "
-                          "(tools/setup.sh or cmake --build build), or set HILSIM_LCM_TYPES")
-    if str(where) not in sys.path:
-        sys.path.insert(0, str(where))
-    return importlib.import_module("hilsim_lcm")
+    """The generated hilsim_lcm package: from $HILSIM_LCM_TYPES if set, else as installed."""
+    where = os.environ.get("HILSIM_LCM_TYPES")
+    if where:
+        if not (Path(where) / "hilsim_lcm/__init__.py").is_file():
+            raise LcmLogError(f"HILSIM_LCM_TYPES={where}: no generated package hilsim_lcm there "
+                              "(expected a folder like build/rt_core/logger/python)")
+        if where not in sys.path:
+            sys.path.insert(0, where)
+    try:
+        return importlib.import_module("hilsim_lcm")
+    except ModuleNotFoundError as e:
+        if e.name != "hilsim_lcm":
+            raise  # something it imports is missing: not what the message below says
+        raise LcmLogError("the generated LCM types (hilsim_lcm) are not installed in this Python: run "
+                          "tools/setup.sh, which builds them and makes them importable from .venv") from None
 
 
 @dataclass(frozen=True)
@@ -217,10 +223,18 @@ def _blank(v: int | None) -> Any:
     return "" if v is None else v
 
 
+def steps_line(log: RunLog) -> str:
+    """The steps done (the summary's count: a run may stop early) of those planned."""
+    planned = log.metadata.steps
+    if log.summary is None:
+        return f"{planned} steps planned, how many were done is unknown (no HILSIM_SUMMARY record)"
+    return f"{log.summary.steps_done} of {planned} steps done"
+
+
 def gap_report(log: RunLog) -> str:
     """A table of every channel's records and gaps, for people."""
-    lines = [f"LCM log {log.path}" + (f": {log.metadata.config_file}, {log.metadata.mode}, "
-                                      f"{log.metadata.steps} steps" if log.metadata else ": no HILSIM_RUN record")]
+    lines = [f"LCM log {log.path}: " + (f"{log.metadata.config_file}, {log.metadata.mode}, {steps_line(log)}"
+                                        if log.metadata else "no HILSIM_RUN record")]
     lines.append(f"  {'channel':<28}{'records':>9}{'missing':>9}{'gaps':>6}{'ring drops':>12}{'transport':>11}")
     for ch in log.channels.values():
         lost = ch.lost_in_transport
@@ -241,10 +255,10 @@ def signal_series(log: RunLog, name: str) -> tuple[str, str, np.ndarray, np.ndar
         if ch.kind != "signals":
             continue
         for i, col in enumerate(signal_columns(log, ch)):
-            label, _, unit = col.partition(" [")
+            label, unit = split_column(col)
             known.append(label)
             if label == name:
                 t = np.array([m.t_s for m in ch.messages])
                 y = np.array([m.values[i] for m in ch.messages])
-                return label, unit.rstrip("]"), t, y
+                return label, unit, t, y
     raise KeyError(f"no signal {name!r} in {log.path}; signals are: {', '.join(known)}")

@@ -14,6 +14,12 @@ class RunFolderError(Exception):
     """A run folder that is missing a file or holds a malformed one."""
 
 
+def split_column(name: str) -> tuple[str, str]:
+    """("partition/port", "unit") of a column name "partition/port [unit]"."""
+    label, _, unit = name.partition(" [")
+    return label, unit.removesuffix("]")
+
+
 @dataclass(frozen=True)
 class Trace:
     """Partition outputs over time, one column per "partition/port [unit]"."""
@@ -22,18 +28,21 @@ class Trace:
     columns: list[str]
     values: np.ndarray  # shape (rows, columns)
 
-    def column(self, name: str) -> np.ndarray:
-        """Values of the column whose name starts with `name` ("lag2/lag2.y")."""
+    def index(self, name: str) -> int:
+        """The column called `name`, with or without its unit ("lag2/lag2.y")."""
         for i, c in enumerate(self.columns):
-            if c == name or c.split(" [")[0] == name:
-                return self.values[:, i]
+            if c == name or split_column(c)[0] == name:
+                return i
         raise KeyError(f"no column {name!r}; columns are: {', '.join(self.columns)}")
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self.index(name)]
 
     def port(self, name: str) -> np.ndarray:
         """Values of a component port ("cyl1.p") whichever partition holds it,
         so the same code reads monolithic and partitioned runs."""
         for i, c in enumerate(self.columns):
-            if c.split(" [")[0].split("/", 1)[-1] == name:
+            if split_column(c)[0].split("/", 1)[-1] == name:
                 return self.values[:, i]
         raise KeyError(f"no port {name!r} in this run")
 

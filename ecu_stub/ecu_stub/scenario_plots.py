@@ -15,7 +15,7 @@ from .scenario import Recording  # noqa: E402
 PANELS = [
     ("pedal, throttle [%]", ["PedalPos", "ThrottleCmd", "ThrottlePos"]),
     ("pressure [kPa]", ["MAP", "BoostPressure", "ecu.boost_target"]),
-    ("lambda [1]", ["Lambda"]),
+    ("lambda [-]", ["Lambda"]),
     ("torque [N m]", ["TorqueBrake", "TorqueIndicated"]),
     ("speed [rpm]", ["EngineSpeed", "SpeedSetpoint"]),
     ("wastegate [%]", ["WastegateCmd", "WastegatePos"]),

@@ -13,6 +13,9 @@ from ecu_stub.cli import main
 from ecu_stub.run_folder import RunFolderError, load_report, load_trace
 from ecu_stub.summary import deadline_table
 
+ROOT = Path(__file__).resolve().parents[2]
+PNG = b"\x89PNG\r\n\x1a\n"
+
 
 def test_trace_matches_the_analytic_first_lag(two_lags_run: Path) -> None:
     trace = load_trace(two_lags_run)
@@ -27,18 +30,34 @@ def test_trace_matches_the_analytic_first_lag(two_lags_run: Path) -> None:
 
 def test_deadline_table_reports_the_run(two_lags_run: Path) -> None:
     table = deadline_table(load_report(two_lags_run))
-    assert "completed, 2000 steps, afap" in table
+    assert "completed, 2000 steps, afap, as fast as possible: no deadlines" in table
     assert "worker 1 (lag2)" in table
     assert "execution" in table
-    assert "wake latency" not in table  # afap has no releases to be late for
+    # As fast as possible has no releases to be late for: as in hilsim's summary, no deadline figures.
+    for absent in ("wake latency", "turnaround", "overruns", "period"):
+        assert absent not in table, absent
     assert f"LCM log on file://{two_lags_run}/run.lcmlog?mode=w: 0 records dropped by full rings" in table
+
+
+def test_deadline_table_of_a_realtime_run_has_the_deadlines(two_lags_realtime_run: Path) -> None:
+    table = deadline_table(load_report(two_lags_realtime_run))
+    assert "completed, 100 steps, realtime, period 1000.0 us, overrun policy continue" in table
+    for present in ("wake latency", "execution", "turnaround", "overruns: "):
+        assert table.count(present) == 2, present  # once per worker
 
 
 def test_plot_writes_a_png(two_lags_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "p.png"
     assert main(["plot", str(two_lags_run), "-o", str(out)]) == 0
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert (tmp_path / "timing.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out.read_bytes()[:8] == PNG
+    assert (tmp_path / "timing.png").read_bytes()[:8] == PNG
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.png", "timing.png"]  # one page: no page numbers
+
+
+def test_plot_makes_the_folder_of_its_output(two_lags_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "new/folder/a.png"
+    assert main(["plot", str(two_lags_run), "-o", str(out)]) == 0
+    assert out.read_bytes()[:8] == PNG
 
 
 def test_unknown_column_and_missing_folder_are_clear(two_lags_run: Path, tmp_path: Path,
@@ -47,6 +66,42 @@ def test_unknown_column_and_missing_folder_are_clear(two_lags_run: Path, tmp_pat
     assert "no column 'lag3/lag3.y'" in capsys.readouterr().err
     assert main(["summary", str(tmp_path)]) == 2
     assert "no report (is this a hilsim run folder?)" in capsys.readouterr().err
+    assert main(["plot", str(two_lags_run), "-o", str(tmp_path)]) == 2
+    assert f"ecu-stub: {tmp_path}: a folder (expected a file name" in capsys.readouterr().err
+
+
+# Every command that writes, with an output path under /proc (no folder can be made there).
+UNWRITABLE = [
+    ("plot", ["plot", "{two_lags}", "-o", "/proc/x/a.png"],
+     "cannot write /proc/x/a.png: cannot create the output folder /proc/x:"),
+    # the folder exists, the file cannot be made there: the OS's own error, with the path
+    ("plot into /proc", ["plot", "{two_lags}", "-o", "/proc/a.png"], "/proc/a.png:"),
+    ("engine-plots", ["engine-plots", "{engine}", "-o", "/proc/x/plots"],
+     "cannot create the output folder /proc/x/plots:"),
+    ("lcm-csv", ["lcm-csv", "{two_lags}", "-o", "/proc/x/csv"], "cannot create the output folder /proc/x/csv:"),
+    ("lcm-plot", ["lcm-plot", "{two_lags}", "-s", "lag1/lag1.y", "-o", "/proc/x/a.png"],
+     "cannot write /proc/x/a.png: cannot create the output folder /proc/x:"),
+    # checked before the bus and the simulator: the scenario's files would be lost at its end
+    ("scenario", ["scenario", str(ROOT / "configs/scenarios/tip_in_2500rpm.yaml"), "--out", "/proc/x/run"],
+     "cannot create the output folder /proc/x/run:"),
+]
+
+
+@pytest.mark.parametrize("argv, message", [u[1:] for u in UNWRITABLE], ids=[u[0] for u in UNWRITABLE])
+def test_an_unwritable_output_path_exits_3_with_the_path(argv: list[str], message: str, two_lags_run: Path,
+                                                        engine_run: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = [a.format(two_lags=two_lags_run, engine=engine_run) for a in argv]
+    assert main(args) == 3
+    out, err = capsys.readouterr()
+    assert err == f"ecu-stub: {message} No such file or directory\n"
+
+
+def test_the_console_script_exits_3_without_a_traceback(two_lags_run: Path) -> None:
+    r = subprocess.run([Path(sys.executable).parent / "ecu-stub", "plot", two_lags_run, "-o", "/proc/x/a.png"],
+                       capture_output=True, text=True)
+    assert r.returncode == 3
+    assert r.stderr == ("ecu-stub: cannot write /proc/x/a.png: cannot create the output folder /proc/x: "
+                        "No such file or directory\n")
 
 
 def test_malformed_csv_names_the_line(tmp_path: Path) -> None:

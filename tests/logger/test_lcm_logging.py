@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import subprocess
+import sys
 import textwrap
 from pathlib import Path
 
@@ -15,7 +17,7 @@ import numpy as np
 import pytest
 
 from ecu_stub.cli import main
-from ecu_stub.lcm_log import find_gaps, Gap, read_log, write_csvs
+from ecu_stub.lcm_log import Gap, RunLog, find_gaps, gap_report, lcm_types, read_log, write_csvs
 from ecu_stub.run_folder import load_trace
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -35,18 +37,44 @@ def test_gaps_are_found_before_between_and_after_the_records() -> None:
     assert find_gaps([], 4) == [Gap(0, 4)]
 
 
+def test_the_generated_types_are_importable_from_the_venv_without_pythonpath() -> None:
+    """tools/setup.sh ships hilsim_lcm in the venv: a user's script needs no PYTHONPATH."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "HILSIM_LCM_TYPES")}
+    r = subprocess.run([sys.executable, "-c", "import hilsim_lcm; print(hilsim_lcm.log_summary_t.__name__)"],
+                       capture_output=True, text=True, env=env, cwd="/")
+    assert r.returncode == 0 and r.stdout == "log_summary_t\n", r.stderr
+
+
+def test_the_report_says_how_many_steps_were_done_of_those_planned(tmp_path: Path) -> None:
+    """A run stopped early (a signal, a solver failure): the summary's count,
+    not the planned one; without a summary, that the count is unknown."""
+    t = lcm_types()
+    meta = t.run_metadata_t()
+    meta.config_file, meta.mode, meta.steps = "configs/two_lags.yaml", "realtime", 3000
+    summary = t.log_summary_t()
+    summary.steps_done = 1482
+    log = RunLog(tmp_path / "run.lcmlog", meta, {}, {}, summary, {})
+    assert gap_report(log).splitlines()[0] == (f"LCM log {tmp_path}/run.lcmlog: configs/two_lags.yaml, realtime, "
+                                               "1482 of 3000 steps done")
+    log.summary = None
+    assert "3000 steps planned, how many were done is unknown" in gap_report(log).splitlines()[0]
+
+
 def test_five_seconds_as_fast_as_possible_log_every_step_of_every_partition(hilsim: Path, tmp_path: Path) -> None:
-    """The file provider, 100 000 steps of the five engine partitions. One
-    worker on CPU 0 leaves CPU 1 to the logger: as fast as possible, workers
-    on every CPU would leave it only the real-time throttling's share."""
+    """The file provider, 100 000 steps of the five engine partitions, the
+    logger draining beside the worker. Rings that hold the whole run (about
+    140 MB): no record can be dropped however little CPU the logger thread
+    gets, so every one must be in the log (drops under a starved logger: the
+    next test)."""
+    steps = 100_000
     run = tmp_path / "run"
     r = subprocess.run([hilsim, "run", ENGINE, "--duration", "5", "--out", run,
                         "--set", "executive.workers=[{cpu: 0, partitions: [airpath, cyl1, cyl2, cyl3, cyl4]}]",
-                        "--set", "logging.cpu=1", "--set", "trace.every_n_steps=1000"],
+                        "--set", "logging.cpu=1", "--set", f"logging.ring_capacity={steps}",
+                        "--set", "trace.every_n_steps=1000"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr
     assert "LCM log on file://" in r.stdout
-    steps = 100_000
     log = read_log(run)
     assert log.metadata.steps == steps and log.summary.steps_done == steps
     signals = [f"HILSIM_SIGNALS_{p}" for p in ("airpath", "cyl1", "cyl2", "cyl3", "cyl4")]
@@ -75,6 +103,41 @@ def test_five_seconds_as_fast_as_possible_log_every_step_of_every_partition(hils
     with (tmp_path / "csv/channels.csv").open() as f:
         summary = {row["channel"]: row for row in csv.DictReader(f)}
     assert all(row["missing"] == "0" and row["records"] == str(steps) for row in summary.values())
+
+
+def test_whatever_the_logger_thread_gets_every_record_is_in_the_log_or_counted_as_dropped(
+        hilsim: Path, tmp_path: Path) -> None:
+    """Small rings drained every millisecond while the workers run as fast as
+    possible: how many records a full ring drops depends on the CPU the logger
+    thread gets, the accounting must not. Every record offered is published or
+    counted as dropped, the log lacks exactly the dropped ones, and what it
+    holds is in order and is what ran."""
+    steps = 10_000
+    run = tmp_path / "run"
+    r = subprocess.run([hilsim, "run", ENGINE, "--duration", "0.5", "--out", run,
+                        "--set", "logging.ring_capacity=256", "--set", "logging.drain_period_s=0.001",
+                        "--set", "trace.every_n_steps=100"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr
+    reported = report_channels(run)
+    log = read_log(run)
+    assert log.summary.steps_done == steps
+    assert sorted(log.channels) == sorted(reported)
+    for name, ch in log.channels.items():
+        assert ch.offered == reported[name]["offered"] == steps, name
+        assert ch.published + ch.dropped == steps and ch.published == reported[name]["published"], name
+        assert ch.dropped == reported[name]["dropped"], name
+        seqs = [m.seq for m in ch.messages]
+        assert seqs == sorted(set(seqs)) and [m.step for m in ch.messages] == seqs, name  # in order, once each
+        assert len(ch.messages) == ch.published, name
+        assert ch.missing == ch.dropped and ch.lost_in_transport == 0, name  # the only gaps: the counted drops
+    trace = load_trace(run)
+    airpath = {m.step: m for m in log.channels["HILSIM_SIGNALS_airpath"].messages}
+    p_im = log.catalogs["HILSIM_SIGNALS_airpath"].names.index("airpath.p_im")
+    pairs = [(airpath[k].values[p_im], y) for k, y in zip(range(0, steps, 100), trace.column("airpath/airpath.p_im"))
+             if k in airpath]
+    assert pairs  # step 0 at least: the first records go into empty rings
+    np.testing.assert_allclose(*zip(*pairs), rtol=1e-12)
 
 
 def test_a_tiny_ring_drops_are_counted_in_the_report_and_seen_as_gaps(hilsim: Path, tmp_path: Path) -> None:
