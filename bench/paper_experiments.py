@@ -59,6 +59,9 @@ class Run:
     def solver(self, partition: str) -> dict:
         return next(p["solver_stats"] for p in self.report["partitions"] if p["name"] == partition)
 
+    def states(self, partition: str) -> int:
+        return int(next(p["states"] for p in self.report["partitions"] if p["name"] == partition))
+
 
 def run(config: dict, tmp: Path, name: str) -> Run:
     """Runs hilsim on `config` and reads its run folder back."""
@@ -310,8 +313,9 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           "500 us boundary and CVODE must restart there (the zero-order hold makes the right-hand side jump). "
           f"The speedup comes instead from the size of each system: BDF's dense Jacobian of n states costs n "
           f"RHS calls of that system and an n^3 factorisation, so the split model's {rhs_split} RHS calls "
-          f"({rhs_split / rhs_mono:.1f}x the monolithic {rhs_mono}) are each of a system of at most 31 states "
-          "instead of 139, and cost less in all.", "")
+          f"({rhs_split / rhs_mono:.1f}x the monolithic {rhs_mono}) are each of a system of at most "
+          f"{max(split.states(p) for p in parts)} states instead of {mono.states('monolithic')}, and cost less "
+          "in all.", "")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.bar(list(events), list(events.values()))
     ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")
@@ -417,7 +421,7 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
         cfg = engine_config(h=period, duration=seconds, mode="realtime", workers=[
             {"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}])
         r = run(cfg, tmp, f"rt_{int(period * 1e6)}")
-        cyc = run_cyclictest(int(period * 1e6), seconds, 1, 80)
+        cyc, _ = run_cyclictest(int(period * 1e6), seconds, 1, 80, held=True)
         for n, w in enumerate(r.report["workers"]):
             steps = r.report["steps_done"]
             per_million = w["overruns"] / steps * 1e6
@@ -426,9 +430,11 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
                          f"{w['turnaround']['p999_ns'] / 1e3 / (period * 1e6):.2f}",
                          f"{w['wake_latency']['p99_ns'] / 1e3:.0f} / {cyc['p99']:.0f}",
                          f"{w['wake_latency']['p999_ns'] / 1e3:.0f} / {cyc['p99.9']:.0f}"])
-    s.add(f"RK4 at 50 us, relaxed, two workers pinned to CPUs 0 and 1, SCHED_FIFO 80, memory locked, {seconds:g} s "
-          "in real time per period; cyclictest (one thread, CPU 1, SCHED_FIFO 80, same period and length) run "
-          "right after each, in the same invocation. Turnaround = end of the worker's step since its release.", "")
+    s.add(f"RK4 at 50 us, relaxed, two workers pinned to CPUs 0 and 1, SCHED_FIFO 80, memory locked, sleep pacing, "
+          f"{seconds:g} s in real time per period; cyclictest (one thread, CPU 1, SCHED_FIFO 80, same period and "
+          "length) run right after each, in the same invocation; both hold the CPU latency request at 0 "
+          "(cyclictest's default, hilsim's executive.cpu_latency_us). Turnaround = end of the worker's step since "
+          "its release.", "")
     s.table(["period [us]", "worker", "policy", "overruns per million steps", "p99 turnaround / period",
              "p99.9 turnaround / period", "wake p99 hilsim / cyclictest [us]",
              "wake p99.9 hilsim / cyclictest [us]"], rows)

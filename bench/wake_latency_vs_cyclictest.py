@@ -12,10 +12,11 @@ any partition runs.
 
 Part 2, deadlines: the partitioned engine (configs/engine_2500rpm.yaml, all five partitions in
 one worker on --cpu, RK4, logging off, latency request held) in real time at 50 and 100 us for
-each pacing mode: wake latency, overruns per million steps (overrun policy `continue`: after a
-stall the late steps run back to back), and what cyclictest's own tail implies at that period:
-the overruns its wake-ups (latency request held) would cause a worker that needs the engine's
-median execution time per step, per million (implied_overruns). The polling modes need real-time
+each pacing mode and two overrun policies (`skip`: after a stall the next release not yet past,
+as cyclictest does; `continue`, the default: the late steps run back to back, each one late and
+counted): wake latency, overruns per million steps, and what cyclictest's own tail implies at
+that period: the overruns its wake-ups (latency request held) would cause a worker that needs
+the engine's median execution time per step, per million (implied_overruns). The polling modes need real-time
 throttling off to hold a CPU for longer than kernel.sched_rt_runtime_us: --unthrottle sets it
 to -1 for those runs only and restores it (root), else they run throttled and say so.
 
@@ -102,11 +103,13 @@ def hilsim_lags(period_us: int, seconds: float, cpu: int, prio: int, held: bool,
     return wake_figures(report["workers"][0])
 
 
-def implied_overruns(hist: dict[int, int], period_us: float, exec_us: float) -> float:
-    """The overruns that cyclictest's wake-ups would cause a worker that needs exec_us per step under the
-    `continue` policy: a wake-up L late ends its step late if L + e > P, and the late steps that follow
-    back to back each catch up P - e, so L costs ceil(L / (P - e)) - 1 overruns."""
+def implied_overruns(hist: dict[int, int], period_us: float, exec_us: float, policy: str) -> float:
+    """The overruns that cyclictest's wake-ups would cause a worker that needs exec_us per step: a wake-up
+    L late ends its step late if L + e > P. Under `skip` that is one overrun; under `continue` the late
+    steps that follow run back to back and each catches up P - e, so L costs ceil(L / (P - e)) - 1."""
     slack = period_us - exec_us
+    if policy == "skip":
+        return sum(n for latency, n in hist.items() if latency > slack)
     return sum(n * max(0, math.ceil(latency / slack) - 1) for latency, n in hist.items())
 
 
@@ -124,13 +127,13 @@ def rt_throttling_off(wanted: bool) -> Iterator[bool]:
         RT_RUNTIME.write_text(before + "\n")
 
 
-def engine(period_us: int, pacing: str, seconds: float, cpu: int, prio: int, unthrottle: bool) -> dict:
+def engine(period_us: int, pacing: str, policy: str, seconds: float, cpu: int, prio: int, unthrottle: bool) -> dict:
     with rt_throttling_off(unthrottle and pacing != "sleep") as unthrottled:
         report = run_hilsim(
             ROOT / "configs/engine_2500rpm.yaml",
             f"executive.communication_step_s={period_us * 1e-6}", f"executive.priority={prio}",
-            f"executive.pacing={pacing}", f"executive.workers=[{{cpu: {cpu}, partitions: {ENGINE_PARTITIONS}}}]",
-            seconds=seconds)
+            f"executive.pacing={pacing}", f"executive.overrun_policy={policy}",
+            f"executive.workers=[{{cpu: {cpu}, partitions: {ENGINE_PARTITIONS}}}]", seconds=seconds)
     w = report["workers"][0]
     return {**wake_figures(w), "overruns": w["overruns"], "steps": w["execution"]["count"],
             "exec_p50": w["execution"]["p50_ns"] / 1e3, "unthrottled": unthrottled,
@@ -179,24 +182,26 @@ def main() -> int:
         return 0
     print(f"\npartitioned engine, one worker on CPU {a.cpu}, {a.engine_seconds:g} s per run, latency request held; "
           "overruns per million steps (median of the repeats)")
-    print(f"{'period':>7} {'pacing':>7} {'wake p50':>9} {'p99':>7} {'p99.9':>8} {'max':>8} {'exec p50':>9} "
-          f"{'overruns/M':>11} {'cyclictest tail/M':>18}  notes")
+    print(f"{'period':>7} {'policy':>9} {'pacing':>7} {'wake p50':>9} {'p99':>7} {'p99.9':>8} {'max':>8} "
+          f"{'exec p50':>9} {'overruns/M':>11} {'cyclictest tail/M':>18}  notes")
     for period in (50, 100):
-        for pacing in ("sleep", "hybrid", "spin"):
-            runs = [engine(period, pacing, a.engine_seconds, a.cpu, a.priority, a.unthrottle) for _ in range(a.repeats)]
-            med = {k: statistics.median(r[k] for r in runs) for k in (*FIGURES, "exec_p50")}
-            per_m = statistics.median(1e6 * r["overruns"] / r["steps"] for r in runs)
-            tail = "n/a (no cyclictest run at this period)"
-            if period in held_hists:
-                shares = [1e6 * implied_overruns(h, period, med["exec_p50"]) / max(sum(h.values()), 1)
-                          for h in held_hists[period]]
-                tail = f"{statistics.median(shares):.0f}"
-            notes = "; ".join(sorted({w.split(':')[0] + ": " + w.split(': ', 2)[-1][:60] for r in runs
-                                      for w in r["warnings"]}))
-            if pacing != "sleep":
-                notes = ("throttling off" if runs[0]["unthrottled"] else "throttled") + (f"; {notes}" if notes else "")
-            print(f"{period:>5}us {pacing:>7} {med['p50']:9.1f} {med['p99']:7.1f} {med['p99.9']:8.1f} {med['max']:8.0f} "
-                  f"{med['exec_p50']:9.1f} {per_m:11.0f} {tail:>18}  {notes}", flush=True)
+        for policy in ("skip", "continue"):
+            for pacing in ("sleep", "hybrid", "spin"):
+                runs = [engine(period, pacing, policy, a.engine_seconds, a.cpu, a.priority, a.unthrottle)
+                        for _ in range(a.repeats)]
+                med = {k: statistics.median(r[k] for r in runs) for k in (*FIGURES, "exec_p50")}
+                per_m = statistics.median(1e6 * r["overruns"] / r["steps"] for r in runs)
+                tail = "n/a (no cyclictest run at this period)"
+                if period in held_hists:
+                    shares = [1e6 * implied_overruns(h, period, med["exec_p50"], policy) / max(sum(h.values()), 1)
+                              for h in held_hists[period]]
+                    tail = f"{statistics.median(shares):.0f}"
+                notes = "; ".join(sorted({w.split(":")[0] + ": " + w.split(": ", 2)[-1][:60] for r in runs
+                                          for w in r["warnings"]}))
+                if pacing != "sleep":
+                    notes = ("throttling off" if runs[0]["unthrottled"] else "throttled") + (f"; {notes}" if notes else "")
+                print(f"{period:>5}us {policy:>9} {pacing:>7} {med['p50']:9.1f} {med['p99']:7.1f} {med['p99.9']:8.1f} "
+                      f"{med['max']:8.0f} {med['exec_p50']:9.1f} {per_m:11.0f} {tail:>18}  {notes}", flush=True)
     return 0
 
 

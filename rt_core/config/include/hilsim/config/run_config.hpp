@@ -23,9 +23,9 @@ struct ChannelEvery {
 
 // executive.spin_margin_us's default: above the wake latency that sleeping
 // to a release reaches with the CPU latency request held on the development
-// VM (p99.9 under 100 us there, bench/results.md), so that hybrid pacing
-// wakes in time on such a host; measure a bench host's with
-// bench/wake_latency_vs_cyclictest.py.
+// VM (p99.9 92-110 us at 50-100 us periods, bench/results.md), so that
+// hybrid pacing is polling by the release on such a host; measure a bench
+// host's with bench/wake_latency_vs_cyclictest.py.
 inline constexpr double kDefaultSpinMarginUs = 150.0;
 
 struct RunConfig {
