@@ -36,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 sys.path.insert(0, str(ROOT / "ecu_stub"))
 from ecu_stub.run_folder import Trace, load_trace  # noqa: E402
-from wake_latency_vs_cyclictest import run_cyclictest  # noqa: E402
+from wake_latency_vs_cyclictest import implied_overruns, run_cyclictest  # noqa: E402
 
 HILSIM = ROOT / "build/hilsim"
 FIGURES = ROOT / "bench/figures"
@@ -421,12 +421,14 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
         cfg = engine_config(h=period, duration=seconds, mode="realtime", workers=[
             {"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}])
         r = run(cfg, tmp, f"rt_{int(period * 1e6)}")
-        cyc, _ = run_cyclictest(int(period * 1e6), seconds, 1, 80, held=True)
+        cyc, hist = run_cyclictest(int(period * 1e6), seconds, 1, 80, held=True)
         for n, w in enumerate(r.report["workers"]):
             steps = r.report["steps_done"]
             per_million = w["overruns"] / steps * 1e6
+            implied = 1e6 * implied_overruns(hist, period * 1e6, w["execution"]["p50_ns"] / 1e3, "continue") / sum(
+                hist.values())
             rows.append([f"{period * 1e6:.0f}", f"{n} ({', '.join(w['partitions'])})", f"{w['policy']} {w['priority']}",
-                         f"{per_million:.0f}", f"{w['turnaround']['p99_ns'] / 1e3 / (period * 1e6):.2f}",
+                         f"{per_million:.0f}", f"{implied:.0f}", f"{w['turnaround']['p99_ns'] / 1e3 / (period * 1e6):.2f}",
                          f"{w['turnaround']['p999_ns'] / 1e3 / (period * 1e6):.2f}",
                          f"{w['wake_latency']['p99_ns'] / 1e3:.0f} / {cyc['p99']:.0f}",
                          f"{w['wake_latency']['p999_ns'] / 1e3:.0f} / {cyc['p99.9']:.0f}"])
@@ -435,19 +437,25 @@ def experiment_rt(tmp: Path, seconds: float) -> Section:
           "length) run right after each, in the same invocation; both hold the CPU latency request at 0 "
           "(cyclictest's default, hilsim's executive.cpu_latency_us). Turnaround = end of the worker's step since "
           "its release.", "")
-    s.table(["period [us]", "worker", "policy", "overruns per million steps", "p99 turnaround / period",
+    s.table(["period [us]", "worker", "policy", "overruns per million steps",
+             "cyclictest tail per million (implied, continue)", "p99 turnaround / period",
              "p99.9 turnaround / period", "wake p99 hilsim / cyclictest [us]",
              "wake p99.9 hilsim / cyclictest [us]"], rows)
     found = []
     for period in sorted({r[0] for r in rows}, key=float):
         rs = [r for r in rows if r[0] == period]
         ratio = lambda col: [float(a) / float(b) for a, b in (r[col].split(" / ") for r in rs)]  # noqa: E731
-        found.append(f"at {period} us: at most {max(int(r[3]) for r in rs)} overruns per million steps, p99.9 "
-                     f"turnaround up to {max(float(r[5]) for r in rs):.2f} of the period; hilsim's wake-latency "
-                     f"p99 is {min(ratio(6)):.1f}-{max(ratio(6)):.1f}x cyclictest's, its p99.9 "
-                     f"{min(ratio(7)):.1f}-{max(ratio(7)):.1f}x")
-    s.add("Found: " + "; ".join(found) + ". The overruns follow the machine's wake-latency tail (a shared VM "
-          "with a stock kernel), which cyclictest shows too; cyclictest ran on CPU 1, worker 1's CPU.", "")
+        found.append(f"at {period} us: at most {max(int(r[3]) for r in rs)} overruns per million steps where "
+                     f"cyclictest's own wake-ups imply {min(int(r[4]) for r in rs)}-{max(int(r[4]) for r in rs)}, p99.9 "
+                     f"turnaround up to {max(float(r[6]) for r in rs):.2f} of the period; hilsim's wake-latency "
+                     f"p99 is {min(ratio(7)):.1f}-{max(ratio(7)):.1f}x cyclictest's, its p99.9 "
+                     f"{min(ratio(8)):.1f}-{max(ratio(8)):.1f}x")
+    s.add("Found: " + "; ".join(found) + ". Under the `continue` policy each stall of the machine is followed "
+          "by late steps run back to back, each counted and each with its lateness as wake latency, where "
+          "cyclictest skips the periods it missed and records one sample: the implied column is what "
+          "cyclictest's own wake-ups would cost a worker with that execution time (bench/"
+          "wake_latency_vs_cyclictest.py, implied_overruns), the like-for-like comparison. cyclictest ran on "
+          "CPU 1, worker 1's CPU.", "")
     return s
 
 
@@ -471,19 +479,27 @@ def write_results(sections: list[Section], command: str, machine: str) -> None:
     for s in sections:
         for name, fig in s.figures.items():
             fig.savefig(FIGURES / f"{name}.png", dpi=90)
-    body = [BEGIN, "## The seed paper's experiments (`bench/paper_experiments.py`)", "",
-            machine + f" Command: `{command}`.", ""]
-    for s in sections:
-        body += [f"### {s.title}", ""] + s.lines
-    body.append(END)
     text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
+    head, kept, tail = text.rstrip() + "\n\n", {}, "\n"
     if BEGIN in text:
         head, rest = text.split(BEGIN, 1)
-        tail = rest.split(END, 1)[1] if END in rest else ""
-        text = head + "\n".join(body) + tail
-    else:
-        text = text.rstrip() + "\n\n" + "\n".join(body) + "\n"
-    RESULTS.write_text(text)
+        old, tail = rest.split(END, 1) if END in rest else (rest, "\n")
+        # An experiment that did not run now (--only) keeps its last figures and the machine line they
+        # were measured with (once for the whole section in older files).
+        preamble, *blocks = old.split("\n### ")
+        shared = [line for line in preamble.splitlines() if line.startswith("Machine:")]
+        for block in blocks:
+            title, _, lines = block.partition("\n")
+            body_lines = lines.strip("\n").splitlines()
+            stamped = any(line.startswith("Machine:") for line in body_lines[:2])
+            kept[title] = [""] + ([] if stamped else shared + [""]) + body_lines
+    for s in sections:
+        kept[s.title] = ["", machine + f" Command: `{command}`.", ""] + s.lines
+    body = [BEGIN, "## The seed paper's experiments (`bench/paper_experiments.py`)", ""]
+    for title, lines in kept.items():
+        body += [f"### {title}"] + lines + [""]
+    body.append(END)
+    RESULTS.write_text(head + "\n".join(body) + tail)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -158,6 +158,9 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
                  p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0, static_cast<unsigned long long>(p.overruns));
   });
   if (tty) std::fprintf(stderr, "\n");
+  // The trace ends with the outputs at the end time (t = duration), which
+  // no step produced.
+  if (result.outputs_step == result.steps_done) trace.on_step_end(result.outputs_step, system);
   if (can) can->stop();
   if (log) log->stop(result.steps_done);  // after the bridge: its last events are in
 

@@ -72,3 +72,24 @@ def test_logging_overhead_help_is_the_whole_description() -> None:
     assert "logger drains at the end: rings for the whole run, only the push cost)." in r.stdout
     assert r.stdout.count("usage:") == 1 and "Usage:" not in r.stdout
     assert "runs with logging off and on each, alternated" in r.stdout
+
+
+def test_paper_experiments_only_replaces_the_experiments_it_ran(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """--only rt must not drop experiments 1-5 from results.md: each keeps its figures and machine line."""
+    script = load_script("paper_experiments")
+    monkeypatch.setattr(script, "FIGURES", tmp_path / "figures")
+    monkeypatch.setattr(script, "RESULTS", tmp_path / "results.md")
+    (tmp_path / "results.md").write_text(
+        "# Benchmark results\n\nintro\n\n" + script.BEGIN + "\n## The seed paper's experiments\n\n"
+        "Machine: old VM. Command: `bench/paper_experiments.py`.\n\n### Experiment 1: lags\n\nold figures 1\n\n"
+        "### Real-time headline\n\nold rt\n" + script.END + "\n\n## After\n\nkept\n")
+    fresh = script.Section("Real-time headline")
+    fresh.add("new rt", "")
+    script.write_results([fresh], "bench/paper_experiments.py --only rt", "Machine: new VM.")
+    text = (tmp_path / "results.md").read_text()
+    assert text.startswith("# Benchmark results\n\nintro\n\n") and text.endswith("## After\n\nkept\n")
+    one, rt = text.split("### Experiment 1: lags")[1], text.split("### Real-time headline")[1]
+    assert "Machine: old VM." in one.split("###")[0] and "old figures 1" in one.split("###")[0]
+    assert "Machine: new VM. Command: `bench/paper_experiments.py --only rt`." in rt and "new rt" in rt
+    assert "old rt" not in text
+    assert text.index("### Experiment 1") < text.index("### Real-time headline")  # the order stays

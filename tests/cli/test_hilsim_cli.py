@@ -28,14 +28,18 @@ def test_run_writes_a_report_computed_by_the_run(two_lags_run: Path) -> None:
     assert report["end"] == "completed"
     assert report["steps_done"] == 2000
     assert report["mode"] == "afap"
-    # lag1 follows 1 - exp(-t/tau), tau = 0.5 s, at the last recorded step
-    t = (report["steps_done"] - 1) * report["communication_step_s"]
+    # lag1 follows 1 - exp(-t/tau), tau = 0.5 s, at the end time of the run
+    t = report["final_outputs_t_s"]
+    assert t == pytest.approx(2.0)
     lag1 = next(p for p in report["partitions"] if p["name"] == "lag1")
     assert math.isclose(lag1["final_outputs"]["lag1.y"]["value"], 1 - math.exp(-t / 0.5), rel_tol=1e-6)
     assert lag1["solver_stats"]["steps"] == 4000  # rk4 at 0.5 ms, 2000 steps of 1 ms
     lines = (two_lags_run / "outputs.csv").read_text().splitlines()
     assert lines[0] == "t [s],lag1/lag1.y [1],lag2/lag2.y [1]"
-    assert len(lines) == 2001
+    # t = 0, 1 ms, ... and the outputs at the end time, 2 s
+    assert len(lines) == 2002
+    assert float(lines[-1].split(",")[0]) == pytest.approx(2.0)
+    assert math.isclose(float(lines[-1].split(",")[1]), 1 - math.exp(-2.0 / 0.5), rel_tol=1e-6)
 
 
 def test_misspelt_key_exits_2_naming_file_line_and_key(hilsim: Path, tmp_path: Path) -> None:
@@ -136,4 +140,4 @@ def test_trace_start_and_decimation_shape_outputs_csv(hilsim: Path, tmp_path: Pa
     times = [float(line.split(",")[0]) for line in rows]
     assert times[0] == pytest.approx(1.5)
     assert times[1] - times[0] == pytest.approx(0.01)
-    assert times[-1] == pytest.approx(1.99)
+    assert times[-1] == pytest.approx(2.0)  # the end time is on the grid

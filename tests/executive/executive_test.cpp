@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -96,6 +97,20 @@ TEST(Executive, WallTimeEndsWithTheLastWorkerNotTheStatusLoop) {
   EXPECT_LE(r.wall_time_s, elapsed_s);
   EXPECT_LT(r.wall_time_s, 0.2);
   EXPECT_LT(elapsed_s, 0.2);  // and run() returns as soon as the workers are done
+}
+
+// After N steps the outputs at the end time t_N are published too: a 0.1 s
+// run ends with y(0.1 s), whatever the mode and layout; a failed run does not.
+TEST(Executive, ACleanRunEndsWithTheOutputsAtItsEndTime) {
+  for (Mode mode : {Mode::afap, Mode::realtime})
+    for (auto workers : {std::vector<std::vector<std::size_t>>{{0, 1}}, {{0}, {1}}}) {
+      std::atomic<bool> stop{false};
+      auto sys = two_lags(1e-3);
+      RunResult r = Executive(sys, settings(mode, 100, workers)).run(stop);
+      ASSERT_EQ(r.steps_done, 100);
+      ASSERT_EQ(r.outputs_step, 100);
+      EXPECT_NEAR(sys.outputs(0, 100)[0], 1.0 - std::exp(-0.1 / 0.5), 1e-9);  // lag1, tau 0.5 s
+    }
 }
 
 TEST(Executive, StopFlagEndsTheRunEarly) {
@@ -383,6 +398,7 @@ TEST(Executive, ASolverFailureEndsTheRunNamingPartitionTimeAndFlag) {
   EXPECT_NE(r.end_reason.find("at t = 0.95 s"), std::string::npos) << r.end_reason;
   EXPECT_NE(r.end_reason.find("(flag -"), std::string::npos) << r.end_reason;
   EXPECT_EQ(seen.last, r.steps_done - 1);
+  EXPECT_EQ(r.outputs_step, r.steps_done - 1);  // no end-time outputs after a failure
   std::printf("end reason: %s\n", r.end_reason.c_str());
 }
 

@@ -91,7 +91,8 @@ def test_five_seconds_as_fast_as_possible_log_every_step_of_every_partition(hils
     names = log.catalogs["HILSIM_SIGNALS_airpath"].names
     p_im = names.index("airpath.p_im")
     logged = np.array([airpath[k].values[p_im] for k in range(0, steps, 1000)])
-    np.testing.assert_allclose(logged, trace.column("airpath/airpath.p_im"), rtol=1e-12)
+    # (the trace also ends with the outputs at the end time, which no step logs)
+    np.testing.assert_allclose(logged, trace.column("airpath/airpath.p_im")[:len(logged)], rtol=1e-12)
 
     written = write_csvs(log, tmp_path / "csv")
     assert len(written) == 7

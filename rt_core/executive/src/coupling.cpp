@@ -124,22 +124,26 @@ void CoupledSystem::gather(Part& p, std::int64_t k) {
   }
 }
 
-StepOutcome CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
-  constexpr StepOutcome aborted{true, {}};
+bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
   Part& p = parts_[i];
-  const double t_s = static_cast<double>(k) * h_s_;
   for (const Source& s : p.sources) {
     if (s.kind == Source::external) continue;
-    if (!wait_for(published_[s.partition], s.kind == Source::same_step ? k : k - 1, abort)) return aborted;
+    if (!wait_for(published_[s.partition], s.kind == Source::same_step ? k : k - 1, abort)) return false;
   }
   gather(p, k);
   gathered_[i].store(k, std::memory_order_release);
   // y[k & 1] still holds y_{k-2}, read by consumers up to their step k - 1.
   for (std::size_t c : consumers_[i])
-    if (!wait_for(gathered_[c], k - 1, abort)) return aborted;
-  p.system->outputs(t_s, p.x, p.u, p.y[k & 1]);
+    if (!wait_for(gathered_[c], k - 1, abort)) return false;
+  p.system->outputs(static_cast<double>(k) * h_s_, p.x, p.u, p.y[k & 1]);
   published_[i].store(k, std::memory_order_release);
-  return {false, p.integrator->advance(t_s, static_cast<double>(k + 1) * h_s_, p.u, p.x)};
+  return true;
+}
+
+StepOutcome CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
+  if (!publish(i, k, abort)) return {true, {}};
+  Part& p = parts_[i];
+  return {false, p.integrator->advance(static_cast<double>(k) * h_s_, static_cast<double>(k + 1) * h_s_, p.u, p.x)};
 }
 
 bool CoupledSystem::wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const {

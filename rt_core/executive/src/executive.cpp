@@ -238,6 +238,13 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   // A step is done when every partition has published and integrated it;
   // a failed step published its outputs but did not integrate.
   result.steps_done = std::min(std::max<std::int64_t>(system_.published_step() + 1, 0), failed_step_.load());
+  // The outputs at the end time: every partition has integrated to t_N, so
+  // one thread publishes y_N in run order (no worker waits any more).
+  result.outputs_step = result.steps_done - 1;
+  if (!abort_.load()) {
+    for (std::size_t i = 0; i < system_.num_partitions(); ++i) system_.publish(i, result.steps_done);
+    result.outputs_step = result.steps_done;
+  }
   result.sim_time_s = static_cast<double>(result.steps_done) * system_.communication_step_s();
   result.wall_time_s = static_cast<double>(end_ns_.load() - t0) / kNsPerS;
   return result;

@@ -60,7 +60,7 @@ const char* end_text(executive::RunResult::End e) {
 }
 
 // The step whose outputs are the latest complete ones.
-std::int64_t last_step(const RunRecord& r) { return r.result.steps_done - 1; }
+std::int64_t last_step(const RunRecord& r) { return r.result.outputs_step; }
 
 void row(std::ostream& out, const char* label, const executive::DurationStats& s) {
   auto us = [](double ns) { return ns / 1000.0; };
@@ -194,7 +194,7 @@ json to_json(const RunRecord& r) {
   for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
     const auto& sys = r.system.partition_system(i);
     json outputs = json::object();
-    if (res.steps_done > 0) {
+    if (last_step(r) >= 0) {
       auto y = r.system.outputs(i, last_step(r));
       for (std::size_t j = 0; j < y.size(); ++j)
         outputs[sys.outputs()[j].name] = {{"value", y[j]}, {"unit", sys.outputs()[j].unit}};
@@ -246,6 +246,7 @@ json to_json(const RunRecord& r) {
       {"end_reason", res.end_reason},
       {"steps_planned", c.steps()},
       {"steps_done", res.steps_done},
+      {"final_outputs_t_s", static_cast<double>(last_step(r)) * c.communication_step_s},
       {"sim_time_s", res.sim_time_s},
       {"wall_time_s", res.wall_time_s},
       {"overrun_policy", executive::to_string(c.overrun_policy)},
@@ -290,7 +291,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     if (!res.cpu_latency.warning.empty()) out << "  warning: " << res.cpu_latency.warning << "\n";
     for (const auto& warn : res.warnings) out << "  warning: " << warn << "\n";
   }
-  if (res.steps_done > 0) {
+  if (last_step(r) >= 0) {
     out << "Outputs at t = " << static_cast<double>(last_step(r)) * r.config.communication_step_s << " s:\n";
     for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
       const auto& sys = r.system.partition_system(i);

@@ -73,6 +73,11 @@ class CoupledSystem {
   // partitions of a step in order. Returns `aborted`, without stepping,
   // when `abort` is set while it waits for another partition.
   StepOutcome step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort = nullptr);
+  // The first half of step(): gathers the inputs of step k and publishes
+  // y_k, without integrating. After a run of N steps, publishing N (every
+  // partition, in order) gives the outputs at the run's end time t_N.
+  // Returns false when `abort` is set while it waits.
+  bool publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort = nullptr);
 
   // Blocks until every partition has published y_k (or `abort` is set).
   bool wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const;

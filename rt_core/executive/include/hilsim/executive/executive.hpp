@@ -122,6 +122,10 @@ struct RunResult {
   CpuLatencyObtained cpu_latency;
   std::vector<std::string> warnings;  // pacing hazards (pacing_hazards), for the report
   std::int64_t steps_done = 0;
+  // The latest step whose outputs every partition has published: steps_done
+  // when the run ended cleanly (completed or stopped: y at its end time,
+  // published after the last step), else steps_done - 1.
+  std::int64_t outputs_step = -1;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   enum class End { completed, stopped, overrun_limit, solver_failed } end = End::completed;
