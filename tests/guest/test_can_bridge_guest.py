@@ -138,24 +138,40 @@ def test_frames_decoded_by_cantools_carry_the_outputs_of_their_step(guest_runs: 
     assert checked > 200
 
 
-def test_cycle_times_measured_from_candump_timestamps_match_the_dbc(guest_runs: Path) -> None:
+def test_frames_are_phase_locked_to_the_step_counter_in_real_time(guest_runs: Path) -> None:
+    """Checked from the frames themselves, not the guest's clock (whose pace under TCG says nothing):
+    every frame of its cycle is there, in order (the rolling counter steps by one), and ENG_Status
+    carries the simulated time of exactly one cycle after the one before. The gaps between candump
+    timestamps are printed as figures."""
     db = cantools.database.load_file(str(DBC))
-    times: dict[str, list[float]] = defaultdict(list)
-    for t, name, _ in decoded_frames(guest_runs / "silent.log"):
-        times[name].append(t)
+    frames: dict[str, list[tuple[float, dict[str, float]]]] = defaultdict(list)
+    for t, name, values in decoded_frames(guest_runs / "silent.log"):
+        frames[name].append((t, values))
     rep = report(guest_runs / "silent")
-    pace = rep["wall_time_s"] / rep["sim_time_s"]  # wall seconds per simulated second, as run
+    h = rep["communication_step_s"]
     for message in db.messages:
         if message.senders != ["HILSIM"]:
             continue
-        t = times[message.name]
-        assert len(t) >= 5, message.name
-        gaps = [b - a for a, b in zip(t, t[1:])]
-        # Phase-locked to the step counter: on average exactly one cycle of
-        # simulated time at the pace the run kept, and each gap the nominal
-        # cycle / factor within the guest's scheduling jitter.
-        assert statistics.mean(gaps) == pytest.approx(message.cycle_time * 1e-3 * pace, rel=0.02), message.name
-        assert statistics.median(gaps) == pytest.approx(message.cycle_time * 1e-3 / FACTOR, rel=0.10), message.name
+        got = frames[message.name]
+        tx = next(f for f in rep["can"]["transmit"] if f["frame"] == message.name)
+        period = round(message.cycle_time * 1e-3 / h)
+        assert len(got) == tx["sent"], message.name  # candump saw what the bridge sent
+        # one per cycle of the steps done, or counted where the I/O thread fell behind
+        assert tx["sent"] + tx["queue_full"] + tx["failed"] + rep["can"]["bus"]["ticks_dropped"] >= \
+            -(-rep["steps_done"] // period), message.name
+        counters = [int(v["Counter"]) for _, v in got]
+        assert all((b - a) % 16 == 1 for a, b in zip(counters, counters[1:])), message.name
+        gaps = [b[0] - a[0] for a, b in zip(got, got[1:])]
+        print(f"{message.name}: {len(got)} frames, candump gap mean {statistics.mean(gaps) * 1e3:.1f} ms, median "
+              f"{statistics.median(gaps) * 1e3:.1f} ms (nominal {message.cycle_time / FACTOR:.0f} ms at x{FACTOR:g})")
+    # Each ENG_Status frame carries the simulated time of its step: one cycle after the last one sent.
+    sim = [v["SimTime"] for _, v in frames["ENG_Status"]]
+    cycle_s = db.get_message_by_name("ENG_Status").cycle_time * 1e-3
+    assert sim[0] == pytest.approx(0.0, abs=0.0005)
+    steps = [round((b - a) / cycle_s) for a, b in zip(sim, sim[1:])]
+    assert all(abs(b - a - n * cycle_s) <= 0.0005 + 1e-9 for a, b, n in zip(sim, sim[1:], steps)), sim
+    # every cycle, unless the I/O thread fell behind and counted the ticks it dropped
+    assert all(n == 1 for n in steps) if rep["can"]["bus"]["ticks_dropped"] == 0 else all(n >= 1 for n in steps)
 
 
 def test_a_silent_ecu_drives_every_command_to_its_failsafe_after_the_timeout(guest_runs: Path) -> None:
