@@ -120,7 +120,10 @@ def rt_throttling_off(wanted: bool) -> Iterator[bool]:
     if not wanted or before == "-1":
         yield before == "-1"
         return
-    RT_RUNTIME.write_text("-1\n")
+    try:
+        RT_RUNTIME.write_text("-1\n")
+    except PermissionError:
+        sys.exit(f"--unthrottle writes {RT_RUNTIME}: run as root, or leave it out (the polling runs are then throttled)")
     try:
         yield True
     finally:

@@ -19,34 +19,26 @@ def hilsim() -> Path:
     return path
 
 
+def run_folder(hilsim: Path, factory: pytest.TempPathFactory, name: str, config: str, *args: str) -> Path:
+    """A run of `config` (relative to the source tree) into a fresh folder."""
+    out = factory.mktemp(name)
+    subprocess.run([hilsim, "run", ROOT / config, *args, "--out", out], check=True, capture_output=True, text=True)
+    return out
+
+
 @pytest.fixture(scope="session")
 def two_lags_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 2 s as-fast-as-possible run of the default configuration."""
-    out = tmp_path_factory.mktemp("two_lags")
-    subprocess.run(
-        [hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--duration", "2", "--out", out],
-        check=True, capture_output=True, text=True,
-    )
-    return out
+    return run_folder(hilsim, tmp_path_factory, "two_lags", "configs/two_lags.yaml", "--mode", "afap", "--duration", "2")
 
 
 @pytest.fixture(scope="session")
 def engine_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """0.2 s (four cycles) of the partitioned engine at 2500 rpm, as fast as possible."""
-    out = tmp_path_factory.mktemp("engine")
-    subprocess.run(
-        [hilsim, "run", ROOT / "configs/engine_2500rpm.yaml", "--duration", "0.2", "--out", out],
-        check=True, capture_output=True, text=True,
-    )
-    return out
+    return run_folder(hilsim, tmp_path_factory, "engine", "configs/engine_2500rpm.yaml", "--duration", "0.2")
 
 
 @pytest.fixture(scope="session")
 def two_lags_realtime_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """0.1 s of the default configuration in real time: releases, deadlines."""
-    out = tmp_path_factory.mktemp("two_lags_realtime")
-    subprocess.run(
-        [hilsim, "run", ROOT / "configs/two_lags.yaml", "--duration", "0.1", "--out", out],
-        check=True, capture_output=True, text=True,
-    )
-    return out
+    return run_folder(hilsim, tmp_path_factory, "two_lags_realtime", "configs/two_lags.yaml", "--duration", "0.1")

@@ -73,6 +73,15 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
     observers.push_back(can.get());
   }
 
+  // The run is set up (bindings read, bus open): the earlier run's files
+  // go now, before the logger creates its log file.
+  std::vector<std::string> cleared;
+  try {
+    cleared = folder->clear();
+  } catch (const report::RunFolderError& e) {
+    std::cerr << "hilsim: " << e.what() << "\n";
+    return 3;
+  }
   std::unique_ptr<logger::LcmLogger> log;
   if (cfg.log_enabled) {
     logger::LoggerSettings ls{logger::resolve_url(cfg.log_url, cfg.output_dir),
@@ -116,7 +125,12 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
       cpus.push_back(w.rt.core);
     }
     std::sort(cpus.begin(), cpus.end());
-    host_findings = host::check_host(cpus);
+    try {
+      host_findings = host::check_host(cpus);
+    } catch (const std::exception& e) {
+      // The check informs the report; it must never stop a run.
+      host_findings.push_back({"host check", host::Status::warn, std::string("could not run: ") + e.what(), ""});
+    }
   }
 
   std::size_t states = 0, indicators = 0;
@@ -139,8 +153,8 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
       std::cout << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
   }
   if (log) std::cout << "  LCM log on " << log->stats().url << "\n";
-  if (!folder->cleared().empty())
-    std::cout << "  cleared the earlier run's " << config::join(folder->cleared()) << " in " << cfg.output_dir
+  if (!cleared.empty())
+    std::cout << "  cleared the earlier run's " << config::join(cleared) << " in " << cfg.output_dir
               << " (a run owns its folder: give each run its own --out to keep them)\n";
   std::cout << std::flush;
 

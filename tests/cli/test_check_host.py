@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import struct
 import subprocess
 import time
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 ITEMS = ("worker CPUs", "virtual machine", "kernel preemption", "isolated CPUs", "tickless CPUs", "RCU callbacks",
@@ -62,7 +65,7 @@ def test_a_real_time_report_states_pacing_latency_request_and_host(hilsim: Path,
     items = [f["item"] for f in report["machine"]["host_check"]]
     assert items[:3] == ["worker CPUs", "virtual machine", "kernel preemption"]
     assert "worker CPUs 0-1" in r.stdout or "0-1 of online" in json.dumps(report["machine"]["host_check"][0])
-    assert "Host (before the run):" in r.stdout
+    assert "Host (as found before the run, without its CPU latency request):" in r.stdout
     # As fast as possible: no request, no host check.
     r = run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--duration", "0.05", "--mode", "afap", "--out",
             tmp_path / "afap", "--set", "logging.enabled=false")
@@ -77,8 +80,8 @@ def read_request(device: Path) -> int:
 
 def test_the_run_holds_the_latency_request_only_while_it_runs(hilsim: Path, tmp_path: Path) -> None:
     device = Path("/dev/cpu_dma_latency")
-    if not device.exists():
-        return  # nothing to hold here: the refusal is reported (test above)
+    if not (device.exists() and os.access(device, os.R_OK | os.W_OK)):
+        pytest.skip("no writable /dev/cpu_dma_latency here: the refusal is reported (test above)")
     before = read_request(device)  # the smallest request other processes hold
     proc = subprocess.Popen([hilsim, "run", ROOT / "configs/two_lags.yaml", "--duration", "3", "--out", tmp_path,
                              "--set", "logging.enabled=false", "--set", "executive.cpu_latency_us=7"],
@@ -92,7 +95,6 @@ def test_the_run_holds_the_latency_request_only_while_it_runs(hilsim: Path, tmp_
     finally:
         out, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
-    if not json.loads((tmp_path / "report.json").read_text())["cpu_latency"]["held"]:
-        return
+    assert json.loads((tmp_path / "report.json").read_text())["cpu_latency"]["held"]
     assert min(seen) == min(7, before), seen
     assert read_request(device) == before  # released with the run

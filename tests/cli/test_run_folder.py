@@ -48,3 +48,14 @@ def test_an_earlier_runs_files_are_cleared_and_named(hilsim: Path, tmp_path: Pat
     assert not (tmp_path / "run.lcmlog").exists()  # not this run's: gone
     assert json.loads((tmp_path / "report.json").read_text())["steps_done"] == 500
     assert (tmp_path / "notes.txt").read_text() == "mine"  # not a run's file: left alone
+
+
+def test_a_run_refused_at_set_up_keeps_the_earlier_runs_files(hilsim: Path, tmp_path: Path) -> None:
+    assert run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--out", tmp_path).returncode == 0
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file() and p.name != ".hilsim.lock"}
+    # A CAN-enabled run on a host without SocketCAN (or without that interface) is refused with exit 3.
+    r = run(hilsim, "run", ROOT / "configs/engine_can.yaml", "--duration", "0.01", "--out", tmp_path,
+            "--can-interface", "hilsimnone0")
+    assert r.returncode == 3, r.stderr
+    after = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file() and p.name != ".hilsim.lock"}
+    assert after == before

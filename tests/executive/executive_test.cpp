@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 #include <thread>
+#include <time.h>
 #include <unistd.h>
 
 #include "test_systems.hpp"
@@ -162,27 +163,44 @@ TEST(Executive, AStopEndsEveryWorkerAfterTheSameStep) {
 }
 
 // Every pacing waits for the same releases: same outputs, one wake-up per
-// step, and polling never wakes before its release.
+// step, never before its release. And each waits as it says: sleeping
+// leaves the CPU (a few microseconds of work per 1 ms step), polling holds
+// it (the process's CPU time against the run's wall time; the bounds are
+// far apart so that a busy machine cannot blur them).
 TEST(Executive, EveryPacingKeepsTheReleasesAndTheOutputs) {
   const std::int64_t steps = 100;
-  auto run_with = [&](Pacing pacing, std::int64_t margin_ns) {
+  auto cpu_s = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+  };
+  auto run_with = [&](Pacing pacing, std::int64_t margin_ns, double& cpu_share) {
     std::atomic<bool> stop{false};
     auto sys = two_lags(1e-3);
     Recorder rec(steps);
     ExecutiveSettings s = settings(Mode::realtime, steps, {{0, 1}});
     s.pacing = pacing;
     s.spin_margin_ns = margin_ns;
-    RunResult r = Executive(sys, s, {&rec}).run(stop);
+    Executive exec(sys, s, {&rec});
+    const double cpu0 = cpu_s();
+    RunResult r = exec.run(stop);
+    cpu_share = (cpu_s() - cpu0) / r.wall_time_s;
     EXPECT_EQ(r.end, RunResult::End::completed);
     EXPECT_EQ(r.workers[0].wake_latency.count(), static_cast<std::uint64_t>(steps));
     EXPECT_GE(r.workers[0].wake_latency.min_ns(), 0) << to_string(pacing);
     EXPECT_GE(r.wall_time_s, 0.1);
     return rec.values;
   };
-  const auto slept = run_with(Pacing::sleep, 0);
-  EXPECT_EQ(run_with(Pacing::spin, 0), slept);
-  EXPECT_EQ(run_with(Pacing::hybrid, 200'000), slept);
-  EXPECT_EQ(run_with(Pacing::hybrid, 5'000'000), slept);  // margin beyond the period: polls throughout
+  double sleeping = 0, spinning = 0, hybrid_short = 0, hybrid_long = 0;
+  const auto slept = run_with(Pacing::sleep, 0, sleeping);
+  EXPECT_EQ(run_with(Pacing::spin, 0, spinning), slept);
+  EXPECT_EQ(run_with(Pacing::hybrid, 200'000, hybrid_short), slept);
+  EXPECT_EQ(run_with(Pacing::hybrid, 5'000'000, hybrid_long), slept);  // margin beyond the period: polls throughout
+  std::printf("CPU time / wall time: sleep %.3f, spin %.3f, hybrid 200 us %.3f, hybrid 5 ms %.3f\n", sleeping,
+              spinning, hybrid_short, hybrid_long);
+  EXPECT_LT(sleeping, 0.25);
+  EXPECT_GT(spinning, 0.4);
+  EXPECT_GT(hybrid_long, 0.4);
 }
 
 MachineContext machine(long rt_runtime_us, long rt_period_us = 1'000'000) {

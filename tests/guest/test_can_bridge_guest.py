@@ -167,11 +167,12 @@ def test_frames_are_phase_locked_to_the_step_counter_in_real_time(guest_runs: Pa
     # Each ENG_Status frame carries the simulated time of its step: one cycle after the last one sent.
     sim = [v["SimTime"] for _, v in frames["ENG_Status"]]
     cycle_s = db.get_message_by_name("ENG_Status").cycle_time * 1e-3
-    assert sim[0] == pytest.approx(0.0, abs=0.0005)
+    # every cycle, unless the I/O thread fell behind and counted the ticks it dropped
+    dropped = rep["can"]["bus"]["ticks_dropped"]
     steps = [round((b - a) / cycle_s) for a, b in zip(sim, sim[1:])]
     assert all(abs(b - a - n * cycle_s) <= 0.0005 + 1e-9 for a, b, n in zip(sim, sim[1:], steps)), sim
-    # every cycle, unless the I/O thread fell behind and counted the ticks it dropped
-    assert all(n == 1 for n in steps) if rep["can"]["bus"]["ticks_dropped"] == 0 else all(n >= 1 for n in steps)
+    assert all(n >= 1 for n in steps) and sum(n - 1 for n in steps) <= dropped, sim
+    assert sim[0] <= dropped * cycle_s + 0.0005 and abs(sim[0] / cycle_s - round(sim[0] / cycle_s)) < 0.01, sim
 
 
 def test_a_silent_ecu_drives_every_command_to_its_failsafe_after_the_timeout(guest_runs: Path) -> None:

@@ -161,6 +161,31 @@ TEST_F(FakeHost, AnUntunedHostGetsEachProblemNamedWithItsFix) {
   expect("RLIMIT_RTPRIO", Status::ok, "CAP_SYS_NICE", "");
 }
 
+// Files that are empty, odd or missing never stop the check: each item it
+// cannot read says so, and the others are still checked.
+TEST_F(FakeHost, EmptyOrOddFilesAreReportedNotFatal) {
+  file("sys/devices/system/cpu/online", "");
+  file("proc/sys/kernel/sched_rt_runtime_us", "");
+  file("proc/sys/kernel/sched_rt_period_us", "x");
+  file("proc/cmdline", "rcu_nocbs=1-7:2/4 isolcpus=");
+  idle_state(1, 0, "C1", 0, false);
+  file("sys/devices/system/cpu/cpu1/cpuidle/state0/latency", "");
+  file("sys/devices/system/cpu/cpu1/topology/thread_siblings_list", "");
+  file("proc/interrupts", "           CPUx       CPU\n  36:   x  y  virtio\n");
+  file("proc/irq/36/smp_affinity_list", "");
+  file("proc/self/status", "CapEff:");
+  file("proc/self/limits", "Max locked memory         lots");
+  std::map<std::string, Finding> f;
+  ASSERT_NO_THROW(f = check({1}));
+  EXPECT_EQ(f.at("online CPUs").status, Status::warn);
+  EXPECT_NE(f.at("online CPUs").detail.find("cannot read"), std::string::npos);
+  EXPECT_EQ(f.at("real-time throttling").status, Status::warn);
+  EXPECT_NE(f.at("real-time throttling").detail.find("cannot read"), std::string::npos);
+  EXPECT_EQ(f.at("RCU callbacks").status, Status::ok) << f.at("RCU callbacks").detail;  // 1 is in 1-7
+  EXPECT_EQ(f.at("RLIMIT_RTPRIO").status, Status::fail);  // nothing readable grants it
+  EXPECT_NO_THROW(check({}));
+}
+
 TEST(CpuList, ParsesAndFormatsKernelCpuLists) {
   EXPECT_EQ(parse_cpu_list("0-2,5"), (std::vector<int>{0, 1, 2, 5}));
   EXPECT_EQ(parse_cpu_list("3,1,1"), (std::vector<int>{1, 3}));

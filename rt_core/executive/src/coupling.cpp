@@ -7,6 +7,8 @@
 
 #include <stdexcept>
 
+#include "hilsim/executive/cpu_relax.hpp"
+
 namespace hilsim::executive {
 
 namespace {
@@ -19,7 +21,7 @@ bool wait_for(const std::atomic<std::int64_t>& value, std::int64_t target,
   for (unsigned spins = 0; value.load(std::memory_order_acquire) < target; ++spins) {
     if (abort && abort->load(std::memory_order_relaxed)) return false;
     if (spins < 2000) {
-      __builtin_ia32_pause();
+      cpu_relax();
     } else {
       sched_yield();
     }

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "hilsim/executive/cpu_relax.hpp"
+
 namespace hilsim::executive {
 
 namespace {
@@ -30,16 +32,6 @@ void sleep_until_ns(std::int64_t t_ns) {
   timespec ts{static_cast<time_t>(t_ns / kNsPerS), static_cast<long>(t_ns % kNsPerS)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
-}
-
-// Tells the CPU this is a polling loop (less power, no memory-order stall
-// on exit, and the SMT sibling gets the pipeline).
-inline void cpu_relax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#elif defined(__aarch64__)
-  asm volatile("yield");
-#endif
 }
 
 float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) / 1e3); }
@@ -127,8 +119,7 @@ Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vec
   period_ns_ = std::llround(system_.communication_step_s() * kNsPerS / settings_.realtime_factor);
   warnings_ = pacing_hazards(settings_, period_ns_, read_machine_context(), usable_cpu_count());
   overruns_live_ = std::vector<std::atomic<std::uint64_t>>(settings_.workers.size());
-  started_ = std::vector<std::atomic<std::int64_t>>(settings_.workers.size());
-  for (auto& s : started_) s.store(-1);
+  started_ = std::vector<Announced>(settings_.workers.size());
 }
 
 std::uint64_t Executive::overruns() const {
@@ -138,10 +129,16 @@ std::uint64_t Executive::overruns() const {
 }
 
 void Executive::end_run(RunResult& r, RunResult::End end, std::string reason) {
-  // The first reason wins; the others were caused by it.
-  if (end_claimed_.fetch_add(1) == 0) {
-    r.end = end;
-    r.end_reason = std::move(reason);
+  // The first reason wins, the others were caused by it; but a failure in
+  // the steps a stop still runs is the run's end, not the stop. Only the
+  // ending path takes this lock.
+  {
+    std::lock_guard<std::mutex> lock(end_mutex_);
+    if (!end_claimed_ || (r.end == RunResult::End::stopped && end != RunResult::End::stopped)) {
+      r.end = end;
+      r.end_reason = std::move(reason);
+      end_claimed_ = true;
+    }
   }
   if (end != RunResult::End::stopped) abort_.store(true);
 }
@@ -156,20 +153,23 @@ bool Executive::stops_before(std::size_t w, std::int64_t k, const std::atomic<bo
   // sequentially consistent) and waits for the verdict, which comes without
   // waiting on anyone. Workers run every step before it: they depend only
   // on each other's earlier steps.
-  started_[w].store(k);
+  started_[w].value.store(k);
   if (stop.load(std::memory_order_relaxed)) {
     bool expected = false;
     if (stopping_.compare_exchange_strong(expected, true)) {
       std::int64_t at = k;
       for (std::size_t v = 0; v < started_.size(); ++v)
-        if (v != w) at = std::max(at, started_[v].load() + 1);
+        if (v != w) at = std::max(at, started_[v].value.load() + 1);
       stop_at_.store(at);
       end_run(r, RunResult::End::stopped, "stopped by signal");
     }
   }
   if (!stopping_.load()) return false;
   std::int64_t at;
-  while ((at = stop_at_.load()) == INT64_MAX) cpu_relax();
+  for (unsigned spins = 0; (at = stop_at_.load()) == INT64_MAX; ++spins) {
+    if (spins < 2000) cpu_relax();
+    else std::this_thread::yield();  // the claimant may share this CPU
+  }
   return k >= at;
 }
 

@@ -110,22 +110,24 @@ int usable_cpu_count() {
 CpuLatencyRequest::CpuLatencyRequest(int max_latency_us, const std::string& device) {
   obtained_.requested_us = max_latency_us;
   if (max_latency_us < 0) return;
+  auto refused = [&](const char* call, int err) {
+    obtained_.warning = "CPU latency request of " + std::to_string(max_latency_us) + " us refused (" +
+                        errno_text((std::string(call) + " " + device).c_str(), err) +
+                        "): idle states may add their exit latency to every wake-up; " +
+                        (err == EACCES || err == EPERM ? "run as root or give this user write access to " + device
+                                                       : std::string("this kernel may offer no PM QoS device")) +
+                        ", or set executive.cpu_latency_us: -1 to run without it";
+  };
   fd_ = open(device.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd_ < 0) {
-    const int err = errno;
-    obtained_.warning = "CPU latency request of " + std::to_string(max_latency_us) + " us refused (" +
-                        errno_text(("open " + device).c_str(), err) + "): idle states may add their exit latency "
-                        "to every wake-up; " + (err == EACCES || err == EPERM
-                                                     ? "run as root or give this user write access to " + device
-                                                     : std::string("this kernel offers no PM QoS device")) +
-                        ", or set executive.cpu_latency_us: -1 to run without it";
+    refused("open", errno);
     return;
   }
-  // The kernel takes a binary s32 (or its text); the request lasts while fd_ is open.
+  // The kernel takes a binary s32; the request lasts while fd_ is open.
   const std::int32_t value = max_latency_us;
-  if (write(fd_, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
-    obtained_.warning = "CPU latency request of " + std::to_string(max_latency_us) + " us refused (" +
-                        errno_text(("write " + device).c_str(), errno) + ")";
+  const ssize_t n = write(fd_, &value, sizeof value);
+  if (n != static_cast<ssize_t>(sizeof value)) {
+    refused("write", n < 0 ? errno : EIO);
     close(fd_);
     fd_ = -1;
     return;

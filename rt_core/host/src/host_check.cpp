@@ -29,6 +29,26 @@ std::optional<std::string> read_text(const std::string& path) {
   return text;
 }
 
+// The whole of `text` as an integer; nullopt for anything else (an empty
+// or odd file must not stop the check).
+std::optional<long long> to_number(const std::string& text, int base = 10) {
+  try {
+    std::size_t used = 0;
+    const long long v = std::stoll(text, &used, base);
+    if (used == text.size()) return v;
+  } catch (const std::logic_error&) {
+  }
+  return std::nullopt;
+}
+
+std::optional<std::vector<int>> cpu_list_or_none(const std::string& text) {
+  try {
+    return parse_cpu_list(text);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
 std::string cpu_dir(const HostRoots& r, int cpu) { return r.sys + "/devices/system/cpu/cpu" + std::to_string(cpu); }
 
 // The value of `name=` on the kernel command line, if given.
@@ -40,13 +60,15 @@ std::optional<std::string> boot_parameter(const std::string& cmdline, const std:
 }
 
 // The CPU list of isolcpus=/nohz_full=/rcu_nocbs=, whose value may start
-// with flags ("domain,managed_irq,2-3").
+// with flags ("domain,managed_irq,2-3") and whose ranges may carry a group
+// stride ("1-7:2/4", read here as the whole range).
 std::vector<int> cpus_of_parameter(const std::string& value) {
   std::string list;
   std::istringstream parts(value);
   for (std::string p; std::getline(parts, p, ',');)
-    if (!p.empty() && std::isdigit(static_cast<unsigned char>(p[0]))) list += (list.empty() ? "" : ",") + p;
-  return list.empty() ? std::vector<int>{} : parse_cpu_list(list);
+    if (!p.empty() && std::isdigit(static_cast<unsigned char>(p[0])))
+      list += (list.empty() ? "" : ",") + p.substr(0, p.find(':'));
+  return cpu_list_or_none(list).value_or(std::vector<int>{});
 }
 
 std::vector<int> missing_from(const std::vector<int>& cpus, const std::vector<int>& set) {
@@ -65,11 +87,7 @@ std::optional<long long> soft_limit(const HostRoots& r, const std::string& name)
     std::string soft;
     rest >> soft;
     if (soft == "unlimited") return -1;
-    try {
-      return std::stoll(soft);
-    } catch (const std::exception&) {
-      return std::nullopt;
-    }
+    return to_number(soft);
   }
   return std::nullopt;
 }
@@ -78,8 +96,10 @@ bool has_capability(const HostRoots& r, int cap) {
   std::ifstream f(r.proc + "/self/status");
   for (std::string line; std::getline(f, line);)
     if (line.rfind("CapEff:", 0) == 0) {
-      const std::uint64_t bits = std::stoull(line.substr(7), nullptr, 16);
-      return (bits >> cap) & 1u;
+      std::string hex = line.substr(7);
+      hex.erase(0, hex.find_first_not_of(" \t"));
+      const auto bits = to_number(hex, 16);
+      return bits && ((static_cast<std::uint64_t>(*bits) >> cap) & 1u);
     }
   return false;
 }
@@ -102,7 +122,7 @@ std::vector<IdleState> deep_idle_states(const HostRoots& r, const std::vector<in
       auto name = read_text(dir + "/name");
       if (!name) break;
       if (read_text(dir + "/disable").value_or("0") == "1" || *name == "POLL") continue;
-      out.push_back({cpu, *name, std::stol(read_text(dir + "/latency").value_or("0"))});
+      out.push_back({cpu, *name, static_cast<long>(to_number(read_text(dir + "/latency").value_or("")).value_or(0))});
     }
   }
   return out;
@@ -132,16 +152,21 @@ Finding cpu_set_from_boot(const std::vector<int>& cpus, std::size_t online, cons
           "CPUs " + format_cpu_list(missing) + " are not in " + param +
               (given.empty() ? std::string(" (not on the kernel command line)") : " (" + given + ")") + ": " + why,
           std::string("kernel command line: ") + param + "=" + fix_flags + format_cpu_list(cpus) +
-              (cpus.size() >= online ? " is impossible with a worker on every online CPU: leave one CPU for the "
-                                       "system and give the parameter the others"
+              (cpus.size() >= online ? "; but with a worker on every online CPU none can be set apart: leave one "
+                                       "CPU for the system and give the parameter the others"
                                      : "")};
 }
 
 Finding throttling(const HostRoots& r) {
   const auto runtime = read_text(r.proc + "/sys/kernel/sched_rt_runtime_us");
   const auto period = read_text(r.proc + "/sys/kernel/sched_rt_period_us");
-  if (!runtime || !period) return {"real-time throttling", Status::warn, "cannot read kernel.sched_rt_runtime_us", ""};
-  const long rt = std::stol(*runtime), per = std::stol(*period);
+  const auto rt_or = runtime ? to_number(*runtime) : std::nullopt, per_or = period ? to_number(*period) : std::nullopt;
+  if (!rt_or || !per_or)
+    return {"real-time throttling", Status::warn,
+            "cannot read kernel.sched_rt_runtime_us and sched_rt_period_us ('" + runtime.value_or("missing") + "', '" +
+                period.value_or("missing") + "')",
+            "check /proc/sys/kernel/sched_rt_runtime_us"};
+  const long long rt = *rt_or, per = *per_or;
   if (rt < 0)
     return {"real-time throttling", Status::ok,
             "off (kernel.sched_rt_runtime_us = -1): a polling worker keeps its CPU; keep one CPU without a worker "
@@ -230,7 +255,7 @@ Finding smt(const HostRoots& r, const std::vector<int>& cpus) {
   for (int cpu : cpus) {
     const auto list = read_text(cpu_dir(r, cpu) + "/topology/thread_siblings_list");
     if (!list) continue;
-    for (int s : parse_cpu_list(*list))
+    for (int s : cpu_list_or_none(*list).value_or(std::vector<int>{}))
       if (s != cpu) {
         shared.push_back("CPU " + std::to_string(cpu) + " with CPU " + std::to_string(s) +
                          (std::find(cpus.begin(), cpus.end(), s) != cpus.end() ? " (also a worker's)" : ""));
@@ -255,7 +280,8 @@ Finding irqs(const HostRoots& r, const std::vector<int>& cpus, const std::vector
   std::vector<int> columns;  // CPU number of each count column
   {
     std::istringstream h(header);
-    for (std::string c; h >> c;) columns.push_back(c.rfind("CPU", 0) == 0 ? std::stoi(c.substr(3)) : -1);
+    for (std::string c; h >> c;)
+      columns.push_back(c.rfind("CPU", 0) == 0 ? static_cast<int>(to_number(c.substr(3)).value_or(-1)) : -1);
   }
   std::vector<std::string> hits;
   for (std::string line; std::getline(f, line);) {
@@ -266,12 +292,9 @@ Finding irqs(const HostRoots& r, const std::vector<int>& cpus, const std::vector
     const std::string irq = label.substr(0, label.size() - 1);
     const auto affinity = read_text(r.proc + "/irq/" + irq + "/smp_affinity_list");
     if (!affinity) continue;
-    std::vector<int> aff;
-    try {
-      aff = parse_cpu_list(*affinity);
-    } catch (const std::invalid_argument&) {
-      continue;
-    }
+    const auto aff_or = cpu_list_or_none(*affinity);
+    if (!aff_or) continue;
+    const std::vector<int>& aff = *aff_or;
     std::uint64_t on_workers = 0;
     for (int c : columns) {
       std::uint64_t n = 0;
@@ -419,7 +442,14 @@ std::string format_cpu_list(const std::vector<int>& cpus) {
 
 std::vector<Finding> check_host(const std::vector<int>& requested, const HostRoots& r) {
   std::vector<Finding> out;
-  const std::vector<int> online = parse_cpu_list(read_text(r.sys + "/devices/system/cpu/online").value_or("0"));
+  const std::string online_text = read_text(r.sys + "/devices/system/cpu/online").value_or("");
+  const auto online_or = cpu_list_or_none(online_text);
+  if (!online_or)
+    out.push_back({"online CPUs", Status::warn,
+                   "cannot read " + r.sys + "/devices/system/cpu/online ('" + online_text +
+                       "'): the CPUs asked for are taken as online",
+                   "check that /sys is mounted"});
+  const std::vector<int> online = online_or ? *online_or : requested.empty() ? std::vector<int>{0} : requested;
   std::vector<int> cpus = requested.empty() ? online : requested;
   const std::vector<int> absent = missing_from(cpus, online);
   if (!absent.empty()) {
@@ -439,7 +469,7 @@ std::vector<Finding> check_host(const std::vector<int>& requested, const HostRoo
   // A CPU list file of /sys; empty (or "(null)") when the feature is off.
   auto sys_cpus = [&](const char* file) {
     const std::string t = read_text(r.sys + "/devices/system/cpu/" + file).value_or("");
-    return t.empty() || t == "(null)" ? std::vector<int>{} : parse_cpu_list(t);
+    return t == "(null)" ? std::vector<int>{} : cpu_list_or_none(t).value_or(std::vector<int>{});
   };
   out.push_back(cpu_set_from_boot(cpus, online.size(), cmdline, "isolated CPUs", "isolcpus", sys_cpus("isolated"),
                                   "the scheduler puts other tasks on them", "domain,managed_irq,"));

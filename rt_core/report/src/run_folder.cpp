@@ -18,7 +18,7 @@ const std::vector<std::string>& RunFolder::run_files() {
   return files;
 }
 
-RunFolder::RunFolder(const std::string& dir) {
+RunFolder::RunFolder(const std::string& dir) : dir_(dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || access(dir.c_str(), W_OK) != 0)
@@ -39,15 +39,25 @@ RunFolder::RunFolder(const std::string& dir) {
                          ": give this run its own --out, or wait for that one to end");
   }
   const std::string pid = std::to_string(getpid()) + "\n";
-  if (ftruncate(lock_fd_, 0) != 0 || write(lock_fd_, pid.data(), pid.size()) != static_cast<ssize_t>(pid.size()))
-    throw RunFolderError("cannot write the lock '" + lock + "': " + std::strerror(errno));
+  if (ftruncate(lock_fd_, 0) != 0 || write(lock_fd_, pid.data(), pid.size()) != static_cast<ssize_t>(pid.size())) {
+    const int err = errno;
+    close(lock_fd_);
+    lock_fd_ = -1;
+    throw RunFolderError("cannot write the lock '" + lock + "': " + std::strerror(err));
+  }
+}
+
+std::vector<std::string> RunFolder::clear() const {
+  std::vector<std::string> cleared;
+  std::error_code ec;
   for (const auto& name : run_files()) {
-    const fs::path p = fs::path(dir) / name;
+    const fs::path p = fs::path(dir_) / name;
     if (!fs::exists(p, ec)) continue;
     if (!fs::remove(p, ec) || ec)
       throw RunFolderError("cannot clear the earlier run's '" + p.string() + "': " + ec.message());
-    cleared_.push_back(name);
+    cleared.push_back(name);
   }
+  return cleared;
 }
 
 RunFolder::~RunFolder() {

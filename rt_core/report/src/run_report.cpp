@@ -246,7 +246,7 @@ json to_json(const RunRecord& r) {
       {"end_reason", res.end_reason},
       {"steps_planned", c.steps()},
       {"steps_done", res.steps_done},
-      {"final_outputs_t_s", static_cast<double>(last_step(r)) * c.communication_step_s},
+      {"final_outputs_t_s", last_step(r) >= 0 ? json(static_cast<double>(last_step(r)) * c.communication_step_s) : json()},
       {"sim_time_s", res.sim_time_s},
       {"wall_time_s", res.wall_time_s},
       {"overrun_policy", executive::to_string(c.overrun_policy)},
@@ -345,8 +345,11 @@ void print_summary(std::ostream& out, const RunRecord& r) {
   }
   if (realtime && !r.host.empty()) {
     std::size_t warn = 0, fail = 0;
-    for (const auto& f : r.host) (f.status == host::Status::fail ? fail : warn) += f.status != host::Status::ok;
-    out << "Host (before the run): " << r.host.size() - warn - fail << " OK, " << warn << " WARN, " << fail << " FAIL";
+    for (const auto& f : r.host) {
+      if (f.status == host::Status::warn) ++warn;
+      if (f.status == host::Status::fail) ++fail;
+    }
+    out << "Host (as found before the run, without its CPU latency request): " << r.host.size() - warn - fail << " OK, " << warn << " WARN, " << fail << " FAIL";
     if (warn + fail) {
       out << ":";
       for (const auto& f : r.host)

@@ -183,11 +183,15 @@ class Executive {
   std::atomic<std::size_t> ready_{0};
   std::atomic<std::int64_t> t0_ns_{0};
   std::atomic<bool> abort_{false};
-  std::atomic<int> end_claimed_{0};
+  std::mutex end_mutex_;  // end_run only
+  bool end_claimed_ = false;
   std::atomic<std::int64_t> failed_step_{INT64_MAX};  // first step a solver failed
   // The stop protocol (stops_before): the step each worker last started, and
   // the first step no worker runs once a stop is claimed.
-  std::vector<std::atomic<std::int64_t>> started_;
+  struct alignas(64) Announced {  // one cache line each: every worker stores its own every step
+    std::atomic<std::int64_t> value{-1};
+  };
+  std::vector<Announced> started_;
   std::atomic<bool> stopping_{false};
   std::atomic<std::int64_t> stop_at_{INT64_MAX};
   std::vector<std::atomic<std::uint64_t>> overruns_live_;  // for progress
