@@ -1,5 +1,6 @@
 # The executive: coupling algorithm, pacing, timing statistics.
 add_library(hilsim_executive
+  src/clock.cpp
   src/coupling.cpp
   src/executive.cpp
   src/rt_thread.cpp

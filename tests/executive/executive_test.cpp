@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <thread>
 #include <time.h>
 #include <unistd.h>
 
+#include "fake_clock.hpp"
 #include "test_systems.hpp"
 #include "two_lags_exact.hpp"
 
@@ -311,11 +313,11 @@ TEST(Executive, RejectsAPartitionInTwoWorkersOrNone) {
   EXPECT_THROW(Executive(sys, settings(Mode::afap, 10, {{0}})), std::invalid_argument);
 }
 
-// A stateless partition that busy-waits `spin` of wall time on chosen steps.
+// A stateless partition that takes `spin` of the fake clock's time on chosen steps.
 class Spinner final : public models::Subsystem {
  public:
-  Spinner(std::set<std::int64_t> steps, double h_s, std::chrono::nanoseconds spin)
-      : steps_(std::move(steps)), h_s_(h_s), spin_(spin) {}
+  Spinner(std::set<std::int64_t> steps, double h_s, std::chrono::nanoseconds spin, testing::FakeClock& clock)
+      : steps_(std::move(steps)), h_s_(h_s), spin_(spin), clock_(clock) {}
   std::string_view name() const override { return "spinner"; }
   std::span<const models::Port> states() const override { return {}; }
   std::span<const models::Port> inputs() const override { return {}; }
@@ -324,56 +326,70 @@ class Spinner final : public models::Subsystem {
   void initial_state(std::span<double>) const override {}
   void derivatives(double, std::span<const double>, std::span<const double>, std::span<double>) const override {}
   void outputs(double t, std::span<const double>, std::span<const double>, std::span<double>) const override {
-    if (!steps_.count(std::llround(t / h_s_))) return;
-    auto until = std::chrono::steady_clock::now() + spin_;
-    while (std::chrono::steady_clock::now() < until) {
-    }
+    if (steps_.count(std::llround(t / h_s_))) clock_.advance(spin_.count());
   }
 
  private:
   std::set<std::int64_t> steps_;
   double h_s_;
   std::chrono::nanoseconds spin_;
+  testing::FakeClock& clock_;
 };
 
-// 20 ms period, 30 ms spin on the chosen steps: each spun step overruns by
-// half a period; a step that follows one starts 10 ms late and still meets
-// its deadline.
-RunResult run_spinner(std::set<std::int64_t> spin_steps, OverrunPolicy policy, std::uint64_t stop_after = 0) {
+// 20 ms period, 30 ms spent on the chosen steps, on a fake clock: each such
+// step overruns by half a period; a step that follows one starts 10 ms late
+// and still meets its deadline. Everything is exact.
+constexpr std::int64_t kMs = 1'000'000;
+struct SpinnerRun {
+  RunResult result;
+  testing::FakeClock clock;
+};
+std::unique_ptr<SpinnerRun> run_spinner(std::set<std::int64_t> spin_steps, OverrunPolicy policy,
+                                        std::uint64_t stop_after = 0, Pacing pacing = Pacing::sleep) {
+  auto out = std::make_unique<SpinnerRun>();
   const double h = 20e-3;
   models::Model m;
-  m.components.push_back(std::make_shared<Spinner>(std::move(spin_steps), h, std::chrono::milliseconds(30)));
+  m.components.push_back(std::make_shared<Spinner>(std::move(spin_steps), h, std::chrono::milliseconds(30), out->clock));
   CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)), {{"spinner", {"euler", h}}},
                     Coupling::relaxed, h, {});
   ExecutiveSettings s = settings(Mode::realtime, 25);
   s.overrun_policy = policy;
   s.stop_after_n = stop_after;
+  s.pacing = pacing;
+  s.spin_margin_ns = 5 * kMs;
+  s.clock = &out->clock;
   std::atomic<bool> stop{false};
-  return Executive(sys, s).run(stop);
+  out->result = Executive(sys, s).run(stop);
+  return out;
 }
 
 TEST(Executive, CountsEveryOverrunOfASpinningPartitionExactly) {
-  RunResult r = run_spinner({5, 12, 20}, OverrunPolicy::continue_late);
-  EXPECT_EQ(r.workers[0].overruns, 3u);
-  EXPECT_EQ(r.workers[0].longest_overrun_run, 1u);
-  EXPECT_EQ(r.workers[0].skipped_releases, 0u);
-  EXPECT_GE(r.workers[0].execution.max_ns(), 30'000'000);
-  EXPECT_TRUE(r.workers[0].worst_turnaround_step == 5 || r.workers[0].worst_turnaround_step == 12 ||
-              r.workers[0].worst_turnaround_step == 20);
+  const RunResult r = run_spinner({5, 12, 20}, OverrunPolicy::continue_late)->result;
+  const WorkerResult& w = r.workers[0];
+  EXPECT_EQ(w.overruns, 3u);
+  EXPECT_EQ(w.longest_overrun_run, 1u);
+  EXPECT_EQ(w.skipped_releases, 0u);
+  EXPECT_EQ(w.execution.max_ns(), 30 * kMs);
+  EXPECT_EQ(w.worst_turnaround_step, 5);  // the first of three equal ones
+  EXPECT_EQ(w.worst_turnaround_ns, 30 * kMs);
+  EXPECT_EQ(w.wake_latency.max_ns(), 10 * kMs);  // the steps after a spun one
+  EXPECT_EQ(w.wake_latency.min_ns(), 0);
   EXPECT_EQ(r.end, RunResult::End::completed);
+  EXPECT_NEAR(r.wall_time_s, 25 * 20e-3, 1e-9);  // continue: late steps catch up, the run keeps its length
 }
 
 TEST(Executive, SkipPolicyDropsTheMissedReleasesAndCountsThem) {
-  RunResult r = run_spinner({5, 12}, OverrunPolicy::skip);
+  const RunResult r = run_spinner({5, 12}, OverrunPolicy::skip)->result;
   EXPECT_EQ(r.workers[0].overruns, 2u);
   EXPECT_EQ(r.workers[0].skipped_releases, 2u);  // one release missed per spun step
   EXPECT_EQ(r.steps_done, 25);
+  EXPECT_EQ(r.workers[0].wake_latency.max_ns(), 0);  // after a skip the next release is on time
   // the skipped releases make the run last two periods longer
-  EXPECT_GE(r.wall_time_s, 27 * 20e-3);
+  EXPECT_NEAR(r.wall_time_s, 27 * 20e-3, 1e-9);
 }
 
 TEST(Executive, StopAfterPolicyEndsTheRunAndSaysWhy) {
-  RunResult r = run_spinner({5, 6, 7}, OverrunPolicy::stop_after, 2);
+  const RunResult r = run_spinner({5, 6, 7}, OverrunPolicy::stop_after, 2)->result;
   EXPECT_EQ(r.end, RunResult::End::overrun_limit);
   EXPECT_EQ(r.steps_done, 7);  // steps 0..6 done, the run ended after step 6
   EXPECT_NE(r.end_reason.find("2 consecutive overruns"), std::string::npos) << r.end_reason;
@@ -384,12 +400,24 @@ TEST(Executive, StopAfterPolicyEndsTheRunAndSaysWhy) {
 // not judge them until a step meets its deadline (overruns still counted),
 // nor beyond 100 ms of the run.
 TEST(Executive, StopAfterPolicyDoesNotJudgeWarmUp) {
-  RunResult r = run_spinner({0, 1, 2}, OverrunPolicy::stop_after, 2);
+  RunResult r = run_spinner({0, 1, 2}, OverrunPolicy::stop_after, 2)->result;
   EXPECT_EQ(r.end, RunResult::End::completed) << r.end_reason;
-  EXPECT_EQ(r.workers[0].overruns, 4u);  // steps 0-2 and step 3, which started 10 ms late
-  r = run_spinner({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, OverrunPolicy::stop_after, 2);
+  EXPECT_EQ(r.workers[0].overruns, 4u);  // steps 0-2 and step 3, which started 30 ms late
+  r = run_spinner({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, OverrunPolicy::stop_after, 2)->result;
   EXPECT_EQ(r.end, RunResult::End::overrun_limit);
   EXPECT_EQ(r.steps_done, 6);  // step 5 is released at 100 ms: judged, six in a row
+}
+
+// Each pacing waits its own way for every release (the fake clock counts
+// the calls), and all keep the same releases and overruns.
+TEST(Executive, EachPacingWaitsItsOwnWay) {
+  for (Pacing pacing : {Pacing::sleep, Pacing::spin, Pacing::hybrid}) {
+    auto run = run_spinner({5, 12}, OverrunPolicy::continue_late, 0, pacing);
+    EXPECT_EQ(run->result.workers[0].overruns, 2u) << to_string(pacing);
+    const int releases = 25, end_of_run = 1;  // the run's last period is slept out
+    EXPECT_EQ(run->clock.sleeps.load(), (pacing == Pacing::spin ? 0 : releases) + end_of_run) << to_string(pacing);
+    EXPECT_EQ(run->clock.polls.load(), pacing == Pacing::sleep ? 0 : releases) << to_string(pacing);
+  }
 }
 
 // A partition whose solution escapes to infinity at t = 1 s, beside a

@@ -1,7 +1,5 @@
 #include "hilsim/executive/executive.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -21,18 +19,6 @@ constexpr std::int64_t kStartLeadNs = 5'000'000;
 // touches): a worker's steps before its first one on time, within this
 // much of the run's start. Its overruns are still counted.
 constexpr std::int64_t kWarmUpNs = 100'000'000;
-
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
-}
-
-void sleep_until_ns(std::int64_t t_ns) {
-  timespec ts{static_cast<time_t>(t_ns / kNsPerS), static_cast<long>(t_ns % kNsPerS)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
 
 float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) / 1e3); }
 
@@ -104,7 +90,10 @@ WorkerSetup one_worker_for_all(std::size_t num_partitions, RtRequest rt) {
 }
 
 Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vector<Observer*> observers)
-    : system_(system), settings_(std::move(settings)), observers_(std::move(observers)) {
+    : system_(system),
+      settings_(std::move(settings)),
+      observers_(std::move(observers)),
+      clock_(settings_.clock ? *settings_.clock : monotonic_clock()) {
   if (settings_.workers.empty()) settings_.workers.push_back(one_worker_for_all(system_.num_partitions(), {-1, 0, false}));
   std::vector<int> seen(system_.num_partitions(), 0);
   for (const auto& w : settings_.workers)
@@ -175,11 +164,9 @@ bool Executive::stops_before(std::size_t w, std::int64_t k, const std::atomic<bo
 
 void Executive::wait_for_release(std::int64_t release_ns) const {
   switch (settings_.pacing) {
-    case Pacing::sleep: sleep_until_ns(release_ns); return;
-    case Pacing::hybrid: sleep_until_ns(release_ns - settings_.spin_margin_ns); [[fallthrough]];
-    case Pacing::spin:
-      while (now_ns() < release_ns) cpu_relax();
-      return;
+    case Pacing::sleep: clock_.sleep_until_ns(release_ns); return;
+    case Pacing::hybrid: clock_.sleep_until_ns(release_ns - settings_.spin_margin_ns); [[fallthrough]];
+    case Pacing::spin: clock_.poll_until_ns(release_ns); return;
   }
 }
 
@@ -201,7 +188,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
     threads.emplace_back([this, w, &stop, &result] {
       worker(w, stop, result);
       // Off the periodic path: the worker is done.
-      const std::int64_t end = now_ns();
+      const std::int64_t end = clock_.now_ns();
       std::int64_t seen = end_ns_.load();
       while (seen < end && !end_ns_.compare_exchange_weak(seen, end)) {
       }
@@ -215,7 +202,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   // start handshake and waiting for release 0 when it comes: with a release
   // one short period ahead, the first steps woke 300-500 us late.
   while (ready_.load() < threads.size()) std::this_thread::sleep_for(std::chrono::microseconds(100));
-  const std::int64_t t0 = now_ns() + (settings_.mode == Mode::realtime ? std::max(period_ns_, kStartLeadNs) : 0);
+  const std::int64_t t0 = clock_.now_ns() + (settings_.mode == Mode::realtime ? std::max(period_ns_, kStartLeadNs) : 0);
   t0_ns_.store(t0, std::memory_order_release);
   t0_ns_.notify_all();
 
@@ -229,7 +216,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
       lock.unlock();  // a finishing worker must not wait for the status line
       progress({static_cast<double>(std::max<std::int64_t>(system_.published_step() + 1, 0)) *
                     system_.communication_step_s(),
-                static_cast<double>(now_ns() - t0) / kNsPerS, overruns});
+                static_cast<double>(clock_.now_ns() - t0) / kNsPerS, overruns});
       lock.lock();
     }
   }
@@ -260,91 +247,108 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
   // sets it, and every first release would be late by the time the kernel
   // takes to run it anyway (seen: ~40 ms).
   t0_ns_.wait(0, std::memory_order_acquire);
-  const std::int64_t t0 = t0_ns_.load(std::memory_order_acquire);
-
+  Pace pace{t0_ns_.load(std::memory_order_acquire)};
   const bool realtime = settings_.mode == Mode::realtime;
-  std::uint64_t overrun_run = 0;
-  bool warmed_up = false;  // met a deadline: from then on stop_after judges
-  std::int64_t worst_turnaround = -1;
-  std::int64_t release_offset = 0;  // releases skipped so far (skip policy)
-  StepProbe* const probe = settings_.probe;
   std::vector<std::int64_t> partition_ns(setup.partitions.size());  // this step's, for the probe
 
   for (std::int64_t k = 0; k < settings_.steps; ++k) {
     if (abort_.load(std::memory_order_relaxed) || stops_before(w, k, stop, r)) break;
-    std::int64_t release = t0 + (k + release_offset) * period_ns_;
-    std::int64_t wake;
-    if (realtime) {
-      wait_for_release(release);
-      wake = now_ns();
-    } else {
-      wake = release = now_ns();
-    }
-    std::int64_t t_part = wake;
-    for (std::size_t j = 0; j < setup.partitions.size(); ++j) {
-      const std::size_t i = setup.partitions[j];
-      const StepOutcome step = system_.step(i, k, &abort_);
-      if (step.aborted) return;  // another worker ended the run
-      std::int64_t t_done = now_ns();
-      partition_ns[j] = t_done - t_part;
-      r.partition_execution[i].record(t_done - t_part);
-      if (realtime) r.partition_turnaround[i].record(t_done - release);
-      t_part = t_done;
-      if (!step.solver.ok) {
-        std::int64_t expected = failed_step_.load();
-        while (k < expected && !failed_step_.compare_exchange_weak(expected, k)) {
-        }
-        std::ostringstream why;
-        why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
-            << static_cast<double>(k) * system_.communication_step_s() << " s: " << step.solver.message
-            << " (flag " << step.solver.flag << ")";
-        end_run(r, RunResult::End::solver_failed, why.str());
-        return;
-      }
-    }
-    if (probe) probe->on_partitions_stepped(w, k, system_);
+    std::int64_t release = pace.t0 + (k + pace.skipped) * period_ns_;
+    if (realtime) wait_for_release(release);
+    const std::int64_t wake = clock_.now_ns();
+    if (!realtime) release = wake;
+    if (!step_partitions(w, k, release, partition_ns, r)) return;
     if (w == 0 && !observers_.empty()) {
       if (!system_.wait_all_published(k, &abort_)) return;
       for (Observer* o : observers_) o->on_step_end(k, system_);
     }
-    const std::int64_t end = now_ns();
-    if (realtime) me.wake_latency.record(wake - release);
-    me.execution.record(end - wake);
-    me.turnaround.record(end - release);
-    if (!me.steps.empty()) me.steps[static_cast<std::size_t>(k)] = {to_us(wake - release), to_us(end - wake), to_us(end - release)};
-    if (end - release > worst_turnaround) {
-      worst_turnaround = end - release;
-      me.worst_turnaround_step = k;
-    }
+    const std::int64_t end = clock_.now_ns();
     const bool overrun = realtime && end > release + period_ns_;
-    if (probe) probe->on_step_timed(w, k, {wake - release, end - wake, end - release, overrun, partition_ns});
+    record_step(me, k, release, wake, end);
+    if (settings_.probe) settings_.probe->on_step_timed(w, k, {wake - release, end - wake, end - release, overrun, partition_ns});
     if (!overrun) {
-      overrun_run = 0;
-      warmed_up = true;
-      continue;
-    }
-    ++me.overruns;
-    overruns_live_[w].fetch_add(1, std::memory_order_relaxed);
-    me.longest_overrun_run = std::max(me.longest_overrun_run, ++overrun_run);
-    if (settings_.overrun_policy == OverrunPolicy::skip) {
-      // Next release: the first one not yet past.
-      const std::int64_t next = (end - t0 + period_ns_ - 1) / period_ns_;
-      const std::int64_t missed = next - (k + 1 + release_offset);
-      if (missed > 0) {
-        release_offset += missed;
-        me.skipped_releases += static_cast<std::uint64_t>(missed);
-      }
-    } else if (settings_.overrun_policy == OverrunPolicy::stop_after && overrun_run >= settings_.stop_after_n &&
-               (warmed_up || release - t0 >= kWarmUpNs)) {
-      end_run(r, RunResult::End::overrun_limit,
-              std::to_string(overrun_run) + " consecutive overruns on worker " + std::to_string(w) +
-                  " (limit " + std::to_string(settings_.stop_after_n) + ") ending at step " + std::to_string(k));
+      pace.late_in_a_row = 0;
+      pace.warmed_up = true;
+    } else if (!after_overrun(w, k, release, end, pace, r)) {
       return;
     }
   }
   // The last step's result is due at the end of its period: a real-time run
   // lasts as long as it simulates (plus any releases it skipped).
-  if (realtime && !abort_.load() && !stopping_.load()) sleep_until_ns(t0 + (settings_.steps + release_offset) * period_ns_);
+  if (realtime && !abort_.load() && !stopping_.load())
+    clock_.sleep_until_ns(pace.t0 + (settings_.steps + pace.skipped) * period_ns_);
+}
+
+bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t release,
+                                std::span<std::int64_t> partition_ns, RunResult& r) {
+  const WorkerSetup& setup = settings_.workers[w];
+  const bool realtime = settings_.mode == Mode::realtime;
+  std::int64_t t_part = clock_.now_ns();
+  for (std::size_t j = 0; j < setup.partitions.size(); ++j) {
+    const std::size_t i = setup.partitions[j];
+    const StepOutcome step = system_.step(i, k, &abort_);
+    if (step.aborted) return false;  // another worker ended the run
+    const std::int64_t t_done = clock_.now_ns();
+    partition_ns[j] = t_done - t_part;
+    r.partition_execution[i].record(t_done - t_part);
+    if (realtime) r.partition_turnaround[i].record(t_done - release);
+    t_part = t_done;
+    if (!step.solver.ok) {
+      std::int64_t expected = failed_step_.load();
+      while (k < expected && !failed_step_.compare_exchange_weak(expected, k)) {
+      }
+      std::ostringstream why;
+      why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
+          << static_cast<double>(k) * system_.communication_step_s() << " s: " << step.solver.message << " (flag "
+          << step.solver.flag << ")";
+      end_run(r, RunResult::End::solver_failed, why.str());
+      return false;
+    }
+  }
+  if (settings_.probe) settings_.probe->on_partitions_stepped(w, k, system_);
+  return true;
+}
+
+void Executive::record_step(WorkerResult& me, std::int64_t k, std::int64_t release, std::int64_t wake,
+                            std::int64_t end) const {
+  if (settings_.mode == Mode::realtime) me.wake_latency.record(wake - release);
+  me.execution.record(end - wake);
+  me.turnaround.record(end - release);
+  if (!me.steps.empty())
+    me.steps[static_cast<std::size_t>(k)] = {to_us(wake - release), to_us(end - wake), to_us(end - release)};
+  if (me.worst_turnaround_step < 0 || end - release > me.worst_turnaround_ns) {
+    me.worst_turnaround_ns = end - release;
+    me.worst_turnaround_step = k;
+  }
+}
+
+bool Executive::after_overrun(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t end, Pace& pace,
+                              RunResult& r) {
+  WorkerResult& me = r.workers[w];
+  ++me.overruns;
+  overruns_live_[w].fetch_add(1, std::memory_order_relaxed);
+  me.longest_overrun_run = std::max(me.longest_overrun_run, ++pace.late_in_a_row);
+  switch (settings_.overrun_policy) {
+    case OverrunPolicy::continue_late: return true;
+    case OverrunPolicy::skip: {
+      // Next release: the first one not yet past.
+      const std::int64_t next = (end - pace.t0 + period_ns_ - 1) / period_ns_;
+      const std::int64_t missed = next - (k + 1 + pace.skipped);
+      if (missed > 0) {
+        pace.skipped += missed;
+        me.skipped_releases += static_cast<std::uint64_t>(missed);
+      }
+      return true;
+    }
+    case OverrunPolicy::stop_after:
+      if (pace.late_in_a_row < settings_.stop_after_n || !(pace.warmed_up || release - pace.t0 >= kWarmUpNs))
+        return true;
+      end_run(r, RunResult::End::overrun_limit,
+              std::to_string(pace.late_in_a_row) + " consecutive overruns on worker " + std::to_string(w) + " (limit " +
+                  std::to_string(settings_.stop_after_n) + ") ending at step " + std::to_string(k));
+      return false;
+  }
+  return true;
 }
 
 }  // namespace hilsim::executive

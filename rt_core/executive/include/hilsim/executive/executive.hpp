@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "hilsim/executive/clock.hpp"
 #include "hilsim/executive/coupling.hpp"
 #include "hilsim/executive/rt_thread.hpp"
 #include "hilsim/executive/timing_stats.hpp"
@@ -71,6 +72,7 @@ struct ExecutiveSettings {
   // -1 leaves the machine's idle states alone.
   int cpu_latency_us = -1;
   bool record_step_timing = true;    // keep each step's figures for plots
+  Clock* clock = nullptr;            // not owned; null: monotonic_clock()
   StepProbe* probe = nullptr;    // not owned; sees every step of every worker
 };
 
@@ -115,6 +117,7 @@ struct WorkerResult {
   std::uint64_t longest_overrun_run = 0;
   std::uint64_t skipped_releases = 0;
   std::int64_t worst_turnaround_step = -1;
+  std::int64_t worst_turnaround_ns = 0;
   std::vector<StepTiming> steps;  // sized before the run when recorded
 };
 
@@ -168,7 +171,24 @@ class Executive {
   const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
+  // Where a worker's releases stand: its start, the releases its skip
+  // policy dropped, its current run of overruns, whether it has met a
+  // deadline yet (warm-up is over).
+  struct Pace {
+    std::int64_t t0;
+    std::int64_t skipped = 0;
+    std::uint64_t late_in_a_row = 0;
+    bool warmed_up = false;
+  };
+
+  // The periodic loop of worker w, and its pieces: step its partitions
+  // (false: the run ended), record the step's timing, apply the overrun
+  // policy to a late step (false: the policy ended the run).
   void worker(std::size_t w, const std::atomic<bool>& stop, RunResult& result);
+  bool step_partitions(std::size_t w, std::int64_t k, std::int64_t release, std::span<std::int64_t> partition_ns,
+                       RunResult& r);
+  void record_step(WorkerResult& me, std::int64_t k, std::int64_t release, std::int64_t wake, std::int64_t end) const;
+  bool after_overrun(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t end, Pace& pace, RunResult& r);
   void end_run(RunResult& r, RunResult::End end, std::string reason);
   void wait_for_release(std::int64_t release_ns) const;
   // Whether worker w, about to start step k, ends here because of `stop`.
@@ -177,6 +197,7 @@ class Executive {
   CoupledSystem& system_;
   ExecutiveSettings settings_;
   std::vector<Observer*> observers_;
+  Clock& clock_;
   std::int64_t period_ns_ = 0;
   std::vector<std::string> warnings_;
   // Set-up handshake: workers report ready, then all start from t0_ns_.
