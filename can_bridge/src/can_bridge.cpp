@@ -46,9 +46,9 @@ const char* to_string(CanEvent::Kind kind) {
   return "?";
 }
 
-CanBridge::CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSystem& system,
+CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings, executive::CoupledSystem& system,
                      CanBridgeSettings settings)
-    : socket_(std::move(socket)),
+    : transport_(std::move(transport)),
       bindings_(std::move(bindings)),
       system_(system),
       settings_(settings),
@@ -106,7 +106,7 @@ CanBridge::CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSyst
   rx_.resize(bindings_.receive.size());
   decoded_.resize(kMaxSignals);
   tx_values_.resize(kMaxSignals);
-  stats_.interface_name = socket_.interface_name();
+  stats_.interface_name = transport_->interface_name();
   stats_.bindings_file = bindings_.file;
 }
 
@@ -155,7 +155,7 @@ void CanBridge::on_step_end(std::int64_t k, const executive::CoupledSystem& syst
 }
 
 void CanBridge::io_loop() {
-  pollfd fds[2] = {{socket_.fd(), POLLIN, 0}, {event_fd_, POLLIN, 0}};
+  pollfd fds[2] = {{transport_->fd(), POLLIN, 0}, {event_fd_, POLLIN, 0}};
   while (!stopping_.load()) {
     // Bounded so that a stop is seen even if no wake-up arrives.
     if (::poll(fds, 2, 100) < 0 && errno != EINTR) break;
@@ -215,7 +215,7 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
     counters_[f] = static_cast<std::uint8_t>((counters_[f] + 1) & 0x0F);
     st.clamped += clamped;
     const std::int64_t now = monotonic_ns();
-    switch (socket_.send(out)) {
+    switch (transport_->send(out)) {
       case SendResult::sent:
         if (st.sent > 0) st.interval.record(now - last_send_ns_[f]);
         last_send_ns_[f] = now;
@@ -276,11 +276,11 @@ void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
 
 void CanBridge::drain_socket() {
   ReceivedFrame f{};
-  while (socket_.receive(f)) {
+  while (transport_->receive(f)) {
     stats_.bus.kernel_drops = f.kernel_drops;
     handle(f);
   }
-  if (socket_.last_error() != 0) {
+  if (transport_->last_error() != 0) {
     ++stats_.bus.receive_errors;
     // A persistent error (interface down) would make poll() return at once
     // forever; this thread is not a worker, so it may pause.

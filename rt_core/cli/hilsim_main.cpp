@@ -63,7 +63,8 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
     }
     try {
       can = std::make_unique<can_bridge::CanBridge>(
-          can_bridge::CanSocket::open(cfg.can_interface, bindings.receive_ids()), std::move(bindings), system,
+          std::make_unique<can_bridge::CanSocket>(can_bridge::CanSocket::open(cfg.can_interface, bindings.receive_ids())),
+          std::move(bindings), system,
           can_bridge::CanBridgeSettings{static_cast<std::size_t>(cfg.can_queue_ticks),
                                         {cfg.can_cpu, cfg.can_priority, false}});
     } catch (const can_bridge::CanError& e) {

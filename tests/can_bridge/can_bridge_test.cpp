@@ -1,7 +1,10 @@
-// The bridge on a real interface (vcan0 in the qemu guest, tests/guest/):
-// the engine runs as fast as possible with the bridge as an observer, and a
-// peer socket plays the ECU. On a host without SocketCAN these skip.
+// The bridge over each transport: the in-memory bus everywhere (so its
+// timeouts, malformed frames, fail-safes and recovery are checked on every
+// host), and a real interface (vcan0 in the qemu guest, tests/guest/; on a
+// host without SocketCAN those skip). The engine runs as fast as possible
+// with the bridge as an observer, and a peer on the same bus plays the ECU.
 #include "hilsim/can_bridge/can_bridge.hpp"
+#include "hilsim/can_bridge/memory_bus.hpp"
 
 #include <gtest/gtest.h>
 #include <linux/can/error.h>
@@ -11,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <tuple>
 
 #include "hilsim/config/run_config.hpp"
 #include "source_tree.hpp"
@@ -46,20 +50,30 @@ class EventLog final : public CanEventSink {
   std::vector<CanEvent> events;
 };
 
-class BridgeRun : public ::testing::Test {
+enum class Transport { memory, socketcan };
+std::string transport_name(Transport t) { return t == Transport::memory ? "Memory" : "SocketCAN"; }
+
+class BridgeFixture : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (!testing::kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
+  void open(Transport transport) {
+    if (transport == Transport::socketcan && !testing::kernel_has_socketcan())
+      GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
     cfg_ = config::load_run_config(testing::source_path("configs/engine_can.yaml"));
     system_ = std::make_unique<executive::CoupledSystem>(cfg_.assembly, cfg_.partitions, cfg_.coupling,
                                                          cfg_.communication_step_s, cfg_.inputs);
     Bindings b = load_bindings(cfg_.can_bindings_file, compiled_dbc(), *system_);
     bindings_ = b;
-    bridge_ = std::make_unique<CanBridge>(CanSocket::open(testing::test_can_interface(), b.receive_ids()), std::move(b), *system_,
-                                          CanBridgeSettings{});
-    peer_ = std::make_unique<CanSocket>(CanSocket::open(testing::test_can_interface()));
-    const int big = 4 << 20;
-    ::setsockopt(peer_->fd(), SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);
+    std::unique_ptr<CanTransport> mine;
+    if (transport == Transport::memory) {
+      mine = bus_.open(b.receive_ids());
+      peer_ = bus_.open();
+    } else {
+      mine = std::make_unique<CanSocket>(CanSocket::open(testing::test_can_interface(), b.receive_ids()));
+      peer_ = std::make_unique<CanSocket>(CanSocket::open(testing::test_can_interface()));
+      const int big = 4 << 20;
+      ::setsockopt(peer_->fd(), SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);
+    }
+    bridge_ = std::make_unique<CanBridge>(std::move(mine), std::move(b), *system_, CanBridgeSettings{});
   }
 
   executive::RunResult run(double seconds) {
@@ -115,15 +129,21 @@ class BridgeRun : public ::testing::Test {
   config::RunConfig cfg_;
   std::unique_ptr<executive::CoupledSystem> system_;
   Bindings bindings_;
+  MemoryBus bus_;  // before its endpoints: it outlives them
   std::unique_ptr<CanBridge> bridge_;
-  std::unique_ptr<CanSocket> peer_;
+  std::unique_ptr<CanTransport> peer_;
   OutputLog log_;
   EventLog events_;
   std::vector<double> airpath_{30.0, 50.0, 10.0, 5.0}, ignition_{20.0, 21.0, 22.0, 23.0},
       fuel_{10.0, 11.0, 12.5, 13.0};
 };
 
-TEST_F(BridgeRun, EachFrameCarriesTheOutputsOfItsStepOnItsCycle) {
+class BridgeRun : public BridgeFixture, public ::testing::WithParamInterface<Transport> {
+ protected:
+  void SetUp() override { open(GetParam()); }
+};
+
+TEST_P(BridgeRun, EachFrameCarriesTheOutputsOfItsStepOnItsCycle) {
   const executive::RunResult r = run(0.2);
   ASSERT_EQ(r.steps_done, 4000);
   std::map<std::uint32_t, std::vector<can_frame>> got;
@@ -157,7 +177,7 @@ TEST_F(BridgeRun, EachFrameCarriesTheOutputsOfItsStepOnItsCycle) {
   }
 }
 
-TEST_F(BridgeRun, ValidCommandsBecomeTheInputs) {
+TEST_P(BridgeRun, ValidCommandsBecomeTheInputs) {
   send_all_valid(0);
   send_all_valid(1);
   send("BENCH_Dyno", {3000.0, 55.5}, 0);
@@ -173,7 +193,7 @@ TEST_F(BridgeRun, ValidCommandsBecomeTheInputs) {
   EXPECT_DOUBLE_EQ(input("crankshaft.load_torque"), 55.5);
 }
 
-TEST_F(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
+TEST_P(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
   const executive::RunResult r = run(0.1);
   EXPECT_EQ(r.end, executive::RunResult::End::completed);
   for (const char* name : {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "BENCH_Dyno"}) {
@@ -202,7 +222,7 @@ TEST_F(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
   EXPECT_EQ(events_.events.size(), faults.size() + status.size());
 }
 
-TEST_F(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
+TEST_P(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
   send_all_valid(0);
   send("ECU_Airpath", airpath_, 1, 8, 3);  // corrupted in transit
   airpath_[0] = 40.0;
@@ -224,7 +244,7 @@ TEST_F(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
   EXPECT_EQ(left[0].totals.command_faults, 1u);
 }
 
-TEST_F(BridgeRun, BusErrorFramesAreCounted) {
+TEST_P(BridgeRun, BusErrorFramesAreCounted) {
   can_frame e{};
   e.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
   e.len = CAN_ERR_DLC;
@@ -239,12 +259,15 @@ TEST_F(BridgeRun, BusErrorFramesAreCounted) {
 
 // Each malformed frame: counted under its own fault, the frame's inputs go
 // to their fail-safes, and the run goes on to its end.
-class MalformedFrame : public BridgeRun, public ::testing::WithParamInterface<int> {};
+class MalformedFrame : public BridgeFixture, public ::testing::WithParamInterface<std::tuple<Transport, int>> {
+ protected:
+  void SetUp() override { open(std::get<0>(GetParam())); }
+};
 
 TEST_P(MalformedFrame, IsCountedAndDrivesTheFailSafe) {
   send_all_valid(0);
   std::uint64_t RxFrameStats::*counter = nullptr;
-  switch (GetParam()) {
+  switch (std::get<1>(GetParam())) {
     case 0: send("ECU_Airpath", airpath_, 1, 6), counter = &RxFrameStats::wrong_length; break;
     case 1: send("ECU_Airpath", airpath_, 1, 8, 20), counter = &RxFrameStats::bad_checksum; break;
     case 2: send("ECU_Airpath", airpath_, 3, 8), counter = &RxFrameStats::counter_jumps; break;
@@ -265,11 +288,17 @@ TEST_P(MalformedFrame, IsCountedAndDrivesTheFailSafe) {
   expect_failsafe_inputs();
 }
 
-std::string fault_name(const ::testing::TestParamInfo<int>& info) {
+INSTANTIATE_TEST_SUITE_P(Transports, BridgeRun, ::testing::Values(Transport::memory, Transport::socketcan),
+                         [](const ::testing::TestParamInfo<Transport>& info) { return transport_name(info.param); });
+
+std::string fault_name(const ::testing::TestParamInfo<std::tuple<Transport, int>>& info) {
   static const char* const names[] = {"WrongLength", "BadChecksum", "CounterJump", "OutOfRange"};
-  return names[info.param];
+  return transport_name(std::get<0>(info.param)) + names[std::get<1>(info.param)];
 }
-INSTANTIATE_TEST_SUITE_P(Faults, MalformedFrame, ::testing::Range(0, 4), fault_name);
+INSTANTIATE_TEST_SUITE_P(Faults, MalformedFrame,
+                         ::testing::Combine(::testing::Values(Transport::memory, Transport::socketcan),
+                                            ::testing::Range(0, 4)),
+                         fault_name);
 
 }  // namespace
 }  // namespace hilsim::can_bridge

@@ -24,8 +24,9 @@ def test_output_exit_code_and_working_folder_come_back(in_guest: InGuest) -> Non
 def test_the_can_bridge_tests_run_against_a_real_vcan_in_the_guest(in_guest: InGuest) -> None:
     r = in_guest("env", f"HILSIM_SOURCE_DIR={ROOT}", ROOT / "build/tests/can_bridge_test")
     assert r.returncode == 0, r.stdout + r.stderr
-    for test in ("OnARealInterfaceAFrameGoesFromOneSocketToAnother", "EachFrameCarriesTheOutputsOfItsStepOnItsCycle",
-                 "SilentCommandsDriveTheFailSafesAfterTheirTimeout", "IsCountedAndDrivesTheFailSafe/CounterJump"):
+    for test in ("OnARealInterfaceAFrameGoesFromOneSocketToAnother", "EachFrameCarriesTheOutputsOfItsStepOnItsCycle/SocketCAN",
+                 "SilentCommandsDriveTheFailSafesAfterTheirTimeout/SocketCAN",
+                 "IsCountedAndDrivesTheFailSafe/SocketCANCounterJump"):
         assert re.search(r"\[       OK \] \S*" + re.escape(test), r.stdout), test
     assert "SKIPPED" not in r.stdout  # they ran on the guest's vcan0, not skipped
 

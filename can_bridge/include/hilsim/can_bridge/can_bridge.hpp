@@ -1,5 +1,6 @@
 // The CAN bridge: engine outputs out as DBC frames, ECU commands in as
-// sample-and-hold external inputs, on one SocketCAN interface.
+// sample-and-hold external inputs, on one SocketCAN interface (or any
+// CanTransport).
 //
 // Real-time split (libcosim's observer/manipulator, with the I/O off the
 // workers): at every CAN tick (the greatest common divisor of the frames'
@@ -118,8 +119,10 @@ struct CanBridgeSettings {
 
 class CanBridge final : public executive::Observer {
  public:
+  // Over `transport` (a CanSocket, or a MemoryBus endpoint in tests).
   // Throws CanError if the eventfd cannot be made.
-  CanBridge(CanSocket socket, Bindings bindings, executive::CoupledSystem& system, CanBridgeSettings settings);
+  CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings, executive::CoupledSystem& system,
+            CanBridgeSettings settings);
   ~CanBridge() override;
   CanBridge(const CanBridge&) = delete;
   CanBridge& operator=(const CanBridge&) = delete;
@@ -154,7 +157,7 @@ class CanBridge final : public executive::Observer {
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
   void emit(CanEvent::Kind kind, std::int64_t k, std::size_t r = 0, RxFault fault = RxFault::none);
 
-  CanSocket socket_;
+  std::unique_ptr<CanTransport> transport_;
   Bindings bindings_;
   executive::CoupledSystem& system_;
   CanBridgeSettings settings_;

@@ -34,8 +34,24 @@ struct ReceivedFrame {
   std::uint32_t kernel_drops;   // SO_RXQ_OVFL: frames the kernel dropped so far
 };
 
+// What the bridge sends and receives through (after python-can's BusABC):
+// SocketCAN in production and in the guest tests, an in-memory bus
+// (memory_bus.hpp) for host tests. send() and receive() never block.
+class CanTransport {
+ public:
+  virtual ~CanTransport() = default;
+  virtual SendResult send(const can_frame& frame) noexcept = 0;
+  // The next queued frame, or false when none is queued (or the transport
+  // failed: last_error() then says why).
+  virtual bool receive(ReceivedFrame& out) noexcept = 0;
+  virtual int last_error() const = 0;
+  // Readable (poll) when a frame may be queued.
+  virtual int fd() const = 0;
+  virtual const std::string& interface_name() const = 0;
+};
+
 // A bound, non-blocking CAN_RAW socket on one interface. Move-only.
-class CanSocket {
+class CanSocket final : public CanTransport {
  public:
   // `only_ids`: receive just these standard-format IDs (data frames; an
   // empty span receives no data frames); nullopt receives everything.
@@ -48,16 +64,13 @@ class CanSocket {
   CanSocket& operator=(CanSocket&& other) noexcept;
   CanSocket(const CanSocket&) = delete;
   CanSocket& operator=(const CanSocket&) = delete;
-  ~CanSocket();
+  ~CanSocket() override;
 
-  SendResult send(const can_frame& frame) noexcept;
-  // The next queued frame, or false when none is queued (or the socket
-  // failed: last_error() then says why).
-  bool receive(ReceivedFrame& out) noexcept;
-  int last_error() const { return last_error_; }
-
-  int fd() const { return fd_; }
-  const std::string& interface_name() const { return name_; }
+  SendResult send(const can_frame& frame) noexcept override;
+  bool receive(ReceivedFrame& out) noexcept override;
+  int last_error() const override { return last_error_; }
+  int fd() const override { return fd_; }
+  const std::string& interface_name() const override { return name_; }
 
  private:
   CanSocket(int fd, std::string name) : fd_(fd), name_(std::move(name)) {}
