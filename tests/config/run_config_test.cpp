@@ -215,6 +215,39 @@ TEST_F(RunConfigTest, PacingAndCpuLatency) {
   EXPECT_NE(msg.find("'executive.spin_margin_us'"), std::string::npos) << msg;
 }
 
+// A value given on the command line is blamed on the option, not on the
+// file's line; a duration that is nearly right shows the digits that differ.
+TEST_F(RunConfigTest, ErrorsInCommandLineValuesNameTheOption) {
+  Overrides ov;
+  ov.settings = {"solver.method=rk5"};
+  std::string msg;
+  try {
+    load_run_config(config(), ov);
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg.rfind("--set solver.method=rk5: 'solver.method': is 'rk5'", 0), 0u) << msg;
+  ov.settings = {"executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]"};
+  try {
+    load_run_config(config(), ov);
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg.rfind("--set executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]: ", 0), 0u) << msg;
+  ov = {};
+  ov.duration_s = 0.0100001;
+  try {
+    load_run_config(config(), ov);
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg, "--duration 0.0100001: 'run.duration_s' (0.0100001 s) is not a whole number of communication "
+                 "steps (0.001 s)");
+  // A mistake in the file is still the file's, with its line.
+  EXPECT_NE(error_of(config("  coupling: loose\n")).find("run.yaml:8:"), std::string::npos)
+      << error_of(config("  coupling: loose\n"));
+}
+
 // Paths written in a config are the config's; the default output folder is
 // the working folder's, as is --out.
 TEST_F(RunConfigTest, OutputDirInTheFileIsRelativeToIt) {

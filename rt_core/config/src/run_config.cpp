@@ -66,6 +66,7 @@ solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& de
 // executive.workers: [{cpu: N, partitions: [names]}], each partition in
 // exactly one worker, no CPU twice, each list in executive.order.
 void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where,
+                  const std::shared_ptr<const Origins>& origins,
                   const std::vector<std::string>& order) {
   auto index_of = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(order.begin(), order.end(), name) - order.begin());
@@ -80,7 +81,7 @@ void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where
   std::vector<std::string> owner(order.size());
   std::vector<long> cpus_used;
   for (std::size_t w = 0; w < node.size(); ++w) {
-    Section ws(node[w], c.file, "executive.workers[" + std::to_string(w) + "]");
+    Section ws(node[w], c.file, "executive.workers[" + std::to_string(w) + "]", origins);
     long cpu = ws.integer("cpu", -1, -1, 1023);
     if (cpu >= cpus)
       ws.fail("cpu", "CPU " + std::to_string(cpu) + " does not exist here (this process may use " +
@@ -124,7 +125,7 @@ models::ParameterSet load_parameters(const std::string& path) {
 
 // Applies each "a.b.c=value" of --set to the loaded tree, before the
 // schema reads it: the value is checked like one written in the file.
-YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settings) {
+YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settings, Origins& origins) {
   for (const std::string& s : settings) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -148,6 +149,7 @@ YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settin
       node.reset(node[part]);  // rebind, not assign (yaml-cpp)
     }
     node[key.substr(from)] = value;
+    origins[key] = "--set " + s;
   }
   return root;
 }
@@ -155,7 +157,10 @@ YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settin
 RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   RunConfig c;
   c.file = path;
-  Section top(with_settings(load_yaml_file(path), ov.settings), path, "");
+  auto origins = std::make_shared<Origins>();
+  YAML::Node root = with_settings(load_yaml_file(path), ov.settings, *origins);
+  if (ov.duration_s) (*origins)["run.duration_s"] = "--duration " + exact(*ov.duration_s);
+  Section top(root, path, "", origins);
 
   Section run = top.section("run");
   // Read every key even when overridden, so a typo is still caught.
@@ -246,7 +251,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   }
   parts.finish();  // unknown partition names
 
-  read_workers(c, workers_node, workers_where, order);
+  read_workers(c, workers_node, workers_where, top.origins(), order);
 
   Section inputs = top.section("inputs");
   for (const auto& ext : c.assembly.externals) {
@@ -294,9 +299,9 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
 
   const double ratio = c.duration_s / c.communication_step_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-6 * ratio)
-    throw ConfigError(run.where("duration_s") + ": 'run.duration_s' (" + std::to_string(c.duration_s) +
+    throw ConfigError(run.where("duration_s") + ": 'run.duration_s' (" + exact(c.duration_s) +
                       " s) is not a whole number of communication steps (" +
-                      std::to_string(c.communication_step_s) + " s)");
+                      exact(c.communication_step_s) + " s)");
   return c;
 }
 

@@ -3,6 +3,7 @@
 #include "hilsim/models/parameters.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 
@@ -12,6 +13,12 @@ std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
+}
+
+std::string exact(double value) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, r.ptr);
 }
 
 std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
@@ -39,12 +46,13 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
 }
 
-Section::Section(YAML::Node node, std::string file, std::string path)
+Section::Section(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins)
     // An absent section reads as an empty one: yaml-cpp's missing-key nodes
     // throw on most queries, assignment included.
     : node_(node.IsDefined() ? node : YAML::Node(YAML::NodeType::Null)),
       file_(std::move(file)),
-      path_(std::move(path)) {
+      path_(std::move(path)),
+      origins_(std::move(origins)) {
   if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) {
     throw ConfigError(location(file_, node_.Mark()) + ": '" + (path_.empty() ? "<top>" : path_) +
                       "' must be a map of keys to values");
@@ -56,6 +64,13 @@ std::string Section::key_path(const char* key) const {
 }
 
 std::string Section::where(const char* key) const {
+  if (origins_) {
+    // The option that set this key, or a key above it (--set 'executive.workers=[...]').
+    const std::string k = key ? key_path(key) : path_;
+    for (const auto& [set_key, option] : *origins_)
+      if (k == set_key || (k.rfind(set_key, 0) == 0 && (k[set_key.size()] == '.' || k[set_key.size()] == '[')))
+        return option;
+  }
   if (key && node_.IsMap()) {
     for (const auto& kv : node_)
       if (kv.first.as<std::string>() == key) return location(file_, kv.first.Mark());
@@ -149,7 +164,7 @@ std::vector<std::string> Section::string_list(const char* key) {
 }
 
 Section Section::section(const char* key) {
-  return Section(value(key), file_, key_path(key));
+  return Section(value(key), file_, key_path(key), origins_);
 }
 
 YAML::Node Section::raw(const char* key) { return value(key); }

@@ -6,6 +6,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <initializer_list>
+#include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -23,10 +25,15 @@ class ConfigError : public std::runtime_error {
 // Loads a YAML file; unreadable files and syntax errors become ConfigError.
 YAML::Node load_yaml_file(const std::string& path);
 
+// Where a key's value came from when not from the file: dotted key ->
+// the command-line option that set it ("--set solver.method=cvode_bdff").
+using Origins = std::map<std::string, std::string>;
+
 class Section {
  public:
-  // `node` must be a map (or null, read as an empty map).
-  Section(YAML::Node node, std::string file, std::string path);
+  // `node` must be a map (or null, read as an empty map). Errors about a key
+  // in `origins` (or below one) name that option instead of the file.
+  Section(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins = nullptr);
 
   bool has(const char* key) const;
   double number(const char* key, std::optional<double> fallback, double min, double max);
@@ -47,6 +54,7 @@ class Section {
   std::string where(const char* key = nullptr) const;
   std::string key_path(const char* key) const;
   const std::string& file() const { return file_; }
+  const std::shared_ptr<const Origins>& origins() const { return origins_; }
   const YAML::Node& node() const { return node_; }
 
   [[noreturn]] void fail(const char* key, const std::string& what) const;
@@ -56,6 +64,7 @@ class Section {
 
   YAML::Node node_;
   std::string file_, path_;
+  std::shared_ptr<const Origins> origins_;
   std::set<std::string> known_;
 };
 
@@ -65,6 +74,10 @@ std::string did_you_mean(const std::string& name, const std::vector<std::string>
 
 // "a, b, c"
 std::string join(const std::vector<std::string>& items);
+
+// A number with the digits that tell it apart (shortest round trip:
+// 0.0100001, 5e-05), for messages about values that are nearly right.
+std::string exact(double value);
 
 // "file:line:col" of a node (yaml-cpp counts from 0; people count from 1).
 std::string location(const std::string& file, const YAML::Mark& mark);
