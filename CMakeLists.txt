@@ -21,13 +21,16 @@ find_package(Threads REQUIRED)
 add_library(hilsim_warnings INTERFACE)
 target_compile_options(hilsim_warnings INTERFACE -Wall -Wextra -Werror)
 
-# One target per part, dependencies one way:
-#   models (subsystem contract + components)
-#   <- solvers <- executive <- config <- hilsim (CLI)
-#   can_bridge plugs into the executive as an observer/manipulator.
+# One target per part, dependencies one way (tests/test_layering.py checks
+# the includes and links of every part against its allowed list):
+#   models (subsystem contract + components) <- solvers <- executive (core)
+#   host (the host check) stands alone; config reads YAML into core types;
+#   can_bridge and logger are run plugins over the core; report writes what
+#   a run produced; apps/hilsim is the composition root.
 add_subdirectory(models)
 add_subdirectory(rt_core)
 add_subdirectory(can_bridge)
+add_subdirectory(apps/hilsim)
 add_subdirectory(bench)
 
 include(CTest)

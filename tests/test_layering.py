@@ -1,0 +1,103 @@
+"""The parts depend one way: every include and every link of a part is on its allowed list.
+
+The core (models <- solvers <- executive) builds without YAML, CAN or LCM; config reads YAML
+into core types; the CAN bridge and the LCM logger are run plugins over the core; report writes
+what a run produced; apps/hilsim, the composition root, may use everything. A part that includes
+or links one it may not fails here, naming the file and line (or the CMakeLists line).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# folder -> part, and the include prefix / CMake target of each part
+PARTS = {
+    "models": "models", "rt_core/solvers": "solvers", "rt_core/executive": "executive", "rt_core/host": "host",
+    "rt_core/config": "config", "rt_core/logger": "logger", "rt_core/report": "report",
+    "can_bridge": "can_bridge", "apps/hilsim": "app",
+}
+CORE = {"models", "solvers", "executive"}
+ALLOWED = {
+    "models": set(),
+    "solvers": {"models"},
+    "executive": {"models", "solvers"},
+    "host": set(),
+    "config": CORE,
+    "can_bridge": CORE | {"config"},
+    "logger": CORE | {"config"},
+    "report": CORE | {"config", "host"},
+    "app": set(PARTS.values()) - {"app"},
+}
+# Edges the target shape removes, kept visible until they are gone (issue 15, item 2: run plugins with
+# generic events and report sections). The test fails when one disappears, so this list only shrinks.
+PENDING = {
+    ("logger", "can_bridge"): "LcmLogger is a can_bridge::CanEventSink and reads CanStats for frame names",
+    ("report", "can_bridge"): "RunRecord names the bridge's statistics",
+    ("report", "logger"): "RunRecord names the logger's statistics",
+}
+INCLUDE = re.compile(r'^\s*#\s*include\s+"(hilsim/(\w+)/|hilsim_lcm/)')
+LINK = re.compile(r"target_link_libraries\((\w+)(.*?)\)", re.S)
+TARGETS = {"hilsim_models": "models", "hilsim_solvers": "solvers", "hilsim_executive": "executive",
+           "hilsim_host": "host", "hilsim_config": "config", "hilsim_logger": "logger", "hilsim_report": "report",
+           "hilsim_can_bridge": "can_bridge", "hilsim": "app"}
+
+
+def edges(root: Path) -> dict[tuple[str, str], str]:
+    """(part, part it uses) -> where the first use is, from includes and CMake links."""
+    found: dict[tuple[str, str], str] = {}
+    for folder, part in PARTS.items():
+        base = root / folder
+        if not base.is_dir():
+            continue
+        for f in sorted(base.rglob("*")):
+            if f.suffix in (".hpp", ".cpp", ".h"):
+                for n, line in enumerate(f.read_text(errors="replace").splitlines(), 1):
+                    m = INCLUDE.match(line)
+                    if m:
+                        used = "logger" if m.group(1) == "hilsim_lcm/" else m.group(2)
+                        if used != part:
+                            found.setdefault((part, used), f"{f.relative_to(root)}:{n}: {line.strip()}")
+            elif f.name == "CMakeLists.txt":
+                text = f.read_text()
+                for m in LINK.finditer(text):
+                    for lib in m.group(2).split():
+                        used = TARGETS.get(lib)
+                        if used and used != part:
+                            line = text[:m.start()].count("\n") + 1
+                            found.setdefault((part, used), f"{f.relative_to(root)}:{line}: links {lib}")
+    return found
+
+
+def violations(root: Path) -> list[str]:
+    return [f"{where}: {part} may not use {used} (allowed: {', '.join(sorted(ALLOWED[part])) or 'nothing'})"
+            for (part, used), where in sorted(edges(root).items())
+            if used not in ALLOWED[part] and (part, used) not in PENDING]
+
+
+def test_every_part_uses_only_what_it_may() -> None:
+    assert violations(ROOT) == []
+
+
+def test_the_pending_edges_are_still_there_and_no_more() -> None:
+    found = edges(ROOT)
+    gone = [edge for edge in PENDING if edge not in found]
+    assert gone == [], f"{gone} no longer exist: take them off PENDING"
+
+
+def test_a_planted_back_edge_fails(tmp_path: Path) -> None:
+    (tmp_path / "models/src").mkdir(parents=True)
+    (tmp_path / "models/src/planted.cpp").write_text('#include "hilsim/models/subsystem.hpp"\n'
+                                                    '#include "hilsim/executive/executive.hpp"\n')
+    (tmp_path / "rt_core/executive").mkdir(parents=True)
+    (tmp_path / "rt_core/executive/CMakeLists.txt").write_text(
+        "add_library(hilsim_executive x.cpp)\ntarget_link_libraries(hilsim_executive PUBLIC hilsim_solvers\n"
+        "  hilsim_can_bridge PRIVATE hilsim_warnings)\n")
+    assert violations(tmp_path) == [
+        "rt_core/executive/CMakeLists.txt:2: links hilsim_can_bridge: executive may not use can_bridge "
+        "(allowed: models, solvers)",
+        'models/src/planted.cpp:2: #include "hilsim/executive/executive.hpp": models may not use executive '
+        "(allowed: nothing)",
+    ]
