@@ -31,10 +31,9 @@ ALLOWED = {
     "report": CORE | {"config", "host"},
     "app": set(PARTS.values()) - {"app"},
 }
-# Edges the target shape removes, kept visible until they are gone (issue 15, item 2: run plugins with
-# generic events and report sections). The test fails when one disappears, so this list only shrinks.
+# Edges the target shape removes, kept visible until they are gone (issue 15, item 2: report sections
+# of run plugins). The test fails when one disappears, so this list only shrinks.
 PENDING = {
-    ("logger", "can_bridge"): "LcmLogger is a can_bridge::CanEventSink and reads CanStats for frame names",
     ("report", "can_bridge"): "RunRecord names the bridge's statistics",
     ("report", "logger"): "RunRecord names the logger's statistics",
 }

@@ -92,7 +92,9 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
                               cfg.log_channel_every,
                               {cfg.log_cpu, cfg.log_priority, false}};
     try {
-      log = std::make_unique<logger::LcmLogger>(system, cfg.workers, can ? &can->stats() : nullptr, std::move(ls));
+      std::vector<executive::EventCatalog> producers;
+      if (can) producers.push_back(can->event_catalog());
+      log = std::make_unique<logger::LcmLogger>(system, cfg.workers, std::move(producers), std::move(ls));
     } catch (const config::ConfigError& e) {
       std::cerr << "hilsim: configuration error: " << e.what() << "\n";
       return 2;
@@ -166,7 +168,7 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
   if (log)
     log->start({HILSIM_VERSION, cfg.file, cfg.model_name, cfg.layout,
                 executive::to_string(cfg.mode), cfg.realtime_factor, cfg.steps()});
-  if (can) can->start(exec, log.get());
+  if (can) can->start(exec, log.get(), 0);  // producer 0 of the logger's list
   executive::RunResult result = exec.run(g_stop, [tty](const executive::Progress& p) {
     if (!tty) return;
     std::fprintf(stderr, "\r  t = %8.3f s  real-time factor %5.3f  overruns %llu ", p.sim_time_s,

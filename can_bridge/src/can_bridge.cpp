@@ -36,12 +36,12 @@ const char* to_string(RxFault fault) {
   return "?";
 }
 
-const char* to_string(CanEvent::Kind kind) {
+const char* to_string(CanEventKind kind) {
   switch (kind) {
-    case CanEvent::Kind::fault: return "fault";
-    case CanEvent::Kind::failsafe_left: return "failsafe_left";
-    case CanEvent::Kind::bus_error: return "bus_error";
-    case CanEvent::Kind::status: return "status";
+    case CanEventKind::fault: return "fault";
+    case CanEventKind::failsafe_left: return "failsafe_left";
+    case CanEventKind::bus_error: return "bus_error";
+    case CanEventKind::status: return "status";
   }
   return "?";
 }
@@ -115,9 +115,24 @@ CanBridge::~CanBridge() {
   if (event_fd_ >= 0) ::close(event_fd_);
 }
 
-void CanBridge::start(const executive::Executive& exec, CanEventSink* events) {
+executive::EventCatalog CanBridge::event_catalog() const {
+  executive::EventCatalog c{"can_bridge", {}, {}, {}, {}, {std::begin(kEventValues), std::end(kEventValues)}};
+  for (auto k : {CanEventKind::fault, CanEventKind::failsafe_left, CanEventKind::bus_error, CanEventKind::status})
+    c.kinds.push_back(to_string(k));
+  for (const RxFrameStats& f : stats_.receive) {
+    c.subjects.push_back(f.name);
+    c.subject_ids.push_back(f.id);
+  }
+  for (auto f : {RxFault::timeout, RxFault::wrong_length, RxFault::bad_checksum, RxFault::counter_jump,
+                 RxFault::out_of_range})
+    c.details.push_back(to_string(f));
+  return c;
+}
+
+void CanBridge::start(const executive::Executive& exec, executive::EventSink* events, std::size_t producer) {
   exec_ = &exec;
   events_ = events;
+  producer_ = producer;
   io_ = std::thread([this] {
     stats_.io_thread = executive::make_current_thread_realtime(settings_.io_thread);
     io_loop();
@@ -226,23 +241,30 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
       case SendResult::failed: ++st.failed; break;
     }
   }
-  if (k % status_steps_ == 0) emit(CanEvent::Kind::status, k);
+  if (k % status_steps_ == 0) emit(CanEventKind::status, k);
 }
 
-void CanBridge::emit(CanEvent::Kind kind, std::int64_t k, std::size_t r, RxFault fault) {
+void CanBridge::emit(CanEventKind kind, std::int64_t k, std::int32_t r, RxFault fault) {
   if (!events_) return;
-  CanTotals t;
+  std::uint64_t sent = 0, accepted = 0, faults = 0, dropped = 0;
   for (const TxFrameStats& f : stats_.transmit) {
-    t.sent += f.sent;
-    t.dropped += f.queue_full;
+    sent += f.sent;
+    dropped += f.queue_full;
   }
   for (const RxFrameStats& f : stats_.receive) {
-    t.accepted += f.accepted;
-    t.command_faults += f.timeouts + f.wrong_length + f.bad_checksum + f.counter_jumps + f.out_of_range;
+    accepted += f.accepted;
+    faults += f.timeouts + f.wrong_length + f.bad_checksum + f.counter_jumps + f.out_of_range;
   }
-  t.error_frames = stats_.bus.error_frames;
-  t.dropped += ticks_dropped_.load(std::memory_order_relaxed) + stats_.bus.kernel_drops;
-  events_->on_can_event({kind, k, r, fault, t});
+  dropped += ticks_dropped_.load(std::memory_order_relaxed) + stats_.bus.kernel_drops;
+  executive::RunEvent e;
+  e.kind = static_cast<std::uint16_t>(kind);
+  e.subject = r;
+  // Details are the faults in RxFault's order after `none`.
+  e.detail = fault == RxFault::none ? -1 : static_cast<std::int32_t>(fault) - 1;
+  e.step = k;
+  e.values = {static_cast<double>(sent), static_cast<double>(accepted), static_cast<double>(faults),
+              static_cast<double>(stats_.bus.error_frames), static_cast<double>(dropped)};
+  events_->on_event(producer_, e);
 }
 
 void CanBridge::check_timeouts(std::int64_t k) {
@@ -262,7 +284,7 @@ void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
     case RxFault::out_of_range: ++st.out_of_range; break;
     case RxFault::none: return;
   }
-  emit(CanEvent::Kind::fault, k, r, why);
+  emit(CanEventKind::fault, k, static_cast<std::int32_t>(r), why);
   if (rx_[r].failsafe) return;
   rx_[r].failsafe = true;
   ++st.failsafe_entries;
@@ -294,7 +316,7 @@ void CanBridge::handle(const ReceivedFrame& f) {
   if (id & CAN_ERR_FLAG) {
     ++stats_.bus.error_frames;
     stats_.bus.bus_off += (id & CAN_ERR_BUSOFF) != 0;
-    return emit(CanEvent::Kind::bus_error, std::max<std::int64_t>(system_.published_step(), 0));
+    return emit(CanEventKind::bus_error, std::max<std::int64_t>(system_.published_step(), 0));
   }
   std::size_t r = 0;
   while (r < bindings_.receive.size() && bindings_.receive[r].message->id != (id & CAN_EFF_MASK)) ++r;
@@ -329,7 +351,7 @@ void CanBridge::handle(const ReceivedFrame& f) {
   ++st.accepted;
   if (state.failsafe) {
     state.failsafe = false;
-    emit(CanEvent::Kind::failsafe_left, k, r);
+    emit(CanEventKind::failsafe_left, k, static_cast<std::int32_t>(r));
   }
 }
 

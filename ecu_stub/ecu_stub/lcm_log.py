@@ -24,7 +24,7 @@ from .run_folder import split_column
 # Every LCM log event starts with it (LCM's file format; lcm-logger's too).
 SYNC_WORD = bytes.fromhex("EDA1DA01")
 RUN, CATALOG, SUMMARY = "HILSIM_RUN", "HILSIM_CATALOG", "HILSIM_SUMMARY"
-SIGNALS_PREFIX, TIMING_PREFIX, CAN = "HILSIM_SIGNALS_", "HILSIM_TIMING_W", "HILSIM_CAN"
+SIGNALS_PREFIX, TIMING_PREFIX, EVENTS = "HILSIM_SIGNALS_", "HILSIM_TIMING_W", "HILSIM_EVENTS"
 
 
 class LcmLogError(Exception):
@@ -94,7 +94,7 @@ def _kind(channel: str) -> str | None:
         return "signals"
     if channel.startswith(TIMING_PREFIX):
         return "timing"
-    return "can" if channel == CAN else None
+    return "events" if channel == EVENTS else None
 
 
 def find_gaps(seqs: list[int], offered: int | None) -> list[Gap]:
@@ -124,7 +124,7 @@ def read_log(path: Path) -> RunLog:
         if f.read(4) != SYNC_WORD:
             raise LcmLogError(f"{path}: not an LCM log (it does not start with LCM's sync word)")
     t = lcm_types()
-    decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "can": t.can_event_t}
+    decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "events": t.run_event_t}
     log = RunLog(path, None, {}, {}, None, {})
     events = lcm.EventLog(str(path), "r")
     for ev in events:
@@ -187,10 +187,16 @@ def channel_table(ch: Channel, log: RunLog) -> tuple[list[str], list[list[Any]]]
         return head, [[m.seq, m.step, m.t_s, m.wake_latency_ns / 1e3, m.execution_ns / 1e3,
                        m.turnaround_ns / 1e3, int(m.overrun), *(ns / 1e3 for ns in m.partition_execution_ns)]
                       for m in ms]
-    head = ["seq", "step", "t_s", "kind", "frame", "frame_id", "fault", "frames_sent", "frames_accepted",
-            "command_faults", "error_frames", "frames_dropped"]
-    return head, [[m.seq, m.step, m.t_s, m.kind, m.frame, f"0x{m.frame_id:X}", m.fault, m.frames_sent,
-                   m.frames_accepted, m.command_faults, m.error_frames, m.frames_dropped] for m in ms]
+    # Events: the producers' own names; one column per value name seen.
+    value_names = list(dict.fromkeys(name for m in ms for name in m.value_names))
+    head = ["seq", "step", "t_s", "producer", "kind", "subject", "subject_id", "detail"] + value_names
+    return head, [[m.seq, m.step, m.t_s, m.producer, m.kind, m.subject, f"0x{m.subject_id:X}" if m.subject_id else "",
+                   m.detail, *(event_values(m).get(name, "") for name in value_names)] for m in ms]
+
+
+def event_values(message: Any) -> dict[str, float]:
+    """A run_event_t's values by name."""
+    return dict(zip(message.value_names, message.values))
 
 
 def write_csvs(log: RunLog, out_dir: Path) -> list[Path]:

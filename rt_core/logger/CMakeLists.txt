@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
-set(lcm_types run_metadata_t signal_catalog_t partition_signals_t step_timing_t can_event_t log_summary_t)
+set(lcm_types run_metadata_t signal_catalog_t partition_signals_t step_timing_t run_event_t log_summary_t)
 set(cpp_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The Python tools look here (ecu_stub/ecu_stub/lcm_log.py).
 set(py_dir ${CMAKE_CURRENT_BINARY_DIR}/python)
@@ -29,4 +29,4 @@ add_dependencies(hilsim_logger hilsim_lcm_types)
 target_include_directories(hilsim_logger PUBLIC include)
 # The generated headers are the logger's business (and its tests').
 target_include_directories(hilsim_logger SYSTEM PUBLIC ${cpp_dir})
-target_link_libraries(hilsim_logger PUBLIC hilsim_can_bridge hilsim_config PkgConfig::LCM PRIVATE hilsim_warnings)
+target_link_libraries(hilsim_logger PUBLIC hilsim_config PkgConfig::LCM PRIVATE hilsim_warnings)

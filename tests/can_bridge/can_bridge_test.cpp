@@ -38,17 +38,27 @@ class OutputLog final : public executive::Observer {
 };
 
 // Every event the bridge reports (on its I/O thread; read after stop()).
-class EventLog final : public CanEventSink {
+class EventLog final : public executive::EventSink {
  public:
-  void on_can_event(const CanEvent& e) override { events.push_back(e); }
-  std::vector<CanEvent> of(CanEvent::Kind kind) const {
-    std::vector<CanEvent> out;
+  void on_event(std::size_t producer, const executive::RunEvent& e) override {
+    EXPECT_EQ(producer, 3u);  // as given to start()
+    events.push_back(e);
+  }
+  std::vector<executive::RunEvent> of(CanEventKind kind) const {
+    std::vector<executive::RunEvent> out;
     for (const auto& e : events)
-      if (e.kind == kind) out.push_back(e);
+      if (e.kind == static_cast<std::uint16_t>(kind)) out.push_back(e);
     return out;
   }
-  std::vector<CanEvent> events;
+  std::vector<executive::RunEvent> events;
 };
+// The running totals an event carries, by name (kEventValues).
+double total(const executive::RunEvent& e, const char* name) {
+  for (std::size_t i = 0; i < std::size(kEventValues); ++i)
+    if (std::string(kEventValues[i]) == name) return e.values[i];
+  ADD_FAILURE() << "no total " << name;
+  return NAN;
+}
 
 enum class Transport { memory, socketcan };
 std::string transport_name(Transport t) { return t == Transport::memory ? "Memory" : "SocketCAN"; }
@@ -81,7 +91,7 @@ class BridgeFixture : public ::testing::Test {
     s.mode = executive::Mode::afap;
     s.steps = std::llround(seconds / cfg_.communication_step_s);
     executive::Executive exec(*system_, s, {&log_, bridge_.get()});
-    bridge_->start(exec, &events_);
+    bridge_->start(exec, &events_, 3);
     std::atomic<bool> stop{false};
     executive::RunResult r = exec.run(stop);
     bridge_->stop();
@@ -209,14 +219,17 @@ TEST_P(BridgeRun, SilentCommandsDriveTheFailSafesAfterTheirTimeout) {
   expect_failsafe_inputs();
   // One timeout event per command frame, at the step that saw it; one
   // status event per 100 ms (ENG_Status's cycle): the one at t = 0.
-  const auto faults = events_.of(CanEvent::Kind::fault);
+  const auto faults = events_.of(CanEventKind::fault);
   ASSERT_EQ(faults.size(), bridge_->stats().receive.size());
-  for (const CanEvent& e : faults) {
-    EXPECT_EQ(e.fault, RxFault::timeout);
+  const executive::EventCatalog catalog = bridge_->event_catalog();
+  for (const executive::RunEvent& e : faults) {
+    EXPECT_EQ(catalog.details.at(static_cast<std::size_t>(e.detail)), "timeout");
+    EXPECT_EQ(catalog.subjects.at(static_cast<std::size_t>(e.subject)),
+              bridge_->stats().receive[static_cast<std::size_t>(e.subject)].name);
     EXPECT_NEAR(static_cast<double>(e.step) * cfg_.communication_step_s,
-                bridge_->stats().receive[e.rx_frame].first_failsafe_s, 1e-12);
+                bridge_->stats().receive[static_cast<std::size_t>(e.subject)].first_failsafe_s, 1e-12);
   }
-  const auto status = events_.of(CanEvent::Kind::status);
+  const auto status = events_.of(CanEventKind::status);
   ASSERT_EQ(status.size(), 1u);
   EXPECT_EQ(status[0].step, 0);
   EXPECT_EQ(events_.events.size(), faults.size() + status.size());
@@ -234,14 +247,17 @@ TEST_P(BridgeRun, AValidFrameAfterAFaultLeavesTheFailSafe) {
   EXPECT_FALSE(s.in_failsafe_at_end);
   EXPECT_EQ(s.accepted, 2u);
   EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 40.0);
-  const auto faults = events_.of(CanEvent::Kind::fault);
-  const auto left = events_.of(CanEvent::Kind::failsafe_left);
+  const auto faults = events_.of(CanEventKind::fault);
+  const auto left = events_.of(CanEventKind::failsafe_left);
   ASSERT_EQ(faults.size(), 1u);
-  EXPECT_EQ(faults[0].fault, RxFault::bad_checksum);
-  EXPECT_EQ(bridge_->stats().receive[faults[0].rx_frame].name, "ECU_Airpath");
+  const executive::EventCatalog catalog = bridge_->event_catalog();
+  EXPECT_EQ(catalog.details.at(static_cast<std::size_t>(faults[0].detail)), "bad checksum");
+  EXPECT_EQ(catalog.subjects.at(static_cast<std::size_t>(faults[0].subject)), "ECU_Airpath");
+  EXPECT_EQ(catalog.subject_ids.at(static_cast<std::size_t>(faults[0].subject)), 0x200);
   ASSERT_EQ(left.size(), 1u);
-  EXPECT_EQ(left[0].rx_frame, faults[0].rx_frame);
-  EXPECT_EQ(left[0].totals.command_faults, 1u);
+  EXPECT_EQ(left[0].subject, faults[0].subject);
+  EXPECT_EQ(left[0].detail, -1);
+  EXPECT_EQ(total(left[0], "command_faults"), 1.0);
 }
 
 TEST_P(BridgeRun, BusErrorFramesAreCounted) {
@@ -252,9 +268,10 @@ TEST_P(BridgeRun, BusErrorFramesAreCounted) {
   run(0.01);
   EXPECT_EQ(bridge_->stats().bus.error_frames, 1u);
   EXPECT_EQ(bridge_->stats().bus.bus_off, 1u);
-  const auto bus = events_.of(CanEvent::Kind::bus_error);
+  const auto bus = events_.of(CanEventKind::bus_error);
   ASSERT_EQ(bus.size(), 1u);
-  EXPECT_EQ(bus[0].totals.error_frames, 1u);
+  EXPECT_EQ(total(bus[0], "error_frames"), 1.0);
+  EXPECT_EQ(bus[0].subject, -1);
 }
 
 // Each malformed frame: counted under its own fault, the frame's inputs go

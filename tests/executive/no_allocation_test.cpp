@@ -81,7 +81,7 @@ TEST(NoAllocation, LoggingFromTheWorkersAllocatesNothing) {
   ls.url = logger::resolve_url("", dir);
   ls.ring_capacity = 100;  // steps 10..99 push, 100..299 drop
   {
-    logger::LcmLogger log(sys, s.workers, nullptr, ls);
+    logger::LcmLogger log(sys, s.workers, {}, ls);
     s.probe = &log;
     AllocationProbe probe(10, 299);
     std::atomic<bool> stop{false};

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from ecu_stub.lcm_log import read_log
+from ecu_stub.lcm_log import event_values, read_log
 
 ROOT = Path(__file__).resolve().parents[2]
 InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
@@ -74,9 +74,9 @@ def test_the_default_scenario_passes_with_the_stub_ecu(runs: Path) -> None:
     # The run's LCM log: no CAN fault, the bridge's totals every 100 ms, and
     # every record the guest's workers offered is in it or counted dropped.
     log = read_log(runs / "default/sim")
-    can = log.channels["HILSIM_CAN"]
-    assert [m.kind for m in can.messages if m.kind != "status"] == []
-    accepted = [m.frames_accepted for m in can.messages]
+    can = [m for m in log.channels["HILSIM_EVENTS"].messages if m.producer == "can_bridge"]
+    assert [m.kind for m in can if m.kind != "status"] == []
+    accepted = [event_values(m)["frames_accepted"] for m in can]
     assert len(accepted) >= 199 and accepted == sorted(accepted) and accepted[-1] > 0
     for name, ch in log.channels.items():
         assert len(ch.messages) + ch.missing == ch.offered and ch.missing == ch.dropped, name
@@ -89,8 +89,8 @@ def test_without_an_ecu_the_failsafes_engage_and_the_scenario_fails_saying_why(r
     assert re.search(r"fail-safe engaged: ECU_Airpath timeout at t = 0\.0[5-7]\d s", text), text[-3000:]
     assert "Verdict: FAIL" in text
     # The LCM log has the same story: a timeout event per ECU frame at 50-70 ms.
-    events = read_log(runs / "no_ecu/sim").channels["HILSIM_CAN"].messages
-    timeouts = {m.frame: m.t_s for m in events if m.kind == "fault" and m.fault == "timeout"}
+    events = read_log(runs / "no_ecu/sim").channels["HILSIM_EVENTS"].messages
+    timeouts = {m.subject: m.t_s for m in events if m.kind == "fault" and m.detail == "timeout"}
     ecu_frames = ("ECU_Airpath", "ECU_Ignition", "ECU_Fuel")
     assert all(0.05 < timeouts.get(f, -1) <= 0.07 for f in ecu_frames), timeouts
 

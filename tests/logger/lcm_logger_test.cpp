@@ -8,7 +8,7 @@
 #include <map>
 
 #include "hilsim/config/yaml_schema.hpp"
-#include "hilsim_lcm/can_event_t.hpp"
+#include "hilsim_lcm/run_event_t.hpp"
 #include "hilsim_lcm/log_summary_t.hpp"
 #include "hilsim_lcm/partition_signals_t.hpp"
 #include "hilsim_lcm/run_metadata_t.hpp"
@@ -108,7 +108,7 @@ executive::RunResult run(CoupledSystem& sys, LcmLogger& log, executive::Mode mod
 TEST(LcmLogger, LogsEveryStepOfEveryPartitionWithTheirNamesUnitsAndTiming) {
   TempDir dir;
   auto sys = two_lags();
-  LcmLogger log(sys, two_workers(), nullptr, settings(dir));
+  LcmLogger log(sys, two_workers(), {}, settings(dir));
   Recorder rec;
   constexpr std::int64_t kSteps = 2000;
   ASSERT_EQ(run(sys, log, executive::Mode::afap, kSteps, {&rec}).steps_done, kSteps);
@@ -176,7 +176,7 @@ TEST(LcmLogger, DecimatesPerChannel) {
   LoggerSettings s = settings(dir);
   s.every = {{"HILSIM_SIGNALS_lag2", 7, "x.yaml:3:5"}};
   s.every_n_steps = 2;
-  LcmLogger log(sys, two_workers(), nullptr, s);
+  LcmLogger log(sys, two_workers(), {}, s);
   run(sys, log, executive::Mode::afap, 100);
   const Log l = read_log(dir.log());
   const auto lag1 = l.all<hilsim_lcm::partition_signals_t>("HILSIM_SIGNALS_lag1");
@@ -203,7 +203,7 @@ TEST(LcmLogger, AFullRingDropsAndCountsWithoutDelayingTheWorkers) {
   LoggerSettings s = settings(dir);
   s.ring_capacity = 4;
   s.drain_period_s = 5.0;  // the logger sleeps through the run; stop() drains the 4
-  LcmLogger log(sys, two_workers(), nullptr, s);
+  LcmLogger log(sys, two_workers(), {}, s);
   constexpr std::int64_t kSteps = 300;
   const executive::RunResult r = run(sys, log, executive::Mode::realtime, kSteps);
   ASSERT_EQ(r.steps_done, kSteps);
@@ -223,37 +223,40 @@ TEST(LcmLogger, AFullRingDropsAndCountsWithoutDelayingTheWorkers) {
   EXPECT_EQ(summary.dropped[0], kSteps - 4);
 }
 
-TEST(LcmLogger, CanEventsCarryFrameFaultAndTotals) {
+// The logger records any producer's events in the producer's own names,
+// knowing nothing of what produced them.
+TEST(LcmLogger, EventsCarryTheProducersNamesAndValues) {
   TempDir dir;
   auto sys = two_lags();
-  can_bridge::CanStats can;
-  can.receive.resize(2);
-  can.receive[0].name = "ECU_Airpath";
-  can.receive[0].id = 0x200;
-  can.receive[1].name = "ECU_Fuel";
-  can.receive[1].id = 0x202;
-  LcmLogger log(sys, two_workers(), &can, settings(dir));
+  executive::EventCatalog bus{"can_bridge", {"fault", "failsafe_left", "status"}, {"ECU_Airpath", "ECU_Fuel"},
+                              {0x200, 0x202}, {"timeout", "bad checksum"}, {"frames_sent", "frames_accepted"}};
+  executive::EventCatalog other{"fault_insertion", {"injected"}, {}, {}, {}, {}};
+  LcmLogger log(sys, two_workers(), {other, bus}, settings(dir));
   log.start({"test", "test.yaml", "two_lags", "partitioned", "realtime", 1.0, 10});
-  using Kind = can_bridge::CanEvent::Kind;
-  log.on_can_event({Kind::fault, 1200, 1, can_bridge::RxFault::timeout, {10, 20, 1, 0, 0}});
-  log.on_can_event({Kind::failsafe_left, 1400, 1, can_bridge::RxFault::none, {11, 21, 1, 0, 0}});
-  log.on_can_event({Kind::status, 2000, 0, can_bridge::RxFault::none, {12, 22, 1, 3, 4}});
+  log.on_event(1, {0, 1, 0, 1200, {10, 20}});
+  log.on_event(1, {1, 1, -1, 1400, {11, 21}});
+  log.on_event(1, {2, -1, -1, 2000, {12, 22}});
+  log.on_event(0, {0, -1, -1, 2100, {}});
   log.stop(10);
-  const auto ev = read_log(dir.log()).all<hilsim_lcm::can_event_t>(kCanChannel);
-  ASSERT_EQ(ev.size(), 3u);
+  const auto ev = read_log(dir.log()).all<hilsim_lcm::run_event_t>(kEventsChannel);
+  ASSERT_EQ(ev.size(), 4u);
+  EXPECT_EQ(ev[0].producer, "can_bridge");
   EXPECT_EQ(ev[0].kind, "fault");
-  EXPECT_EQ(ev[0].frame, "ECU_Fuel");
-  EXPECT_EQ(ev[0].frame_id, 0x202);
-  EXPECT_EQ(ev[0].fault, "timeout");
+  EXPECT_EQ(ev[0].subject, "ECU_Fuel");
+  EXPECT_EQ(ev[0].subject_id, 0x202);
+  EXPECT_EQ(ev[0].detail, "timeout");
   EXPECT_DOUBLE_EQ(ev[0].t_s, 1.2);
-  EXPECT_EQ(ev[0].frames_accepted, 20);
+  EXPECT_EQ(ev[0].value_names, (std::vector<std::string>{"frames_sent", "frames_accepted"}));
+  EXPECT_EQ(ev[0].values, (std::vector<double>{10, 20}));
   EXPECT_EQ(ev[1].kind, "failsafe_left");
-  EXPECT_EQ(ev[1].fault, "");
+  EXPECT_EQ(ev[1].detail, "");
   EXPECT_EQ(ev[2].kind, "status");
-  EXPECT_EQ(ev[2].frame, "");
-  EXPECT_EQ(ev[2].error_frames, 3);
-  EXPECT_EQ(ev[2].frames_dropped, 4);
-  for (std::int64_t n = 0; n < 3; ++n) EXPECT_EQ(ev[static_cast<std::size_t>(n)].seq, n);
+  EXPECT_EQ(ev[2].subject, "");
+  EXPECT_EQ(ev[2].subject_id, 0);
+  EXPECT_EQ(ev[3].producer, "fault_insertion");
+  EXPECT_EQ(ev[3].kind, "injected");
+  EXPECT_EQ(ev[3].num_values, 0);
+  for (std::int64_t n = 0; n < 4; ++n) EXPECT_EQ(ev[static_cast<std::size_t>(n)].seq, n);
 }
 
 TEST(LcmLogger, UnknownChannelInTheConfigIsNamedWithItsPlace) {
@@ -262,16 +265,16 @@ TEST(LcmLogger, UnknownChannelInTheConfigIsNamedWithItsPlace) {
   LoggerSettings s = settings(dir);
   s.every = {{"HILSIM_SIGNALS_lag3", 5, "run.yaml:12:7"}};
   try {
-    LcmLogger log(sys, two_workers(), nullptr, s);
+    LcmLogger log(sys, two_workers(), {}, s);
     FAIL() << "expected a ConfigError";
   } catch (const config::ConfigError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("run.yaml:12:7: 'logging.every.HILSIM_SIGNALS_lag3': no channel called"), std::string::npos) << what;
     EXPECT_NE(what.find("did you mean 'HILSIM_SIGNALS_lag1'"), std::string::npos) << what;
   }
-  s.every = {{kCanChannel, 5, "run.yaml:13:7"}};
-  can_bridge::CanStats can;
-  EXPECT_THROW(LcmLogger(sys, two_workers(), &can, s), config::ConfigError);
+  s.every = {{kEventsChannel, 5, "run.yaml:13:7"}};
+  EXPECT_THROW(LcmLogger(sys, two_workers(), {executive::EventCatalog{"can_bridge", {"status"}, {}, {}, {}, {}}}, s),
+               config::ConfigError);
 }
 
 TEST(LcmLogger, AnUnwritableLogIsRefusedNamingTheUrl) {
@@ -279,7 +282,7 @@ TEST(LcmLogger, AnUnwritableLogIsRefusedNamingTheUrl) {
   LoggerSettings s;
   s.url = "file:///nonexistent/folder/run.lcmlog?mode=w";
   try {
-    LcmLogger log(sys, two_workers(), nullptr, s);
+    LcmLogger log(sys, two_workers(), {}, s);
     FAIL() << "expected a LoggerError";
   } catch (const LoggerError& e) {
     EXPECT_NE(std::string(e.what()).find("file:///nonexistent/folder/run.lcmlog"), std::string::npos) << e.what();

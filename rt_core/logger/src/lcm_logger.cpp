@@ -11,7 +11,7 @@
 
 #include "hilsim/config/yaml_schema.hpp"
 #include "hilsim/logger/spsc_ring.hpp"
-#include "hilsim_lcm/can_event_t.hpp"
+#include "hilsim_lcm/run_event_t.hpp"
 #include "hilsim_lcm/log_summary_t.hpp"
 #include "hilsim_lcm/partition_signals_t.hpp"
 #include "hilsim_lcm/run_metadata_t.hpp"
@@ -30,17 +30,18 @@ constexpr const char* kSummaryChannel = "HILSIM_SUMMARY";
 //   signals: the partition's outputs y_k
 //   timing:  wake latency, execution, turnaround (ns), overrun, then each
 //            of the worker's partitions' execution (ns)
-//   CAN:     kind, command frame index, fault, then the five totals
+//   events:  producer, kind, subject, detail (indices into the producer's
+//            catalog, -1: none), then its values
 constexpr std::size_t kHeader = 2;
 constexpr std::size_t kTimingFixed = 4;
-constexpr std::size_t kCanPayload = 8;
+constexpr std::size_t kEventFixed = 4;
 
 std::int64_t as_int(double v) { return static_cast<std::int64_t>(v); }
 
 }  // namespace
 
 struct LcmLogger::Channel {
-  enum class Kind { signals, timing, can } kind;
+  enum class Kind { signals, timing, events } kind;
   std::string name;
   std::size_t index;  // partition or worker
   long every;
@@ -51,7 +52,7 @@ struct LcmLogger::Channel {
   // The message, reused from record to record.
   hilsim_lcm::partition_signals_t signals{};
   hilsim_lcm::step_timing_t timing{};
-  hilsim_lcm::can_event_t can{};
+  hilsim_lcm::run_event_t event{};
 
   Channel(Kind k, std::string n, std::size_t i, long e, std::size_t capacity, std::size_t payload)
       : kind(k), name(std::move(n)), index(i), every(e), ring(capacity, kHeader + payload) {}
@@ -74,8 +75,8 @@ std::uint64_t LoggerStats::dropped() const {
 }
 
 LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<executive::WorkerSetup>& workers,
-                     const can_bridge::CanStats* can, LoggerSettings settings)
-    : system_(system), workers_(workers), settings_(std::move(settings)) {
+                     std::vector<executive::EventCatalog> producers, LoggerSettings settings)
+    : system_(system), workers_(workers), settings_(std::move(settings)), producers_(std::move(producers)) {
   const std::size_t cap = settings_.ring_capacity;
   std::vector<std::string> names;
   for (std::size_t i = 0; i < system_.num_partitions(); ++i)
@@ -90,9 +91,9 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
   };
   for (const config::ChannelEvery& e : settings_.every) {
     if (std::find(names.begin(), names.end(), e.channel) != names.end()) continue;
-    if (e.channel == kCanChannel)
+    if (e.channel == kEventsChannel)
       throw config::ConfigError(e.where + ": 'logging.every." + e.channel +
-                                "': CAN events are logged as they happen, not decimated");
+                                "': events are logged as they happen, not decimated");
     throw config::ConfigError(e.where + ": 'logging.every." + e.channel + "': no channel called '" + e.channel +
                               "'" + config::did_you_mean(e.channel, names) + "; this run has " +
                               config::join(names));
@@ -105,13 +106,10 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
     channels_.push_back(std::make_unique<Channel>(Channel::Kind::timing, name, w, every_of(name), cap,
                                                   kTimingFixed + workers_[w].partitions.size()));
   }
-  if (can) {
-    for (const auto& f : can->receive) {
-      can_frames_.push_back(f.name);
-      can_ids_.push_back(f.id);
-    }
-    channels_.push_back(std::make_unique<Channel>(Channel::Kind::can, kCanChannel, 0, 1, cap, kCanPayload));
-    can_channel_ = channels_.back().get();
+  if (!producers_.empty()) {
+    channels_.push_back(std::make_unique<Channel>(Channel::Kind::events, kEventsChannel, 0, 1, cap,
+                                                  kEventFixed + executive::kMaxEventValues));
+    events_channel_ = channels_.back().get();
   }
 
   lcm_ = std::make_unique<lcm::LCM>(settings_.url);
@@ -161,17 +159,14 @@ void LcmLogger::on_step_timed(std::size_t w, std::int64_t k, const executive::St
   });
 }
 
-void LcmLogger::on_can_event(const can_bridge::CanEvent& e) {
-  if (!can_channel_) return;
-  offer(*can_channel_, e.step, [&](std::span<double> out) {
-    out[0] = static_cast<double>(e.kind);
-    out[1] = static_cast<double>(e.rx_frame);
-    out[2] = static_cast<double>(e.fault);
-    out[3] = static_cast<double>(e.totals.sent);
-    out[4] = static_cast<double>(e.totals.accepted);
-    out[5] = static_cast<double>(e.totals.command_faults);
-    out[6] = static_cast<double>(e.totals.error_frames);
-    out[7] = static_cast<double>(e.totals.dropped);
+void LcmLogger::on_event(std::size_t producer, const executive::RunEvent& e) {
+  if (!events_channel_) return;
+  offer(*events_channel_, e.step, [&](std::span<double> out) {
+    out[0] = static_cast<double>(producer);
+    out[1] = static_cast<double>(e.kind);
+    out[2] = static_cast<double>(e.subject);
+    out[3] = static_cast<double>(e.detail);
+    std::copy(e.values.begin(), e.values.end(), out.begin() + kEventFixed);
   });
 }
 
@@ -264,25 +259,28 @@ void LcmLogger::drain(Channel& c) {
         c.timing.num_partitions = static_cast<std::int16_t>(p.size() - kTimingFixed);
         rc = publish(c.name, c.timing);
         break;
-      case Channel::Kind::can: {
-        const auto kind = static_cast<can_bridge::CanEvent::Kind>(as_int(p[0]));
-        const bool per_frame = kind == can_bridge::CanEvent::Kind::fault ||
-                               kind == can_bridge::CanEvent::Kind::failsafe_left;
-        const auto frame = static_cast<std::size_t>(as_int(p[1]));
-        c.can.seq = seq;
-        c.can.step = k;
-        c.can.t_s = static_cast<double>(k) * h;
-        c.can.kind = can_bridge::to_string(kind);
-        c.can.frame_id = per_frame ? static_cast<std::int32_t>(can_ids_[frame]) : 0;
-        c.can.frame = per_frame ? can_frames_[frame] : "";
-        const auto fault = static_cast<can_bridge::RxFault>(as_int(p[2]));
-        c.can.fault = fault == can_bridge::RxFault::none ? "" : can_bridge::to_string(fault);
-        c.can.frames_sent = as_int(p[3]);
-        c.can.frames_accepted = as_int(p[4]);
-        c.can.command_faults = as_int(p[5]);
-        c.can.error_frames = as_int(p[6]);
-        c.can.frames_dropped = as_int(p[7]);
-        rc = publish(c.name, c.can);
+      case Channel::Kind::events: {
+        const executive::EventCatalog& cat = producers_.at(static_cast<std::size_t>(as_int(p[0])));
+        // An index the producer's catalog does not have reads as none.
+        auto name = [](const std::vector<std::string>& names, std::int64_t i) {
+          return i >= 0 && static_cast<std::size_t>(i) < names.size() ? names[static_cast<std::size_t>(i)] : std::string();
+        };
+        const std::int64_t subject = as_int(p[2]);
+        c.event.seq = seq;
+        c.event.step = k;
+        c.event.t_s = static_cast<double>(k) * h;
+        c.event.producer = cat.producer;
+        c.event.kind = name(cat.kinds, as_int(p[1]));
+        c.event.subject = name(cat.subjects, subject);
+        c.event.subject_id = subject >= 0 && static_cast<std::size_t>(subject) < cat.subject_ids.size()
+                                 ? cat.subject_ids[static_cast<std::size_t>(subject)]
+                                 : 0;
+        c.event.detail = name(cat.details, as_int(p[3]));
+        const std::size_t n = std::min(cat.values.size(), executive::kMaxEventValues);
+        c.event.num_values = static_cast<std::int16_t>(n);
+        c.event.value_names.assign(cat.values.begin(), cat.values.begin() + static_cast<std::ptrdiff_t>(n));
+        c.event.values.assign(p.begin() + kEventFixed, p.begin() + static_cast<std::ptrdiff_t>(kEventFixed + n));
+        rc = publish(c.name, c.event);
         break;
       }
     }

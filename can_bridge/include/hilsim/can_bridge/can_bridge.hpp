@@ -28,6 +28,7 @@
 #include "hilsim/can_bridge/socketcan.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
+#include "hilsim/executive/run_events.hpp"
 #include "hilsim/executive/timing_stats.hpp"
 
 namespace hilsim::can_bridge {
@@ -85,32 +86,16 @@ struct CanStats {
   executive::RtObtained io_thread;
 };
 
-// Running totals over all frames, for an event record.
-struct CanTotals {
-  std::uint64_t sent = 0, accepted = 0, command_faults = 0, error_frames = 0;
-  std::uint64_t dropped = 0;  // socket queue full, ticks dropped, kernel drops
-};
-
-// Something a log should show: a command frame's fault (each one, whether
-// or not it entered the fail-safe), a valid frame ending a fail-safe, a bus
-// error frame, and once per cycle of the slowest transmitted frame the
-// totals.
-struct CanEvent {
-  enum class Kind : std::uint8_t { fault, failsafe_left, bus_error, status } kind;
-  std::int64_t step;
-  std::size_t rx_frame;  // index into CanStats::receive (fault, failsafe_left)
-  RxFault fault;
-  CanTotals totals;
-};
-const char* to_string(CanEvent::Kind kind);
-
-// Receives the bridge's events on its I/O thread: must not block (push into
-// a preallocated ring).
-class CanEventSink {
- public:
-  virtual ~CanEventSink() = default;
-  virtual void on_can_event(const CanEvent& event) = 0;
-};
+// What the bridge reports as run events (executive::RunEvent, kinds in
+// this order in its catalog): a command frame's fault (each one, whether
+// or not it entered the fail-safe; subject: the frame, detail: the fault),
+// a valid frame ending a fail-safe, a bus error frame, and once per cycle
+// of the slowest transmitted frame the totals. Every event carries the
+// running totals (kEventValues).
+enum class CanEventKind : std::uint16_t { fault, failsafe_left, bus_error, status };
+const char* to_string(CanEventKind kind);
+inline constexpr const char* kEventValues[] = {"frames_sent", "frames_accepted", "command_faults", "error_frames",
+                                               "frames_dropped"};  // dropped: queue full, ticks, kernel
 
 struct CanBridgeSettings {
   std::size_t queue_ticks = 256;   // ring capacity, in CAN ticks
@@ -127,9 +112,13 @@ class CanBridge final : public executive::Observer {
   CanBridge(const CanBridge&) = delete;
   CanBridge& operator=(const CanBridge&) = delete;
 
+  // How the bridge's events read (kinds, command frames, faults, totals),
+  // for a sink to know before the run.
+  executive::EventCatalog event_catalog() const;
+
   // Starts the I/O thread; `exec` feeds the status frame's overrun count.
-  // `events`, if given, sees every CanEvent (not owned).
-  void start(const executive::Executive& exec, CanEventSink* events = nullptr);
+  // `events`, if given, sees every event as producer `producer` (not owned).
+  void start(const executive::Executive& exec, executive::EventSink* events = nullptr, std::size_t producer = 0);
   // Sends what is still queued, stops and joins the I/O thread.
   void stop();
 
@@ -155,14 +144,15 @@ class CanBridge final : public executive::Observer {
   void check_timeouts(std::int64_t k);
   void handle(const ReceivedFrame& f);
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
-  void emit(CanEvent::Kind kind, std::int64_t k, std::size_t r = 0, RxFault fault = RxFault::none);
+  void emit(CanEventKind kind, std::int64_t k, std::int32_t r = -1, RxFault fault = RxFault::none);
 
   std::unique_ptr<CanTransport> transport_;
   Bindings bindings_;
   executive::CoupledSystem& system_;
   CanBridgeSettings settings_;
   const executive::Executive* exec_ = nullptr;
-  CanEventSink* events_ = nullptr;
+  executive::EventSink* events_ = nullptr;
+  std::size_t producer_ = 0;
   std::int64_t status_steps_ = 1;  // the slowest transmitted frame's cycle
   int event_fd_ = -1;
   std::int64_t tick_steps_ = 1;

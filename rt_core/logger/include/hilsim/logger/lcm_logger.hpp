@@ -2,8 +2,10 @@
 //
 // As the executive's StepProbe, each worker copies the outputs y_k of the
 // partitions it runs, and its own timing of step k, into rings of which it
-// is the only producer (one per partition, one per worker); the CAN
-// bridge's I/O thread does the same with its events. Decimation happens
+// is the only producer (one per partition, one per worker); an event
+// producer (the CAN bridge's I/O thread) does the same with its events,
+// which the logger records in the producer's own names (EventCatalog)
+// without knowing what produced them. Decimation happens
 // there: a channel set to every N steps offers a record when k % N == 0,
 // numbered seq = k / N, so a reader sees any lost record as a gap. A full
 // ring refuses the record and counts it; nothing waits. One logger thread
@@ -15,8 +17,8 @@
 // Channels: HILSIM_RUN (run_metadata_t, first), HILSIM_CATALOG
 // (signal_catalog_t, one per partition), HILSIM_SIGNALS_<partition>
 // (partition_signals_t), HILSIM_TIMING_W<worker> (step_timing_t),
-// HILSIM_CAN (can_event_t, CAN runs only), HILSIM_SUMMARY (log_summary_t,
-// last).
+// HILSIM_EVENTS (run_event_t, runs with an event producer), HILSIM_SUMMARY
+// (log_summary_t, last).
 #pragma once
 
 #include <condition_variable>
@@ -27,11 +29,11 @@
 #include <thread>
 #include <vector>
 
-#include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/executive/coupling.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
+#include "hilsim/executive/run_events.hpp"
 
 namespace lcm {
 class LCM;
@@ -88,16 +90,16 @@ struct LoggerStats {
 // and _SUMMARY): what logging.every may name.
 std::string signals_channel(const std::string& partition);
 std::string timing_channel(std::size_t worker);
-inline constexpr const char* kCanChannel = "HILSIM_CAN";
+inline constexpr const char* kEventsChannel = "HILSIM_EVENTS";
 
-class LcmLogger final : public executive::StepProbe, public can_bridge::CanEventSink {
+class LcmLogger final : public executive::StepProbe, public executive::EventSink {
  public:
-  // Sizes every ring now. `can`: the bridge's stats (frame names), for a
-  // CAN channel; null without CAN. Throws config::ConfigError for a
-  // logging.every entry that names no channel, and LoggerError when LCM
-  // cannot open the URL.
+  // Sizes every ring now. `producers`: the catalogs of the run's event
+  // producers (on_event's `producer` indexes them); none, no events
+  // channel. Throws config::ConfigError for a logging.every entry that
+  // names no channel, and LoggerError when LCM cannot open the URL.
   LcmLogger(const executive::CoupledSystem& system, const std::vector<executive::WorkerSetup>& workers,
-            const can_bridge::CanStats* can, LoggerSettings settings);
+            std::vector<executive::EventCatalog> producers, LoggerSettings settings);
   ~LcmLogger() override;
   LcmLogger(const LcmLogger&) = delete;
   LcmLogger& operator=(const LcmLogger&) = delete;
@@ -111,7 +113,7 @@ class LcmLogger final : public executive::StepProbe, public can_bridge::CanEvent
 
   void on_partitions_stepped(std::size_t w, std::int64_t k, const executive::CoupledSystem& system) override;
   void on_step_timed(std::size_t w, std::int64_t k, const executive::StepRecord& record) override;
-  void on_can_event(const can_bridge::CanEvent& event) override;
+  void on_event(std::size_t producer, const executive::RunEvent& event) override;
 
   const LoggerStats& stats() const { return stats_; }
 
@@ -130,10 +132,9 @@ class LcmLogger final : public executive::StepProbe, public can_bridge::CanEvent
   LoggerSettings settings_;
   std::unique_ptr<lcm::LCM> lcm_;
   std::vector<std::uint8_t> encoded_;  // the logger thread's encode buffer
-  std::vector<std::unique_ptr<Channel>> channels_;  // partitions, workers, CAN
-  std::vector<std::string> can_frames_;             // command frame names, for events
-  std::vector<std::uint32_t> can_ids_;
-  Channel* can_channel_ = nullptr;                  // null without CAN
+  std::vector<std::unique_ptr<Channel>> channels_;  // partitions, workers, events
+  std::vector<executive::EventCatalog> producers_;
+  Channel* events_channel_ = nullptr;               // null without producers
   // Wakes the logger thread early to stop; the workers never touch it.
   std::mutex wake_mutex_;
   std::condition_variable wake_;
