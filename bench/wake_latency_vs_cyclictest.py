@@ -147,12 +147,12 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="\n".join(__doc__.splitlines()[2:]))
-    p.add_argument("--periods-us", default="50,100,500,1000", help="wake-latency periods, comma-separated")
-    p.add_argument("--seconds", type=float, default=5.0, help="length of each wake-latency run")
-    p.add_argument("--repeats", type=int, default=3, help="runs of each tool and condition, alternating")
-    p.add_argument("--engine-seconds", type=float, default=2.0, help="length of each engine run (0: skip part 2)")
-    p.add_argument("--cpu", type=int, default=1)
-    p.add_argument("--priority", type=int, default=90)
+    p.add_argument("--periods-us", default="50,100,500,1000", help="wake-latency periods, comma-separated (default 50,100,500,1000)")
+    p.add_argument("--seconds", type=float, default=5.0, help="length of each wake-latency run (default 5)")
+    p.add_argument("--repeats", type=int, default=3, help="runs of each tool and condition, alternating (default 3)")
+    p.add_argument("--engine-seconds", type=float, default=2.0, help="length of each engine run, default 2 (0: skip part 2)")
+    p.add_argument("--cpu", type=int, default=1, help="the CPU both tools run on (default 1)")
+    p.add_argument("--priority", type=int, default=90, help="their SCHED_FIFO priority (default 90)")
     p.add_argument("--unthrottle", action="store_true",
                    help="kernel.sched_rt_runtime_us=-1 during the polling engine runs, restored after (root)")
     a = p.parse_args()

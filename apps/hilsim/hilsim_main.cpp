@@ -229,8 +229,20 @@ int main(int argc, char** argv) {
   double duration = 0, realtime_factor = 0;
   CLI::App* run_cmd = app.add_subcommand("run", "run a configuration and write its report");
   run_cmd->add_option("CONFIG", config_path, "run configuration (YAML)")->required();
-  run_cmd->add_option("--duration", duration, "simulated seconds (overrides run.duration_s)")
-      ->check(CLI::PositiveNumber);
+  // A number of seconds above 0, said in those words (CLI11's range text prints DBL_MAX).
+  const CLI::Validator seconds(
+      [](std::string& text) {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        return used == text.size() && v > 0 ? std::string() : "expected a number of seconds above 0, got '" + text + "'";
+      },
+      "SECONDS");
+  run_cmd->add_option("--duration", duration, "simulated seconds (overrides run.duration_s)")->check(seconds);
   run_cmd->add_option("--mode", mode, "realtime or afap (overrides run.mode)")
       ->check(CLI::IsMember({"realtime", "afap"}));
   run_cmd->add_option("--out", out, "output folder (overrides run.output_dir)");

@@ -113,6 +113,14 @@ TEST_F(RunConfigTest, ParameterWithoutUnitIsRejected) {
   EXPECT_NE(msg.find("'lag1.tau_s.unit': missing"), std::string::npos) << msg;
 }
 
+// A misspelt partition is offered the partitions there are.
+TEST_F(RunConfigTest, AnUnknownPartitionIsOfferedTheRealOnes) {
+  const std::string msg = error_of(config("", "partitions:\n  lagg1: {method: euler}\n"));
+  EXPECT_NE(msg.find("'partitions.lagg1': unknown key (did you mean 'lag1'?); expected one of: lag1, lag2"),
+            std::string::npos)
+      << msg;
+}
+
 TEST_F(RunConfigTest, UnknownPartitionsAndExternalInputsAreErrors) {
   std::string msg = error_of(config("  order: [lag1, lag3]\n"));
   EXPECT_NE(msg.find("no partition called 'lag3'"), std::string::npos) << msg;
@@ -243,6 +251,17 @@ TEST_F(RunConfigTest, ErrorsInCommandLineValuesNameTheOption) {
   }
   EXPECT_EQ(msg, "--duration 0.0100001: 'run.duration_s' (0.0100001 s) is not a whole number of communication "
                  "steps (0.001 s)");
+  // An unknown key given with --set is the option's too.
+  ov = {};
+  ov.settings = {"executive.paceing=hybrid"};
+  try {
+    load_run_config(config(), ov);
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg.rfind("--set executive.paceing=hybrid: 'executive.paceing': unknown key (did you mean 'pacing'?)", 0),
+            0u)
+      << msg;
   // A mistake in the file is still the file's, with its line.
   EXPECT_NE(error_of(config("  coupling: loose\n")).find("run.yaml:8:"), std::string::npos)
       << error_of(config("  coupling: loose\n"));

@@ -132,7 +132,7 @@ TEST_F(FakeHost, AnUntunedHostGetsEachProblemNamedWithItsFix) {
   expect("worker CPUs", Status::ok, "1 of online 0-3", "");
   expect("virtual machine", Status::warn, "hypervisor", "bare metal");
   expect("kernel preemption", Status::warn, "not PREEMPT_RT", "preempt=full");
-  expect("isolated CPUs", Status::warn, "CPUs 1 are not in isolcpus", "isolcpus=domain,managed_irq,1");
+  expect("isolated CPUs", Status::warn, "CPU 1 is not in isolcpus", "isolcpus=domain,managed_irq,1");
   expect("tickless CPUs", Status::warn, "not in nohz_full", "nohz_full=1");
   expect("RCU callbacks", Status::warn, "not in rcu_nocbs", "rcu_nocbs=1");
   expect("real-time throttling", Status::warn, "950000 of 1000000", "sysctl -w kernel.sched_rt_runtime_us=-1");

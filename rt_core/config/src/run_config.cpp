@@ -245,6 +245,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
 
   Section parts = top.section("partitions");
   for (const auto& name : order) {
+    parts.allow(name);
     c.partitions.push_back(
         {name, parts.has(name.c_str()) ? read_solver(parts.section(name.c_str()), defaults, c.communication_step_s)
                                        : defaults});

@@ -65,11 +65,14 @@ std::string Section::key_path(const char* key) const {
 
 std::string Section::where(const char* key) const {
   if (origins_) {
-    // The option that set this key, or a key above it (--set 'executive.workers=[...]').
+    // The option that set this key, a key above it (--set 'executive.workers=[...]') or one below
+    // it (an unknown partitions.cyl9 made by --set partitions.cyl9.rtol=...).
     const std::string k = key ? key_path(key) : path_;
+    auto under = [](const std::string& a, const std::string& b) {  // a is b or below it
+      return a.rfind(b, 0) == 0 && (a.size() == b.size() || a[b.size()] == '.' || a[b.size()] == '[');
+    };
     for (const auto& [set_key, option] : *origins_)
-      if (k == set_key || (k.rfind(set_key, 0) == 0 && (k[set_key.size()] == '.' || k[set_key.size()] == '[')))
-        return option;
+      if (under(k, set_key) || under(set_key, k)) return option;
   }
   if (key && node_.IsMap()) {
     for (const auto& kv : node_)
@@ -169,13 +172,15 @@ Section Section::section(const char* key) {
 
 YAML::Node Section::raw(const char* key) { return value(key); }
 
+void Section::allow(const std::string& key) { known_.insert(key); }
+
 void Section::finish() const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
     std::string k = kv.first.as<std::string>();
     if (known_.count(k)) continue;
     std::vector<std::string> opts(known_.begin(), known_.end());
-    throw ConfigError(location(file_, kv.first.Mark()) + ": '" + key_path(k.c_str()) +
+    throw ConfigError(where(k.c_str()) + ": '" + key_path(k.c_str()) +
                       "': unknown key" + did_you_mean(k, opts) + "; expected one of: " + join(opts));
   }
 }

@@ -149,7 +149,8 @@ Finding cpu_set_from_boot(const std::vector<int>& cpus, std::size_t online, cons
     return {item, Status::ok, "worker CPUs " + format_cpu_list(cpus) + " are in " + param + " (" +
                                   format_cpu_list(in_effect) + ")", ""};
   return {item, Status::warn,
-          "CPUs " + format_cpu_list(missing) + " are not in " + param +
+          (missing.size() == 1 ? "CPU " + format_cpu_list(missing) + " is" : "CPUs " + format_cpu_list(missing) + " are") +
+              " not in " + param +
               (given.empty() ? std::string(" (not on the kernel command line)") : " (" + given + ")") + ": " + why,
           std::string("kernel command line: ") + param + "=" + fix_flags + format_cpu_list(cpus) +
               (cpus.size() >= online ? "; but with a worker on every online CPU none can be set apart: leave one "

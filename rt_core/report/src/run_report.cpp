@@ -283,7 +283,8 @@ void print_summary(std::ostream& out, const RunRecord& r) {
   if (realtime) {
     out << "  pacing " << executive::to_string(r.config.pacing);
     if (r.config.pacing == executive::Pacing::hybrid)
-      out << " (polling from " << std::setprecision(1) << r.config.spin_margin_us << " us before each release)";
+      out << " (polling from " << std::setprecision(1) << r.config.spin_margin_us << " us before each release)"
+          << std::setprecision(3);
     out << "; CPU latency request: ";
     if (res.cpu_latency.held) out << res.cpu_latency.requested_us << " us, held for the run\n";
     else if (res.cpu_latency.requested_us < 0) out << "none (executive.cpu_latency_us: -1)\n";

@@ -47,6 +47,9 @@ class Section {
   // The raw node of `key` (marked as known); for maps whose keys are data.
   YAML::Node raw(const char* key);
 
+  // Marks `key` as one this section may have, for a section whose keys are
+  // names (partitions.<name>) that finish() then offers in its error.
+  void allow(const std::string& key);
   // Throws for the first key that no accessor asked for.
   void finish() const;
 
