@@ -1,7 +1,5 @@
 #include "hilsim/executive/coupling.hpp"
 
-#include <sched.h>
-
 #include <algorithm>
 #include <climits>
 
@@ -13,20 +11,15 @@ namespace hilsim::executive {
 
 namespace {
 
-// Waits until `value` reaches `target`. Spins first (the producer is on
-// another core and normally a few microseconds away), then yields so that
-// threads sharing a CPU still make progress.
+// Waits until `value` reaches `target`, or `abort` is set (false).
 bool wait_for(const std::atomic<std::int64_t>& value, std::int64_t target,
               const std::atomic<bool>* abort) {
-  for (unsigned spins = 0; value.load(std::memory_order_acquire) < target; ++spins) {
-    if (abort && abort->load(std::memory_order_relaxed)) return false;
-    if (spins < 2000) {
-      cpu_relax();
-    } else {
-      sched_yield();
-    }
-  }
-  return true;
+  bool reached = false;
+  spin_then_yield_until([&] {
+    reached = value.load(std::memory_order_acquire) >= target;
+    return reached || (abort && abort->load(std::memory_order_relaxed));
+  });
+  return reached;
 }
 
 }  // namespace

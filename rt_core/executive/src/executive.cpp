@@ -106,7 +106,9 @@ Executive::Executive(CoupledSystem& system, ExecutiveSettings settings, std::vec
       throw std::invalid_argument("partition '" + system_.partition_name(i) + "' is in " +
                                   std::to_string(seen[i]) + " workers, expected exactly one");
   period_ns_ = std::llround(system_.communication_step_s() * kNsPerS / settings_.realtime_factor);
-  warnings_ = pacing_hazards(settings_, period_ns_, read_machine_context(), usable_cpu_count());
+  // Only a polling real-time run has hazards: no /proc reads for the rest.
+  if (settings_.mode == Mode::realtime && settings_.pacing != Pacing::sleep)
+    warnings_ = pacing_hazards(settings_, period_ns_, read_machine_context(), usable_cpu_count());
   overruns_live_ = std::vector<std::atomic<std::uint64_t>>(settings_.workers.size());
   started_ = std::vector<Announced>(settings_.workers.size());
 }
@@ -154,11 +156,8 @@ bool Executive::stops_before(std::size_t w, std::int64_t k, const std::atomic<bo
     }
   }
   if (!stopping_.load()) return false;
-  std::int64_t at;
-  for (unsigned spins = 0; (at = stop_at_.load()) == INT64_MAX; ++spins) {
-    if (spins < 2000) cpu_relax();
-    else std::this_thread::yield();  // the claimant may share this CPU
-  }
+  std::int64_t at = INT64_MAX;
+  spin_then_yield_until([&] { return (at = stop_at_.load()) != INT64_MAX; });  // the claimant may share this CPU
   return k >= at;
 }
 
@@ -257,7 +256,7 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
     if (realtime) wait_for_release(release);
     const std::int64_t wake = clock_.now_ns();
     if (!realtime) release = wake;
-    if (!step_partitions(w, k, release, partition_ns, r)) return;
+    if (!step_partitions(w, k, release, wake, partition_ns, r)) return;
     if (w == 0 && !observers_.empty()) {
       if (!system_.wait_all_published(k, &abort_)) return;
       for (Observer* o : observers_) o->on_step_end(k, system_);
@@ -279,11 +278,11 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
     clock_.sleep_until_ns(pace.t0 + (settings_.steps + pace.skipped) * period_ns_);
 }
 
-bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t release,
+bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t wake,
                                 std::span<std::int64_t> partition_ns, RunResult& r) {
   const WorkerSetup& setup = settings_.workers[w];
   const bool realtime = settings_.mode == Mode::realtime;
-  std::int64_t t_part = clock_.now_ns();
+  std::int64_t t_part = wake;
   for (std::size_t j = 0; j < setup.partitions.size(); ++j) {
     const std::size_t i = setup.partitions[j];
     const StepOutcome step = system_.step(i, k, &abort_);

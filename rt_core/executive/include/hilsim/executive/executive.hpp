@@ -185,8 +185,8 @@ class Executive {
   // (false: the run ended), record the step's timing, apply the overrun
   // policy to a late step (false: the policy ended the run).
   void worker(std::size_t w, const std::atomic<bool>& stop, RunResult& result);
-  bool step_partitions(std::size_t w, std::int64_t k, std::int64_t release, std::span<std::int64_t> partition_ns,
-                       RunResult& r);
+  bool step_partitions(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t wake,
+                       std::span<std::int64_t> partition_ns, RunResult& r);
   void record_step(WorkerResult& me, std::int64_t k, std::int64_t release, std::int64_t wake, std::int64_t end) const;
   bool after_overrun(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t end, Pace& pace, RunResult& r);
   void end_run(RunResult& r, RunResult::End end, std::string reason);
