@@ -211,10 +211,9 @@ int check_host(const std::string& cpu_list) {
   const auto findings = host::check_host(cpus);
   std::cout << "hilsim check-host: what decides real-time quality here (for the CPUs that carry workers)\n";
   host::print_findings(std::cout, findings);
-  int counts[3] = {0, 0, 0};
-  for (const auto& f : findings) ++counts[static_cast<int>(f.status)];
-  std::cout << counts[0] << " OK, " << counts[1] << " WARN, " << counts[2] << " FAIL\n";
-  return counts[2] ? 1 : 0;
+  const host::Counts n = host::count(findings);
+  std::cout << n.ok << " OK, " << n.warn << " WARN, " << n.fail << " FAIL\n";
+  return n.fail ? 1 : 0;
 }
 
 }  // namespace

@@ -499,6 +499,12 @@ std::vector<Finding> check_host(const std::vector<int>& requested, const HostRoo
   return out;
 }
 
+Counts count(const std::vector<Finding>& findings) {
+  Counts c;
+  for (const auto& f : findings) ++(f.status == Status::ok ? c.ok : f.status == Status::warn ? c.warn : c.fail);
+  return c;
+}
+
 void print_findings(std::ostream& out, const std::vector<Finding>& findings) {
   for (const auto& f : findings) {
     out << "  " << std::left << std::setw(5) << to_string(f.status) << std::setw(22) << f.item << f.detail << "\n";

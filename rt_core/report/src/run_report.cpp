@@ -345,13 +345,10 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     for (const auto& warn : wr.rt.warnings) out << "  warning: " << warn << "\n";
   }
   if (realtime && !r.host.empty()) {
-    std::size_t warn = 0, fail = 0;
-    for (const auto& f : r.host) {
-      if (f.status == host::Status::warn) ++warn;
-      if (f.status == host::Status::fail) ++fail;
-    }
-    out << "Host (as found before the run, without its CPU latency request): " << r.host.size() - warn - fail << " OK, " << warn << " WARN, " << fail << " FAIL";
-    if (warn + fail) {
+    const host::Counts n = host::count(r.host);
+    out << "Host (as found before the run, without its CPU latency request): " << n.ok << " OK, " << n.warn
+        << " WARN, " << n.fail << " FAIL";
+    if (n.warn + n.fail) {
       out << ":";
       for (const auto& f : r.host)
         if (f.status != host::Status::ok) out << " " << f.item << " (" << host::to_string(f.status) << ");";

@@ -40,6 +40,11 @@ std::vector<int> parse_cpu_list(const std::string& text);
 // {0, 1, 2, 5} -> "0-2,5"
 std::string format_cpu_list(const std::vector<int>& cpus);
 
+struct Counts {
+  std::size_t ok = 0, warn = 0, fail = 0;
+};
+Counts count(const std::vector<Finding>& findings);
+
 // One line per finding, its fix indented below it.
 void print_findings(std::ostream& out, const std::vector<Finding>& findings);
 // [{item, status, detail, fix}]
