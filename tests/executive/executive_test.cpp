@@ -164,11 +164,11 @@ TEST(Executive, AStopEndsEveryWorkerAfterTheSameStep) {
   }
 }
 
-// Every pacing waits for the same releases: same outputs, one wake-up per
-// step, never before its release. And each waits as it says: sleeping
-// leaves the CPU (a few microseconds of work per 1 ms step), polling holds
-// it (the process's CPU time against the run's wall time; the bounds are
-// far apart so that a busy machine cannot blur them).
+// Every pacing waits for the same releases on the real clock: same
+// outputs, one wake-up per step, never before its release. How each waits
+// is judged on the fake clock (EachPacingWaitsItsOwnWay); the CPU share of
+// each mode here is printed as a figure, not judged: it depends on what
+// else the machine runs.
 TEST(Executive, EveryPacingKeepsTheReleasesAndTheOutputs) {
   const std::int64_t steps = 100;
   auto cpu_s = [] {
@@ -200,9 +200,6 @@ TEST(Executive, EveryPacingKeepsTheReleasesAndTheOutputs) {
   EXPECT_EQ(run_with(Pacing::hybrid, 5'000'000, hybrid_long), slept);  // margin beyond the period: polls throughout
   std::printf("CPU time / wall time: sleep %.3f, spin %.3f, hybrid 200 us %.3f, hybrid 5 ms %.3f\n", sleeping,
               spinning, hybrid_short, hybrid_long);
-  EXPECT_LT(sleeping, 0.25);
-  EXPECT_GT(spinning, 0.4);
-  EXPECT_GT(hybrid_long, 0.4);
 }
 
 MachineContext machine(long rt_runtime_us, long rt_period_us = 1'000'000) {
