@@ -51,9 +51,9 @@ class RunConfigTest : public ::testing::Test {
                      "  lag1.u: 1.0\n" +
                      tail);
   }
-  std::string error_of(const std::string& path) {
+  std::string error_of(const std::string& path, const Overrides& ov = {}) {
     try {
-      load_run_config(path);
+      load_run_config(path, ov);
     } catch (const ConfigError& e) {
       return e.what();
     }
@@ -228,37 +228,20 @@ TEST_F(RunConfigTest, PacingAndCpuLatency) {
 TEST_F(RunConfigTest, ErrorsInCommandLineValuesNameTheOption) {
   Overrides ov;
   ov.settings = {"solver.method=rk5"};
-  std::string msg;
-  try {
-    load_run_config(config(), ov);
-  } catch (const ConfigError& e) {
-    msg = e.what();
-  }
+  std::string msg = error_of(config(), ov);
   EXPECT_EQ(msg.rfind("--set solver.method=rk5: 'solver.method': is 'rk5'", 0), 0u) << msg;
   ov.settings = {"executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]"};
-  try {
-    load_run_config(config(), ov);
-  } catch (const ConfigError& e) {
-    msg = e.what();
-  }
+  msg = error_of(config(), ov);
   EXPECT_EQ(msg.rfind("--set executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]: ", 0), 0u) << msg;
   ov = {};
   ov.duration_s = 0.0100001;
-  try {
-    load_run_config(config(), ov);
-  } catch (const ConfigError& e) {
-    msg = e.what();
-  }
+  msg = error_of(config(), ov);
   EXPECT_EQ(msg, "--duration 0.0100001: 'run.duration_s' (0.0100001 s) is not a whole number of communication "
                  "steps (0.001 s)");
   // An unknown key given with --set is the option's too.
   ov = {};
   ov.settings = {"executive.paceing=hybrid"};
-  try {
-    load_run_config(config(), ov);
-  } catch (const ConfigError& e) {
-    msg = e.what();
-  }
+  msg = error_of(config(), ov);
   EXPECT_EQ(msg.rfind("--set executive.paceing=hybrid: 'executive.paceing': unknown key (did you mean 'pacing'?)", 0),
             0u)
       << msg;
@@ -303,12 +286,8 @@ TEST_F(RunConfigTest, SetReachesEveryKindOfKey) {
   EXPECT_EQ(c.workers.size(), 1u);
   // A name that is not an input is named whole.
   ov.settings = {"inputs.lag3.u=1"};
-  try {
-    load_run_config(config(), ov);
-    FAIL() << "expected a ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("'inputs.lag3.u': unknown key"), std::string::npos) << e.what();
-  }
+  const std::string msg = error_of(config(), ov);
+  EXPECT_NE(msg.find("'inputs.lag3.u': unknown key"), std::string::npos) << msg;
 }
 
 TEST_F(RunConfigTest, CanSettings) {
