@@ -23,10 +23,12 @@ target_compile_options(hilsim_warnings INTERFACE -Wall -Wextra -Werror)
 
 # One target per part, dependencies one way (tests/test_layering.py checks
 # the includes and links of every part against its allowed list):
-#   models (subsystem contract + components) <- solvers <- executive (core)
-#   host (the host check) stands alone; config reads YAML into core types;
-#   can_bridge and logger are run plugins over the core; report writes what
-#   a run produced; apps/hilsim is the composition root.
+#   models (subsystem contract + components) <- solvers <- executive (the
+#   core, with the run-plugin interface); host (the host check) stands
+#   alone; config reads YAML into core types and says what a plugin's setup
+#   is; report (with the CSV trace), can_bridge and logger are run plugins
+#   over the core and config, none using another; apps/hilsim is the
+#   composition root.
 add_subdirectory(models)
 add_subdirectory(rt_core)
 add_subdirectory(can_bridge)

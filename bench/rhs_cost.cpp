@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
   config::RunConfig cfg;
   models::Model m;
   try {
-    cfg = config::load_run_config(path);
+    cfg = config::load_core_config(path);
     m = models::make_model(cfg.model_name, config::load_parameters(cfg.parameters_file));
   } catch (const config::ConfigError& e) {
     std::cerr << "rhs_cost: configuration error: " << e.what() << "\n";

@@ -3,6 +3,7 @@ add_library(hilsim_models
   src/parameters.cpp
   src/diagram.cpp
   src/assembly.cpp
+  src/component.cpp
   src/first_order_lag.cpp
   src/catalog.cpp
   src/engine/airpath.cpp

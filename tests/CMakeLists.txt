@@ -16,7 +16,8 @@ set(HILSIM_TEST_LIBS hilsim_solvers)
 hilsim_test(solvers_test solvers/fixed_step_test.cpp solvers/integrator_test.cpp solvers/cvode_test.cpp
   solvers/linearly_implicit_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_executive)
-hilsim_test(executive_test executive/coupling_test.cpp executive/executive_test.cpp executive/timing_stats_test.cpp)
+hilsim_test(executive_test executive/coupling_test.cpp executive/executive_test.cpp executive/timing_stats_test.cpp
+  executive/spsc_ring_test.cpp executive/run_plugin_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_host)
 hilsim_test(host_test host/host_check_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_logger)
@@ -26,9 +27,11 @@ hilsim_test(config_test config/run_config_test.cpp)
 hilsim_test(engine_test models/engine_test.cpp models/cylinder_test.cpp models/gas_dynamics_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_can_bridge)
 hilsim_test(can_bridge_test can_bridge/socketcan_test.cpp can_bridge/dbc_test.cpp can_bridge/bindings_test.cpp
-  can_bridge/can_bridge_test.cpp)
+  can_bridge/can_bridge_test.cpp can_bridge/can_plugin_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_logger)
-hilsim_test(logger_test logger/spsc_ring_test.cpp logger/lcm_logger_test.cpp)
+hilsim_test(logger_test logger/lcm_logger_test.cpp logger/logger_plugin_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_app_plugins)
+hilsim_test(app_test app/shipped_configs_test.cpp)
 # The compiled DBC codec for the C <-> Python round trip (pytest drives it).
 add_executable(dbc_codec_tool can_bridge/dbc_codec_tool.cpp)
 target_link_libraries(dbc_codec_tool PRIVATE hilsim_can_bridge hilsim_warnings)

@@ -1,8 +1,9 @@
 """The parts depend one way: every include and every link of a part is on its allowed list.
 
-The core (models <- solvers <- executive) builds without YAML, CAN or LCM; config reads YAML
-into core types; the CAN bridge and the LCM logger are run plugins over the core; report writes
-what a run produced; apps/hilsim, the composition root, may use everything. A part that includes
+The core (models <- solvers <- executive, with the run-plugin interface) builds without YAML, CAN
+or LCM; config reads YAML into core types and declares what a plugin's setup is; the CAN bridge,
+the LCM logger and report (the trace and the end-of-run report) are run plugins over the core and
+config, none using another; apps/hilsim, the composition root, may use everything. A part that includes
 or links one it may not fails here, naming the file and line (or the CMakeLists line).
 """
 
@@ -31,17 +32,11 @@ ALLOWED = {
     "report": CORE | {"config", "host"},
     "app": set(PARTS.values()) - {"app"},
 }
-# Edges the target shape removes, kept visible until they are gone (issue 15, item 2: report sections
-# of run plugins). The test fails when one disappears, so this list only shrinks.
-PENDING = {
-    ("report", "can_bridge"): "RunRecord names the bridge's statistics",
-    ("report", "logger"): "RunRecord names the logger's statistics",
-}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"(hilsim/(\w+)/|hilsim_lcm/)')
 LINK = re.compile(r"target_link_libraries\((\w+)(.*?)\)", re.S)
 TARGETS = {"hilsim_models": "models", "hilsim_solvers": "solvers", "hilsim_executive": "executive",
            "hilsim_host": "host", "hilsim_config": "config", "hilsim_logger": "logger", "hilsim_report": "report",
-           "hilsim_can_bridge": "can_bridge", "hilsim": "app"}
+           "hilsim_can_bridge": "can_bridge", "hilsim": "app", "hilsim_app_plugins": "app"}
 
 
 def edges(root: Path) -> dict[tuple[str, str], str]:
@@ -73,17 +68,17 @@ def edges(root: Path) -> dict[tuple[str, str], str]:
 def violations(root: Path) -> list[str]:
     return [f"{where}: {part} may not use {used} (allowed: {', '.join(sorted(ALLOWED[part])) or 'nothing'})"
             for (part, used), where in sorted(edges(root).items())
-            if used not in ALLOWED[part] and (part, used) not in PENDING]
+            if used not in ALLOWED[part]]
 
 
 def test_every_part_uses_only_what_it_may() -> None:
     assert violations(ROOT) == []
 
 
-def test_the_pending_edges_are_still_there_and_no_more() -> None:
-    found = edges(ROOT)
-    gone = [edge for edge in PENDING if edge not in found]
-    assert gone == [], f"{gone} no longer exist: take them off PENDING"
+def test_the_plugins_do_not_know_each_other() -> None:
+    """The CAN bridge, the LCM logger and the trace (report) are run plugins: none uses another."""
+    plugins = {"can_bridge", "logger", "report"}
+    assert [(p, u) for (p, u) in edges(ROOT) if p in plugins and u in plugins] == []
 
 
 def test_a_planted_back_edge_fails(tmp_path: Path) -> None:

@@ -1,6 +1,9 @@
-// hilsim: the command-line entry point. Exit codes: 0 run completed,
-// 1 run ended early (solver failure, stopped), 2 bad usage or configuration,
-// 3 the environment cannot run it (no SocketCAN, unwritable output).
+// hilsim: the command-line entry point and the composition root: it lists
+// the run plugins and runs parse -> load -> build -> run -> report. Exit
+// codes: 0 run completed, 1 run ended early (solver failure, stopped),
+// 2 bad usage or configuration (config::ConfigError), 3 the environment
+// cannot run it (executive::EnvironmentError: no SocketCAN, unwritable
+// output).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -8,18 +11,17 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <unistd.h>
 
-#include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/host/host_check.hpp"
-#include "hilsim/logger/lcm_logger.hpp"
 #include "hilsim/report/run_folder.hpp"
 #include "hilsim/report/run_report.hpp"
-#include "hilsim/report/trace_recorder.hpp"
+#include "plugins.hpp"
 
 #ifndef HILSIM_VERSION
 #define HILSIM_VERSION "unknown"
@@ -27,100 +29,45 @@
 
 namespace {
 
+using namespace hilsim;
+
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
 
-int run(const std::string& config_path, const hilsim::config::Overrides& overrides) {
-  using namespace hilsim;
-  config::RunConfig cfg;
-  try {
-    cfg = config::load_run_config(config_path, overrides);
-  } catch (const config::ConfigError& e) {
-    std::cerr << "hilsim: configuration error: " << e.what() << "\n";
-    return 2;
-  }
+using app::plugin_setups;
+using app::pointers;
 
+// What build() makes of the settings: the run's folder (locked), the
+// coupled system, its plugins and the executive over them.
+struct BuiltRun {
   std::unique_ptr<report::RunFolder> folder;
-  try {
-    folder = std::make_unique<report::RunFolder>(cfg.output_dir);
-  } catch (const report::RunFolderError& e) {
-    std::cerr << "hilsim: " << e.what() << "\n";
-    return 3;
-  }
-  executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling,
-                                  cfg.communication_step_s, cfg.inputs);
-  report::TraceRecorder trace(system, cfg.steps(), cfg.trace_every,
-                              std::llround(cfg.trace_start_s / cfg.communication_step_s));
-  std::vector<executive::Observer*> observers{&trace};
-  std::unique_ptr<can_bridge::CanBridge> can;
-  if (cfg.can_enabled) {
-    can_bridge::Bindings bindings;
-    try {
-      bindings = can_bridge::load_bindings(cfg.can_bindings_file, can_bridge::compiled_dbc(), system);
-    } catch (const config::ConfigError& e) {
-      std::cerr << "hilsim: configuration error: " << e.what() << "\n";
-      return 2;
-    }
-    try {
-      can = std::make_unique<can_bridge::CanBridge>(
-          std::make_unique<can_bridge::CanSocket>(can_bridge::CanSocket::open(cfg.can_interface, bindings.receive_ids())),
-          std::move(bindings), system,
-          can_bridge::CanBridgeSettings{static_cast<std::size_t>(cfg.can_queue_ticks),
-                                        {cfg.can_cpu, cfg.can_priority, false}});
-    } catch (const can_bridge::CanError& e) {
-      std::cerr << "hilsim: CAN is enabled (can.enabled in " << cfg.file << ") but " << e.what() << "\n";
-      return 3;
-    }
-    observers.push_back(can.get());
-  }
+  std::vector<std::string> cleared;  // the earlier run's files, removed
+  std::unique_ptr<executive::CoupledSystem> system;
+  executive::RunPlugins plugins;
+  std::unique_ptr<executive::Executive> exec;
+  std::vector<host::Finding> host;  // the worker CPUs as the run found them
+};
 
-  // The run is set up (bindings read, bus open): the earlier run's files
-  // go now, before the logger creates its log file.
-  std::vector<std::string> cleared;
-  try {
-    cleared = folder->clear();
-  } catch (const report::RunFolderError& e) {
-    std::cerr << "hilsim: " << e.what() << "\n";
-    return 3;
+BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<config::PluginSetup>>& setups) {
+  BuiltRun b;
+  b.folder = std::make_unique<report::RunFolder>(cfg.output_dir);
+  b.system = std::make_unique<executive::CoupledSystem>(cfg.assembly, cfg.partitions, cfg.coupling,
+                                                         cfg.communication_step_s, cfg.inputs);
+  bool cleared = false;
+  for (const auto& setup : setups) {
+    // Once the plugins that write nothing are set up (bindings read, bus
+    // open), the earlier run's files go, before one creates its own.
+    if (setup->writes_at_build() && !cleared) b.cleared = b.folder->clear(), cleared = true;
+    b.plugins.add(setup->build({cfg, *b.system, b.plugins.catalogs()}));
   }
-  std::unique_ptr<logger::LcmLogger> log;
-  if (cfg.log_enabled) {
-    logger::LoggerSettings ls{logger::resolve_url(cfg.log_url, cfg.output_dir),
-                              static_cast<std::size_t>(cfg.log_ring_capacity),
-                              cfg.log_drain_period_s,
-                              cfg.log_every,
-                              cfg.log_channel_every,
-                              {cfg.log_cpu, cfg.log_priority, false}};
-    try {
-      std::vector<executive::EventCatalog> producers;
-      if (can) producers.push_back(can->event_catalog());
-      log = std::make_unique<logger::LcmLogger>(system, cfg.workers, std::move(producers), std::move(ls));
-    } catch (const config::ConfigError& e) {
-      std::cerr << "hilsim: configuration error: " << e.what() << "\n";
-      return 2;
-    } catch (const logger::LoggerError& e) {
-      std::cerr << "hilsim: logging is enabled (logging.enabled in " << cfg.file << ") but " << e.what() << "\n";
-      return 3;
-    }
-  }
+  if (!cleared) b.cleared = b.folder->clear();
 
-  executive::ExecutiveSettings settings;
-  settings.probe = log.get();
-  settings.mode = cfg.mode;
-  settings.realtime_factor = cfg.realtime_factor;
-  settings.steps = cfg.steps();
-  settings.workers = cfg.workers;
-  settings.overrun_policy = cfg.overrun_policy;
-  settings.pacing = cfg.pacing;
-  settings.spin_margin_ns = std::llround(cfg.spin_margin_us * 1e3);
-  settings.cpu_latency_us = cfg.cpu_latency_us;
-  settings.stop_after_n = static_cast<std::uint64_t>(cfg.stop_after_n);
-  executive::Executive exec(system, settings, observers);
-  // The host as the run found it, for the worker CPUs (all when one is unpinned).
-  std::vector<host::Finding> host_findings;
-  if (cfg.mode == executive::Mode::realtime) {
+  executive::ExecutiveSettings settings = cfg.executive;
+  settings.probes = b.plugins.probes();
+  b.exec = std::make_unique<executive::Executive>(*b.system, settings, b.plugins.observers());
+  if (cfg.executive.mode == executive::Mode::realtime) {
     std::vector<int> cpus;
-    for (const auto& w : cfg.workers) {
+    for (const auto& w : cfg.executive.workers) {
       if (w.rt.core < 0) {
         cpus.clear();
         break;
@@ -129,78 +76,96 @@ int run(const std::string& config_path, const hilsim::config::Overrides& overrid
     }
     std::sort(cpus.begin(), cpus.end());
     try {
-      host_findings = host::check_host(cpus);
+      b.host = host::check_host(cpus);
     } catch (const std::exception& e) {
       // The check informs the report; it must never stop a run.
-      host_findings.push_back({"host check", host::Status::warn, std::string("could not run: ") + e.what(), ""});
+      b.host.push_back({"host check", host::Status::warn, std::string("could not run: ") + e.what(), ""});
     }
   }
+  return b;
+}
 
+void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRun& b) {
   std::size_t states = 0, indicators = 0;
-  for (std::size_t i = 0; i < system.num_partitions(); ++i) {
-    states += system.partition_system(i).num_states();
-    indicators += system.partition_system(i).num_event_indicators();
+  for (std::size_t i = 0; i < b.system->num_partitions(); ++i) {
+    states += b.system->partition_system(i).num_states();
+    indicators += b.system->partition_system(i).num_event_indicators();
   }
-  std::cout << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
-            << "  model " << cfg.model_name << " (" << cfg.layout << "): " << states << " states, " << indicators
-            << " event indicators, " << system.num_partitions() << " partition(s), coupling " << executive::to_string(cfg.coupling)
-            << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
-            << "  mode " << (cfg.mode == executive::Mode::realtime ? "realtime" : "as fast as possible");
-  if (cfg.mode == executive::Mode::realtime) std::cout << " x" << cfg.realtime_factor << ", pacing " << executive::to_string(cfg.pacing);
-  std::cout << ", " << cfg.duration_s << " s simulated\n";
-  for (const auto& warn : exec.warnings()) std::cout << "  warning: " << warn << "\n";
-  if (can) {
-    std::cout << "  CAN on " << cfg.can_interface << ": " << can->stats().transmit.size() << " frames out, "
-              << can->stats().receive.size() << " command frames in (" << cfg.can_bindings_file << ")\n";
-    if (cfg.mode == executive::Mode::afap)
-      std::cout << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
-  }
-  if (log) std::cout << "  LCM log on " << log->stats().url << "\n";
-  if (!cleared.empty())
-    std::cout << "  cleared the earlier run's " << config::join(cleared) << " in " << cfg.output_dir
-              << " (a run owns its folder: give each run its own --out to keep them)\n";
-  std::cout << std::flush;
+  const bool realtime = cfg.executive.mode == executive::Mode::realtime;
+  out << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
+      << "  model " << cfg.model_name << " (" << cfg.layout << "): " << states << " states, " << indicators
+      << " event indicators, " << b.system->num_partitions() << " partition(s), coupling "
+      << executive::to_string(cfg.coupling) << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
+      << "  mode " << (realtime ? "realtime" : "as fast as possible");
+  if (realtime) out << " x" << cfg.executive.realtime_factor << ", pacing " << executive::to_string(cfg.executive.pacing);
+  out << ", " << cfg.duration_s << " s simulated\n";
+  for (const auto& warn : b.exec->warnings()) out << "  warning: " << warn << "\n";
+  for (const auto& p : b.plugins.all()) p->describe(out);
+  if (!b.cleared.empty())
+    out << "  cleared the earlier run's " << config::join(b.cleared) << " in " << cfg.output_dir
+        << " (a run owns its folder: give each run its own --out to keep them)\n";
+  out << std::flush;
+}
+
+// parse (main) -> load -> build -> run -> report.
+int run(const std::string& config_path, const config::Overrides& overrides) {
+  const auto setups = plugin_setups();
+  const config::RunConfig cfg = config::load_run_config(config_path, overrides, pointers(setups));
+  BuiltRun b = build(cfg, setups);
+  print_header(std::cout, cfg, b);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   // The live status line goes to a terminal only; logs stay clean.
   const bool tty = isatty(STDERR_FILENO);
-  if (log)
-    log->start({HILSIM_VERSION, cfg.file, cfg.model_name, cfg.layout,
-                executive::to_string(cfg.mode), cfg.realtime_factor, cfg.steps()});
-  if (can) can->start(exec, log.get(), 0);  // producer 0 of the logger's list
-  executive::RunResult result = exec.run(g_stop, [tty](const executive::Progress& p) {
+  b.plugins.start(*b.exec, {HILSIM_VERSION, cfg.file, cfg.model_name, cfg.layout,
+                            executive::to_string(cfg.executive.mode), cfg.executive.realtime_factor, cfg.steps()});
+  executive::RunResult result = b.exec->run(g_stop, [tty](const executive::Progress& p) {
     if (!tty) return;
     std::fprintf(stderr, "\r  t = %8.3f s  real-time factor %5.3f  overruns %llu ", p.sim_time_s,
                  p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0, static_cast<unsigned long long>(p.overruns));
   });
   if (tty) std::fprintf(stderr, "\n");
-  // The trace ends with the outputs at the end time (t = duration), which
-  // no step produced.
-  if (result.outputs_step == result.steps_done) trace.on_step_end(result.outputs_step, system);
-  if (can) can->stop();
-  if (log) log->stop(result.steps_done);  // after the bridge: its last events are in
+  b.plugins.stop(result);
 
-  report::RunRecord record{cfg, system, result, executive::read_machine_context(), host_findings,
-                           can ? &can->stats() : nullptr, log ? &log->stats() : nullptr};
+  report::RunRecord record{cfg, *b.system, result, executive::read_machine_context(), b.host, b.plugins};
   report::print_summary(std::cout, record);
-  const std::string json_path = cfg.output_dir + "/report.json";
-  const std::string csv_path = cfg.output_dir + "/outputs.csv";
-  const std::string timing_path = cfg.output_dir + "/step_timing.csv";
-  try {
-    report::write_json(json_path, report::to_json(record));
-    trace.write_csv(csv_path);
-    report::write_step_timing_csv(timing_path, result);
-  } catch (const std::runtime_error& e) {
-    std::cerr << "hilsim: " << e.what() << "\n";
-    return 3;
-  }
-  std::cout << "Report: " << json_path << ", " << csv_path << ", " << timing_path << "\n";
+  std::vector<std::string> written{cfg.output_dir + "/report.json"};
+  report::write_json(written.back(), report::to_json(record));
+  for (const auto& p : b.plugins.all())
+    for (auto& f : p->write_files(cfg.output_dir)) written.push_back(std::move(f));
+  written.push_back(cfg.output_dir + "/step_timing.csv");
+  report::write_step_timing_csv(written.back(), result);
+  std::cout << "Report: " << config::join(written) << "\n";
   return result.end == executive::RunResult::End::completed ? 0 : 1;
 }
 
+// The one place errors become exit codes (see the top of this file).
+int exit_code_of(const std::function<int()>& command) {
+  try {
+    return command();
+  } catch (const config::ConfigError& e) {
+    std::cerr << "hilsim: configuration error: " << e.what() << "\n";
+    return 2;
+  } catch (const executive::EnvironmentError& e) {
+    std::cerr << "hilsim: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    // Anything not foreseen still reaches the user as one line, not a trace.
+    std::cerr << "hilsim: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int config_reference() {
+  std::vector<const config::KeyTable*> tables = config::core_keys();
+  const auto setups = plugin_setups();
+  for (const auto& s : setups) tables.push_back(&s->keys());
+  config::print_reference(std::cout, tables);
+  return 0;
+}
+
 int check_host(const std::string& cpu_list) {
-  using namespace hilsim;
   std::vector<int> cpus;
   try {
     if (!cpu_list.empty()) cpus = host::parse_cpu_list(cpu_list);
@@ -256,6 +221,8 @@ int main(int argc, char** argv) {
       "check-host", "what decides real-time quality on this host: each item OK, WARN or FAIL with its fix; "
                     "exit 1 if any FAILs");
   check_cmd->add_option("--cpus", check_cpus, "the CPUs that will carry workers, e.g. 0,1 or 2-3 (default: all online)");
+  CLI::App* reference_cmd = app.add_subcommand(
+      "config-reference", "every configuration key with its type, default and meaning (README's reference)");
 
   try {
     app.parse(argc, argv);
@@ -269,6 +236,7 @@ int main(int argc, char** argv) {
   }
 
   if (check_cmd->parsed()) return check_host(check_cpus);
+  if (reference_cmd->parsed()) return exit_code_of(config_reference);
 
   hilsim::config::Overrides overrides;
   if (run_cmd->count("--duration")) overrides.duration_s = duration;
@@ -276,13 +244,8 @@ int main(int argc, char** argv) {
     overrides.mode = mode == "afap" ? hilsim::executive::Mode::afap : hilsim::executive::Mode::realtime;
   if (!out.empty()) overrides.output_dir = out;
   if (run_cmd->count("--realtime-factor")) overrides.realtime_factor = realtime_factor;
-  if (!can_interface.empty()) overrides.can_interface = can_interface;
-  overrides.settings = settings;
-  try {
-    return run(config_path, overrides);
-  } catch (const std::exception& e) {
-    // Anything not foreseen still reaches the user as one line, not a trace.
-    std::cerr << "hilsim: error: " << e.what() << "\n";
-    return 1;
-  }
+  if (!can_interface.empty())
+    overrides.settings.push_back({"can.interface=" + can_interface, "--can-interface " + can_interface});
+  for (const auto& s : settings) overrides.settings.push_back({s, "--set " + s});
+  return exit_code_of([&] { return run(config_path, overrides); });
 }

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <cmath>
 #include <numeric>
+#include <span>
 
 namespace hilsim::can_bridge {
 
@@ -20,6 +21,19 @@ std::int64_t monotonic_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// A transmitted frame's values in a ring slot: those of its signals that
+// are ports (the others the I/O thread makes itself).
+std::size_t port_values(const TxFrame& f) {
+  return static_cast<std::size_t>(
+      std::count_if(f.signals.begin(), f.signals.end(), [](const TxSource& s) { return s.kind == TxSource::port; }));
+}
+
+std::size_t port_values(const std::vector<TxFrame>& frames) {
+  std::size_t n = 0;
+  for (const TxFrame& f : frames) n += port_values(f);
+  return n;
 }
 
 }  // namespace
@@ -52,7 +66,9 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
       bindings_(std::move(bindings)),
       system_(system),
       settings_(settings),
-      h_s_(system.communication_step_s()) {
+      h_s_(system.communication_step_s()),
+      epoch_ns_(monotonic_ns()),
+      ring_(std::max<std::size_t>(settings_.queue_ticks, 1), kTickHeader + port_values(bindings_.transmit)) {
   event_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (event_fd_ < 0) throw CanError(std::string("eventfd: ") + std::strerror(errno));
 
@@ -67,10 +83,6 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
   tick_steps_ = std::max<std::int64_t>(g, 1);
 
   for (const TxFrame& f : bindings_.transmit) {
-    std::size_t ports = 0;
-    for (const TxSource& s : f.signals) ports += s.kind == TxSource::port;
-    port_signals_.push_back(ports);
-    num_values_ += ports;
     TxFrameStats st;
     st.name = f.message->name;
     for (std::size_t i = 0; i < f.signals.size(); ++i)
@@ -96,14 +108,10 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
     st.timeout_s = f.timeout_s;
     stats_.receive.push_back(std::move(st));
   }
-  std::size_t capacity = 1;
-  while (capacity < settings_.queue_ticks) capacity <<= 1;
-  settings_.queue_ticks = capacity;
-  ring_ticks_.resize(capacity);
-  ring_values_.resize(capacity * num_values_);
-  counters_.assign(bindings_.transmit.size(), 0);
-  last_send_ns_.assign(bindings_.transmit.size(), 0);
-  rx_.resize(bindings_.receive.size());
+  for (std::size_t f = 0; f < bindings_.transmit.size(); ++f)
+    tx_.push_back({&bindings_.transmit[f], &stats_.transmit[f], port_values(bindings_.transmit[f])});
+  for (std::size_t r = 0; r < bindings_.receive.size(); ++r)
+    rx_.push_back({&bindings_.receive[r], &stats_.receive[r]});
   decoded_.resize(kMaxSignals);
   tx_values_.resize(kMaxSignals);
   stats_.interface_name = transport_->interface_name();
@@ -146,25 +154,25 @@ void CanBridge::stop() {
   [[maybe_unused]] ssize_t n = ::write(event_fd_, &one, sizeof one);
   io_.join();
   stats_.bus.ticks_dropped = ticks_dropped_.load();
-  for (std::size_t r = 0; r < rx_.size(); ++r) stats_.receive[r].in_failsafe_at_end = rx_[r].failsafe;
+  for (RxState& r : rx_) r.stats->in_failsafe_at_end = r.failsafe;
 }
 
 // Worker 0, in the periodic path: a copy into the ring and one eventfd
 // write per tick; no allocation, no lock, no wait.
 void CanBridge::on_step_end(std::int64_t k, const executive::CoupledSystem& system) {
   if (k % tick_steps_ != 0) return;
-  const std::uint64_t head = head_.load(std::memory_order_relaxed);
-  if (head - tail_.load(std::memory_order_acquire) == ring_ticks_.size()) {
+  const std::span<double> slot = ring_.claim();
+  if (slot.empty()) {
     ticks_dropped_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  const std::size_t slot = head & (ring_ticks_.size() - 1);
-  ring_ticks_[slot] = {k, monotonic_ns()};
-  double* v = ring_values_.data() + slot * num_values_;
-  for (const TxFrame& f : bindings_.transmit)
-    for (const TxSource& s : f.signals)
+  slot[0] = static_cast<double>(k);
+  slot[1] = static_cast<double>(monotonic_ns() - epoch_ns_);
+  double* v = slot.data() + kTickHeader;
+  for (const TxState& t : tx_)
+    for (const TxSource& s : t.frame->signals)
       if (s.kind == TxSource::port) *v++ = system.outputs(s.partition, k)[s.output];
-  head_.store(head + 1, std::memory_order_release);
+  ring_.commit();
   const std::uint64_t one = 1;
   [[maybe_unused]] ssize_t n = ::write(event_fd_, &one, sizeof one);  // EAGAIN only if 2^64 - 1 pending
 }
@@ -185,24 +193,21 @@ void CanBridge::io_loop() {
 }
 
 void CanBridge::drain_ticks() {
-  std::uint64_t tail = tail_.load(std::memory_order_relaxed);
-  const std::uint64_t head = head_.load(std::memory_order_acquire);
-  for (; tail != head; ++tail) {
-    const std::size_t slot = tail & (ring_ticks_.size() - 1);
-    const Tick tick = ring_ticks_[slot];
-    send_frames(tick.k, tick.published_ns, ring_values_.data() + slot * num_values_);
-    check_timeouts(tick.k);
-    tail_.store(tail + 1, std::memory_order_release);
+  // The slot is the bridge's until pop(): the worker cannot overwrite it.
+  for (std::span<const double> r = ring_.front(); !r.empty(); ring_.pop(), r = ring_.front()) {
+    const auto k = static_cast<std::int64_t>(r[0]);
+    send_frames(k, epoch_ns_ + static_cast<std::int64_t>(r[1]), r.data() + kTickHeader);
+    check_timeouts(k);
   }
 }
 
 void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const double* values) {
   bool any_failsafe = false;
   for (const RxState& r : rx_) any_failsafe |= r.failsafe;
-  for (std::size_t f = 0; f < bindings_.transmit.size(); ++f) {
-    const TxFrame& frame = bindings_.transmit[f];
+  for (TxState& t : tx_) {
+    const TxFrame& frame = *t.frame;
     const double* port_value = values;
-    values += port_signals_[f];
+    values += t.port_values;
     if (k % frame.period_steps != 0) continue;
     bool clamped = false;
     for (std::size_t i = 0; i < frame.signals.size(); ++i) {
@@ -220,20 +225,20 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
       clamped |= c != v;
       tx_values_[i] = c;
     }
-    TxFrameStats& st = stats_.transmit[f];
+    TxFrameStats& st = *t.stats;
     can_frame out{};
     out.can_id = frame.message->id | (frame.message->extended ? CAN_EFF_FLAG : 0u);
     out.len = frame.message->length;
     std::array<std::uint8_t, 8> data{};
-    encode_frame(*frame.message, tx_values_.data(), counters_[f], data);
+    encode_frame(*frame.message, tx_values_.data(), t.counter, data);
     std::memcpy(out.data, data.data(), out.len);
-    counters_[f] = static_cast<std::uint8_t>((counters_[f] + 1) & 0x0F);
+    t.counter = static_cast<std::uint8_t>((t.counter + 1) & 0x0F);
     st.clamped += clamped;
     const std::int64_t now = monotonic_ns();
     switch (transport_->send(out)) {
       case SendResult::sent:
-        if (st.sent > 0) st.interval.record(now - last_send_ns_[f]);
-        last_send_ns_[f] = now;
+        if (st.sent > 0) st.interval.record(now - t.last_send_ns);
+        t.last_send_ns = now;
         st.latency.record(now - published_ns);
         ++st.sent;
         break;
@@ -270,29 +275,30 @@ void CanBridge::emit(CanEventKind kind, std::int64_t k, std::int32_t r, RxFault 
 void CanBridge::check_timeouts(std::int64_t k) {
   for (std::size_t r = 0; r < rx_.size(); ++r)
     if (!rx_[r].failsafe &&
-        static_cast<double>(k - rx_[r].last_valid_step) * h_s_ > bindings_.receive[r].timeout_s * (1.0 + 1e-9))
+        static_cast<double>(k - rx_[r].last_valid_step) * h_s_ > rx_[r].frame->timeout_s * (1.0 + 1e-9))
       enter_failsafe(r, RxFault::timeout, k);
 }
 
 void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
-  RxFrameStats& st = stats_.receive[r];
+  RxState& state = rx_[r];
+  RxFrameStats& st = *state.stats;
   switch (why) {
-    case RxFault::timeout: ++st.timeouts; rx_[r].resync = true; break;
-    case RxFault::wrong_length: ++st.wrong_length; rx_[r].resync = true; break;
-    case RxFault::bad_checksum: ++st.bad_checksum; rx_[r].resync = true; break;
+    case RxFault::timeout: ++st.timeouts; state.resync = true; break;
+    case RxFault::wrong_length: ++st.wrong_length; state.resync = true; break;
+    case RxFault::bad_checksum: ++st.bad_checksum; state.resync = true; break;
     case RxFault::counter_jump: ++st.counter_jumps; break;
     case RxFault::out_of_range: ++st.out_of_range; break;
     case RxFault::none: return;
   }
   emit(CanEventKind::fault, k, static_cast<std::int32_t>(r), why);
-  if (rx_[r].failsafe) return;
-  rx_[r].failsafe = true;
+  if (state.failsafe) return;
+  state.failsafe = true;
   ++st.failsafe_entries;
   if (st.first_failsafe_s < 0) {
     st.first_failsafe_s = static_cast<double>(std::max<std::int64_t>(k, 0)) * h_s_;
     st.first_fault = why;
   }
-  for (const RxSignal& s : bindings_.receive[r].signals)
+  for (const RxSignal& s : state.frame->signals)
     if (!s.hold) system_.set_input(s.external, s.to_model(s.failsafe_dbc));
 }
 
@@ -319,20 +325,20 @@ void CanBridge::handle(const ReceivedFrame& f) {
     return emit(CanEventKind::bus_error, std::max<std::int64_t>(system_.published_step(), 0));
   }
   std::size_t r = 0;
-  while (r < bindings_.receive.size() && bindings_.receive[r].message->id != (id & CAN_EFF_MASK)) ++r;
-  if (r == bindings_.receive.size() || (id & CAN_RTR_FLAG) ||
-      static_cast<bool>(id & CAN_EFF_FLAG) != bindings_.receive[r].message->extended) {
+  while (r < rx_.size() && rx_[r].frame->message->id != (id & CAN_EFF_MASK)) ++r;
+  if (r == rx_.size() || (id & CAN_RTR_FLAG) ||
+      static_cast<bool>(id & CAN_EFF_FLAG) != rx_[r].frame->message->extended) {
     ++stats_.bus.unexpected_frames;
     return;
   }
   RxState& state = rx_[r];
-  RxFrameStats& st = stats_.receive[r];
+  RxFrameStats& st = *state.stats;
   const std::int64_t k = std::max<std::int64_t>(system_.published_step(), 0);
   if (f.kernel_time_ns != 0) {
     if (state.last_arrival_ns != 0) st.interval.record(f.kernel_time_ns - state.last_arrival_ns);
     state.last_arrival_ns = f.kernel_time_ns;
   }
-  const RxFrame& frame = bindings_.receive[r];
+  const RxFrame& frame = *state.frame;
   const DecodedFrame d = decode_frame(*frame.message, f.frame.data, f.frame.len, decoded_.data());
   switch (d.check) {
     case FrameCheck::wrong_length: return enter_failsafe(r, RxFault::wrong_length, k);

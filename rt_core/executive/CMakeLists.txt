@@ -1,9 +1,11 @@
-# The executive: coupling algorithm, pacing, timing statistics.
+# The executive: coupling algorithm, pacing, timing statistics, the run
+# plugin interface.
 add_library(hilsim_executive
   src/clock.cpp
   src/coupling.cpp
   src/executive.cpp
   src/rt_thread.cpp
+  src/run_plugin.cpp
   src/timing_stats.cpp)
 target_include_directories(hilsim_executive PUBLIC include)
-target_link_libraries(hilsim_executive PUBLIC hilsim_solvers Threads::Threads PRIVATE hilsim_warnings)
+target_link_libraries(hilsim_executive PUBLIC hilsim_solvers Threads::Threads nlohmann_json::nlohmann_json PRIVATE hilsim_warnings)

@@ -24,7 +24,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(hilsim_lcm_types DEPENDS ${generated})
 
-add_library(hilsim_logger src/lcm_logger.cpp)
+add_library(hilsim_logger src/lcm_logger.cpp src/logger_plugin.cpp)
 add_dependencies(hilsim_logger hilsim_lcm_types)
 target_include_directories(hilsim_logger PUBLIC include)
 # The generated headers are the logger's business (and its tests').

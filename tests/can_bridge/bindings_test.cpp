@@ -31,7 +31,7 @@ TEST(UnitConversion, ConvertsWithinAQuantityAndRefusesAcross) {
 class BindingsTest : public ::testing::Test {
  protected:
   BindingsTest()
-      : cfg_(config::load_run_config(testing::source_path("configs/engine_can.yaml"))),
+      : cfg_(config::load_core_config(testing::source_path("configs/engine_can.yaml"))),
         system_(cfg_.assembly, cfg_.partitions, cfg_.coupling, cfg_.communication_step_s, cfg_.inputs) {}
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("hilsim_bind_" + std::to_string(::getpid()) + "_" +

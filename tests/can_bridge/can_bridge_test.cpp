@@ -68,10 +68,10 @@ class BridgeFixture : public ::testing::Test {
   void open(Transport transport) {
     if (transport == Transport::socketcan && !testing::kernel_has_socketcan())
       GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
-    cfg_ = config::load_run_config(testing::source_path("configs/engine_can.yaml"));
+    cfg_ = config::load_core_config(testing::source_path("configs/engine_can.yaml"));
     system_ = std::make_unique<executive::CoupledSystem>(cfg_.assembly, cfg_.partitions, cfg_.coupling,
                                                          cfg_.communication_step_s, cfg_.inputs);
-    Bindings b = load_bindings(cfg_.can_bindings_file, compiled_dbc(), *system_);
+    Bindings b = load_bindings(testing::source_path("configs/can/engine_bindings.yaml"), compiled_dbc(), *system_);
     bindings_ = b;
     std::unique_ptr<CanTransport> mine;
     if (transport == Transport::memory) {
@@ -303,6 +303,36 @@ TEST_P(MalformedFrame, IsCountedAndDrivesTheFailSafe) {
   EXPECT_EQ(rx("ECU_Ignition").bad_checksum, 1u);
   EXPECT_EQ(rx("ECU_Fuel").counter_jumps, 1u);
   expect_failsafe_inputs();
+}
+
+// An I/O thread that falls behind (here: one not started until the run is
+// over) finds the ring full: the worker drops those ticks and counts them,
+// never waits; the queued ones still go out, their latency measured from
+// when the worker published them.
+TEST_F(BridgeFixture, AFullRingDropsTicksAndCountsThem) {
+  open(Transport::memory);
+  CanBridgeSettings settings;
+  settings.queue_ticks = 3;
+  bridge_ = std::make_unique<CanBridge>(bus_.open(bindings_.receive_ids()), bindings_, *system_, settings);
+  const std::int64_t tick = bridge_->tick_steps();
+  executive::ExecutiveSettings s;
+  s.mode = executive::Mode::afap;
+  s.steps = 20 * tick;
+  executive::Executive exec(*system_, s, {bridge_.get()});
+  std::atomic<bool> stop{false};
+  ASSERT_EQ(exec.run(stop).steps_done, s.steps);
+  bridge_->start(exec);
+  bridge_->stop();
+  EXPECT_EQ(bridge_->stats().bus.ticks_dropped, 17u);
+  for (std::size_t t = 0; t < bindings_.transmit.size(); ++t) {
+    const TxFrameStats& st = bridge_->stats().transmit[t];
+    std::uint64_t due = 0;  // of the three queued ticks
+    for (std::int64_t k = 0; k < 3 * tick; k += tick) due += k % bindings_.transmit[t].period_steps == 0;
+    EXPECT_EQ(st.sent, due) << st.name;
+    EXPECT_EQ(st.latency.count(), st.sent) << st.name;
+    EXPECT_GE(st.latency.min_ns(), 0) << st.name;
+    EXPECT_LT(st.latency.max_ns(), 60'000'000'000) << st.name;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, BridgeRun, ::testing::Values(Transport::memory, Transport::socketcan),

@@ -5,7 +5,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <stdexcept>
 
+#include "config_dir.hpp"
 #include "source_tree.hpp"
 
 namespace hilsim::config {
@@ -13,53 +16,48 @@ namespace {
 
 namespace fs = std::filesystem;
 
+Assignment set(const std::string& key_value) { return {key_value, "--set " + key_value}; }
+
+// A plugin's setup as the configuration sees it, for the plugin-section
+// mechanism (the real plugins' own tests read their sections).
+struct ProbeSetup : PluginSetup {
+  const KeyTable& keys() const override {
+    static const KeyTable table{"probe", {
+        integer("level", 3, 0, 10, "how much"),
+        integer("priority", 0, 0, 99, "its thread's").defaults_to("`executive.priority` - 1"),
+        path("where", "here", "a file"),
+        other("every.<name>", "integer", "1", "per name"),
+    }};
+    return table;
+  }
+  void read(Section& s, const RunConfig& run) override {
+    level = s.integer("level");
+    priority = s.integer("priority", run.priority - 1);
+    where = s.path("where");
+    Section e = s.section("every");
+    for (const auto& kv : e.node()) {
+      const std::string name = kv.first.as<std::string>();
+      every[name] = e.integer(name.c_str(), std::nullopt, 1, 100);
+    }
+    e.finish();
+  }
+  std::unique_ptr<executive::RunPlugin> build(const BuildContext&) const override { return nullptr; }
+  long level = 0, priority = 0;
+  std::string where;
+  std::map<std::string, long> every;
+};
+
 class RunConfigTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("hilsim_cfg_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_ / "params");
-    write("params/lags.yaml",
-          "lag1:\n"
-          "  tau_s: {value: 0.5, unit: s, source: test}\n"
-          "  y0: {value: 0.0, unit: '1', source: test}\n"
-          "lag2:\n"
-          "  tau_s: {value: 0.5, unit: s, source: test}\n"
-          "  y0: {value: 0.0, unit: '1', source: test}\n");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
-  }
-  // A valid config with `extra` appended to the executive section.
+  std::string write(const std::string& name, const std::string& text) { return files_.write(name, text); }
   std::string config(const std::string& executive_extra = "", const std::string& tail = "") {
-    return write("run.yaml",
-                 "run:\n"
-                 "  duration_s: 1.0\n"
-                 "model:\n"
-                 "  name: two_lags\n"
-                 "  parameters: params/lags.yaml\n"
-                 "executive:\n"
-                 "  communication_step_s: 0.001\n" +
-                     executive_extra +
-                     "solver:\n"
-                     "  method: rk4\n"
-                     "  step_s: 0.0005\n"
-                     "inputs:\n"
-                     "  lag1.u: 1.0\n" +
-                     tail);
+    return files_.config(executive_extra, tail);
   }
-  std::string error_of(const std::string& path, const Overrides& ov = {}) {
-    try {
-      load_run_config(path, ov);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
+  std::string error_of(const std::string& path, const Overrides& ov = {}, const std::vector<PluginSetup*>& plugins = {}) {
+    return testing::load_error(path, ov, plugins);
   }
-  fs::path dir_;
+  testing::ConfigDir files_;
+  const fs::path& dir_ = files_.path();
 };
 
 TEST_F(RunConfigTest, ValidConfigLoadsAndAssembles) {
@@ -174,11 +172,11 @@ TEST_F(RunConfigTest, SolverSettingsReachTheirPartition) {
 
 TEST_F(RunConfigTest, WorkersMapEveryPartitionOnceToAnExistingCpu) {
   RunConfig c = load_run_config(config("  workers:\n    - {cpu: 0, partitions: [lag2]}\n    - {partitions: [lag1]}\n"));
-  ASSERT_EQ(c.workers.size(), 2u);
-  EXPECT_EQ(c.workers[0].rt.core, 0);
-  EXPECT_EQ(c.workers[0].partitions, std::vector<std::size_t>{1});
-  EXPECT_EQ(c.workers[1].rt.core, -1);
-  EXPECT_EQ(c.workers[1].rt.priority, 80);
+  ASSERT_EQ(c.executive.workers.size(), 2u);
+  EXPECT_EQ(c.executive.workers[0].rt.core, 0);
+  EXPECT_EQ(c.executive.workers[0].partitions, std::vector<std::size_t>{1});
+  EXPECT_EQ(c.executive.workers[1].rt.core, -1);
+  EXPECT_EQ(c.executive.workers[1].rt.priority, 80);
 }
 
 TEST_F(RunConfigTest, WorkerMistakesAreNamed) {
@@ -200,20 +198,20 @@ TEST_F(RunConfigTest, OverrunPolicyStopAfterNeedsN) {
   std::string msg = error_of(config("  overrun_policy: stop_after\n"));
   EXPECT_NE(msg.find("'executive.stop_after_n': missing"), std::string::npos) << msg;
   RunConfig c = load_run_config(config("  overrun_policy: stop_after\n  stop_after_n: 3\n"));
-  EXPECT_EQ(c.overrun_policy, executive::OverrunPolicy::stop_after);
-  EXPECT_EQ(c.stop_after_n, 3);
+  EXPECT_EQ(c.executive.overrun_policy, executive::OverrunPolicy::stop_after);
+  EXPECT_EQ(c.executive.stop_after_n, 3);
 }
 
 TEST_F(RunConfigTest, PacingAndCpuLatency) {
   RunConfig d = load_run_config(config());
-  EXPECT_EQ(d.pacing, executive::Pacing::sleep);
-  EXPECT_EQ(d.cpu_latency_us, 0);
-  EXPECT_DOUBLE_EQ(d.spin_margin_us, kDefaultSpinMarginUs);
+  EXPECT_EQ(d.executive.pacing, executive::Pacing::sleep);
+  EXPECT_EQ(d.executive.cpu_latency_us, 0);
+  EXPECT_EQ(d.executive.spin_margin_ns, std::llround(kDefaultSpinMarginUs * 1e3));
   RunConfig c = load_run_config(config("  pacing: hybrid\n  spin_margin_us: 80\n  cpu_latency_us: -1\n"));
-  EXPECT_EQ(c.pacing, executive::Pacing::hybrid);
-  EXPECT_DOUBLE_EQ(c.spin_margin_us, 80.0);
-  EXPECT_EQ(c.cpu_latency_us, -1);
-  EXPECT_EQ(load_run_config(config("  pacing: spin\n")).pacing, executive::Pacing::spin);
+  EXPECT_EQ(c.executive.pacing, executive::Pacing::hybrid);
+  EXPECT_EQ(c.executive.spin_margin_ns, 80'000);
+  EXPECT_EQ(c.executive.cpu_latency_us, -1);
+  EXPECT_EQ(load_run_config(config("  pacing: spin\n")).executive.pacing, executive::Pacing::spin);
   std::string msg = error_of(config("  pacing: busy\n"));
   EXPECT_NE(msg.find("'executive.pacing'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("hybrid"), std::string::npos) << msg;
@@ -227,10 +225,10 @@ TEST_F(RunConfigTest, PacingAndCpuLatency) {
 // file's line; a duration that is nearly right shows the digits that differ.
 TEST_F(RunConfigTest, ErrorsInCommandLineValuesNameTheOption) {
   Overrides ov;
-  ov.settings = {"solver.method=rk5"};
+  ov.settings = {set("solver.method=rk5")};
   std::string msg = error_of(config(), ov);
   EXPECT_EQ(msg.rfind("--set solver.method=rk5: 'solver.method': is 'rk5'", 0), 0u) << msg;
-  ov.settings = {"executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]"};
+  ov.settings = {set("executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]")};
   msg = error_of(config(), ov);
   EXPECT_EQ(msg.rfind("--set executive.workers=[{cpu: -1, partitions: [lag1, lag3]}]: ", 0), 0u) << msg;
   ov = {};
@@ -240,7 +238,7 @@ TEST_F(RunConfigTest, ErrorsInCommandLineValuesNameTheOption) {
                  "steps (0.001 s)");
   // An unknown key given with --set is the option's too.
   ov = {};
-  ov.settings = {"executive.paceing=hybrid"};
+  ov.settings = {set("executive.paceing=hybrid")};
   msg = error_of(config(), ov);
   EXPECT_EQ(msg.rfind("--set executive.paceing=hybrid: 'executive.paceing': unknown key (did you mean 'pacing'?)", 0),
             0u)
@@ -269,62 +267,54 @@ TEST_F(RunConfigTest, OutputDirInTheFileIsRelativeToIt) {
 // --set reaches every kind of key the README lists, checked as if in the file.
 TEST_F(RunConfigTest, SetReachesEveryKindOfKey) {
   Overrides ov;
-  ov.settings = {"executive.coupling=strict",          // plain
-                 "partitions.lag2.method=euler",       // per partition
-                 "inputs.lag1.u=2.5",                  // an input: its name has a dot
-                 "logging.every.HILSIM_SIGNALS_lag1=10",  // a logging channel
-                 "executive.workers=[{cpu: -1, partitions: [lag1, lag2]}]"};  // a YAML value
-  RunConfig c = load_run_config(config(), ov);
+  ov.settings = {set("executive.coupling=strict"),          // plain
+                 set("partitions.lag2.method=euler"),       // per partition
+                 set("inputs.lag1.u=2.5"),                  // an input: its name has a dot
+                 set("probe.every.a=10"),                   // a plugin's map
+                 set("executive.workers=[{cpu: -1, partitions: [lag1, lag2]}]")};  // a YAML value
+  ProbeSetup probe;
+  RunConfig c = load_run_config(config(), ov, {&probe});
   EXPECT_EQ(c.coupling, executive::Coupling::strict);
   EXPECT_EQ(c.partitions[1].solver.method, "euler");
   ASSERT_EQ(c.inputs.size(), 1u);
   EXPECT_EQ(c.inputs[0].name, "lag1.u");
   EXPECT_DOUBLE_EQ(c.inputs[0].value, 2.5);
-  ASSERT_EQ(c.log_channel_every.size(), 1u);
-  EXPECT_EQ(c.log_channel_every[0].channel, "HILSIM_SIGNALS_lag1");
-  EXPECT_EQ(c.log_channel_every[0].every_n_steps, 10);
-  EXPECT_EQ(c.workers.size(), 1u);
+  EXPECT_EQ(probe.every, (std::map<std::string, long>{{"a", 10}}));
+  EXPECT_EQ(c.executive.workers.size(), 1u);
   // A name that is not an input is named whole.
-  ov.settings = {"inputs.lag3.u=1"};
+  ov.settings = {set("inputs.lag3.u=1")};
   const std::string msg = error_of(config(), ov);
   EXPECT_NE(msg.find("'inputs.lag3.u': unknown key"), std::string::npos) << msg;
 }
 
-TEST_F(RunConfigTest, CanSettings) {
-  std::string msg = error_of(config("", "can:\n  enabled: true\n"));
-  EXPECT_NE(msg.find("'can.bindings': missing"), std::string::npos) << msg;
-  msg = error_of(config("", "can:\n  enabled: true\n  bindings: b.yaml\n  priority: 100\n"));
-  EXPECT_NE(msg.find("'can.priority'"), std::string::npos) << msg;
-  RunConfig c = load_run_config(config("  priority: 70\n", "can:\n  enabled: true\n  bindings: can/b.yaml\n"));
-  EXPECT_TRUE(c.can_enabled);
-  EXPECT_EQ(c.can_interface, "vcan0");
-  EXPECT_EQ(c.can_bindings_file, (dir_ / "can/b.yaml").string());  // next to the config
-  EXPECT_EQ(c.can_priority, 69);  // just below the workers
+// A plugin's section is read by its setup against the plugin's KeyTable:
+// defaults, ranges, a derived default, unknown keys and --set, like the core's.
+TEST_F(RunConfigTest, PluginSectionsAreReadAgainstTheirDeclarations) {
+  ProbeSetup probe;
+  RunConfig d = load_run_config(config("  priority: 70\n"), {}, {&probe});
+  EXPECT_EQ(probe.level, 3);
+  EXPECT_EQ(probe.priority, 69);  // derived: below the workers
+  EXPECT_EQ(probe.where, (dir_ / "here").string());  // next to the config
+  std::string msg = error_of(config("", "probe:\n  level: 11\n"), {}, {&probe});
+  EXPECT_NE(msg.find("'probe.level': is 11, expected an integer in [0, 10]"), std::string::npos) << msg;
+  msg = error_of(config("", "probe:\n  levle: 1\n"), {}, {&probe});
+  EXPECT_NE(msg.find("'probe.levle': unknown key (did you mean 'level'?)"), std::string::npos) << msg;
   Overrides ov;
-  ov.can_interface = "can1";
-  EXPECT_EQ(load_run_config(config(), ov).can_interface, "can1");
+  ov.settings = {{"probe.level=12", "--probe-level 12"}};
+  msg = error_of(config(), ov, {&probe});
+  EXPECT_EQ(msg.rfind("--probe-level 12: 'probe.level'", 0), 0u) << msg;
+  // Without the plugin its section is an unknown key.
+  msg = error_of(config("", "probe:\n  level: 1\n"));
+  EXPECT_NE(msg.find("'probe': unknown key"), std::string::npos) << msg;
 }
 
-TEST_F(RunConfigTest, LoggingSettings) {
-  RunConfig d = load_run_config(config());
-  EXPECT_TRUE(d.log_enabled);  // on by default: every run leaves its LCM log
-  EXPECT_EQ(d.log_url, "");
-  EXPECT_EQ(d.log_every, 1);
-  EXPECT_EQ(d.log_ring_capacity, 8192);
-  RunConfig c = load_run_config(config("", "logging:\n  url: udpm://239.1.1.1:7667?ttl=0\n  every_n_steps: 4\n"
-                                           "  every:\n    HILSIM_SIGNALS_lag1: 10\n    HILSIM_TIMING_W0: 1\n"));
-  EXPECT_EQ(c.log_url, "udpm://239.1.1.1:7667?ttl=0");
-  EXPECT_EQ(c.log_every, 4);
-  ASSERT_EQ(c.log_channel_every.size(), 2u);
-  EXPECT_EQ(c.log_channel_every[0].channel, "HILSIM_SIGNALS_lag1");
-  EXPECT_EQ(c.log_channel_every[0].every_n_steps, 10);
-  EXPECT_NE(c.log_channel_every[0].where.find("run.yaml:17:"), std::string::npos) << c.log_channel_every[0].where;
-  std::string msg = error_of(config("", "logging:\n  every:\n    HILSIM_SIGNALS_lag1: 0\n"));
-  EXPECT_NE(msg.find("'logging.every.HILSIM_SIGNALS_lag1'"), std::string::npos) << msg;
-  msg = error_of(config("", "logging:\n  ring_capacity: 0\n"));
-  EXPECT_NE(msg.find("'logging.ring_capacity'"), std::string::npos) << msg;
-  msg = error_of(config("", "logging:\n  drain_period: 0.1\n"));
-  EXPECT_NE(msg.find("drain_period_s"), std::string::npos) << msg;  // did you mean
+// Reading a key that its table does not declare is a bug, caught by the
+// first test that reaches it.
+TEST_F(RunConfigTest, ReadingAnUndeclaredKeyIsRefused) {
+  struct Undeclared final : ProbeSetup {
+    void read(Section& s, const RunConfig&) override { s.integer("depth"); }
+  } undeclared;
+  EXPECT_THROW(load_run_config(config(), {}, {&undeclared}), std::logic_error);
 }
 
 TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {
@@ -332,16 +322,6 @@ TEST_F(RunConfigTest, YamlSyntaxErrorHasALine) {
   std::string msg = error_of(path);
   EXPECT_NE(msg.find(path + ":"), std::string::npos) << msg;
   EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
-}
-
-TEST_F(RunConfigTest, ShippedConfigsAreValid) {
-  int n = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(testing::source_path("configs")))) {
-    if (e.path().extension() != ".yaml") continue;
-    EXPECT_NO_THROW(load_run_config(e.path().string())) << e.path();
-    ++n;
-  }
-  EXPECT_GT(n, 0);
 }
 
 }  // namespace

@@ -153,7 +153,7 @@ TEST(Executive, AStopEndsEveryWorkerAfterTheSameStep) {
     auto sys = two_lags(1e-3);
     StopWhileAhead probe(stop, at);
     ExecutiveSettings s = settings(Mode::afap, 10'000, {{0}, {1}});
-    s.probe = &probe;
+    s.probes = {&probe};
     RunResult r = Executive(sys, s).run(stop);
     ASSERT_EQ(r.end, RunResult::End::stopped);
     ASSERT_GE(probe.ahead_.load(), at + 1);  // the situation happened

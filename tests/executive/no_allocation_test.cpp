@@ -82,7 +82,7 @@ TEST(NoAllocation, LoggingFromTheWorkersAllocatesNothing) {
   ls.ring_capacity = 100;  // steps 10..99 push, 100..299 drop
   {
     logger::LcmLogger log(sys, s.workers, {}, ls);
-    s.probe = &log;
+    s.probes = {&log};
     AllocationProbe probe(10, 299);
     std::atomic<bool> stop{false};
     RunResult r = Executive(sys, s, {&probe}).run(stop);

@@ -96,7 +96,7 @@ executive::RunResult run(CoupledSystem& sys, LcmLogger& log, executive::Mode mod
   es.mode = mode;
   es.steps = steps;
   es.workers = two_workers();
-  es.probe = &log;
+  es.probes = {&log};
   executive::Executive exec(sys, es, std::move(observers));
   log.start({"test", "test.yaml", "two_lags", "partitioned", "afap", 1.0, steps});
   std::atomic<bool> stop{false};

@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numeric>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "engine_test_cell.hpp"
@@ -392,6 +395,83 @@ TEST(EngineModel, EveryCylinderEventIsLocatedEachCycle) {
     // located as one point or as two a rounding error apart.
     EXPECT_GE(events, 12u) << cell.system().partition_name(i);
     EXPECT_LE(events, 14u) << cell.system().partition_name(i);
+  }
+}
+
+// Each engine component's ports, in order, as "name [unit]" and, for a
+// rate, "-> integral": the names the wiring, the logs and the CAN map use.
+std::vector<std::string> port_list(std::span<const models::Port> ports) {
+  std::vector<std::string> list;
+  for (const auto& p : ports) list.push_back(p.name + " [" + p.unit + "]" + (p.integral.empty() ? "" : " -> " + p.integral));
+  return list;
+}
+
+std::shared_ptr<const models::Subsystem> component(const models::Model& m, std::string_view name) {
+  for (const auto& c : m.components)
+    if (c->name() == name) return c;
+  throw std::invalid_argument("no component " + std::string(name));
+}
+
+models::Model engine() {
+  return models::engine::make_engine(config::load_parameters(source_path("configs/params/engine.yaml")));
+}
+
+TEST(EngineComponents, KeepTheirPortNamesUnitsIntegralsAndOrder) {
+  const models::Model m = engine();
+  using L = std::vector<std::string>;
+  EXPECT_EQ(port_list(component(m, "cyl2")->inputs()),
+            (L{"p_im [Pa]", "T_im [K]", "p_em [Pa]", "T_em [K]", "F_em [1]", "omega [rad/s]", "cam_in [deg]",
+               "cam_ex [deg]", "spark_adv [deg]", "fuel_mass [kg]"}));
+  EXPECT_EQ(port_list(component(m, "cyl2")->outputs()),
+            (L{"p [Pa]", "T [K]", "V [m3]", "theta_deg [deg]", "x_burned [1]", "mdot_iv [kg/s] -> m_iv",
+               "m_iv [kg]", "Hdot_iv [W] -> H_iv", "H_iv [J]", "mdot_ev [kg/s] -> m_ev", "m_ev [kg]",
+               "Hdot_ev [W] -> H_ev", "H_ev [J]", "Fdot_ev [kg/s] -> F_ev", "F_ev [kg]", "tau_ind [N m] -> J_ind",
+               "J_ind [N m s]", "imep_net [Pa]", "imep_gross [Pa]", "eta_ig [1]", "lambda_trapped [1]",
+               "m_trapped [kg]", "p_peak [Pa]", "m_total [kg]", "m_injected [kg]"}));
+  // The per-cylinder inputs follow the fixed ones, one group per cylinder.
+  const L airpath_in = port_list(component(m, "airpath")->inputs());
+  ASSERT_EQ(airpath_in.size(), 4u + 5u * models::engine::kCylinders);
+  EXPECT_EQ(L(airpath_in.begin(), airpath_in.begin() + 10),
+            (L{"throttle_cmd [%]", "wastegate_cmd [1]", "cam_in_cmd [deg]", "cam_ex_cmd [deg]", "mdot_iv_1 [kg/s]",
+               "Hdot_iv_1 [W]", "mdot_ev_1 [kg/s]", "Hdot_ev_1 [W]", "Fdot_ev_1 [kg/s]", "mdot_iv_2 [kg/s]"}));
+  EXPECT_EQ(airpath_in.back(), "Fdot_ev_4 [kg/s]");
+  // Sensors: three states named apart from the index the code uses.
+  EXPECT_EQ(port_list(component(m, "sensors")->states()),
+            (L{"lambda_d1 [1]", "lambda_d2 [1]", "lambda_d3 [1]", "lambda [1]", "T_em [K]", "E_brake [J]",
+               "E_brake_cycle_start [J]", "torque_brake_avg [N m]", "E_ind [J]", "E_ind_cycle_start [J]",
+               "torque_ind_avg [N m]"}));
+  EXPECT_EQ(port_list(component(m, "friction")->inputs()),
+            (L{"omega [rad/s]", "p_peak_1 [Pa]", "p_peak_2 [Pa]", "p_peak_3 [Pa]", "p_peak_4 [Pa]"}));
+  EXPECT_TRUE(component(m, "friction")->states().empty());
+  EXPECT_EQ(component(m, "crankshaft")->states()[1].nominal, 300.0);
+  EXPECT_EQ(component(m, "cyl1")->states()[models::engine::Cylinder::p_peak].nominal, 5e6);
+}
+
+// Every output, derivative and event indicator a component declares, it
+// computes: a slot left at a sentinel would be a port its code forgot (or
+// an index that no longer matches its table).
+TEST(EngineComponents, WriteEveryOutputDerivativeAndIndicatorTheyDeclare) {
+  const models::Model m = engine();
+  for (const auto& c : m.components) {
+    std::vector<double> x(c->num_states()), u(c->num_inputs(), 1.0);
+    c->initial_state(x);
+    auto unwritten = [&](std::size_t n, auto&& evaluate) {
+      std::vector<std::size_t> left;
+      std::vector<double> a(n, -1.25e300), b(n, 3.5e299);  // two sentinels: a real value cannot be both
+      evaluate(a);
+      evaluate(b);
+      for (std::size_t i = 0; i < n; ++i)
+        if (a[i] == -1.25e300 && b[i] == 3.5e299) left.push_back(i);
+      return left;
+    };
+    const std::vector<std::size_t> none;
+    EXPECT_EQ(unwritten(c->num_outputs(), [&](std::vector<double>& y) { c->outputs(0.0, x, u, y); }), none)
+        << c->name() << " outputs";
+    EXPECT_EQ(unwritten(c->num_states(), [&](std::vector<double>& dx) { c->derivatives(0.0, x, u, dx); }), none)
+        << c->name() << " derivatives";
+    EXPECT_EQ(unwritten(c->num_event_indicators(), [&](std::vector<double>& g) { c->event_indicators(0.0, x, u, g); }),
+              none)
+        << c->name() << " event indicators";
   }
 }
 

@@ -72,35 +72,12 @@ AirpathParameters AirpathParameters::read(const ParameterSet& p) {
 }
 
 Airpath::Airpath(std::string name, const AirpathParameters& params, std::size_t cylinders)
-    : name_(std::move(name)),
+    : Component(std::move(name), make_ports(kStates), make_ports(kInputs, kInputsPerCylinder, cylinders),
+                make_ports(kOutputs), n_g),
       p_(params),
       cylinders_(cylinders),
       throttle_orifice_(params.throttle_gamma, params.psi_linear_above),
-      wastegate_orifice_(params.exhaust.gamma, params.psi_linear_above),
-      states_{{"m_af", "kg", "", 0.015}, {"m_c", "kg", "", 0.008}, {"T_c", "K", "", 350.0},
-              {"m_ic", "kg", "", 0.006}, {"T_ic", "K", "", 320.0}, {"m_im", "kg", "", 0.002},
-              {"T_im", "K", "", 320.0}, {"m_em", "kg", "", 0.001}, {"T_em", "K", "", 1000.0},
-              {"F_em", "kg", "", 6e-5}, {"m_t", "kg", "", 0.02}, {"T_t", "K", "", 900.0},
-              {"omega_tc", "rad/s", "", 1e4}, {"throttle", "%", "", 10.0}, {"wastegate", "1", "", 1.0},
-              {"cam_in", "deg", "", 10.0}, {"cam_ex", "deg", "", 10.0}, {"m_from_ambient", "kg", "", 0.01},
-              {"m_to_ambient", "kg", "", 0.01}, {"m_iv_absorbed", "kg", "", 0.01},
-              {"m_ev_absorbed", "kg", "", 0.01}},
-      inputs_{{"throttle_cmd", "%"}, {"wastegate_cmd", "1"}, {"cam_in_cmd", "deg"}, {"cam_ex_cmd", "deg"}},
-      outputs_{{"p_af", "Pa"}, {"p_c", "Pa"}, {"T_c", "K"}, {"p_boost", "Pa"}, {"T_boost", "K"},
-               {"p_im", "Pa"}, {"T_im", "K"}, {"p_em", "Pa"}, {"T_em", "K"}, {"F_em", "1"},
-               {"lambda_em", "1"}, {"p_t", "Pa"}, {"T_t", "K"}, {"omega_tc", "rad/s"},
-               {"mdot_c", "kg/s"}, {"mdot_th", "kg/s"}, {"mdot_t", "kg/s"}, {"mdot_wg", "kg/s"},
-               {"throttle", "%"}, {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"},
-               {"eta_c", "1"}, {"pi_c", "1"}, {"P_c", "W"}, {"P_t", "W"}, {"m_total", "kg"},
-               {"m_from_ambient", "kg"}, {"m_to_ambient", "kg"}, {"m_iv_absorbed", "kg"},
-               {"m_ev_absorbed", "kg"}} {
-  for (std::size_t c = 1; c <= cylinders; ++c) {
-    const std::string n = std::to_string(c);
-    for (Port port : {Port{"mdot_iv_" + n, "kg/s"}, Port{"Hdot_iv_" + n, "W"}, Port{"mdot_ev_" + n, "kg/s"},
-                      Port{"Hdot_ev_" + n, "W"}, Port{"Fdot_ev_" + n, "kg/s"}})
-      inputs_.push_back(port);
-  }
-}
+      wastegate_orifice_(params.exhaust.gamma, params.psi_linear_above) {}
 
 struct Airpath::Flows {
   double p_af, p_c, p_ic, p_im, p_em, p_t;

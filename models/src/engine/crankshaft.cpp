@@ -21,13 +21,9 @@ CrankshaftParameters CrankshaftParameters::read(const ParameterSet& p) {
 }
 
 Crankshaft::Crankshaft(std::string name, const CrankshaftParameters& params, std::size_t cylinders)
-    : name_(std::move(name)),
-      p_(params),
-      states_{{"theta", "rad", "", 10.0}, {"omega", "rad/s", "", 300.0}},
-      inputs_{{"speed_setpoint", "rpm"}, {"load_torque", "N m"}, {"tau_friction", "N m"}},
-      outputs_{{"theta", "rad"}, {"theta_deg", "deg"}, {"omega", "rad/s"}, {"speed_rpm", "rpm"}} {
-  for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"tau_ind_" + std::to_string(c), "N m"});
-}
+    : Component(std::move(name), make_ports(kStates), make_ports(kInputs, kInputsPerCylinder, cylinders),
+                make_ports(kOutputs)),
+      p_(params) {}
 
 void Crankshaft::initial_state(std::span<double> x) const {
   x[theta] = p_.theta0_deg * std::numbers::pi / 180.0;

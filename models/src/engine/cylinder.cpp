@@ -71,7 +71,7 @@ double CylinderParameters::displacement_m3() const {
 
 Cylinder::Cylinder(std::string name, const CylinderParameters& params, double phase_deg,
                    double theta0_crank_deg)
-    : name_(std::move(name)),
+    : Component(std::move(name), make_ports(kStates), make_ports(kInputs), make_ports(kOutputs), n_g),
       p_(params),
       theta0_rad_((theta0_crank_deg - phase_deg) * kDeg),
       piston_area_m2_(kPi / 4.0 * params.bore_m * params.bore_m),
@@ -79,25 +79,7 @@ Cylinder::Cylinder(std::string name, const CylinderParameters& params, double ph
       V_clearance_m3_(params.displacement_m3() / (params.compression_ratio - 1.0)),
       V_displaced_m3_(params.displacement_m3()),
       intake_orifice_(params.fresh.gamma, params.psi_linear_above),
-      exhaust_orifice_(params.burned.gamma, params.psi_linear_above),
-      states_{{{"theta", "rad", "", 10.0}, {"m_air", "kg", "", 5e-4}, {"m_fuel", "kg", "", 3e-5},
-               {"m_burned", "kg", "", 5e-4}, {"U", "J", "", 200.0}, {"m_film", "kg", "", 2e-5},
-               {"m_vapour", "kg", "", 2e-5}, {"m_iv", "kg", "", 5e-4}, {"H_iv", "J", "", 200.0},
-               {"m_ev", "kg", "", 5e-4}, {"H_ev", "J", "", 500.0}, {"F_ev", "kg", "", 3e-5},
-               {"J_ind", "N m s", "", 1.0}, {"m_inj", "kg", "", 3e-5}, {"W", "J", "", 200.0},
-               {"W_bdc", "J", "", 200.0}, {"m_fb", "kg", "", 3e-5}, {"m_fb_bdc", "kg", "", 3e-5},
-               {"imep_net", "Pa", "", 1e6}, {"imep_gross", "Pa", "", 1e6}, {"eta_ig", "1", "", 0.4},
-               {"p_ivc", "Pa", "", 1e5}, {"V_ivc", "m3", "", 5e-4}, {"T_ivc", "K", "", 300.0},
-               {"lambda_trapped", "1", "", 1.0}, {"m_trapped", "kg", "", 5e-4}, {"p_peak", "Pa", "", 5e6}}},
-      inputs_{{{"p_im", "Pa"}, {"T_im", "K"}, {"p_em", "Pa"}, {"T_em", "K"}, {"F_em", "1"},
-               {"omega", "rad/s"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"spark_adv", "deg"},
-               {"fuel_mass", "kg"}}},
-      outputs_{{{"p", "Pa"}, {"T", "K"}, {"V", "m3"}, {"theta_deg", "deg"}, {"x_burned", "1"},
-                {"mdot_iv", "kg/s", "m_iv"}, {"m_iv", "kg"}, {"Hdot_iv", "W", "H_iv"}, {"H_iv", "J"},
-                {"mdot_ev", "kg/s", "m_ev"}, {"m_ev", "kg"}, {"Hdot_ev", "W", "H_ev"}, {"H_ev", "J"},
-                {"Fdot_ev", "kg/s", "F_ev"}, {"F_ev", "kg"}, {"tau_ind", "N m", "J_ind"},
-                {"J_ind", "N m s"}, {"imep_net", "Pa"}, {"imep_gross", "Pa"}, {"eta_ig", "1"},
-                {"lambda_trapped", "1"}, {"m_trapped", "kg"}, {"p_peak", "Pa"}, {"m_total", "kg"}, {"m_injected", "kg"}}} {}
+      exhaust_orifice_(params.burned.gamma, params.psi_linear_above) {}
 
 // V = V_c + A_p (r + l - s),  s = r cos(theta) + sqrt(l^2 - r^2 sin^2(theta))
 // (Heywood eq. 2.4-2.5).

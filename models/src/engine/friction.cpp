@@ -17,13 +17,9 @@ FrictionParameters FrictionParameters::read(const ParameterSet& p, double stroke
 }
 
 Friction::Friction(std::string name, const FrictionParameters& params, std::size_t cylinders)
-    : name_(std::move(name)),
+    : Component(std::move(name), {}, make_ports(kInputs, kInputsPerCylinder, cylinders), make_ports(kOutputs)),
       p_(params),
-      cylinders_(cylinders),
-      inputs_{{"omega", "rad/s"}},
-      outputs_{{"tau_friction", "N m"}, {"fmep", "Pa"}} {
-  for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"p_peak_" + std::to_string(c), "Pa"});
-}
+      cylinders_(cylinders) {}
 
 void Friction::outputs(double, std::span<const double>, std::span<const double> u,
                        std::span<double> y) const {

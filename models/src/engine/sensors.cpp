@@ -17,25 +17,10 @@ SensorParameters SensorParameters::read(const ParameterSet& p) {
 }
 
 Sensors::Sensors(std::string name, const SensorParameters& params, std::size_t cylinders)
-    : name_(std::move(name)),
+    : Component(std::move(name), make_ports(kStates), make_ports(kInputs, kInputsPerCylinder, cylinders),
+                make_ports(kOutputs), n_g),
       p_(params),
-      cylinders_(cylinders),
-      states_{{"lambda_d1", "1", "", 1.0}, {"lambda_d2", "1", "", 1.0}, {"lambda_d3", "1", "", 1.0},
-              {"lambda", "1", "", 1.0}, {"T_em", "K", "", 1000.0}, {"E_brake", "J", "", 1000.0},
-              {"E_brake_cycle_start", "J", "", 1000.0}, {"torque_brake_avg", "N m", "", 100.0},
-              {"E_ind", "J", "", 1000.0}, {"E_ind_cycle_start", "J", "", 1000.0},
-              {"torque_ind_avg", "N m", "", 100.0}},
-      inputs_{{"p_im", "Pa"}, {"T_im", "K"}, {"p_boost", "Pa"}, {"p_em", "Pa"}, {"T_em", "K"},
-              {"lambda_em", "1"}, {"mdot_c", "kg/s"}, {"omega_tc", "rad/s"}, {"throttle", "%"},
-              {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"omega", "rad/s"},
-              {"theta", "rad"}, {"tau_friction", "N m"}},
-      outputs_{{"map", "Pa"}, {"T_im", "K"}, {"boost", "Pa"}, {"p_em", "Pa"}, {"T_em", "K"},
-               {"maf", "kg/s"}, {"turbo_speed", "rpm"}, {"lambda", "1"}, {"throttle", "%"},
-               {"wastegate", "1"}, {"cam_in", "deg"}, {"cam_ex", "deg"}, {"engine_speed", "rpm"},
-               {"crank_angle", "deg"}, {"torque_ind", "N m"}, {"torque_brake", "N m"},
-               {"torque_brake_avg", "N m"}, {"afr", "1"}, {"torque_ind_avg", "N m"}} {
-  for (std::size_t c = 1; c <= cylinders; ++c) inputs_.push_back({"tau_ind_" + std::to_string(c), "N m"});
-}
+      cylinders_(cylinders) {}
 
 double Sensors::indicated_torque(std::span<const double> u) const {
   double tau = 0.0;

@@ -12,9 +12,98 @@ namespace hilsim::config {
 
 namespace fs = std::filesystem;
 
-std::int64_t RunConfig::steps() const {
-  return std::llround(duration_s / communication_step_s);
-}
+// The core's keys. Docs are one line each in README.md's reference.
+const KeyTable kRun{"run", {
+    number("duration_s", 3.0, 1e-6, 1e6, "simulated time; a whole number of communication steps (`--duration`)"),
+    choice("mode", "realtime", {"realtime", "afap"},
+           "paced to the wall clock, or as fast as possible with the same results (`--mode`)"),
+    number("realtime_factor", 1.0, 1e-3, 1e3,
+           "simulated seconds per wall second; below 1 slows the run down (`--realtime-factor`)"),
+    path("output_dir", "",
+         "where report.json and outputs.csv go; written in the file (or with `--set`, which writes into the "
+         "file's tree) it is relative to the file, like every path in it; the default and `--out` are relative "
+         "to the working folder").defaults_to("`runs/<config name>`"),
+}};
+
+const KeyTable kModel{"model", {
+    choice("name", std::nullopt, models::known_models(), "a model of the catalog"),
+    path("parameters", std::nullopt, "the parameter file (see below)"),
+    choice("layout", "partitioned", {"partitioned", "monolithic"},
+           "the model's own partitioning (engine: `airpath`, `cyl1`..`cyl4`; otherwise one partition per "
+           "component), or one partition holding all (the reference)"),
+}};
+
+const KeyTable kExecutive{"executive", {
+    number("communication_step_s", 1e-3, 1e-6, 1.0, "the period at which partitions exchange outputs"),
+    choice("coupling", "relaxed", {"strict", "relaxed"},
+           "strict: inputs from partitions earlier in the order are of the same step (Gauss-Seidel); relaxed: "
+           "all inputs are one step old (Jacobi, the paper's U2(t) = Y1(t-h))"),
+    other("order", "list", "assembly order", "the strict order; lists every partition once"),
+    other("workers", "list", "one unpinned worker with all partitions",
+          "the core map: `- {cpu: N, partitions: [a, b]}` per worker thread; every partition in exactly one "
+          "worker, listed in `executive.order`; each CPU (which must exist) at most once; `cpu: -1` (default) "
+          "leaves it unpinned"),
+    integer("priority", 80, 0, 99,
+            "SCHED_FIFO priority of every worker (0: SCHED_OTHER); refused permission falls back to SCHED_OTHER "
+            "with a warning in the summary and report"),
+    boolean("lock_memory", true, "`mlockall` before the run"),
+    choice("pacing", "sleep", {"sleep", "spin", "hybrid"},
+           "how a worker waits for its release: `clock_nanosleep` to it (the CPU is free between steps); poll the "
+           "clock (wakes within a microsecond, holds the CPU); or sleep until `spin_margin_us` before it, then "
+           "poll. A worker that polls its whole period (spin, or hybrid with a margin at least the period) at "
+           "SCHED_FIFO on every usable CPU, or under real-time throttling, is warned about at start and in the "
+           "report"),
+    number("spin_margin_us", kDefaultSpinMarginUs, 0.0, 1e6,
+           "hybrid: how long before each release the polling starts; the default is above the wake latency that "
+           "sleeping reaches with the CPU latency request held on the development VM (bench/results.md); a margin "
+           "as long as the period polls throughout"),
+    // The kernel's limit for a PM QoS CPU latency request is an s32 of us.
+    integer("cpu_latency_us", 0, -1, 2'000'000'000,
+            "PM QoS CPU latency request held on `/dev/cpu_dma_latency` for a real-time run (as cyclictest does): "
+            "no CPU enters an idle state whose exit latency exceeds it; -1 leaves the idle states alone. Refused "
+            "(no permission, no device): a warning with the reason in the summary and report. The descriptor is "
+            "close-on-exec: no process hilsim starts inherits it"),
+    choice("overrun_policy", "continue", {"continue", "skip", "stop_after"},
+           "after a step ends past its deadline: run the next steps late until caught up; drop the releases "
+           "already missed (counted); or end the run after `stop_after_n` consecutive overruns (warm-up is not "
+           "judged: a worker's steps before its first one on time, within the first 100 ms; they are still "
+           "counted)"),
+    integer("stop_after_n", 0, 0, 1'000'000'000, "the consecutive-overrun limit, at least 1")
+        .defaults_to("required with `stop_after`"),
+}};
+
+// solver: and each partitions.<name>: (over solver:).
+const KeyTable kSolver{"solver", {
+    choice("method", solvers::SolverSettings{}.method, solvers::known_methods(),
+           "default integrator of every partition (see Solvers)"),
+    number("step_s", solvers::SolverSettings{}.step_s, 1e-9, 10.0,
+           "fixed integration step; for CVODE its longest internal step (set it to the communication step to let "
+           "CVODE stride); no longer than the communication step"),
+    number("rtol", solvers::SolverSettings{}.rtol, 1e-14, 1.0, "CVODE: relative tolerance"),
+    number("atol", solvers::SolverSettings{}.atol, 1e-20, 1e6,
+           "CVODE: absolute tolerance, as a fraction of each state's nominal magnitude"),
+    integer("max_order", solvers::SolverSettings{}.max_order, 0, 12,
+            "CVODE: highest order; 0 = the method's own (BDF 5, Adams 12); BDF at most 5"),
+    integer("max_steps", solvers::SolverSettings{}.max_steps, 1, 1'000'000'000,
+            "CVODE: internal steps allowed in one communication step; more ends the run (CV_TOO_MUCH_WORK)"),
+    integer("jacobian_refresh", solvers::SolverSettings{}.jacobian_refresh, 1, 1'000'000'000,
+            "linearly implicit Euler: steps between finite-difference Jacobians (also refreshed after each event)"),
+}};
+
+const KeyTable kPartitions{"partitions", {
+    other("<name>.<key>", "as `solver.<key>`", "`solver:`'s",
+          "per-partition overrides of any solver key; `<name>` must be a partition; errors name it "
+          "(`partitions.cyl1.rtol`)"),
+}};
+
+const KeyTable kInputs{"inputs", {
+    other("<component>.<input>", "number", "required for each",
+          "constant value of every external input (e.g. `lag1.u`)"),
+}};
+
+std::int64_t RunConfig::steps() const { return executive.steps; }
+
+std::vector<const KeyTable*> core_keys() { return {&kRun, &kModel, &kExecutive, &kSolver, &kPartitions, &kInputs}; }
 
 namespace {
 
@@ -45,34 +134,31 @@ void flatten(const YAML::Node& node, const std::string& file, const std::string&
 // names the section and key: 'partitions.cyl1.rtol'.
 solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& defaults, double communication_step_s) {
   solvers::SolverSettings out = defaults;
-  out.method = s.choice("method", defaults.method, solvers::known_methods());
-  out.step_s = s.number("step_s", defaults.step_s, 1e-9, 10.0);
-  if (out.step_s > communication_step_s * (1 + 1e-12)) {
-    std::ostringstream msg;
-    msg << "is " << out.step_s << " s, longer than executive.communication_step_s (" << communication_step_s
-        << " s)";
-    s.fail("step_s", msg.str());
-  }
-  out.rtol = s.number("rtol", defaults.rtol, 1e-14, 1.0);
-  out.atol = s.number("atol", defaults.atol, 1e-20, 1e6);
-  out.max_order = static_cast<int>(s.integer("max_order", defaults.max_order, 0, 12));
+  out.method = s.choice("method", defaults.method);
+  out.step_s = s.number("step_s", defaults.step_s);
+  if (out.step_s > communication_step_s * (1 + 1e-12))
+    s.fail("step_s", "is " + exact(out.step_s) + " s, longer than executive.communication_step_s (" +
+                         exact(communication_step_s) + " s)");
+  out.rtol = s.number("rtol", defaults.rtol);
+  out.atol = s.number("atol", defaults.atol);
+  out.max_order = static_cast<int>(s.integer("max_order", defaults.max_order));
   if (out.method == "cvode_bdf" && out.max_order > 5) s.fail("max_order", "is above 5, CVODE's highest BDF order");
-  out.max_steps = s.integer("max_steps", defaults.max_steps, 1, 1'000'000'000);
-  out.jacobian_refresh = s.integer("jacobian_refresh", defaults.jacobian_refresh, 1, 1'000'000'000);
+  out.max_steps = s.integer("max_steps", defaults.max_steps);
+  out.jacobian_refresh = s.integer("jacobian_refresh", defaults.jacobian_refresh);
   s.finish();
   return out;
 }
 
 // executive.workers: [{cpu: N, partitions: [names]}], each partition in
 // exactly one worker, no CPU twice, each list in executive.order.
-void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where,
-                  const std::shared_ptr<const Origins>& origins,
-                  const std::vector<std::string>& order) {
+void read_workers(RunConfig& c, executive::RtRequest rt, const YAML::Node& node, const std::string& where,
+                  const std::shared_ptr<const Origins>& origins, const std::vector<std::string>& order) {
+  auto& workers = c.executive.workers;
   auto index_of = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(order.begin(), order.end(), name) - order.begin());
   };
   if (!node.IsDefined() || node.IsNull()) {
-    c.workers.push_back(executive::one_worker_for_all(order.size(), {-1, c.priority, c.lock_memory}));
+    workers.push_back(executive::one_worker_for_all(order.size(), rt));
     return;
   }
   if (!node.IsSequence() || node.size() == 0)
@@ -90,7 +176,8 @@ void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where
       ws.fail("cpu", "CPU " + std::to_string(cpu) + " already has a worker: workers spin while they wait for "
                      "each other, so two on one CPU would stall; put both lists in one worker");
     cpus_used.push_back(cpu);
-    executive::WorkerSetup setup{{static_cast<int>(cpu), c.priority, c.lock_memory}, {}};
+    rt.core = static_cast<int>(cpu);
+    executive::WorkerSetup setup{rt, {}};
     const std::string list_where = ws.where("partitions");
     for (const auto& name : ws.string_list("partitions")) {
       std::size_t i = index_of(name);
@@ -106,7 +193,7 @@ void read_workers(RunConfig& c, const YAML::Node& node, const std::string& where
       setup.partitions.push_back(i);
     }
     ws.finish();
-    c.workers.push_back(setup);
+    workers.push_back(setup);
   }
   for (std::size_t i = 0; i < order.size(); ++i)
     if (owner[i].empty())
@@ -123,19 +210,21 @@ models::ParameterSet load_parameters(const std::string& path) {
   return params;
 }
 
-// Applies each "a.b.c=value" of --set to the loaded tree, before the
-// schema reads it: the value is checked like one written in the file.
-YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settings, Origins& origins) {
-  for (const std::string& s : settings) {
+// Applies each "a.b.c=value" given on the command line to the loaded tree,
+// before the schema reads it: the value is checked like one written in the
+// file, and its errors name the option.
+YAML::Node with_settings(YAML::Node root, const std::vector<Assignment>& settings, Origins& origins) {
+  for (const Assignment& a : settings) {
+    const std::string& s = a.key_value;
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw ConfigError("--set '" + s + "': expected KEY=VALUE with a dotted key, e.g. executive.coupling=strict");
+      throw ConfigError(a.option + ": expected KEY=VALUE with a dotted key, e.g. executive.coupling=strict");
     const std::string key = s.substr(0, eq);
     YAML::Node value;
     try {
       value = YAML::Load(s.substr(eq + 1));
     } catch (const YAML::Exception& e) {
-      throw ConfigError("--set '" + s + "': the value is not YAML: " + e.msg);
+      throw ConfigError(a.option + ": the value is not YAML: " + e.msg);
     }
     YAML::Node node = root;
     std::size_t from = 0;
@@ -149,66 +238,68 @@ YAML::Node with_settings(YAML::Node root, const std::vector<std::string>& settin
       node.reset(node[part]);  // rebind, not assign (yaml-cpp)
     }
     node[key.substr(from)] = value;
-    origins[key] = "--set " + s;
+    origins[key] = a.option;
   }
   return root;
 }
 
-RunConfig load_run_config(const std::string& path, const Overrides& ov) {
+namespace {
+
+// Every section a plugin owns is read by it; `all_sections` refuses any
+// other top-level key.
+RunConfig load(const std::string& path, const Overrides& ov, const std::vector<PluginSetup*>& plugins,
+               bool all_sections) {
   RunConfig c;
   c.file = path;
   auto origins = std::make_shared<Origins>();
   YAML::Node root = with_settings(load_yaml_file(path), ov.settings, *origins);
   if (ov.duration_s) (*origins)["run.duration_s"] = "--duration " + exact(*ov.duration_s);
   Section top(root, path, "", origins);
+  executive::ExecutiveSettings& ex_settings = c.executive;
 
-  Section run = top.section("run");
+  Section run = top.section(kRun);
   // Read every key even when overridden, so a typo is still caught.
-  c.duration_s = run.number("duration_s", 3.0, 1e-6, 1e6);
+  c.duration_s = run.number("duration_s");
   if (ov.duration_s) c.duration_s = *ov.duration_s;
-  std::string mode = run.choice("mode", "realtime", {"realtime", "afap"});
-  c.mode = ov.mode ? *ov.mode : (mode == "afap" ? executive::Mode::afap : executive::Mode::realtime);
-  c.realtime_factor = run.number("realtime_factor", 1.0, 1e-3, 1e3);
-  if (ov.realtime_factor) c.realtime_factor = *ov.realtime_factor;
+  const std::string mode = run.choice("mode");
+  ex_settings.mode = ov.mode ? *ov.mode : (mode == "afap" ? executive::Mode::afap : executive::Mode::realtime);
+  ex_settings.realtime_factor = run.number("realtime_factor");
+  if (ov.realtime_factor) ex_settings.realtime_factor = *ov.realtime_factor;
   // Written in the file, a path is the file's (like every path in it); the
   // default and --out are the working folder's.
-  const std::string out_rel = run.string("output_dir", "");
-  c.output_dir = out_rel.empty() ? "runs/" + fs::path(path).stem().string()
-                                 : (fs::path(path).parent_path() / out_rel).lexically_normal().string();
+  c.output_dir = run.path("output_dir");
+  if (c.output_dir.empty()) c.output_dir = "runs/" + fs::path(path).stem().string();
   if (ov.output_dir) c.output_dir = *ov.output_dir;
   run.finish();
 
-  Section model = top.section("model");
-  c.model_name = model.choice("name", std::nullopt, models::known_models());
-  std::string params_rel = model.string("parameters", std::nullopt);
-  c.parameters_file = (fs::path(path).parent_path() / params_rel).lexically_normal().string();
+  Section model = top.section(kModel);
+  c.model_name = model.choice("name");
+  c.parameters_file = model.path("parameters");
   if (!fs::is_regular_file(c.parameters_file))
     model.fail("parameters", "file '" + c.parameters_file + "' does not exist");
-  c.layout = model.choice("layout", "partitioned", {"partitioned", "monolithic"});
+  c.layout = model.choice("layout");
   std::string model_where = model.where("name");
   model.finish();
 
-  Section ex = top.section("executive");
-  c.communication_step_s = ex.number("communication_step_s", 1e-3, 1e-6, 1.0);
-  c.coupling = ex.choice("coupling", "relaxed", {"strict", "relaxed"}) == "strict"
-                   ? executive::Coupling::strict
-                   : executive::Coupling::relaxed;
-  c.priority = static_cast<int>(ex.integer("priority", 80, 0, 99));
-  c.lock_memory = ex.boolean("lock_memory", true);
-  const std::string pacing = ex.choice("pacing", "sleep", {"sleep", "spin", "hybrid"});
-  c.pacing = pacing == "spin" ? executive::Pacing::spin
-             : pacing == "hybrid" ? executive::Pacing::hybrid
-                                  : executive::Pacing::sleep;
-  c.spin_margin_us = ex.number("spin_margin_us", kDefaultSpinMarginUs, 0.0, 1e6);
-  // The kernel's limit for a PM QoS CPU latency request is an s32 of us.
-  c.cpu_latency_us = static_cast<int>(ex.integer("cpu_latency_us", 0, -1, 2'000'000'000));
-  const std::string policy = ex.choice("overrun_policy", "continue", {"continue", "skip", "stop_after"});
-  c.overrun_policy = policy == "skip"         ? executive::OverrunPolicy::skip
-                     : policy == "stop_after" ? executive::OverrunPolicy::stop_after
-                                              : executive::OverrunPolicy::continue_late;
-  const bool needs_n = c.overrun_policy == executive::OverrunPolicy::stop_after;
-  c.stop_after_n = ex.integer("stop_after_n", needs_n ? std::nullopt : std::optional<long>(0), needs_n ? 1 : 0,
-                              1'000'000'000);
+  Section ex = top.section(kExecutive);
+  c.communication_step_s = ex.number("communication_step_s");
+  c.coupling = ex.choice("coupling") == "strict" ? executive::Coupling::strict : executive::Coupling::relaxed;
+  c.priority = static_cast<int>(ex.integer("priority"));
+  const bool lock_memory = ex.boolean("lock_memory");
+  const std::string pacing = ex.choice("pacing");
+  ex_settings.pacing = pacing == "spin"     ? executive::Pacing::spin
+                       : pacing == "hybrid" ? executive::Pacing::hybrid
+                                            : executive::Pacing::sleep;
+  ex_settings.spin_margin_ns = std::llround(ex.number("spin_margin_us") * 1e3);
+  ex_settings.cpu_latency_us = static_cast<int>(ex.integer("cpu_latency_us"));
+  const std::string policy = ex.choice("overrun_policy");
+  ex_settings.overrun_policy = policy == "skip"         ? executive::OverrunPolicy::skip
+                               : policy == "stop_after" ? executive::OverrunPolicy::stop_after
+                                                        : executive::OverrunPolicy::continue_late;
+  const bool needs_n = ex_settings.overrun_policy == executive::OverrunPolicy::stop_after;
+  const long stop_after_n = ex.integer("stop_after_n", needs_n ? std::nullopt : std::optional<long>(0));
+  if (needs_n && stop_after_n < 1) ex.fail("stop_after_n", "is 0, expected at least 1 with overrun_policy stop_after");
+  ex_settings.stop_after_n = static_cast<std::uint64_t>(stop_after_n);
   YAML::Node workers_node = ex.raw("workers");
   std::string workers_where = ex.where("workers");
   std::vector<std::string> order = ex.string_list("order");
@@ -216,7 +307,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
   ex.finish();
 
   solvers::SolverSettings defaults =
-      read_solver(top.section("solver"), solvers::SolverSettings{}, c.communication_step_s);
+      read_solver(top.section(kSolver), solvers::SolverSettings{}, c.communication_step_s);
 
   // Build the model now: partition names are known only from the assembly.
   models::Model m;
@@ -243,67 +334,47 @@ RunConfig load_run_config(const std::string& path, const Overrides& ov) {
                           "' must appear exactly once");
   }
 
-  Section parts = top.section("partitions");
+  Section parts = top.section(kPartitions);
   for (const auto& name : order) {
     parts.allow(name);
     c.partitions.push_back(
-        {name, parts.has(name.c_str()) ? read_solver(parts.section(name.c_str()), defaults, c.communication_step_s)
-                                       : defaults});
+        {name, parts.has(name.c_str())
+                   ? read_solver(parts.section(name.c_str(), kSolver), defaults, c.communication_step_s)
+                   : defaults});
   }
   parts.finish();  // unknown partition names
 
-  read_workers(c, workers_node, workers_where, top.origins(), order);
+  read_workers(c, {-1, c.priority, lock_memory}, workers_node, workers_where, top.origins(), order);
 
-  Section inputs = top.section("inputs");
+  Section inputs = top.section(kInputs);
   for (const auto& ext : c.assembly.externals) {
     double v = inputs.number(ext.name.c_str(), std::nullopt, -1e12, 1e12);
     c.inputs.push_back({ext.name, v});
   }
   inputs.finish();
 
-  Section can = top.section("can");
-  c.can_enabled = can.boolean("enabled", false);
-  c.can_interface = can.string("interface", "vcan0");
-  if (ov.can_interface) c.can_interface = *ov.can_interface;
-  const std::string bindings = can.string("bindings", c.can_enabled ? std::nullopt : std::optional<std::string>(""));
-  if (!bindings.empty()) c.can_bindings_file = (fs::path(path).parent_path() / bindings).lexically_normal().string();
-  c.can_cpu = static_cast<int>(can.integer("cpu", -1, -1, 4095));
-  c.can_priority = static_cast<int>(can.integer("priority", std::max(c.priority - 1, 0), 0, 99));
-  c.can_queue_ticks = can.integer("queue_ticks", 256, 2, 1 << 20);
-  can.finish();
-
-  Section log = top.section("logging");
-  c.log_enabled = log.boolean("enabled", true);
-  c.log_url = log.string("url", "");
-  c.log_ring_capacity = log.integer("ring_capacity", 8192, 1, 1 << 24);
-  c.log_drain_period_s = log.number("drain_period_s", 0.01, 1e-4, 10.0);
-  c.log_every = log.integer("every_n_steps", 1, 1, 1'000'000'000);
-  c.log_cpu = static_cast<int>(log.integer("cpu", -1, -1, 4095));
-  c.log_priority = static_cast<int>(log.integer("priority", 0, 0, 99));
-  {
-    Section every = log.section("every");
-    // The channel names are checked by the logger, which knows them.
-    for (const auto& kv : every.node()) {
-      const std::string channel = kv.first.as<std::string>();
-      c.log_channel_every.push_back({channel, every.integer(channel.c_str(), std::nullopt, 1, 1'000'000'000),
-                                     every.where(channel.c_str())});
-    }
-    every.finish();
+  for (PluginSetup* p : plugins) {
+    Section s = top.section(p->keys());
+    p->read(s, c);
+    s.finish();
   }
-  log.finish();
-
-  Section trace = top.section("trace");
-  c.trace_every = trace.integer("every_n_steps", 1, 1, 1'000'000'000);
-  c.trace_start_s = trace.number("start_s", 0.0, 0.0, 1e6);
-  trace.finish();
-  top.finish();
+  if (all_sections) top.finish();
 
   const double ratio = c.duration_s / c.communication_step_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-6 * ratio)
     throw ConfigError(run.where("duration_s") + ": 'run.duration_s' (" + exact(c.duration_s) +
                       " s) is not a whole number of communication steps (" +
                       exact(c.communication_step_s) + " s)");
+  ex_settings.steps = std::llround(c.duration_s / c.communication_step_s);
   return c;
 }
+
+}  // namespace
+
+RunConfig load_run_config(const std::string& path, const Overrides& overrides, const std::vector<PluginSetup*>& plugins) {
+  return load(path, overrides, plugins, true);
+}
+
+RunConfig load_core_config(const std::string& path) { return load(path, {}, {}, false); }
 
 }  // namespace hilsim::config

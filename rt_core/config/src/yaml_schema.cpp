@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -46,13 +47,18 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
 }
 
-Section::Section(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins)
+Section::Section(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins,
+                 const KeyTable* table)
     // An absent section reads as an empty one: yaml-cpp's missing-key nodes
     // throw on most queries, assignment included.
     : node_(node.IsDefined() ? node : YAML::Node(YAML::NodeType::Null)),
       file_(std::move(file)),
       path_(std::move(path)),
-      origins_(std::move(origins)) {
+      origins_(std::move(origins)),
+      table_(table) {
+  if (table_)
+    for (const Key& k : table_->keys)
+      if (!k.is_pattern()) known_.insert(k.name);
   if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) {
     throw ConfigError(location(file_, node_.Mark()) + ": '" + (path_.empty() ? "<top>" : path_) +
                       "' must be a map of keys to values");
@@ -164,6 +170,57 @@ std::vector<std::string> Section::string_list(const char* key) {
     out.push_back(item.Scalar());
   }
   return out;
+}
+
+const Key& Section::declared(const char* key) const {
+  if (!table_) throw std::logic_error("'" + key_path(key) + "' is read as a declared key, but its section has no KeyTable");
+  return table_->at(key);
+}
+
+namespace {
+template <class T>
+std::optional<T> fallback_of(const Key& k) {
+  if (const T* v = std::get_if<T>(&k.fallback)) return *v;
+  return std::nullopt;
+}
+}  // namespace
+
+double Section::number(const char* key) { return number(key, fallback_of<double>(declared(key))); }
+
+double Section::number(const char* key, std::optional<double> fallback) {
+  const Key& k = declared(key);
+  return number(key, fallback, k.min, k.max);
+}
+
+long Section::integer(const char* key) { return integer(key, fallback_of<long>(declared(key))); }
+
+long Section::integer(const char* key, std::optional<long> fallback) {
+  const Key& k = declared(key);
+  return integer(key, fallback, static_cast<long>(k.min), static_cast<long>(k.max));
+}
+
+bool Section::boolean(const char* key) { return boolean(key, fallback_of<bool>(declared(key))); }
+
+std::string Section::text(const char* key) { return string(key, fallback_of<std::string>(declared(key))); }
+
+std::string Section::choice(const char* key) { return choice(key, fallback_of<std::string>(declared(key))); }
+
+std::string Section::choice(const char* key, std::optional<std::string> fallback) {
+  return choice(key, std::move(fallback), declared(key).options);
+}
+
+std::string Section::path(const char* key) { return path(key, fallback_of<std::string>(declared(key))); }
+
+std::string Section::path(const char* key, std::optional<std::string> fallback) {
+  declared(key);
+  const std::string rel = string(key, std::move(fallback));
+  return rel.empty() ? rel : (std::filesystem::path(file_).parent_path() / rel).lexically_normal().string();
+}
+
+Section Section::section(const KeyTable& table) { return section(table.section.c_str(), table); }
+
+Section Section::section(const char* key, const KeyTable& table) {
+  return Section(value(key), file_, key_path(key), origins_, &table);
 }
 
 Section Section::section(const char* key) {

@@ -264,7 +264,7 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
     const std::int64_t end = clock_.now_ns();
     const bool overrun = realtime && end > release + period_ns_;
     record_step(me, k, release, wake, end);
-    if (settings_.probe) settings_.probe->on_step_timed(w, k, {wake - release, end - wake, end - release, overrun, partition_ns});
+    for (StepProbe* p : settings_.probes) p->on_step_timed(w, k, {wake - release, end - wake, end - release, overrun, partition_ns});
     if (!overrun) {
       pace.late_in_a_row = 0;
       pace.warmed_up = true;
@@ -304,7 +304,7 @@ bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t rele
       return false;
     }
   }
-  if (settings_.probe) settings_.probe->on_partitions_stepped(w, k, system_);
+  for (StepProbe* p : settings_.probes) p->on_partitions_stepped(w, k, system_);
   return true;
 }
 

@@ -10,7 +10,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "hilsim/config/yaml_schema.hpp"
-#include "hilsim/logger/spsc_ring.hpp"
+#include "hilsim/executive/spsc_ring.hpp"
 #include "hilsim_lcm/run_event_t.hpp"
 #include "hilsim_lcm/log_summary_t.hpp"
 #include "hilsim_lcm/partition_signals_t.hpp"
@@ -45,7 +45,7 @@ struct LcmLogger::Channel {
   std::string name;
   std::size_t index;  // partition or worker
   long every;
-  SpscRing ring;
+  executive::SpscRing ring;
   std::uint64_t offered = 0, dropped = 0;    // the producer's
   std::uint64_t published = 0, failed = 0;   // the logger thread's
   std::uint64_t max_fill = 0;                // most records found waiting
@@ -85,11 +85,11 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
 
   auto every_of = [&](const std::string& name) {
     long every = settings_.every_n_steps;
-    for (const config::ChannelEvery& e : settings_.every)
+    for (const ChannelEvery& e : settings_.every)
       if (e.channel == name) every = e.every_n_steps;
     return every;
   };
-  for (const config::ChannelEvery& e : settings_.every) {
+  for (const ChannelEvery& e : settings_.every) {
     if (std::find(names.begin(), names.end(), e.channel) != names.end()) continue;
     if (e.channel == kEventsChannel)
       throw config::ConfigError(e.where + ": 'logging.every." + e.channel +
@@ -170,7 +170,7 @@ void LcmLogger::on_event(std::size_t producer, const executive::RunEvent& e) {
   });
 }
 
-void LcmLogger::start(const RunDescription& run) {
+void LcmLogger::start(const executive::RunDescription& run) {
   hilsim_lcm::run_metadata_t meta{};
   timespec now{};
   clock_gettime(CLOCK_REALTIME, &now);

@@ -13,19 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-json stats_json(const executive::DurationStats& s) {
-  json bins = json::array();
-  for (const auto& b : s.nonempty_bins()) bins.push_back({b.lo_ns, b.hi_ns, b.count});
-  return {{"count", s.count()},
-          {"min_ns", s.min_ns()},
-          {"mean_ns", s.mean_ns()},
-          {"p50_ns", s.percentile_ns(0.50)},
-          {"p99_ns", s.percentile_ns(0.99)},
-          {"p999_ns", s.percentile_ns(0.999)},
-          {"max_ns", s.max_ns()},
-          {"histogram_bins_lo_hi_count", bins}};
-}
-
 json solver_json(const solvers::SolverStats& s) {
   return {{"steps", s.steps},
           {"rhs_evaluations", s.rhs_evaluations},
@@ -72,118 +59,6 @@ void row(std::ostream& out, const char* label, const executive::DurationStats& s
       << std::setw(9) << us(static_cast<double>(s.max_ns())) << "\n";
 }
 
-std::string hex_id(std::uint32_t id) {
-  std::ostringstream s;
-  s << "0x" << std::hex << std::uppercase << id;
-  return s.str();
-}
-
-json bindings_json(const std::vector<can_bridge::SignalBinding>& signals, bool received) {
-  json j = json::array();
-  for (const auto& s : signals) {
-    json one = {{"signal", s.signal}, {received ? "input" : "source", s.port}, {"unit", s.unit},
-                {"scale", s.scale}, {"offset", s.offset}};
-    if (received) one["failsafe"] = s.failsafe;
-    j.push_back(one);
-  }
-  return j;
-}
-
-// A helper thread's real-time set-up (the bridge's I/O thread, the logger).
-json thread_json(const executive::RtObtained& t) {
-  return {{"policy", t.policy}, {"priority", t.priority}, {"warnings", t.warnings}};
-}
-
-json can_json(const can_bridge::CanStats& c) {
-  json tx = json::array(), rx = json::array();
-  for (const auto& f : c.transmit)
-    tx.push_back({{"frame", f.name}, {"signals", bindings_json(f.signals, false)}, {"id", hex_id(f.id)}, {"cycle_ms", f.cycle_ms}, {"sent", f.sent},
-                  {"queue_full", f.queue_full}, {"failed", f.failed}, {"clamped", f.clamped},
-                  {"interval", stats_json(f.interval)}, {"latency", stats_json(f.latency)}});
-  for (const auto& f : c.receive)
-    rx.push_back({{"frame", f.name}, {"signals", bindings_json(f.signals, true)}, {"id", hex_id(f.id)}, {"cycle_ms", f.cycle_ms}, {"timeout_s", f.timeout_s},
-                  {"accepted", f.accepted}, {"timeouts", f.timeouts}, {"wrong_length", f.wrong_length},
-                  {"bad_checksum", f.bad_checksum}, {"counter_jumps", f.counter_jumps},
-                  {"out_of_range", f.out_of_range}, {"failsafe_entries", f.failsafe_entries},
-                  {"first_failsafe_s", f.first_failsafe_s}, {"first_fault", can_bridge::to_string(f.first_fault)},
-                  {"in_failsafe_at_end", f.in_failsafe_at_end}, {"interval", stats_json(f.interval)}});
-  return {{"interface", c.interface_name},
-          {"bindings", c.bindings_file},
-          {"transmit", tx},
-          {"receive", rx},
-          {"bus",
-           {{"error_frames", c.bus.error_frames},
-            {"bus_off", c.bus.bus_off},
-            {"unexpected_frames", c.bus.unexpected_frames},
-            {"kernel_drops", c.bus.kernel_drops},
-            {"receive_errors", c.bus.receive_errors},
-            {"ticks_dropped", c.bus.ticks_dropped}}},
-          {"io_thread", thread_json(c.io_thread)}};
-}
-
-void print_can(std::ostream& out, const can_bridge::CanStats& c) {
-  out << "CAN on " << c.interface_name << " (I/O thread " << c.io_thread.policy
-      << (c.io_thread.priority ? " " + std::to_string(c.io_thread.priority) : "") << "):\n";
-  out << "  " << std::left << std::setw(15) << "sent" << std::setw(7) << "id" << std::right << std::setw(7)
-      << "cycle" << std::setw(9) << "frames" << std::setw(11) << "dropped" << std::setw(9) << "clamped"
-      << std::setw(26) << "interval mean/max [ms]" << "\n";
-  auto ms = [](double ns) { return ns / 1e6; };
-  for (const auto& f : c.transmit) {
-    std::ostringstream iv;
-    iv << std::fixed << std::setprecision(2) << ms(f.interval.mean_ns()) << " / "
-       << ms(static_cast<double>(f.interval.max_ns()));
-    out << "  " << std::left << std::setw(15) << f.name << std::setw(7) << hex_id(f.id) << std::right
-        << std::setw(5) << f.cycle_ms << "ms" << std::setw(9) << f.sent << std::setw(11) << (f.queue_full + f.failed)
-        << std::setw(9) << f.clamped << std::setw(26) << iv.str() << "\n";
-  }
-  out << "  " << std::left << std::setw(15) << "received" << std::setw(7) << "id" << std::right << std::setw(7)
-      << "cycle" << std::setw(9) << "valid" << std::setw(9) << "timeout" << std::setw(8) << "length" << std::setw(8)
-      << "crc" << std::setw(9) << "counter" << std::setw(7) << "range" << std::setw(11) << "fail-safe" << "\n";
-  for (const auto& f : c.receive) {
-    out << "  " << std::left << std::setw(15) << f.name << std::setw(7) << hex_id(f.id) << std::right
-        << std::setw(5) << f.cycle_ms << "ms" << std::setw(9) << f.accepted << std::setw(9) << f.timeouts
-        << std::setw(8) << f.wrong_length << std::setw(8) << f.bad_checksum << std::setw(9) << f.counter_jumps
-        << std::setw(7) << f.out_of_range << std::setw(11) << f.failsafe_entries;
-    if (f.first_failsafe_s >= 0)
-      out << "  first at t = " << std::setprecision(3) << f.first_failsafe_s << " s (" << can_bridge::to_string(f.first_fault)
-          << ")" << (f.in_failsafe_at_end ? ", still in fail-safe at the end" : "");
-    out << "\n";
-  }
-  out << "  bus: " << c.bus.error_frames << " error frames (" << c.bus.bus_off << " bus-off), "
-      << c.bus.unexpected_frames << " unexpected frames, " << c.bus.kernel_drops << " dropped by the kernel, "
-      << c.bus.ticks_dropped << " ticks dropped (I/O thread behind), " << c.bus.receive_errors << " receive errors\n";
-  for (const auto& warn : c.io_thread.warnings) out << "  warning: " << warn << "\n";
-}
-
-json logging_json(const logger::LoggerStats& l) {
-  json channels = json::array();
-  for (const auto& c : l.channels)
-    channels.push_back({{"channel", c.name}, {"every_n_steps", c.every_n_steps}, {"offered", c.offered},
-                        {"published", c.published}, {"dropped", c.dropped}, {"failed", c.failed},
-                        {"max_fill", c.max_fill}});
-  return {{"url", l.url},
-          {"ring_capacity", l.ring_capacity},
-          {"drain_period_s", l.drain_period_s},
-          {"dropped", l.dropped()},
-          {"channels", channels},
-          {"thread", thread_json(l.thread)}};
-}
-
-void print_logging(std::ostream& out, const logger::LoggerStats& l) {
-  out << "LCM log on " << l.url << " (ring " << l.ring_capacity << " records, drained every "
-      << std::fixed << std::setprecision(1) << l.drain_period_s * 1e3 << " ms, logger " << l.thread.policy << "):\n";
-  out << "  " << std::left << std::setw(28) << "channel" << std::right << std::setw(7) << "every" << std::setw(11)
-      << "offered" << std::setw(11) << "published" << std::setw(10) << "dropped" << std::setw(9) << "failed"
-      << std::setw(10) << "max fill" << "\n";
-  for (const auto& c : l.channels)
-    out << "  " << std::left << std::setw(28) << c.name << std::right << std::setw(7) << c.every_n_steps
-        << std::setw(11) << c.offered << std::setw(11) << c.published << std::setw(10) << c.dropped << std::setw(9)
-        << c.failed << std::setw(10) << c.max_fill << "\n";
-  if (l.dropped())
-    out << "  " << l.dropped() << " records dropped by full rings: raise logging.ring_capacity, lower "
-        << "logging.drain_period_s, or decimate with logging.every\n";
-  for (const auto& warn : l.thread.warnings) out << "  warning: " << warn << "\n";
-}
 
 }  // namespace
 
@@ -212,8 +87,8 @@ json to_json(const RunRecord& r) {
                      {"inputs", sys.num_inputs()},
                      {"outputs_count", sys.num_outputs()},
                      {"event_indicators", sys.num_event_indicators()},
-                     {"execution", stats_json(res.partition_execution[i])},
-                     {"turnaround", stats_json(res.partition_turnaround[i])},
+                     {"execution", executive::to_json(res.partition_execution[i])},
+                     {"turnaround", executive::to_json(res.partition_turnaround[i])},
                      {"solver_stats", solver_json(r.system.solver_stats(i))},
                      {"final_outputs", outputs}});
   }
@@ -227,9 +102,9 @@ json to_json(const RunRecord& r) {
                        {"priority", w.rt.priority},
                        {"memory_locked", w.rt.memory_locked},
                        {"warnings", w.rt.warnings},
-                       {"wake_latency", stats_json(w.wake_latency)},
-                       {"execution", stats_json(w.execution)},
-                       {"turnaround", stats_json(w.turnaround)},
+                       {"wake_latency", executive::to_json(w.wake_latency)},
+                       {"execution", executive::to_json(w.execution)},
+                       {"turnaround", executive::to_json(w.turnaround)},
                        {"overruns", w.overruns},
                        {"longest_overrun_run", w.longest_overrun_run},
                        {"skipped_releases", w.skipped_releases},
@@ -238,8 +113,8 @@ json to_json(const RunRecord& r) {
   json j = {
       {"config", c.file},
       {"model", {{"name", c.model_name}, {"layout", c.layout}, {"parameters", c.parameters_file}}},
-      {"mode", executive::to_string(c.mode)},
-      {"realtime_factor", c.realtime_factor},
+      {"mode", executive::to_string(c.executive.mode)},
+      {"realtime_factor", c.executive.realtime_factor},
       {"communication_step_s", c.communication_step_s},
       {"coupling", executive::to_string(c.coupling)},
       {"end", end_name(res.end)},
@@ -249,8 +124,8 @@ json to_json(const RunRecord& r) {
       {"final_outputs_t_s", last_step(r) >= 0 ? json(static_cast<double>(last_step(r)) * c.communication_step_s) : json()},
       {"sim_time_s", res.sim_time_s},
       {"wall_time_s", res.wall_time_s},
-      {"overrun_policy", executive::to_string(c.overrun_policy)},
-      {"pacing", {{"mode", executive::to_string(c.pacing)}, {"spin_margin_us", c.spin_margin_us}}},
+      {"overrun_policy", executive::to_string(c.executive.overrun_policy)},
+      {"pacing", {{"mode", executive::to_string(c.executive.pacing)}, {"spin_margin_us", static_cast<double>(c.executive.spin_margin_ns) / 1e3}}},
       {"cpu_latency",
        {{"requested_us", res.cpu_latency.requested_us},
         {"held", res.cpu_latency.held},
@@ -268,22 +143,24 @@ json to_json(const RunRecord& r) {
         {"preempt_rt", r.machine.preempt_rt},
         {"host_check", host::to_json(r.host)}}},
   };
-  if (r.can) j["can"] = can_json(*r.can);
-  if (r.logging) j["logging"] = logging_json(*r.logging);
+  for (const auto& p : r.plugins.all()) {
+    nlohmann::json section = p->report();
+    if (!section.is_null()) j[p->name()] = std::move(section);
+  }
   return j;
 }
 
 void print_summary(std::ostream& out, const RunRecord& r) {
   const auto& res = r.result;
-  const bool realtime = r.config.mode == executive::Mode::realtime;
+  const bool realtime = r.config.executive.mode == executive::Mode::realtime;
   out << end_text(res.end) << (res.end_reason.empty() ? "" : ": " + res.end_reason) << "\n";
   out << std::fixed << std::setprecision(3) << "  " << res.steps_done << " steps, " << res.sim_time_s
       << " s simulated in " << res.wall_time_s << " s wall (";
   out << (res.wall_time_s > 0 ? res.sim_time_s / res.wall_time_s : 0.0) << "x real time)\n";
   if (realtime) {
-    out << "  pacing " << executive::to_string(r.config.pacing);
-    if (r.config.pacing == executive::Pacing::hybrid)
-      out << " (polling from " << std::setprecision(1) << r.config.spin_margin_us << " us before each release)"
+    out << "  pacing " << executive::to_string(r.config.executive.pacing);
+    if (r.config.executive.pacing == executive::Pacing::hybrid)
+      out << " (polling from " << std::setprecision(1) << static_cast<double>(r.config.executive.spin_margin_ns) / 1e3 << " us before each release)"
           << std::setprecision(3);
     out << "; CPU latency request: ";
     if (res.cpu_latency.held) out << res.cpu_latency.requested_us << " us, held for the run\n";
@@ -317,7 +194,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
         << std::setw(30) << steps.str() << std::setw(22)
         << (std::to_string(st.error_test_failures) + " / " + std::to_string(st.convergence_failures)) << "\n";
   }
-  const double period_us = r.config.communication_step_s / r.config.realtime_factor * 1e6;
+  const double period_us = r.config.communication_step_s / r.config.executive.realtime_factor * 1e6;
   for (std::size_t w = 0; w < res.workers.size(); ++w) {
     const auto& wr = res.workers[w];
     out << "Deadline summary, worker " << w << " on CPU " << wr.rt.core << " (" << wr.rt.policy
@@ -356,13 +233,12 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     }
     out << "\n";
   }
-  if (r.can) print_can(out, *r.can);
-  if (r.logging) print_logging(out, *r.logging);
+  for (const auto& p : r.plugins.all()) p->print_summary(out);
 }
 
 void write_step_timing_csv(const std::string& path, const executive::RunResult& result) {
   std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
   f << "step";
   for (std::size_t w = 0; w < result.workers.size(); ++w)
     f << ",w" << w << " wake_latency [us],w" << w << " execution [us],w" << w << " turnaround [us]";
@@ -379,14 +255,14 @@ void write_step_timing_csv(const std::string& path, const executive::RunResult& 
     }
     f << "\n";
   }
-  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
   std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
   f << std::setw(2) << j << "\n";
-  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
 }
 
 }  // namespace hilsim::report

@@ -1,6 +1,9 @@
 #include "hilsim/report/trace_recorder.hpp"
 
+#include "hilsim/config/run_config.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -9,7 +12,7 @@ namespace hilsim::report {
 
 TraceRecorder::TraceRecorder(const executive::CoupledSystem& system, std::int64_t steps,
                              long every_n_steps, std::int64_t first_step)
-    : every_(every_n_steps), first_(first_step), h_s_(system.communication_step_s()) {
+    : system_(system), every_(every_n_steps), first_(first_step), h_s_(system.communication_step_s()) {
   for (std::size_t i = 0; i < system.num_partitions(); ++i)
     for (const auto& port : system.partition_system(i).outputs())
       columns_.push_back(system.partition_name(i) + "/" + port.name + " [" + port.unit + "]");
@@ -29,7 +32,7 @@ void TraceRecorder::on_step_end(std::int64_t k, const executive::CoupledSystem& 
 
 void TraceRecorder::write_csv(const std::string& path) const {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
   std::fprintf(f, "t [s]");
   for (const auto& c : columns_) std::fprintf(f, ",%s", c.c_str());
   std::fprintf(f, "\n");
@@ -38,7 +41,48 @@ void TraceRecorder::write_csv(const std::string& path) const {
     for (std::size_t c = 0; c < columns_.size(); ++c) std::fprintf(f, ",%.17g", value(r, c));
     std::fprintf(f, "\n");
   }
-  if (std::fclose(f) != 0) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  if (std::fclose(f) != 0) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
 }
+
+void TraceRecorder::stop(const executive::RunResult& result) {
+  if (result.outputs_step == result.steps_done) on_step_end(result.outputs_step, system_);
+}
+
+std::vector<std::string> TraceRecorder::write_files(const std::string& dir) const {
+  const std::string path = dir + "/outputs.csv";
+  write_csv(path);
+  return {path};
+}
+
+namespace {
+
+const config::KeyTable kTrace{"trace", {
+    config::integer("every_n_steps", 1, 1, 1'000'000'000,
+                    "outputs.csv keeps every N-th step, and ends with the outputs at the run's end time "
+                    "(t = duration) when that falls on its grid"),
+    config::number("start_s", 0.0, 0.0, 1e6,
+                   "outputs.csv starts at this simulated time (a long run, a short window)"),
+}};
+
+class TraceSetup final : public config::PluginSetup {
+ public:
+  const config::KeyTable& keys() const override { return kTrace; }
+  void read(config::Section& s, const config::RunConfig&) override {
+    every_ = s.integer("every_n_steps");
+    start_s_ = s.number("start_s");
+  }
+  std::unique_ptr<executive::RunPlugin> build(const config::BuildContext& c) const override {
+    return std::make_unique<TraceRecorder>(c.system, c.run.steps(), every_,
+                                           std::llround(start_s_ / c.run.communication_step_s));
+  }
+
+ private:
+  long every_ = 1;
+  double start_s_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<config::PluginSetup> trace_setup() { return std::make_unique<TraceSetup>(); }
 
 }  // namespace hilsim::report

@@ -5,12 +5,13 @@
 // Real-time split (libcosim's observer/manipulator, with the I/O off the
 // workers): at every CAN tick (the greatest common divisor of the frames'
 // cycle times, in communication steps) worker 0, as an Observer, copies the
-// transmitted outputs of step k into a preallocated single-producer ring and
-// signals an eventfd; that is all a worker does. The bridge's own I/O thread
-// waits in poll() on the eventfd and the socket: it sends each frame whose
-// cycle divides k (so frames are phase-locked to simulated time, never to
-// the kernel's broadcast-manager timers), and decodes, checks and applies
-// received commands with CoupledSystem::set_input. A command frame that is
+// transmitted outputs of step k into a preallocated single-producer ring
+// (executive::SpscRing) and signals an eventfd; that is all a worker does.
+// The bridge's own I/O thread waits in poll() on the eventfd and the
+// socket: it sends each frame whose cycle divides k (so frames are
+// phase-locked to simulated time, never to the kernel's broadcast-manager
+// timers), and decodes, checks and applies received commands with
+// CoupledSystem::set_input. A command frame that is
 // silent for its timeout (simulated time) or arrives malformed (wrong
 // length, bad checksum, counter jump, value out of range) puts its inputs to
 // their fail-safe values until the next valid frame; every such event is
@@ -29,6 +30,7 @@
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
 #include "hilsim/executive/run_events.hpp"
+#include "hilsim/executive/spsc_ring.hpp"
 #include "hilsim/executive/timing_stats.hpp"
 
 namespace hilsim::can_bridge {
@@ -129,7 +131,19 @@ class CanBridge final : public executive::Observer {
   const CanStats& stats() const { return stats_; }
 
  private:
+  // Per transmitted frame: its binding, its report entry, and what the I/O
+  // thread keeps from send to send.
+  struct TxState {
+    const TxFrame* frame;
+    TxFrameStats* stats;
+    std::size_t port_values;  // its values in a ring slot (after the previous frame's)
+    std::uint8_t counter = 0;
+    std::int64_t last_send_ns = 0;
+  };
+  // Per received (command) frame, likewise.
   struct RxState {
+    const RxFrame* frame;
+    RxFrameStats* stats;
     std::int64_t last_valid_step = 0;
     std::uint8_t last_counter = 0;
     bool resync = true;       // accept any counter next (start, after a fault)
@@ -158,21 +172,16 @@ class CanBridge final : public executive::Observer {
   std::int64_t tick_steps_ = 1;
   double h_s_;
 
-  // The ring: per slot the step, when it was published, and one value per
-  // transmitted port signal.
-  struct Tick {
-    std::int64_t k, published_ns;
-  };
-  std::size_t num_values_ = 0;
-  std::vector<Tick> ring_ticks_;
-  std::vector<double> ring_values_;
-  std::atomic<std::uint64_t> head_{0}, tail_{0};
+  // The ring: per slot the step, when it was published (ns after epoch_ns_,
+  // so exact in a double), then each transmitted frame's port values in turn.
+  static constexpr std::size_t kTickHeader = 2;
+  const std::int64_t epoch_ns_;
+  executive::SpscRing ring_;
   std::atomic<std::uint64_t> ticks_dropped_{0};
 
-  // Per transmitted frame.
-  std::vector<std::size_t> port_signals_;  // its values in a ring slot
-  std::vector<std::uint8_t> counters_;
-  std::vector<std::int64_t> last_send_ns_;
+  // One entry per frame, in the bindings' order; their stats point into
+  // stats_, whose frame lists are sized once, in the constructor.
+  std::vector<TxState> tx_;
   std::vector<RxState> rx_;
   std::vector<double> decoded_;         // scratch, kMaxSignals
   std::vector<double> tx_values_;       // scratch, kMaxSignals

@@ -15,11 +15,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "hilsim/executive/environment_error.hpp"
+
 namespace hilsim::can_bridge {
 
-class CanError : public std::runtime_error {
+// The interface cannot be used (missing, down, no permission): the environment's fault.
+class CanError : public executive::EnvironmentError {
  public:
-  using std::runtime_error::runtime_error;
+  using executive::EnvironmentError::EnvironmentError;
 };
 
 enum class SendResult {

@@ -12,11 +12,10 @@
 #pragma once
 
 #include <string>
-#include <vector>
 
+#include "hilsim/models/component.hpp"
 #include "hilsim/models/engine/gas_dynamics.hpp"
 #include "hilsim/models/parameters.hpp"
-#include "hilsim/models/subsystem.hpp"
 
 namespace hilsim::models::engine {
 
@@ -42,24 +41,47 @@ struct AirpathParameters {
   static AirpathParameters read(const ParameterSet& p);
 };
 
-class Airpath final : public Subsystem {
+// Ports, in order: X(index, name, unit[, integral[, nominal]]).
+#define HILSIM_AIRPATH_INPUTS(X)                                                                  \
+  X(throttle_cmd, "throttle_cmd", "%") X(wastegate_cmd, "wastegate_cmd", "1")                     \
+  X(cam_in_cmd, "cam_in_cmd", "deg") X(cam_ex_cmd, "cam_ex_cmd", "deg")
+#define HILSIM_AIRPATH_CYLINDER_INPUTS(X)                                                         \
+  X(mdot_iv, "mdot_iv", "kg/s") X(Hdot_iv, "Hdot_iv", "W") X(mdot_ev, "mdot_ev", "kg/s")          \
+  X(Hdot_ev, "Hdot_ev", "W") X(Fdot_ev, "Fdot_ev", "kg/s")
+#define HILSIM_AIRPATH_STATES(X)                                                                  \
+  X(m_af, "m_af", "kg", "", 0.015) X(m_c, "m_c", "kg", "", 0.008) X(T_c, "T_c", "K", "", 350.0)   \
+  X(m_ic, "m_ic", "kg", "", 0.006) X(T_ic, "T_ic", "K", "", 320.0)                                \
+  X(m_im, "m_im", "kg", "", 0.002) X(T_im, "T_im", "K", "", 320.0)                                \
+  X(m_em, "m_em", "kg", "", 0.001) X(T_em, "T_em", "K", "", 1000.0) X(F_em, "F_em", "kg", "", 6e-5) \
+  X(m_t, "m_t", "kg", "", 0.02) X(T_t, "T_t", "K", "", 900.0)                                     \
+  X(omega_tc, "omega_tc", "rad/s", "", 1e4)                                                       \
+  X(throttle, "throttle", "%", "", 10.0) X(wastegate, "wastegate", "1", "", 1.0)                  \
+  X(cam_in, "cam_in", "deg", "", 10.0) X(cam_ex, "cam_ex", "deg", "", 10.0)                       \
+  X(m_from_ambient, "m_from_ambient", "kg", "", 0.01) X(m_to_ambient, "m_to_ambient", "kg", "", 0.01) \
+  X(m_iv_absorbed, "m_iv_absorbed", "kg", "", 0.01) X(m_ev_absorbed, "m_ev_absorbed", "kg", "", 0.01)
+#define HILSIM_AIRPATH_OUTPUTS(X)                                                                 \
+  X(y_p_af, "p_af", "Pa") X(y_p_c, "p_c", "Pa") X(y_T_c, "T_c", "K")                              \
+  X(y_p_boost, "p_boost", "Pa") X(y_T_boost, "T_boost", "K")                                      \
+  X(y_p_im, "p_im", "Pa") X(y_T_im, "T_im", "K") X(y_p_em, "p_em", "Pa") X(y_T_em, "T_em", "K")   \
+  X(y_F_em, "F_em", "1") X(y_lambda_em, "lambda_em", "1") X(y_p_t, "p_t", "Pa") X(y_T_t, "T_t", "K") \
+  X(y_omega_tc, "omega_tc", "rad/s")                                                              \
+  X(y_mdot_c, "mdot_c", "kg/s") X(y_mdot_th, "mdot_th", "kg/s") X(y_mdot_t, "mdot_t", "kg/s")     \
+  X(y_mdot_wg, "mdot_wg", "kg/s")                                                                 \
+  X(y_throttle, "throttle", "%") X(y_wastegate, "wastegate", "1")                                 \
+  X(y_cam_in, "cam_in", "deg") X(y_cam_ex, "cam_ex", "deg")                                       \
+  X(y_eta_c, "eta_c", "1") X(y_pi_c, "pi_c", "1") X(y_P_c, "P_c", "W") X(y_P_t, "P_t", "W")       \
+  X(y_m_total, "m_total", "kg") X(y_m_from_ambient, "m_from_ambient", "kg")                       \
+  X(y_m_to_ambient, "m_to_ambient", "kg") X(y_m_iv_absorbed, "m_iv_absorbed", "kg")               \
+  X(y_m_ev_absorbed, "m_ev_absorbed", "kg")
+
+class Airpath final : public Component {
  public:
-  enum In : std::size_t { throttle_cmd, wastegate_cmd, cam_in_cmd, cam_ex_cmd, n_fixed_in };
-  // Then, per cylinder c (0-based), at n_fixed_in + 5 c:
-  enum InPerCylinder : std::size_t { mdot_iv, Hdot_iv, mdot_ev, Hdot_ev, Fdot_ev, n_per_cylinder };
-  enum X : std::size_t {
-    m_af, m_c, T_c, m_ic, T_ic, m_im, T_im, m_em, T_em, F_em, m_t, T_t, omega_tc,
-    throttle, wastegate, cam_in, cam_ex,
-    m_from_ambient, m_to_ambient, m_iv_absorbed, m_ev_absorbed,
-    n_x
-  };
-  enum Y : std::size_t {
-    y_p_af, y_p_c, y_T_c, y_p_boost, y_T_boost, y_p_im, y_T_im, y_p_em, y_T_em, y_F_em, y_lambda_em,
-    y_p_t, y_T_t, y_omega_tc, y_mdot_c, y_mdot_th, y_mdot_t, y_mdot_wg,
-    y_throttle, y_wastegate, y_cam_in, y_cam_ex, y_eta_c, y_pi_c, y_P_c, y_P_t,
-    y_m_total, y_m_from_ambient, y_m_to_ambient, y_m_iv_absorbed, y_m_ev_absorbed,
-    n_y
-  };
+  HILSIM_PORTS(In, n_fixed_in, kInputs, HILSIM_AIRPATH_INPUTS);
+  // Then one group per cylinder c (0-based) from n_fixed_in + n_per_cylinder c,
+  // named mdot_iv_1, Hdot_iv_1, ... for the first.
+  HILSIM_PORTS(InPerCylinder, n_per_cylinder, kInputsPerCylinder, HILSIM_AIRPATH_CYLINDER_INPUTS);
+  HILSIM_PORTS(X, n_x, kStates, HILSIM_AIRPATH_STATES);
+  HILSIM_PORTS(Y, n_y, kOutputs, HILSIM_AIRPATH_OUTPUTS);
   enum G : std::size_t {
     throttle_at_min, throttle_at_max, wastegate_at_min, wastegate_at_max,
     cam_in_at_min, cam_in_at_max, cam_ex_at_min, cam_ex_at_max,
@@ -68,11 +90,6 @@ class Airpath final : public Subsystem {
 
   Airpath(std::string name, const AirpathParameters& params, std::size_t cylinders);
 
-  std::string_view name() const override { return name_; }
-  std::span<const Port> states() const override { return states_; }
-  std::span<const Port> inputs() const override { return inputs_; }
-  std::span<const Port> outputs() const override { return outputs_; }
-  std::size_t num_event_indicators() const override { return n_g; }
   bool has_direct_feedthrough() const override { return false; }
 
   void initial_state(std::span<double> x) const override;
@@ -93,11 +110,9 @@ class Airpath final : public Subsystem {
   Flows evaluate(std::span<const double> x) const;
   double pressure(std::span<const double> x, X m, X T, double V_m3) const;
 
-  std::string name_;
   AirpathParameters p_;
   std::size_t cylinders_;
   Orifice throttle_orifice_, wastegate_orifice_;
-  std::vector<Port> states_, inputs_, outputs_;
 };
 
 }  // namespace hilsim::models::engine

@@ -7,10 +7,9 @@
 #pragma once
 
 #include <string>
-#include <vector>
 
+#include "hilsim/models/component.hpp"
 #include "hilsim/models/parameters.hpp"
-#include "hilsim/models/subsystem.hpp"
 
 namespace hilsim::models::engine {
 
@@ -20,18 +19,25 @@ struct CrankshaftParameters {
   static CrankshaftParameters read(const ParameterSet& p);
 };
 
-class Crankshaft final : public Subsystem {
+// Ports, in order: X(index, name, unit[, integral[, nominal]]).
+#define HILSIM_CRANKSHAFT_INPUTS(X)                                                               \
+  X(speed_setpoint, "speed_setpoint", "rpm") X(load_torque, "load_torque", "N m")                 \
+  X(tau_friction, "tau_friction", "N m")
+#define HILSIM_CRANKSHAFT_STATES(X) X(theta, "theta", "rad", "", 10.0) X(omega, "omega", "rad/s", "", 300.0)
+#define HILSIM_CRANKSHAFT_OUTPUTS(X)                                                              \
+  X(y_theta, "theta", "rad") X(y_theta_deg, "theta_deg", "deg") X(y_omega, "omega", "rad/s")      \
+  X(y_speed_rpm, "speed_rpm", "rpm")
+
+class Crankshaft final : public Component {
  public:
-  enum In : std::size_t { speed_setpoint, load_torque, tau_friction, tau_ind_first };  // then one tau_ind per cylinder
-  enum X : std::size_t { theta, omega, n_x };
-  enum Y : std::size_t { y_theta, y_theta_deg, y_omega, y_speed_rpm, n_y };
+  HILSIM_PORTS(In, tau_ind_first, kInputs, HILSIM_CRANKSHAFT_INPUTS);
+  // Then one per cylinder: tau_ind_1, tau_ind_2, ...
+  static constexpr PortSpec kInputsPerCylinder[] = {{"tau_ind", "N m"}};
+  HILSIM_PORTS(X, n_x, kStates, HILSIM_CRANKSHAFT_STATES);
+  HILSIM_PORTS(Y, n_y, kOutputs, HILSIM_CRANKSHAFT_OUTPUTS);
 
   Crankshaft(std::string name, const CrankshaftParameters& params, std::size_t cylinders);
 
-  std::string_view name() const override { return name_; }
-  std::span<const Port> states() const override { return states_; }
-  std::span<const Port> inputs() const override { return inputs_; }
-  std::span<const Port> outputs() const override { return outputs_; }
   bool has_direct_feedthrough() const override { return false; }
 
   void initial_state(std::span<double> x) const override;
@@ -41,9 +47,7 @@ class Crankshaft final : public Subsystem {
                std::span<double> y) const override;
 
  private:
-  std::string name_;
   CrankshaftParameters p_;
-  std::vector<Port> states_, inputs_, outputs_;
 };
 
 }  // namespace hilsim::models::engine

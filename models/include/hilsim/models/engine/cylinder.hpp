@@ -12,12 +12,11 @@
 // exactly what left the cylinder.
 #pragma once
 
-#include <array>
 #include <string>
 
+#include "hilsim/models/component.hpp"
 #include "hilsim/models/engine/gas_dynamics.hpp"
 #include "hilsim/models/parameters.hpp"
-#include "hilsim/models/subsystem.hpp"
 
 namespace hilsim::models::engine {
 
@@ -44,26 +43,50 @@ struct CylinderParameters {
   double displacement_m3() const;
 };
 
-class Cylinder final : public Subsystem {
+// Ports, in order: X(index, name, unit[, integral[, nominal]]).
+#define HILSIM_CYLINDER_INPUTS(X)                                                                 \
+  X(p_im, "p_im", "Pa") X(T_im, "T_im", "K") X(p_em, "p_em", "Pa") X(T_em, "T_em", "K")           \
+  X(F_em, "F_em", "1") X(omega, "omega", "rad/s") X(cam_in, "cam_in", "deg")                      \
+  X(cam_ex, "cam_ex", "deg") X(spark_adv, "spark_adv", "deg") X(fuel_mass, "fuel_mass", "kg")
+#define HILSIM_CYLINDER_STATES(X)                                                                 \
+  X(theta, "theta", "rad", "", 10.0) X(m_air, "m_air", "kg", "", 5e-4)                            \
+  X(m_fuel, "m_fuel", "kg", "", 3e-5) X(m_burned, "m_burned", "kg", "", 5e-4)                     \
+  X(U, "U", "J", "", 200.0) X(m_film, "m_film", "kg", "", 2e-5)                                   \
+  X(m_vapour, "m_vapour", "kg", "", 2e-5)                                                         \
+  /* integrals since t = 0 */                                                                     \
+  X(m_iv, "m_iv", "kg", "", 5e-4) X(H_iv, "H_iv", "J", "", 200.0)                                 \
+  X(m_ev, "m_ev", "kg", "", 5e-4) X(H_ev, "H_ev", "J", "", 500.0)                                 \
+  X(F_ev, "F_ev", "kg", "", 3e-5) X(J_ind, "J_ind", "N m s", "", 1.0)                             \
+  X(m_inj, "m_inj", "kg", "", 3e-5)                                                               \
+  /* work and burned fuel, with their samples at BDC and the cycle figures */                     \
+  X(W, "W", "J", "", 200.0) X(W_bdc, "W_bdc", "J", "", 200.0)                                     \
+  X(m_fb, "m_fb", "kg", "", 3e-5) X(m_fb_bdc, "m_fb_bdc", "kg", "", 3e-5)                         \
+  X(imep_net, "imep_net", "Pa", "", 1e6) X(imep_gross, "imep_gross", "Pa", "", 1e6)               \
+  X(eta_ig, "eta_ig", "1", "", 0.4)                                                               \
+  /* held at IVC */                                                                               \
+  X(p_ivc, "p_ivc", "Pa", "", 1e5) X(V_ivc, "V_ivc", "m3", "", 5e-4)                              \
+  X(T_ivc, "T_ivc", "K", "", 300.0) X(lambda_trapped, "lambda_trapped", "1", "", 1.0)             \
+  X(m_trapped, "m_trapped", "kg", "", 5e-4)                                                       \
+  /* held at the peak-pressure angle */                                                           \
+  X(p_peak, "p_peak", "Pa", "", 5e6)
+#define HILSIM_CYLINDER_OUTPUTS(X)                                                                \
+  X(y_p, "p", "Pa") X(y_T, "T", "K") X(y_V, "V", "m3") X(y_theta_deg, "theta_deg", "deg")         \
+  X(y_x_burned, "x_burned", "1")                                                                  \
+  X(y_mdot_iv, "mdot_iv", "kg/s", "m_iv") X(y_m_iv, "m_iv", "kg")                                 \
+  X(y_Hdot_iv, "Hdot_iv", "W", "H_iv") X(y_H_iv, "H_iv", "J")                                     \
+  X(y_mdot_ev, "mdot_ev", "kg/s", "m_ev") X(y_m_ev, "m_ev", "kg")                                 \
+  X(y_Hdot_ev, "Hdot_ev", "W", "H_ev") X(y_H_ev, "H_ev", "J")                                     \
+  X(y_Fdot_ev, "Fdot_ev", "kg/s", "F_ev") X(y_F_ev, "F_ev", "kg")                                 \
+  X(y_tau_ind, "tau_ind", "N m", "J_ind") X(y_J_ind, "J_ind", "N m s")                            \
+  X(y_imep_net, "imep_net", "Pa") X(y_imep_gross, "imep_gross", "Pa") X(y_eta_ig, "eta_ig", "1")  \
+  X(y_lambda_trapped, "lambda_trapped", "1") X(y_m_trapped, "m_trapped", "kg")                    \
+  X(y_p_peak, "p_peak", "Pa") X(y_m_total, "m_total", "kg") X(y_m_injected, "m_injected", "kg")
+
+class Cylinder final : public Component {
  public:
-  // Inputs, in order.
-  enum In : std::size_t { p_im, T_im, p_em, T_em, F_em, omega, cam_in, cam_ex, spark_adv, fuel_mass, n_in };
-  // States, in order.
-  enum X : std::size_t {
-    theta, m_air, m_fuel, m_burned, U, m_film, m_vapour,
-    m_iv, H_iv, m_ev, H_ev, F_ev, J_ind, m_inj,      // integrals since t = 0
-    W, W_bdc, m_fb, m_fb_bdc,                         // work and burned fuel, with their
-    imep_net, imep_gross, eta_ig,                     //   samples at BDC and the cycle figures
-    p_ivc, V_ivc, T_ivc, lambda_trapped, m_trapped,   // held at IVC
-    p_peak,                                           // held at the peak-pressure angle
-    n_x
-  };
-  enum Y : std::size_t {
-    y_p, y_T, y_V, y_theta_deg, y_x_burned,
-    y_mdot_iv, y_m_iv, y_Hdot_iv, y_H_iv, y_mdot_ev, y_m_ev, y_Hdot_ev, y_H_ev, y_Fdot_ev, y_F_ev,
-    y_tau_ind, y_J_ind, y_imep_net, y_imep_gross, y_eta_ig, y_lambda_trapped, y_m_trapped,
-    y_p_peak, y_m_total, y_m_injected, n_y
-  };
+  HILSIM_PORTS(In, n_in, kInputs, HILSIM_CYLINDER_INPUTS);
+  HILSIM_PORTS(X, n_x, kStates, HILSIM_CYLINDER_STATES);
+  HILSIM_PORTS(Y, n_y, kOutputs, HILSIM_CYLINDER_OUTPUTS);
   // Event indicators, one per window: each rises at the first event named
   // and falls at the second.
   enum G : std::size_t {
@@ -81,11 +104,6 @@ class Cylinder final : public Subsystem {
   // 720-degree cycle (0, 180, 360, 540 in firing order).
   Cylinder(std::string name, const CylinderParameters& params, double phase_deg, double theta0_crank_deg);
 
-  std::string_view name() const override { return name_; }
-  std::span<const Port> states() const override { return states_; }
-  std::span<const Port> inputs() const override { return inputs_; }
-  std::span<const Port> outputs() const override { return outputs_; }
-  std::size_t num_event_indicators() const override { return n_g; }
   bool has_direct_feedthrough() const override { return true; }
 
   void initial_state(std::span<double> x) const override;
@@ -113,14 +131,10 @@ class Cylinder final : public Subsystem {
   double soc_deg(std::span<const double> u) const;
   double injection_duration_rad(std::span<const double> u) const;
 
-  std::string name_;
   CylinderParameters p_;
   double theta0_rad_;
   double piston_area_m2_, crank_radius_m_, V_clearance_m3_, V_displaced_m3_;
   Orifice intake_orifice_, exhaust_orifice_;
-  std::array<Port, n_x> states_;
-  std::array<Port, n_in> inputs_;
-  std::array<Port, n_y> outputs_;
 };
 
 }  // namespace hilsim::models::engine

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <string>
-#include <vector>
 
+#include "hilsim/models/component.hpp"
 #include "hilsim/models/parameters.hpp"
-#include "hilsim/models/subsystem.hpp"
 
 namespace hilsim::models::engine {
 
@@ -16,17 +15,19 @@ struct FrictionParameters {
   static FrictionParameters read(const ParameterSet& p, double stroke_m, double displacement_m3);
 };
 
-class Friction final : public Subsystem {
+// Ports, in order: X(index, name, unit[, integral[, nominal]]); no states.
+#define HILSIM_FRICTION_INPUTS(X) X(omega, "omega", "rad/s")
+#define HILSIM_FRICTION_OUTPUTS(X) X(y_tau_friction, "tau_friction", "N m") X(y_fmep, "fmep", "Pa")
+
+class Friction final : public Component {
  public:
-  enum In : std::size_t { omega, p_peak_first };  // then one p_peak per cylinder
-  enum Y : std::size_t { y_tau_friction, y_fmep, n_y };
+  HILSIM_PORTS(In, p_peak_first, kInputs, HILSIM_FRICTION_INPUTS);
+  // Then one per cylinder: p_peak_1, p_peak_2, ...
+  static constexpr PortSpec kInputsPerCylinder[] = {{"p_peak", "Pa"}};
+  HILSIM_PORTS(Y, n_y, kOutputs, HILSIM_FRICTION_OUTPUTS);
 
   Friction(std::string name, const FrictionParameters& params, std::size_t cylinders);
 
-  std::string_view name() const override { return name_; }
-  std::span<const Port> states() const override { return {}; }
-  std::span<const Port> inputs() const override { return inputs_; }
-  std::span<const Port> outputs() const override { return outputs_; }
   bool has_direct_feedthrough() const override { return true; }
 
   void initial_state(std::span<double>) const override {}
@@ -35,10 +36,8 @@ class Friction final : public Subsystem {
                std::span<double> y) const override;
 
  private:
-  std::string name_;
   FrictionParameters p_;
   std::size_t cylinders_;
-  std::vector<Port> inputs_, outputs_;
 };
 
 }  // namespace hilsim::models::engine

@@ -7,10 +7,9 @@
 #pragma once
 
 #include <string>
-#include <vector>
 
+#include "hilsim/models/component.hpp"
 #include "hilsim/models/parameters.hpp"
-#include "hilsim/models/subsystem.hpp"
 
 namespace hilsim::models::engine {
 
@@ -19,30 +18,41 @@ struct SensorParameters {
   static SensorParameters read(const ParameterSet& p);
 };
 
-class Sensors final : public Subsystem {
+// Ports, in order: X(index, name, unit[, integral[, nominal]]).
+#define HILSIM_SENSORS_INPUTS(X)                                                                  \
+  X(p_im, "p_im", "Pa") X(T_im, "T_im", "K") X(p_boost, "p_boost", "Pa") X(p_em, "p_em", "Pa")    \
+  X(T_em, "T_em", "K") X(lambda_em, "lambda_em", "1") X(mdot_c, "mdot_c", "kg/s")                 \
+  X(omega_tc, "omega_tc", "rad/s") X(throttle, "throttle", "%") X(wastegate, "wastegate", "1")    \
+  X(cam_in, "cam_in", "deg") X(cam_ex, "cam_ex", "deg") X(omega, "omega", "rad/s")                \
+  X(theta, "theta", "rad") X(tau_friction, "tau_friction", "N m")
+#define HILSIM_SENSORS_STATES(X)                                                                  \
+  X(lambda_d1, "lambda_d1", "1", "", 1.0) X(lambda_d2, "lambda_d2", "1", "", 1.0)                 \
+  X(lambda_d3, "lambda_d3", "1", "", 1.0) X(lambda_s, "lambda", "1", "", 1.0)                     \
+  X(T_em_s, "T_em", "K", "", 1000.0) X(E_brake, "E_brake", "J", "", 1000.0)                       \
+  X(E_brake_cycle_start, "E_brake_cycle_start", "J", "", 1000.0)                                  \
+  X(torque_avg, "torque_brake_avg", "N m", "", 100.0) X(E_ind, "E_ind", "J", "", 1000.0)          \
+  X(E_ind_cycle_start, "E_ind_cycle_start", "J", "", 1000.0)                                      \
+  X(torque_ind_avg, "torque_ind_avg", "N m", "", 100.0)
+#define HILSIM_SENSORS_OUTPUTS(X)                                                                 \
+  X(y_map, "map", "Pa") X(y_T_im, "T_im", "K") X(y_boost, "boost", "Pa") X(y_p_em, "p_em", "Pa")  \
+  X(y_T_em, "T_em", "K") X(y_maf, "maf", "kg/s") X(y_turbo_rpm, "turbo_speed", "rpm")             \
+  X(y_lambda, "lambda", "1") X(y_throttle, "throttle", "%") X(y_wastegate, "wastegate", "1")      \
+  X(y_cam_in, "cam_in", "deg") X(y_cam_ex, "cam_ex", "deg") X(y_speed_rpm, "engine_speed", "rpm") \
+  X(y_crank_deg, "crank_angle", "deg") X(y_torque_ind, "torque_ind", "N m")                       \
+  X(y_torque_brake, "torque_brake", "N m") X(y_torque_brake_avg, "torque_brake_avg", "N m")       \
+  X(y_afr, "afr", "1") X(y_torque_ind_avg, "torque_ind_avg", "N m")
+
+class Sensors final : public Component {
  public:
-  enum In : std::size_t {
-    p_im, T_im, p_boost, p_em, T_em, lambda_em, mdot_c, omega_tc, throttle, wastegate, cam_in, cam_ex,
-    omega, theta, tau_friction, tau_ind_first  // then one tau_ind per cylinder
-  };
-  enum X : std::size_t {
-    lambda_d1, lambda_d2, lambda_d3, lambda_s, T_em_s, E_brake, E_brake_cycle_start, torque_avg,
-    E_ind, E_ind_cycle_start, torque_ind_avg, n_x
-  };
-  enum Y : std::size_t {
-    y_map, y_T_im, y_boost, y_p_em, y_T_em, y_maf, y_turbo_rpm, y_lambda, y_throttle, y_wastegate,
-    y_cam_in, y_cam_ex, y_speed_rpm, y_crank_deg, y_torque_ind, y_torque_brake, y_torque_brake_avg,
-    y_afr, y_torque_ind_avg, n_y
-  };
+  HILSIM_PORTS(In, tau_ind_first, kInputs, HILSIM_SENSORS_INPUTS);
+  // Then one per cylinder: tau_ind_1, tau_ind_2, ...
+  static constexpr PortSpec kInputsPerCylinder[] = {{"tau_ind", "N m"}};
+  HILSIM_PORTS(X, n_x, kStates, HILSIM_SENSORS_STATES);
+  HILSIM_PORTS(Y, n_y, kOutputs, HILSIM_SENSORS_OUTPUTS);
   enum G : std::size_t { first_half_cycle, n_g };  // falls at 360, rises at 720 = 0: a new cycle
 
   Sensors(std::string name, const SensorParameters& params, std::size_t cylinders);
 
-  std::string_view name() const override { return name_; }
-  std::span<const Port> states() const override { return states_; }
-  std::span<const Port> inputs() const override { return inputs_; }
-  std::span<const Port> outputs() const override { return outputs_; }
-  std::size_t num_event_indicators() const override { return n_g; }
   bool has_direct_feedthrough() const override { return true; }
 
   void initial_state(std::span<double> x) const override;
@@ -58,10 +68,8 @@ class Sensors final : public Subsystem {
  private:
   double indicated_torque(std::span<const double> u) const;
 
-  std::string name_;
   SensorParameters p_;
   std::size_t cylinders_;
-  std::vector<Port> states_, inputs_, outputs_;
 };
 
 }  // namespace hilsim::models::engine

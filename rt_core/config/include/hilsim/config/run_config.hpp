@@ -1,25 +1,22 @@
 // The run configuration (configs/*.yaml) and the model parameter files it
-// names, read and validated before anything starts. Every key is described
-// in README.md ("Configuration reference").
+// names, read and validated before anything starts: the core's sections
+// here, each run plugin's by its PluginSetup. Every key is declared once
+// (KeyTable); README.md's configuration reference is printed from the
+// declarations (`hilsim config-reference`).
 #pragma once
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "hilsim/config/keys.hpp"
+#include "hilsim/config/plugin_setup.hpp"
 #include "hilsim/config/yaml_schema.hpp"
 #include "hilsim/executive/coupling.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/models/assembly.hpp"
 
 namespace hilsim::config {
-
-// logging.every.<channel>: one record every N steps on that channel.
-struct ChannelEvery {
-  std::string channel;
-  long every_n_steps = 1;
-  std::string where;  // "file:line:col" of the key, for the logger's errors
-};
 
 // executive.spin_margin_us's default: above the wake latency that sleeping
 // to a release reaches with the CPU latency request held on the development
@@ -33,8 +30,6 @@ struct RunConfig {
 
   // run:
   double duration_s = 3.0;
-  executive::Mode mode = executive::Mode::realtime;
-  double realtime_factor = 1.0;
   std::string output_dir;  // default: runs/<config file stem>
 
   // model:
@@ -42,18 +37,13 @@ struct RunConfig {
   std::string parameters_file;  // resolved against the config's folder
   std::string layout = "partitioned";  // or "monolithic"
 
-  // executive:
+  // executive: and run.mode, run.realtime_factor, as the executive takes
+  // them (workers resolved to partition indices in run order, steps from
+  // the duration).
   double communication_step_s = 1e-3;
   executive::Coupling coupling = executive::Coupling::relaxed;
-  int priority = 80;
-  bool lock_memory = true;
-  executive::OverrunPolicy overrun_policy = executive::OverrunPolicy::continue_late;
-  long stop_after_n = 0;
-  executive::Pacing pacing = executive::Pacing::sleep;
-  double spin_margin_us = kDefaultSpinMarginUs;
-  int cpu_latency_us = 0;  // -1: no PM QoS request
-  // executive.workers, resolved to partition indices in run order
-  std::vector<executive::WorkerSetup> workers;
+  int priority = 80;  // every worker's; the plugins' threads default below it
+  executive::ExecutiveSettings executive;
 
   // solver: (defaults) and partitions: (per-partition overrides), resolved
   // against the assembly into one entry per partition, in run order.
@@ -62,45 +52,43 @@ struct RunConfig {
   // inputs: external input name -> constant value
   std::vector<executive::InputValue> inputs;
 
-  // can:
-  bool can_enabled = false;
-  std::string can_interface = "vcan0";
-  std::string can_bindings_file;  // resolved against the config's folder
-  int can_cpu = -1;               // the bridge's I/O thread
-  int can_priority = 0;           // default: executive.priority - 1
-  long can_queue_ticks = 256;
-
-  // logging:
-  bool log_enabled = true;
-  std::string log_url;             // "": $LCM_DEFAULT_URL, else run.lcmlog in output_dir
-  long log_ring_capacity = 8192;   // records per ring
-  double log_drain_period_s = 0.01;
-  long log_every = 1;              // every channel's default decimation
-  std::vector<ChannelEvery> log_channel_every;
-  int log_cpu = -1;
-  int log_priority = 0;            // 0: SCHED_OTHER
-
-  // trace:
-  long trace_every = 1;  // record outputs every N communication steps
-  double trace_start_s = 0.0;  // from this simulated time on
-
   models::Assembly assembly;
 
   std::int64_t steps() const;
 };
 
+// A key's value given on the command line, written into the file's tree
+// before it is read, so it is checked like one in the file; its errors name
+// `option`.
+struct Assignment {
+  std::string key_value;  // "executive.coupling=strict"
+  std::string option;     // "--set executive.coupling=strict", "--can-interface can0"
+};
+
 struct Overrides {
   std::optional<double> duration_s;
   std::optional<executive::Mode> mode;
-  std::optional<std::string> output_dir;
+  std::optional<std::string> output_dir;  // --out: relative to the working folder
   std::optional<double> realtime_factor;
-  std::optional<std::string> can_interface;
-  std::vector<std::string> settings;  // "executive.coupling=strict": any key, as if in the file
+  std::vector<Assignment> settings;
 };
 
-// Reads, validates and assembles. Throws ConfigError with a message that
+// The declarations of the core's sections (run, model, executive, solver,
+// partitions, inputs), in reference order. The core builds without YAML,
+// so its keys are declared here, beside their reader.
+std::vector<const KeyTable*> core_keys();
+
+// Reads, validates and assembles the core's sections, then each plugin's
+// (plugins keep what they read). Throws ConfigError with a message that
 // names the file, line, key and what was expected.
-RunConfig load_run_config(const std::string& path, const Overrides& overrides = {});
+RunConfig load_run_config(const std::string& path, const Overrides& overrides = {},
+                          const std::vector<PluginSetup*>& plugins = {});
+
+// The core's sections only, for tools that need the model and the executive
+// but none of the plugins (benchmarks, test cells): the other sections are
+// left unread, so a mistake in them is not found here (hilsim's own load
+// finds it).
+RunConfig load_core_config(const std::string& path);
 
 // Reads a parameter file: nested maps whose leaves are
 // {value: <number>, unit: <text>, source: <text>}.

@@ -1,9 +1,14 @@
 // Reading YAML against a schema with errors a user can act on: every
 // message names the file, line and column, the dotted key, and what was
 // expected. A Section consumes the keys it knows; finish() rejects the rest.
+// A section of declared keys (a KeyTable, keys.hpp) reads each with the
+// accessors that take only the key: type, default and range are its
+// declaration's.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
+
+#include "hilsim/config/keys.hpp"
 
 #include <initializer_list>
 #include <map>
@@ -33,9 +38,30 @@ class Section {
  public:
   // `node` must be a map (or null, read as an empty map). Errors about a key
   // in `origins` (or below one) name that option instead of the file.
-  Section(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins = nullptr);
+  Section(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins = nullptr,
+          const KeyTable* table = nullptr);
 
   bool has(const char* key) const;
+
+  // Declared keys (this section was made from a KeyTable). A second argument
+  // replaces the declared default where it derives from other keys
+  // (std::nullopt: required here).
+  double number(const char* key);
+  double number(const char* key, std::optional<double> fallback);
+  long integer(const char* key);
+  long integer(const char* key, std::optional<long> fallback);
+  bool boolean(const char* key);
+  std::string text(const char* key);
+  std::string choice(const char* key);
+  std::string choice(const char* key, std::optional<std::string> fallback);
+  std::string path(const char* key);  // resolved against the file's folder; "" stays ""
+  std::string path(const char* key, std::optional<std::string> fallback);
+  // The section `table.section` (or `key`) below this one, its keys
+  // declared by `table`.
+  Section section(const KeyTable& table);
+  Section section(const char* key, const KeyTable& table);
+
+  // Undeclared keys: type, default and range given here.
   double number(const char* key, std::optional<double> fallback, double min, double max);
   long integer(const char* key, std::optional<long> fallback, long min, long max);
   bool boolean(const char* key, std::optional<bool> fallback);
@@ -64,10 +90,12 @@ class Section {
 
  private:
   YAML::Node value(const char* key);
+  const Key& declared(const char* key) const;
 
   YAML::Node node_;
   std::string file_, path_;
   std::shared_ptr<const Origins> origins_;
+  const KeyTable* table_ = nullptr;
   std::set<std::string> known_;
 };
 

@@ -73,7 +73,7 @@ struct ExecutiveSettings {
   int cpu_latency_us = -1;
   bool record_step_timing = true;    // keep each step's figures for plots
   Clock* clock = nullptr;            // not owned; null: monotonic_clock()
-  StepProbe* probe = nullptr;    // not owned; sees every step of every worker
+  std::vector<StepProbe*> probes;    // not owned; each sees every step of every worker
 };
 
 // Reads values at the end of each step, on worker 0: it must not allocate,

@@ -29,11 +29,11 @@
 #include <thread>
 #include <vector>
 
-#include "hilsim/config/run_config.hpp"
 #include "hilsim/executive/coupling.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
 #include "hilsim/executive/run_events.hpp"
+#include "hilsim/executive/run_plugin.hpp"
 
 namespace lcm {
 class LCM;
@@ -42,9 +42,16 @@ class LCM;
 namespace hilsim::logger {
 
 // LCM cannot be opened on the URL (bad URL, unwritable log file).
-class LoggerError : public std::runtime_error {
+class LoggerError : public executive::EnvironmentError {
  public:
-  using std::runtime_error::runtime_error;
+  using executive::EnvironmentError::EnvironmentError;
+};
+
+// logging.every.<channel>: one record every N steps on that channel.
+struct ChannelEvery {
+  std::string channel;
+  long every_n_steps = 1;
+  std::string where;  // "file:line:col" of the key, for the logger's errors
 };
 
 struct LoggerSettings {
@@ -52,15 +59,8 @@ struct LoggerSettings {
   std::size_t ring_capacity = 8192;  // records per ring
   double drain_period_s = 0.01;      // wall clock
   long every_n_steps = 1;            // every channel's default decimation
-  std::vector<config::ChannelEvery> every;  // per-channel overrides
+  std::vector<ChannelEvery> every;  // per-channel overrides
   executive::RtRequest thread{-1, 0, false};
-};
-
-// What the run was, for run_metadata_t.
-struct RunDescription {
-  std::string hilsim_version, config_file, model, layout, mode;
-  double realtime_factor = 1.0;
-  std::int64_t steps = 0;
 };
 
 // The URL a run logs to: `configured` if not empty, else $LCM_DEFAULT_URL
@@ -106,7 +106,7 @@ class LcmLogger final : public executive::StepProbe, public executive::EventSink
 
   // Publishes the run metadata and the catalogs, then starts the logger
   // thread.
-  void start(const RunDescription& run);
+  void start(const executive::RunDescription& run);
   // Drains what is left, publishes the summary, joins the thread; stats()
   // is complete afterwards.
   void stop(std::int64_t steps_done);

@@ -8,12 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "hilsim/executive/environment_error.hpp"
+
 namespace hilsim::report {
 
 // The folder cannot be owned: another run holds it, or it cannot be written.
-class RunFolderError : public std::runtime_error {
+class RunFolderError : public executive::EnvironmentError {
  public:
-  using std::runtime_error::runtime_error;
+  using executive::EnvironmentError::EnvironmentError;
 };
 
 class RunFolder {

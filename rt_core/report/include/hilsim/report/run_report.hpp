@@ -6,12 +6,11 @@
 #include <ostream>
 #include <string>
 
-#include "hilsim/can_bridge/can_bridge.hpp"
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
+#include "hilsim/executive/run_plugin.hpp"
 #include "hilsim/host/host_check.hpp"
-#include "hilsim/logger/lcm_logger.hpp"
 
 namespace hilsim::report {
 
@@ -21,18 +20,17 @@ struct RunRecord {
   const executive::RunResult& result;
   executive::MachineContext machine;
   std::vector<host::Finding> host;  // check_host() for the worker CPUs, taken before the run
-  const can_bridge::CanStats* can = nullptr;  // when CAN was on
-  const logger::LoggerStats* logging = nullptr;  // when logging was on
+  const executive::RunPlugins& plugins;  // each adds its section and its summary lines
 };
 
 nlohmann::json to_json(const RunRecord& record);
 void print_summary(std::ostream& out, const RunRecord& record);
 
 // Each worker's wake latency, execution time and turnaround of every step
-// (us), one row per step; throws std::runtime_error naming the path.
+// (us), one row per step; throws executive::EnvironmentError naming the path.
 void write_step_timing_csv(const std::string& path, const executive::RunResult& result);
 
-// Writes `json` to `path`; throws std::runtime_error naming the path.
+// Writes `json` to `path`; throws executive::EnvironmentError naming the path.
 void write_json(const std::string& path, const nlohmann::json& json);
 
 }  // namespace hilsim::report

@@ -1,10 +1,10 @@
-#include "hilsim/logger/spsc_ring.hpp"
+#include "hilsim/executive/spsc_ring.hpp"
 
 #include <gtest/gtest.h>
 
 #include <thread>
 
-namespace hilsim::logger {
+namespace hilsim::executive {
 namespace {
 
 bool push(SpscRing& ring, double v) {
@@ -65,4 +65,4 @@ TEST(SpscRing, RejectsAZeroSize) {
 }
 
 }  // namespace
-}  // namespace hilsim::logger
+}  // namespace hilsim::executive

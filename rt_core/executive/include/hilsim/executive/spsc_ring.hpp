@@ -1,8 +1,11 @@
-// A wait-free ring of fixed-size records (doubles) between one producer
-// thread and one consumer thread. All memory is allocated and written at
+// A wait-free ring of fixed-size records (doubles, the width given at
+// construction) between one producer thread and one consumer thread: how a
+// worker hands records to a plugin's own thread (the LCM logger's channels,
+// the CAN bridge's ticks). All memory is allocated and written at
 // construction, so claiming a slot on the real-time path never allocates or
 // faults a page; a full ring refuses the record instead of waiting.
-// Integers ride in the doubles: exact up to 2^53 (steps, nanoseconds).
+// Integers ride in the doubles: exact up to 2^53 (steps, nanoseconds; a
+// monotonic time as an offset from the run's start).
 #pragma once
 
 #include <atomic>
@@ -12,7 +15,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace hilsim::logger {
+namespace hilsim::executive {
 
 class SpscRing {
  public:
@@ -57,4 +60,4 @@ class SpscRing {
   alignas(kLine) std::atomic<std::uint64_t> tail_{0};  // written by the consumer
 };
 
-}  // namespace hilsim::logger
+}  // namespace hilsim::executive

@@ -1,0 +1,37 @@
+"""README's configuration reference is what `hilsim config-reference` prints from the declarations."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+START = "<!-- config-reference:"
+END = "<!-- config-reference:end -->"
+
+
+def readme_table() -> str:
+    text = (ROOT / "README.md").read_text()
+    start = text.index("\n", text.index(START)) + 1
+    return text[start:text.index(END)]
+
+
+def test_readme_reference_is_the_declarations(hilsim: Path) -> None:
+    printed = subprocess.run([hilsim, "config-reference"], capture_output=True, text=True, timeout=30, check=True).stdout
+    assert readme_table() == printed, (
+        "README.md's configuration reference differs from the declarations: paste the output of "
+        "`build/hilsim config-reference` between its config-reference markers")
+
+
+def test_every_key_of_the_shipped_configs_is_in_the_reference() -> None:
+    """Each key a shipped config uses is a declared one (or below a declared pattern)."""
+    rows = {line.split("`")[1] for line in readme_table().splitlines() if line.startswith("| `")}
+    patterns = {r.split(".<")[0] for r in rows if ".<" in r}
+    for config in sorted((ROOT / "configs").glob("*.yaml")):
+        tree = yaml.safe_load(config.read_text()) or {}
+        for section, keys in tree.items():
+            for key in keys or {}:
+                dotted = f"{section}.{key}"
+                assert dotted in rows or section in patterns or dotted in patterns, f"{config.name}: {dotted}"
