@@ -4,8 +4,6 @@
 # its C encode/decode (generate_c_source) and codegen/dbc_table.py the C++
 # table over it, both into the build folder; nothing generated is committed.
 set(HILSIM_DBC ${PROJECT_SOURCE_DIR}/configs/engine.dbc)
-set(HILSIM_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH
-    "Python with cantools (the project venv, made by tools/setup.sh)")
 execute_process(COMMAND ${HILSIM_PYTHON} -c "import cantools" RESULT_VARIABLE no_cantools OUTPUT_QUIET ERROR_QUIET)
 if(no_cantools)
   message(FATAL_ERROR "can_bridge needs cantools to generate the CAN code from ${HILSIM_DBC}, but "

@@ -35,3 +35,4 @@ hilsim_test(app_test app/shipped_configs_test.cpp)
 # The compiled DBC codec for the C <-> Python round trip (pytest drives it).
 add_executable(dbc_codec_tool can_bridge/dbc_codec_tool.cpp)
 target_link_libraries(dbc_codec_tool PRIVATE hilsim_can_bridge hilsim_warnings)
+add_subdirectory(fmus)

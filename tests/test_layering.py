@@ -16,17 +16,18 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # folder -> part, and the include prefix / CMake target of each part
 PARTS = {
-    "models": "models", "rt_core/solvers": "solvers", "rt_core/executive": "executive", "rt_core/host": "host",
+    "models": "models", "models/fmu": "fmu", "rt_core/solvers": "solvers", "rt_core/executive": "executive", "rt_core/host": "host",
     "rt_core/config": "config", "rt_core/logger": "logger", "rt_core/report": "report",
     "can_bridge": "can_bridge", "apps/hilsim": "app",
 }
 CORE = {"models", "solvers", "executive"}
 ALLOWED = {
     "models": set(),
+    "fmu": {"models"},
     "solvers": {"models"},
     "executive": {"models", "solvers"},
     "host": set(),
-    "config": CORE,
+    "config": CORE | {"fmu"},
     "can_bridge": CORE | {"config"},
     "logger": CORE | {"config"},
     "report": CORE | {"config", "host"},
@@ -34,7 +35,7 @@ ALLOWED = {
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"(hilsim/(\w+)/|hilsim_lcm/)')
 LINK = re.compile(r"target_link_libraries\((\w+)(.*?)\)", re.S)
-TARGETS = {"hilsim_models": "models", "hilsim_solvers": "solvers", "hilsim_executive": "executive",
+TARGETS = {"hilsim_models": "models", "hilsim_fmu": "fmu", "hilsim_solvers": "solvers", "hilsim_executive": "executive",
            "hilsim_host": "host", "hilsim_config": "config", "hilsim_logger": "logger", "hilsim_report": "report",
            "hilsim_can_bridge": "can_bridge", "hilsim": "app", "hilsim_app_plugins": "app"}
 
@@ -47,6 +48,9 @@ def edges(root: Path) -> dict[tuple[str, str], str]:
         if not base.is_dir():
             continue
         for f in sorted(base.rglob("*")):
+            # A file of a part nested in this one's folder (models/fmu in models) is that part's.
+            if any(other != folder and other.startswith(folder + "/") and f.is_relative_to(root / other) for other in PARTS):
+                continue
             if f.suffix in (".hpp", ".cpp", ".h"):
                 for n, line in enumerate(f.read_text(errors="replace").splitlines(), 1):
                     m = INCLUDE.match(line)

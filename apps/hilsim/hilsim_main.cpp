@@ -1,6 +1,7 @@
 // hilsim: the command-line entry point and the composition root: it lists
 // the run plugins and runs parse -> load -> build -> run -> report. Exit
-// codes: 0 run completed, 1 run ended early (solver failure, stopped),
+// codes: 0 run completed (or ended by its model), 1 run ended early (solver
+// failure, stopped),
 // 2 bad usage or configuration (config::ConfigError), 3 the environment
 // cannot run it (executive::EnvironmentError: no SocketCAN, unwritable
 // output).
@@ -21,6 +22,8 @@
 #include "hilsim/host/host_check.hpp"
 #include "hilsim/report/run_folder.hpp"
 #include "hilsim/report/run_report.hpp"
+#include "fmu_commands.hpp"
+#include "hilsim/fmu/fmu.hpp"
 #include "plugins.hpp"
 
 #ifndef HILSIM_VERSION
@@ -58,6 +61,8 @@ BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<c
     // Once the plugins that write nothing are set up (bindings read, bus
     // open), the earlier run's files go, before one creates its own.
     if (setup->writes_at_build() && !cleared) b.cleared = b.folder->clear(), cleared = true;
+    if (!setup->writes_at_build() && cleared)
+      throw std::logic_error("plugins.cpp: '" + setup->keys().section + "' writes nothing at build but comes after one that does");
     b.plugins.add(setup->build({cfg, *b.system, b.plugins.catalogs()}));
   }
   if (!cleared) b.cleared = b.folder->clear();
@@ -137,7 +142,9 @@ int run(const std::string& config_path, const config::Overrides& overrides) {
   written.push_back(cfg.output_dir + "/step_timing.csv");
   report::write_step_timing_csv(written.back(), result);
   std::cout << "Report: " << config::join(written) << "\n";
-  return result.end == executive::RunResult::End::completed ? 0 : 1;
+  // A model that ends the run itself (FMI terminateSimulation) completed it.
+  const bool clean = result.end == executive::RunResult::End::completed || result.end == executive::RunResult::End::terminated;
+  return clean ? 0 : 1;
 }
 
 // The one place errors become exit codes (see the top of this file).
@@ -146,6 +153,9 @@ int exit_code_of(const std::function<int()>& command) {
     return command();
   } catch (const config::ConfigError& e) {
     std::cerr << "hilsim: configuration error: " << e.what() << "\n";
+    return 2;
+  } catch (const fmu::FmuError& e) {
+    std::cerr << "hilsim: " << e.what() << "\n";
     return 2;
   } catch (const executive::EnvironmentError& e) {
     std::cerr << "hilsim: " << e.what() << "\n";
@@ -221,6 +231,26 @@ int main(int argc, char** argv) {
       "check-host", "what decides real-time quality on this host: each item OK, WARN or FAIL with its fix; "
                     "exit 1 if any FAILs");
   check_cmd->add_option("--cpus", check_cpus, "the CPUs that will carry workers, e.g. 0,1 or 2-3 (default: all online)");
+  std::string inspect_path;
+  CLI::App* inspect_cmd = app.add_subcommand("inspect", "an FMU's variables (name, causality, variability, type, unit, start) and capabilities");
+  inspect_cmd->add_option("FMU", inspect_path, "the .fmu file")->required();
+
+  hilsim::app::SimulateOptions sim;
+  double sim_duration = 0, sim_step = 0, sim_interval = 0, sim_rtol = 0;
+  std::string sim_mode = "afap";
+  CLI::App* simulate_cmd = app.add_subcommand(
+      "simulate", "one FMU (FMI 2.0/3.0 model exchange) as one partition, like fmpy simulate: writes the run "
+                  "configuration (simulate.yaml) into the output folder and runs it");
+  simulate_cmd->add_option("FMU", sim.fmu, "the .fmu file")->required();
+  simulate_cmd->add_option("--duration", sim_duration, "simulated seconds (default: the FMU's stopTime, else 1)")->check(seconds);
+  simulate_cmd->add_option("--output-interval", sim_interval, "seconds between output rows, the communication step (default: duration / 500)")->check(seconds);
+  simulate_cmd->add_option("--step", sim_step, "solver step, or CVODE's longest (default: the output interval; fixed-step methods a tenth of it)")->check(seconds);
+  simulate_cmd->add_option("--solver", sim.solver, "euler, rk4, linearly_implicit_euler, cvode_bdf (default) or cvode_adams");
+  simulate_cmd->add_option("--rtol", sim_rtol, "CVODE's relative tolerance (default 1e-4)")->check(CLI::Range(1e-14, 1.0));
+  simulate_cmd->add_option("--set", sim.start_values, "VARIABLE=VALUE: a start value of a parameter, input or state");
+  simulate_cmd->add_option("--mode", sim_mode, "afap (default) or realtime")->check(CLI::IsMember({"realtime", "afap"}));
+  simulate_cmd->add_option("--out", sim.out, "output folder (default runs/<modelIdentifier>)");
+
   CLI::App* reference_cmd = app.add_subcommand(
       "config-reference", "every configuration key with its type, default and meaning (README's reference)");
 
@@ -237,6 +267,15 @@ int main(int argc, char** argv) {
 
   if (check_cmd->parsed()) return check_host(check_cpus);
   if (reference_cmd->parsed()) return exit_code_of(config_reference);
+  if (inspect_cmd->parsed()) return exit_code_of([&] { return hilsim::app::inspect(inspect_path), 0; });
+  if (simulate_cmd->parsed()) {
+    if (simulate_cmd->count("--duration")) sim.duration_s = sim_duration;
+    if (simulate_cmd->count("--step")) sim.step_s = sim_step;
+    if (simulate_cmd->count("--output-interval")) sim.output_interval_s = sim_interval;
+    if (simulate_cmd->count("--rtol")) sim.rtol = sim_rtol;
+    sim.realtime = sim_mode == "realtime";
+    return exit_code_of([&] { return run(hilsim::app::write_simulate_config(sim), {}); });
+  }
 
   hilsim::config::Overrides overrides;
   if (run_cmd->count("--duration")) overrides.duration_s = duration;
@@ -244,8 +283,9 @@ int main(int argc, char** argv) {
     overrides.mode = mode == "afap" ? hilsim::executive::Mode::afap : hilsim::executive::Mode::realtime;
   if (!out.empty()) overrides.output_dir = out;
   if (run_cmd->count("--realtime-factor")) overrides.realtime_factor = realtime_factor;
-  if (!can_interface.empty())
-    overrides.settings.push_back({"can.interface=" + can_interface, "--can-interface " + can_interface});
   for (const auto& s : settings) overrides.settings.push_back({s, "--set " + s});
+  // After --set: the dedicated option wins, and its value is a name, not YAML.
+  if (!can_interface.empty())
+    overrides.settings.push_back({"can.interface=" + can_interface, "--can-interface " + can_interface, true});
   return exit_code_of([&] { return run(config_path, overrides); });
 }

@@ -127,6 +127,7 @@ void CanPlugin::print_summary(std::ostream& out) const { print_can(out, bridge_-
 const config::KeyTable& CanSetup::keys() const { return kCan; }
 
 void CanSetup::read(config::Section& s, const config::RunConfig& run) {
+  settings_ = {};
   settings_.enabled = s.boolean("enabled");
   settings_.interface_name = s.text("interface");
   settings_.bindings_file = s.path("bindings", settings_.enabled ? std::nullopt : std::optional<std::string>(""));

@@ -27,6 +27,8 @@ Diagram::Diagram(std::string name,
   for (auto& s : parts) {
     parts_.push_back(Part{s, nx, nu, ny, num_g_, s->num_states(), s->num_inputs(), s->num_outputs(),
                           s->num_event_indicators()});
+    parts_.back().needs_step_completed = s->needs_step_completed();
+    needs_step_completed_ = needs_step_completed_ || s->needs_step_completed();
     nx += s->num_states();
     nu += s->num_inputs();
     ny += s->num_outputs();
@@ -109,6 +111,7 @@ Diagram::Diagram(std::string name,
     if (rank[w.from] >= rank[w.to]) parts_[w.to].one_call = false;
   u_scratch_.assign(nu, 0.0);
   y_scratch_.assign(ny, 0.0);
+  step_event_.assign(parts_.size(), 0);
 }
 
 std::span<const double> Diagram::part_x(const Part& p, std::span<const double> x) const {
@@ -178,11 +181,42 @@ void Diagram::discrete_update(double t_s, std::span<double> x,
                               std::span<const double> u,
                               std::span<const Crossing> crossed) const {
   evaluate_signals(t_s, x, u, false);
-  for (const Part& p : parts_) {
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    const Part& p = parts_[i];
     auto mine = crossed.subspan(p.g0, p.ng);
-    if (std::any_of(mine.begin(), mine.end(), [](Crossing c) { return c != Crossing::none; }))
+    // A part's own events: its time event is due, or its step asked for one.
+    const bool own = step_event_[i] || p.system->next_time_event_s() <= t_s;
+    if (own || std::any_of(mine.begin(), mine.end(), [](Crossing c) { return c != Crossing::none; }))
       p.system->discrete_update(t_s, x.subspan(p.x0, p.nx), part_u(p), mine);
+    step_event_[i] = 0;
   }
+}
+
+double Diagram::next_time_event_s() const {
+  double t = kNoEvent;
+  for (const Part& p : parts_) t = std::min(t, p.system->next_time_event_s());
+  return t;
+}
+
+bool Diagram::step_completed(double t_s, std::span<const double> x, std::span<const double> u) const {
+  if (!needs_step_completed_) return false;
+  evaluate_signals(t_s, x, u, false);
+  bool any = false;
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    const Part& p = parts_[i];
+    if (p.needs_step_completed && p.system->step_completed(t_s, part_x(p, x), part_u(p))) step_event_[i] = 1, any = true;
+  }
+  return any;
+}
+
+const char* Diagram::failure() const {
+  for (const Part& p : parts_)
+    if (const char* why = p.system->failure()) return why;
+  return nullptr;
+}
+
+bool Diagram::terminate_requested() const {
+  return std::any_of(parts_.begin(), parts_.end(), [](const Part& p) { return p.system->terminate_requested(); });
 }
 
 }  // namespace hilsim::models

@@ -1,5 +1,6 @@
 # The executive: coupling algorithm, pacing, timing statistics, the run
-# plugin interface.
+# plugin interface (a plugin's report section is an nlohmann::json value:
+# header-only, the one outside library the core's interface names).
 add_library(hilsim_executive
   src/clock.cpp
   src/coupling.cpp

@@ -42,6 +42,10 @@ TEST(CanSetup, ReadsItsSection) {
   config::load_run_config(files.config(), ov, {&can});
   EXPECT_EQ(can.settings().interface_name, "can1");
   EXPECT_FALSE(can.settings().enabled);
+  // A name is a name, whatever YAML would make of it.
+  ov.settings = {{"can.interface=null", "--can-interface null", true}};
+  config::load_run_config(files.config(), ov, {&can});
+  EXPECT_EQ(can.settings().interface_name, "null");
   ov.settings = {{"can.queue_ticks=1", "--set can.queue_ticks=1"}};
   msg = error_of(files.config(), can, ov);
   EXPECT_EQ(msg.rfind("--set can.queue_ticks=1: 'can.queue_ticks': is 1, expected an integer in [2, 1048576]", 0), 0u)

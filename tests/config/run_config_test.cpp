@@ -196,7 +196,7 @@ TEST_F(RunConfigTest, WorkerMistakesAreNamed) {
 
 TEST_F(RunConfigTest, OverrunPolicyStopAfterNeedsN) {
   std::string msg = error_of(config("  overrun_policy: stop_after\n"));
-  EXPECT_NE(msg.find("'executive.stop_after_n': missing"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'executive.stop_after_n': missing; expected an integer in [1, 1000000000]"), std::string::npos) << msg;
   RunConfig c = load_run_config(config("  overrun_policy: stop_after\n  stop_after_n: 3\n"));
   EXPECT_EQ(c.executive.overrun_policy, executive::OverrunPolicy::stop_after);
   EXPECT_EQ(c.executive.stop_after_n, 3);

@@ -71,6 +71,42 @@ TEST(Executive, OutputsAreBitIdenticalAcrossModesAndWorkerLayouts) {
   EXPECT_NE(outputs_of(Coupling::relaxed, Mode::afap, {{0, 1}}), outputs_of(Coupling::strict, Mode::afap, {{0, 1}}));
 }
 
+// A model that asks to end the run (FMI's terminateSimulation) ends it
+// cleanly: every partition stops before the same step, the outputs at that
+// time are published, and the reason names the partition.
+// The two lags beside a scheduler whose event at t = 0.6 s asks to end the run.
+CoupledSystem lags_and_an_ending_model() {
+  models::Model m = testing::two_lags_model(0.5);
+  m.components.push_back(std::make_shared<testing::Scheduler>(0.3, models::kNoEvent, models::kNoEvent, 0.5));
+  return CoupledSystem(models::assemble(m, models::one_partition_per_component(m)),
+                       {{"lag1", {"rk4", 5e-3}}, {"lag2", {"rk4", 5e-3}}, {"scheduler", {"rk4", 5e-3}}},
+                       Coupling::relaxed, 1e-2, {{"lag1.u", 1.0}});
+}
+
+TEST(Executive, AModelThatAsksToEndTheRunEndsItCleanly) {
+  CoupledSystem sys = lags_and_an_ending_model();
+  std::atomic<bool> stop{false};
+  RunResult r = Executive(sys, settings(Mode::afap, 100, {{0, 1, 2}})).run(stop);
+  EXPECT_EQ(r.end, RunResult::End::terminated) << r.end_reason;
+  EXPECT_EQ(r.steps_done, 60);  // the event at t = 0.6 s, the end of step 59
+  EXPECT_EQ(r.outputs_step, 60);
+  EXPECT_NE(r.end_reason.find("partition 'scheduler' asked to end the run at t = 0.6 s"), std::string::npos)
+      << r.end_reason;
+}
+
+// On two workers the other may already run the next step (relaxed
+// coupling lets it be one ahead): the run then ends after that one, as a
+// stop does, still cleanly.
+TEST(Executive, AModelThatAsksToEndTheRunOnTwoWorkersEndsWithinAStep) {
+  CoupledSystem sys = lags_and_an_ending_model();
+  std::atomic<bool> stop{false};
+  RunResult r = Executive(sys, settings(Mode::afap, 100, {{0, 2}, {1}})).run(stop);
+  EXPECT_EQ(r.end, RunResult::End::terminated) << r.end_reason;
+  EXPECT_GE(r.steps_done, 60);
+  EXPECT_LE(r.steps_done, 61);
+  EXPECT_EQ(r.outputs_step, r.steps_done);
+}
+
 TEST(Executive, RealTimePacesToTheWallClock) {
   std::atomic<bool> stop{false};
   auto sys = two_lags(2e-3);

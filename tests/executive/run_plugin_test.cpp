@@ -73,6 +73,8 @@ TEST(RunPlugins, SinksStartFirstAndStopLastAndProducersAreNumbered) {
   EXPECT_EQ(a->sink, sink);
   EXPECT_EQ(a->producer, 0u);
   EXPECT_EQ(b->producer, 1u);
+  // A producer after the sink would send events the sink has no catalog for.
+  EXPECT_THROW(plugins.add(std::make_unique<Producer>("late")), std::logic_error);
 }
 
 }  // namespace

@@ -69,6 +69,53 @@ INSTANTIATE_TEST_SUITE_P(Methods, EverySolver,
                          ::testing::Values("euler", "rk4", "linearly_implicit_euler", "cvode_bdf", "cvode_adams"),
                          [](const auto& info) { return std::string(info.param); });
 
+// Time events stop every solver exactly where they are due, also inside a
+// communication step and on its boundary; the events happen once each.
+TEST_P(EverySolver, StopsAtEachTimeEventTheSubsystemSchedules) {
+  using testing::Scheduler;
+  Scheduler s(0.3);
+  auto integ = make_integrator(s, {method(), 0.07, 1e-8, 1e-8});
+  std::vector<double> x(s.num_states()), u;
+  s.initial_state(x);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(integ->advance(0.1 * k, 0.1 * (k + 1), u, x).ok);
+  EXPECT_EQ(x[Scheduler::count], 3.0);  // 0.3, 0.6, 0.9
+  EXPECT_NEAR(x[Scheduler::t_last], 0.9, 1e-12);
+  EXPECT_NEAR(x[Scheduler::clock], 1.0, 1e-9);
+  EXPECT_EQ(integ->stats().events_located, 3u);
+}
+
+// A step event is asked after every accepted step and applied where asked;
+// a failure() the subsystem reports fails the step with its text; a
+// terminate request ends the advance cleanly.
+TEST_P(EverySolver, AsksForStepEventsAndHonoursFailureAndTermination) {
+  using testing::Scheduler;
+  Scheduler steps(10.0, 0.25);
+  auto integ = make_integrator(steps, {method(), 0.05, 1e-8, 1e-8});
+  std::vector<double> x(steps.num_states()), u;
+  steps.initial_state(x);
+  ASSERT_TRUE(integ->advance(0.0, 1.0, u, x).ok);
+  EXPECT_EQ(x[Scheduler::steps_asked], 1.0);
+  EXPECT_GE(steps.steps_completed, static_cast<long>(integ->stats().steps));  // once per accepted step
+
+  Scheduler failing(10.0, models::kNoEvent, 0.5);
+  auto f = make_integrator(failing, {method(), 0.05, 1e-8, 1e-8});
+  failing.initial_state(x);
+  ASSERT_TRUE(f->advance(0.0, 0.4, u, x).ok);
+  const StepResult r = f->advance(0.4, 0.8, u, x);
+  EXPECT_FALSE(r.ok);
+  EXPECT_STREQ(r.message, "the scheduler failed");
+
+  Scheduler ending(0.3, models::kNoEvent, models::kNoEvent, 0.5);
+  auto e = make_integrator(ending, {method(), 0.05, 1e-8, 1e-8});
+  ending.initial_state(x);
+  StepResult first = e->advance(0.0, 0.5, u, x);
+  EXPECT_TRUE(first.ok && !first.terminated);
+  const StepResult last = e->advance(0.5, 1.0, u, x);  // the event at 0.6 asks to end
+  EXPECT_TRUE(last.ok);
+  EXPECT_TRUE(last.terminated);
+  EXPECT_NEAR(x[Scheduler::t_last], 0.6, 1e-12);
+}
+
 TEST(Solvers, KnownMethodsAreAllConstructible) {
   models::FirstOrderLag lag("lag", 0.5, 0.0);
   for (const auto& m : known_methods()) EXPECT_NO_THROW(make_integrator(lag, SolverSettings{m, 1e-3})) << m;

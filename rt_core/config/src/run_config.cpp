@@ -7,6 +7,7 @@
 
 #include "hilsim/executive/rt_thread.hpp"
 #include "hilsim/solvers/integrator.hpp"
+#include "system_model.hpp"
 
 namespace hilsim::config {
 
@@ -25,12 +26,30 @@ const KeyTable kRun{"run", {
          "to the working folder").defaults_to("`runs/<config name>`"),
 }};
 
+std::vector<std::string> model_names() {
+  std::vector<std::string> names = models::known_models();
+  names.push_back("system");
+  return names;
+}
+
 const KeyTable kModel{"model", {
-    choice("name", std::nullopt, models::known_models(), "a model of the catalog"),
-    path("parameters", std::nullopt, "the parameter file (see below)"),
+    choice("name", std::nullopt, model_names(),
+           "a model of the catalog, or `system`: one made here of components (FMUs, built-in parts)"),
+    path("parameters", std::nullopt, "the parameter file (see below); none for `system`")
+        .defaults_to("required (not for `system`)"),
     choice("layout", "partitioned", {"partitioned", "monolithic"},
            "the model's own partitioning (engine: `airpath`, `cyl1`..`cyl4`; otherwise one partition per "
            "component), or one partition holding all (the reference)"),
+    other("components", "list", "required for `system`",
+          "`- {name: N, fmu: FILE, parameters: {var: value}, states_as_outputs: false}` for an FMI 2.0 or 3.0 "
+          "model-exchange FMU (start values of its parameters, inputs and states; its continuous states also as "
+          "outputs), or `- {name: N, part: first_order_lag, parameters: {tau_s: T, y0: Y}}`; "
+          "see \"Your own model as an FMU\""),
+    other("connections", "list", "none",
+          "`system`: `- [component.output, component.input]`, ports of one unit; inputs nobody feeds are the run's "
+          "`inputs:`"),
+    other("partitions", "map", "one partition per component",
+          "`system`: `name: [components]`, each component in exactly one"),
 }};
 
 const KeyTable kExecutive{"executive", {
@@ -222,7 +241,7 @@ YAML::Node with_settings(YAML::Node root, const std::vector<Assignment>& setting
     const std::string key = s.substr(0, eq);
     YAML::Node value;
     try {
-      value = YAML::Load(s.substr(eq + 1));
+      value = a.text ? YAML::Node(s.substr(eq + 1)) : YAML::Load(s.substr(eq + 1));
     } catch (const YAML::Exception& e) {
       throw ConfigError(a.option + ": the value is not YAML: " + e.msg);
     }
@@ -274,11 +293,14 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
 
   Section model = top.section(kModel);
   c.model_name = model.choice("name");
-  c.parameters_file = model.path("parameters");
-  if (!fs::is_regular_file(c.parameters_file))
+  const bool system = c.model_name == "system";
+  c.parameters_file = model.path("parameters", system ? std::optional<std::string>("") : std::nullopt);
+  if (!system && !fs::is_regular_file(c.parameters_file))
     model.fail("parameters", "file '" + c.parameters_file + "' does not exist");
   c.layout = model.choice("layout");
   std::string model_where = model.where("name");
+  std::optional<models::Model> built;
+  if (system) built = read_system_model(model);
   model.finish();
 
   Section ex = top.section(kExecutive);
@@ -297,9 +319,9 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
                                : policy == "stop_after" ? executive::OverrunPolicy::stop_after
                                                         : executive::OverrunPolicy::continue_late;
   const bool needs_n = ex_settings.overrun_policy == executive::OverrunPolicy::stop_after;
-  const long stop_after_n = ex.integer("stop_after_n", needs_n ? std::nullopt : std::optional<long>(0));
-  if (needs_n && stop_after_n < 1) ex.fail("stop_after_n", "is 0, expected at least 1 with overrun_policy stop_after");
-  ex_settings.stop_after_n = static_cast<std::uint64_t>(stop_after_n);
+  // With stop_after it is required and at least 1; without, it is unused.
+  ex_settings.stop_after_n = static_cast<std::uint64_t>(
+      needs_n ? ex.integer("stop_after_n", std::nullopt, 1, 1'000'000'000) : ex.integer("stop_after_n"));
   YAML::Node workers_node = ex.raw("workers");
   std::string workers_where = ex.where("workers");
   std::vector<std::string> order = ex.string_list("order");
@@ -312,7 +334,7 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   // Build the model now: partition names are known only from the assembly.
   models::Model m;
   try {
-    m = models::make_model(c.model_name, load_parameters(c.parameters_file));
+    m = built ? std::move(*built) : models::make_model(c.model_name, load_parameters(c.parameters_file));
     c.assembly = models::assemble(m, c.layout == "monolithic"
                                          ? models::single_partition(m, "monolithic")
                                          : models::partitioned(m));

@@ -131,7 +131,25 @@ void Executive::end_run(RunResult& r, RunResult::End end, std::string reason) {
       end_claimed_ = true;
     }
   }
-  if (end != RunResult::End::stopped) abort_.store(true);
+  if (end != RunResult::End::stopped && end != RunResult::End::terminated) abort_.store(true);
+}
+
+void Executive::claim_stop(std::size_t w, std::int64_t k, RunResult& r) {
+  bool expected = false;
+  if (!stopping_.compare_exchange_strong(expected, true)) return;
+  std::int64_t at = k;
+  for (std::size_t v = 0; v < started_.size(); ++v)
+    if (v != w) at = std::max(at, started_[v].value.load() + 1);
+  stop_at_.store(at);
+  const std::size_t by = terminated_by_.load();
+  if (by == SIZE_MAX) {
+    end_run(r, RunResult::End::stopped, "stopped by signal");
+    return;
+  }
+  std::ostringstream why;
+  why << "the model of partition '" << system_.partition_name(by) << "' asked to end the run at t = "
+      << static_cast<double>(terminated_at_.load() + 1) * system_.communication_step_s() << " s";
+  end_run(r, RunResult::End::terminated, why.str());
 }
 
 bool Executive::stops_before(std::size_t w, std::int64_t k, const std::atomic<bool>& stop, RunResult& r) {
@@ -145,16 +163,8 @@ bool Executive::stops_before(std::size_t w, std::int64_t k, const std::atomic<bo
   // waiting on anyone. Workers run every step before it: they depend only
   // on each other's earlier steps.
   started_[w].value.store(k);
-  if (stop.load(std::memory_order_relaxed)) {
-    bool expected = false;
-    if (stopping_.compare_exchange_strong(expected, true)) {
-      std::int64_t at = k;
-      for (std::size_t v = 0; v < started_.size(); ++v)
-        if (v != w) at = std::max(at, started_[v].value.load() + 1);
-      stop_at_.store(at);
-      end_run(r, RunResult::End::stopped, "stopped by signal");
-    }
-  }
+  if (stop.load(std::memory_order_relaxed) || terminated_by_.load(std::memory_order_relaxed) != SIZE_MAX)
+    claim_stop(w, k, r);
   if (!stopping_.load()) return false;
   std::int64_t at = INT64_MAX;
   spin_then_yield_until([&] { return (at = stop_at_.load()) != INT64_MAX; });  // the claimant may share this CPU
@@ -302,6 +312,15 @@ bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t rele
           << step.solver.flag << ")";
       end_run(r, RunResult::End::solver_failed, why.str());
       return false;
+    }
+    if (step.solver.terminated) {
+      // Every partition still runs this step; the stop protocol ends all
+      // before the next one any worker has not started.
+      std::size_t none = SIZE_MAX;
+      if (terminated_by_.compare_exchange_strong(none, i)) {
+        terminated_at_.store(k);
+        claim_stop(w, k + 1, r);
+      }
     }
   }
   for (StepProbe* p : settings_.probes) p->on_partitions_stepped(w, k, system_);

@@ -1,9 +1,18 @@
 #include "hilsim/executive/run_plugin.hpp"
 
+#include <stdexcept>
+
 namespace hilsim::executive {
 
 void RunPlugins::add(std::unique_ptr<RunPlugin> plugin) {
-  if (plugin) plugins_.push_back(std::move(plugin));
+  if (!plugin) return;
+  // A sink knows the producers built before it, and no others.
+  if (plugin->event_catalog())
+    for (const auto& p : plugins_)
+      if (p->event_sink())
+        throw std::logic_error(std::string("run plugin '") + plugin->name() + "' produces events but comes after the sink '" +
+                               p->name() + "': list producers first");
+  plugins_.push_back(std::move(plugin));
 }
 
 std::vector<EventCatalog> RunPlugins::catalogs() const {

@@ -66,6 +66,7 @@ void LoggerPlugin::print_summary(std::ostream& out) const { print_logging(out, l
 const config::KeyTable& LoggerSetup::keys() const { return kLogging; }
 
 void LoggerSetup::read(config::Section& s, const config::RunConfig& run) {
+  settings_ = {};
   enabled_ = s.boolean("enabled");
   settings_.url = resolve_url(s.text("url"), run.output_dir);
   settings_.ring_capacity = static_cast<std::size_t>(s.integer("ring_capacity"));

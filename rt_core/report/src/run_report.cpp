@@ -29,6 +29,7 @@ const char* end_name(executive::RunResult::End e) {
   switch (e) {
     case executive::RunResult::End::completed: return "completed";
     case executive::RunResult::End::stopped: return "stopped";
+    case executive::RunResult::End::terminated: return "terminated";
     case executive::RunResult::End::overrun_limit: return "overrun_limit";
     case executive::RunResult::End::solver_failed: return "solver_failed";
   }
@@ -40,6 +41,7 @@ const char* end_text(executive::RunResult::End e) {
   switch (e) {
     case executive::RunResult::End::completed: return "Run completed";
     case executive::RunResult::End::stopped: return "Run stopped";
+    case executive::RunResult::End::terminated: return "Run ended by the model";
     case executive::RunResult::End::overrun_limit: return "Run stopped at the overrun limit";
     case executive::RunResult::End::solver_failed: return "Run failed";
   }

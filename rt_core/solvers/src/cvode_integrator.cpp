@@ -153,7 +153,7 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
   Sundials& s = *s_;
   N_VSetArrayPointer(x.data(), s.y);
   s.u = u;
-  bool restart = !s.initialised || t_s != s.t_last || !std::equal(u.begin(), u.end(), s.u_last.begin());
+  bool restart = !s.initialised || reinit_pending_ || t_s != s.t_last || !std::equal(u.begin(), u.end(), s.u_last.begin());
   if (!s.g.empty()) {
     system_.event_indicators(t_s, x, u, s.g);
     if (apply_crossings(t_s, u, x, s.g)) restart = true;
@@ -161,6 +161,7 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
   if (restart) {
     if (int flag = s.reinit(t_s); flag < 0) return {false, flag, "CVodeReInit failed"};
     s.initialised = true;
+    reinit_pending_ = false;
   }
   std::copy(u.begin(), u.end(), s.u_last.begin());
   CVodeSetStopTime(s.mem, t_end_s);
@@ -184,6 +185,7 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
     CVodeGetLastStep(s.mem, &h);
     record_step(h);
     t = t_ret;
+    bool event = completed_step(t, u, x);
     if (flag == CV_ROOT_RETURN) {
       // CVODE returns just past the root; its root information decides
       // which indicators crossed even where g is still ~0.
@@ -192,10 +194,14 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
       for (std::size_t i = 0; i < s.g.size(); ++i)
         if (s.roots[i] != 0) s.g[i] = s.roots[i] > 0 ? std::max(s.g[i], 0.0) : std::min(s.g[i], -1e-300);
       apply_crossings(t, u, x, s.g);
+      event = true;
+    }
+    if (event) {
       if (int f = s.reinit(t); f < 0) {
         result = {false, f, "CVodeReInit failed"};
         break;
       }
+      reinit_pending_ = false;
     }
     if (flag == CV_TSTOP_RETURN) break;
   }

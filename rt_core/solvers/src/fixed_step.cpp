@@ -36,6 +36,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
       do_step(t, h, u, x);
       if (!events) {
         record_step(h);
+        completed_step(t_step_end, u, x);
         break;
       }
       system_.event_indicators(t + h, x, u, g_end_);
@@ -52,6 +53,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         record_step(h);
         t = t_step_end;
         std::swap(g_start_, g_end_);
+        if (completed_step(t, u, x)) system_.event_indicators(t, x, u, g_start_);
       } else {
         // Illinois regula falsi on g_first inside [lo, hi] (fractions of
         // the step), each try a redone step from the step's start, until the
@@ -84,6 +86,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         t = hi == 1.0 ? t_step_end : t + hi * h;
         if (apply_crossings(t, u, x, g_end_)) system_.event_indicators(t, x, u, g_end_);
         std::swap(g_start_, g_end_);
+        if (completed_step(t, u, x)) system_.event_indicators(t, x, u, g_start_);
       }
     }
   }

@@ -1,6 +1,7 @@
 #include "hilsim/solvers/integrator.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "hilsim/solvers/cvode_integrator.hpp"
@@ -17,7 +18,25 @@ Integrator::Integrator(const models::Subsystem& system, SolverSettings settings)
     : system_(system),
       settings_(std::move(settings)),
       side_(system.num_event_indicators(), 0),
-      crossed_(system.num_event_indicators(), models::Crossing::none) {}
+      crossed_(system.num_event_indicators(), models::Crossing::none),
+      none_(system.num_event_indicators(), models::Crossing::none),
+      g_(system.num_event_indicators()),
+      step_hook_(system.needs_step_completed()) {}
+
+void Integrator::apply_scheduled_event(double t_s, std::span<const double> u, std::span<double> x) {
+  system_.discrete_update(t_s, x, u, none_);
+  ++stats_.events_located;
+  on_discrete_update();
+  if (g_.empty()) return;
+  system_.event_indicators(t_s, x, u, g_);
+  for (std::size_t i = 0; i < g_.size(); ++i) side_[i] = side_of(g_[i]);
+}
+
+bool Integrator::completed_step(double t_s, std::span<const double> u, std::span<double> x) {
+  if (!step_hook_ || !system_.step_completed(t_s, x, u)) return false;
+  apply_scheduled_event(t_s, u, x);
+  return true;
+}
 
 bool Integrator::apply_crossings(double t_s, std::span<const double> u, std::span<double> x,
                                  std::span<const double> g) {
@@ -46,7 +65,28 @@ StepResult Integrator::advance(double t_s, double t_end_s,
                                 std::string(system_.name()) + "'");
   }
   if (!(t_end_s > t_s)) return {};
-  return do_advance(t_s, t_end_s, u, x);
+  // A time event this close is due now: an interval shorter than rounding
+  // cannot be integrated (and an FMU's 1.0 s meets a grid's 0.99999... s).
+  auto due = [](double t_event, double t) { return t_event <= t + 1e-12 * std::max(1.0, std::abs(t)); };
+  double t = t_s;
+  for (;;) {
+    if (const double t_event = system_.next_time_event_s(); due(t_event, t)) {
+      // At the event's own time, which may be a rounding past t: the
+      // subsystem compares the two.
+      t = std::max(t, t_event);
+      apply_scheduled_event(t, u, x);
+      if (const char* why = system_.failure()) return {false, -1, why};
+      if (due(system_.next_time_event_s(), t)) return {false, -2, "the subsystem's next time event did not move past its last"};
+      if (system_.terminate_requested()) return {true, 0, "", true};
+    }
+    if (t >= t_end_s || due(t_end_s, t)) return {};
+    const double t_to = std::min(system_.next_time_event_s(), t_end_s);
+    const StepResult r = do_advance(t, t_to, u, x);
+    if (const char* why = system_.failure()) return {false, -1, why};
+    if (!r.ok) return r;
+    if (system_.terminate_requested()) return {true, 0, "", true};
+    t = t_to;
+  }
 }
 
 void Integrator::rhs(double t_s, std::span<const double> x,
@@ -74,6 +114,10 @@ std::unique_ptr<Integrator> make_integrator(const models::Subsystem& system,
   if (settings.method == "rk4") return std::make_unique<RungeKutta4>(system, settings);
   if (settings.method == "linearly_implicit_euler")
     return std::make_unique<LinearlyImplicitEuler>(system, settings);
+  // CVODE needs states; a partition without (an FMU of discrete outputs and
+  // time events) is stepped at step_s for its indicators and step events.
+  const bool cvode = settings.method == "cvode_bdf" || settings.method == "cvode_adams";
+  if (cvode && system.num_states() == 0) return std::make_unique<ExplicitEuler>(system, settings);
   if (settings.method == "cvode_bdf") return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::bdf);
   if (settings.method == "cvode_adams")
     return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::adams);

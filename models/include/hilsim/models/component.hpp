@@ -5,9 +5,9 @@
 // X-macro of rows `X(index, name, unit[, integral[, nominal]])`, the fields
 // of a Port in order after the index the code uses:
 //
-//   #define HILSIM_LAG_STATES(X) X(x, "x", "1", "", 1.0)
-//   class Lag final : public Component {
-//     HILSIM_PORTS(X, n_x, kStates, HILSIM_LAG_STATES);  // enum X {x, n_x} and its table
+//   #define HILSIM_FRICTION_OUTPUTS(X) X(y_tau_friction, "tau_friction", "N m") X(y_fmep, "fmep", "Pa")
+//   class Friction final : public Component {
+//     HILSIM_PORTS(Y, n_y, kOutputs, HILSIM_FRICTION_OUTPUTS);  // enum Y {y_tau_friction, y_fmep, n_y}, its table
 //
 // The index enum and the table come from that one list, so neither can
 // drift from the other.

@@ -45,6 +45,11 @@ class Diagram final : public Subsystem {
   void discrete_update(double t_s, std::span<double> x,
                        std::span<const double> u,
                        std::span<const Crossing> crossed) const override;
+  double next_time_event_s() const override;
+  bool needs_step_completed() const override { return needs_step_completed_; }
+  bool step_completed(double t_s, std::span<const double> x, std::span<const double> u) const override;
+  const char* failure() const override;
+  bool terminate_requested() const override;
 
  private:
   struct Part {
@@ -55,6 +60,7 @@ class Diagram final : public Subsystem {
     // Its inputs are all computed before its turn in order_, so outputs and
     // derivatives can come from one outputs_and_derivatives() call.
     bool one_call = false;
+    bool needs_step_completed = false;
   };
   // Where one component input comes from: an internal output (index into
   // the output vector) or a diagram input.
@@ -80,8 +86,11 @@ class Diagram final : public Subsystem {
   std::vector<Port> states_, inputs_, outputs_;
   std::size_t num_g_ = 0;
   bool feedthrough_ = false;
+  bool needs_step_completed_ = false;
   // Scratch sized at construction; a partition is integrated by one thread.
   mutable std::vector<double> u_scratch_, y_scratch_;
+  // Per part: its step_completed() asked for an event, not yet applied.
+  mutable std::vector<char> step_event_;
 };
 
 }  // namespace hilsim::models

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -28,6 +29,8 @@ struct Port {
   // a solver's absolute tolerance and finite-difference increments.
   double nominal = 1.0;
 };
+
+inline constexpr double kNoEvent = std::numeric_limits<double>::infinity();
 
 // Direction of an event indicator's zero crossing, as seen by a solver.
 enum class Crossing : signed char { none = 0, rising = 1, falling = -1 };
@@ -70,6 +73,25 @@ class Subsystem {
   virtual void discrete_update(double /*t_s*/, std::span<double> /*x*/,
                                std::span<const double> /*u*/,
                                std::span<const Crossing> /*crossed*/) const {}
+
+  // Events a part schedules itself, besides indicator crossings (FMI's time
+  // and step events). A solver stops at next_time_event_s() (+inf: none)
+  // and, for a part that needs_step_completed(), asks step_completed()
+  // after every accepted step; at either event it calls discrete_update()
+  // with nothing crossed.
+  virtual double next_time_event_s() const { return kNoEvent; }
+  virtual bool needs_step_completed() const { return false; }
+  virtual bool step_completed(double /*t_s*/, std::span<const double> /*x*/,
+                              std::span<const double> /*u*/) const {
+    return false;
+  }
+  // What a part's own calls reported when they could not do their work (an
+  // FMU returning Error): a text that stays valid, set on the thread that
+  // integrates the part, or null. The solver fails its step with it.
+  virtual const char* failure() const { return nullptr; }
+  // The part asks to end the run (FMI's terminateSimulation): the run ends
+  // cleanly after this step.
+  virtual bool terminate_requested() const { return false; }
 
   std::size_t num_states() const { return states().size(); }
   std::size_t num_inputs() const { return inputs().size(); }

@@ -63,6 +63,7 @@ struct RunConfig {
 struct Assignment {
   std::string key_value;  // "executive.coupling=strict"
   std::string option;     // "--set executive.coupling=strict", "--can-interface can0"
+  bool text = false;      // the value is a string as given, not YAML (an interface name)
 };
 
 struct Overrides {

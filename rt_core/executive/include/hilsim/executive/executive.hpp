@@ -131,7 +131,9 @@ struct RunResult {
   std::int64_t outputs_step = -1;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  enum class End { completed, stopped, overrun_limit, solver_failed } end = End::completed;
+  // terminated: a partition's model asked to end the run (FMI's
+  // terminateSimulation); like a stop, every partition ends before the same step.
+  enum class End { completed, stopped, terminated, overrun_limit, solver_failed } end = End::completed;
   std::string end_reason;  // what ended it, for the report
   std::vector<WorkerResult> workers;
   // Per partition: its own execution time, and its turnaround (end of its
@@ -192,6 +194,10 @@ class Executive {
   void end_run(RunResult& r, RunResult::End end, std::string reason);
   void wait_for_release(std::int64_t release_ns) const;
   // Whether worker w, about to start step k, ends here because of `stop`.
+  // The first to see a stop (a signal, or a model asking to end the run)
+  // fixes the step every worker stops before: k, or after every step
+  // another worker has started, whichever is later.
+  void claim_stop(std::size_t w, std::int64_t k, RunResult& r);
   bool stops_before(std::size_t w, std::int64_t k, const std::atomic<bool>& stop, RunResult& r);
 
   CoupledSystem& system_;
@@ -214,6 +220,9 @@ class Executive {
   };
   std::vector<Announced> started_;
   std::atomic<bool> stopping_{false};
+  // The first partition whose model asked to end the run, and at which step.
+  std::atomic<std::size_t> terminated_by_{SIZE_MAX};
+  std::atomic<std::int64_t> terminated_at_{INT64_MAX};
   std::atomic<std::int64_t> stop_at_{INT64_MAX};
   std::vector<std::atomic<std::uint64_t>> overruns_live_;  // for progress
   // When the last worker finished (the run's wall time ends there, not when

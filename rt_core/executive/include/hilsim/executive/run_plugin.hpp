@@ -67,7 +67,9 @@ class RunPlugin {
 // producer's first and last events reach them.
 class RunPlugins {
  public:
-  void add(std::unique_ptr<RunPlugin> plugin);  // null: not enabled, ignored
+  // Null: not enabled, ignored. Throws std::logic_error for a producer of
+  // events added after a sink (the sink was built without its catalog).
+  void add(std::unique_ptr<RunPlugin> plugin);
   // The catalogs of the producers added so far, in producer order.
   std::vector<EventCatalog> catalogs() const;
 

@@ -4,7 +4,8 @@
 //
 // - The N_Vector wraps the partition's own state array; nothing is copied.
 // - Root finding (CVodeRootInit) on the subsystem's event indicators: at a
-//   root the discrete update is applied and CVODE is re-initialised there.
+//   root the discrete update is applied and CVODE is re-initialised there;
+//   so it is after a time or step event the subsystem scheduled.
 // - Each communication step ends exactly at its boundary (CVodeSetStopTime);
 //   a step whose held inputs differ from the last re-initialises too (the
 //   zero-order hold makes the right-hand side jump there).
@@ -29,7 +30,9 @@ class CvodeIntegrator final : public Integrator {
  private:
   StepResult do_advance(double t_s, double t_end_s, std::span<const double> u,
                         std::span<double> x) override;
+  void on_discrete_update() override { reinit_pending_ = true; }
   struct Sundials;
+  bool reinit_pending_ = false;  // an event changed x since the last re-initialisation
   std::unique_ptr<Sundials> s_;
 };
 

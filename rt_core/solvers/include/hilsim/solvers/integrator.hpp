@@ -48,6 +48,7 @@ struct StepResult {
   bool ok = true;
   int flag = 0;                // method-specific code (CVODE's flag)
   const char* message = "";    // static text, safe to keep
+  bool terminated = false;     // the subsystem asked to end the run (ok stays true)
 };
 
 class Integrator {
@@ -59,7 +60,9 @@ class Integrator {
 
   // Advances x from t_s to t_end_s with the inputs u held constant (zero-
   // order hold over a communication step). Checks sizes, counts, and
-  // delegates to the method.
+  // delegates to the method, stopping at each time event the subsystem
+  // schedules to apply it there; a failure() the subsystem reports fails
+  // the step with its text.
   StepResult advance(double t_s, double t_end_s, std::span<const double> u,
                      std::span<double> x);
 
@@ -86,6 +89,10 @@ class Integrator {
   // start of an advance this also catches new inputs that moved an
   // indicator across zero at the communication boundary.
   bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x, std::span<const double> g);
+  // After each accepted step: a subsystem that needs_step_completed() is
+  // asked, and an event it asks for is applied there. Returns whether one
+  // was: then x may have changed.
+  bool completed_step(double t_s, std::span<const double> u, std::span<double> x);
   // Called after each discrete update (a method may drop cached Jacobians).
   virtual void on_discrete_update() {}
 
@@ -95,8 +102,14 @@ class Integrator {
 
  private:
   static signed char side_of(double g) { return g >= 0.0 ? 1 : -1; }
+  // An event the subsystem scheduled (time or step): discrete_update with
+  // nothing crossed, then the indicators' sides taken afresh, so that what
+  // the event moved is not seen as a crossing.
+  void apply_scheduled_event(double t_s, std::span<const double> u, std::span<double> x);
   std::vector<signed char> side_;
-  std::vector<models::Crossing> crossed_;
+  std::vector<models::Crossing> crossed_, none_;
+  std::vector<double> g_;
+  bool step_hook_;
 };
 
 // Throws std::invalid_argument for an unknown method or a bad setting,

@@ -1,0 +1,105 @@
+#include "fmu_commands.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "hilsim/config/yaml_schema.hpp"
+#include "hilsim/executive/environment_error.hpp"
+#include "hilsim/fmu/fmu.hpp"
+
+namespace hilsim::app {
+
+namespace fs = std::filesystem;
+
+void inspect(const std::string& path) {
+  const auto f = fmu::Fmu::open(path);
+  const fmu::ModelDescription& md = f->description();
+  std::cout << path << ": '" << md.model_name << "', FMI " << md.fmi_version << ".0"
+            << (md.generation_tool.empty() ? "" : ", made by " + md.generation_tool) << "\n";
+  if (!md.description.empty()) std::cout << "  " << md.description << "\n";
+  std::cout << "  interfaces: model exchange" << (md.co_simulation ? ", co-simulation" : "")
+            << " (modelIdentifier " << md.model_identifier << ")\n"
+            << "  " << md.states.size() << " continuous states, " << md.event_indicators << " event indicators, "
+            << md.with_causality(fmu::Causality::input).size() << " inputs, " << md.outputs.size() << " outputs, "
+            << md.with_causality(fmu::Causality::parameter).size() << " parameters\n"
+            << "  completedIntegratorStep " << (md.needs_completed_integrator_step ? "needed" : "not needed")
+            << "; " << (md.instantiate_once_per_process ? "one instance per process" : "several instances per process") << "\n";
+  if (md.default_stop_s) std::cout << "  default experiment: stop at " << *md.default_stop_s << " s\n";
+  std::cout << "  " << std::left << std::setw(28) << "variable" << std::setw(21) << "causality" << std::setw(12)
+            << "variability" << std::setw(14) << "type" << std::setw(10) << "unit" << "start\n";
+  for (const fmu::Variable& v : md.variables) {
+    std::ostringstream start;
+    if (v.start) start << *v.start;
+    std::cout << "  " << std::setw(28) << v.name << std::setw(21) << fmu::to_string(v.causality) << std::setw(12)
+              << fmu::to_string(v.variability) << std::setw(14)
+              << (v.type_name + (v.type == fmu::Type::other ? " (no port)" : "")) << std::setw(10)
+              << (v.unit.empty() ? "-" : v.unit) << start.str() << "\n";
+  }
+}
+
+std::string write_simulate_config(const SimulateOptions& o) {
+  const auto f = fmu::Fmu::open(o.fmu);
+  const fmu::ModelDescription& md = f->description();
+  const std::string name = md.model_identifier;
+  const double duration = o.duration_s.value_or(md.default_stop_s.value_or(1.0));
+  // 500 rows unless told, a whole number of them in the duration.
+  const double interval = o.output_interval_s.value_or(duration / 500.0);
+  const double steps = std::round(duration / interval);
+  const bool fixed_step = o.solver == "euler" || o.solver == "rk4" || o.solver == "linearly_implicit_euler";
+  const double step = o.step_s.value_or(fixed_step ? interval / 10.0 : interval);
+
+  YAML::Node params(YAML::NodeType::Map);
+  for (const std::string& s : o.start_values) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) throw config::ConfigError("--set '" + s + "': expected VARIABLE=VALUE");
+    const std::string value = s.substr(eq + 1);
+    if (value == "true" || value == "false") params[s.substr(0, eq)] = value == "true" ? 1 : 0;
+    else params[s.substr(0, eq)] = YAML::Load(value);
+  }
+  YAML::Node root;
+  // Numbers as their shortest round trip (0.006, not 0.0060000000000000001).
+  auto number = [](double v) { return YAML::Node(config::exact(v)); };
+  root["run"]["duration_s"] = number(steps * interval);
+  root["run"]["mode"] = o.realtime ? "realtime" : "afap";
+  root["run"]["output_dir"] = ".";
+  YAML::Node component;
+  component["name"] = name;
+  component["fmu"] = fs::absolute(o.fmu).lexically_normal().string();
+  component["states_as_outputs"] = true;
+  if (params.size()) component["parameters"] = params;
+  root["model"]["name"] = "system";
+  root["model"]["components"].push_back(component);
+  root["executive"]["communication_step_s"] = number(interval);
+  root["solver"]["method"] = o.solver;
+  root["solver"]["step_s"] = number(std::min(step, interval));
+  if (o.rtol) root["solver"]["rtol"] = number(*o.rtol), root["solver"]["atol"] = number(*o.rtol);
+  // Every input at its start value (or 0), as FMPy does.
+  YAML::Node inputs(YAML::NodeType::Map);
+  for (std::size_t i : md.with_causality(fmu::Causality::input)) {
+    const fmu::Variable& v = md.variables[i];
+    if (v.type == fmu::Type::other) continue;
+    double value = v.start.value_or(0.0);
+    if (params[v.name]) value = params[v.name].as<double>();
+    inputs[name + "." + v.name] = number(value);
+  }
+  if (inputs.size()) root["inputs"] = inputs;
+  root["logging"]["enabled"] = false;
+
+  const std::string out = o.out.empty() ? "runs/" + name : o.out;
+  fs::create_directories(out);
+  const std::string path = (fs::path(out) / "simulate.yaml").string();
+  std::ofstream file(path);
+  file << "# Written by hilsim simulate " << o.fmu << ": the run it made. Edit it and run it with\n"
+       << "# hilsim run " << path << "\n"
+       << YAML::Dump(root) << "\n";
+  if (!file) throw executive::EnvironmentError("cannot write " + path);
+  return path;
+}
+
+}  // namespace hilsim::app

@@ -1,0 +1,81 @@
+// An FMI 2.0 or 3.0 model-exchange FMU as hilsim runs it: the .fmu unpacked
+// into a folder of its own (removed when the last user lets go of it, also
+// after a failure, a stop or SIGTERM), its model description, its binary
+// for x86_64-linux loaded with dlopen, and instances of it as subsystems
+// (models::Subsystem), each a component or a partition like any other.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "hilsim/fmu/model_description.hpp"
+#include "hilsim/models/subsystem.hpp"
+
+namespace hilsim::fmu {
+
+struct Library;
+
+class Fmu {
+ public:
+  // Unpacks, reads the description and loads the binary. Throws FmuError
+  // naming the file: missing, not a zip, no modelDescription.xml,
+  // malformed XML, co-simulation only, no x86_64-linux binary, a missing
+  // function.
+  static std::shared_ptr<Fmu> open(const std::string& path);
+  ~Fmu();
+  Fmu(const Fmu&) = delete;
+  Fmu& operator=(const Fmu&) = delete;
+
+  const std::string& path() const { return path_; }
+  const std::string& folder() const { return folder_; }  // where it is unpacked
+  const ModelDescription& description() const { return description_; }
+  const Library& library() const { return *library_; }
+
+ private:
+  Fmu() = default;
+  std::string path_, folder_;
+  ModelDescription description_;
+  std::unique_ptr<Library> library_;
+};
+
+// What an instance starts with: values for its parameters and inputs by
+// variable name (applied before initialisation), and whether its
+// continuous states are also outputs (hilsim simulate shows them).
+struct InstanceOptions {
+  std::map<std::string, double> start_values;
+  bool states_as_outputs = false;
+};
+
+// What an instance's logger callback saw: its messages, kept in a buffer
+// sized at instantiation (no allocation or I/O on the worker that calls
+// the FMU), counted when full.
+struct InstanceLog {
+  struct Message {
+    int status;        // 0 OK .. 4 Fatal
+    char category[32];
+    char text[224];
+  };
+  static constexpr std::size_t kCapacity = 256;
+  Message messages[kCapacity];
+  std::atomic<std::size_t> count{0};  // messages offered (dropped = count - kCapacity when above)
+};
+
+// What FMI 2 FMUs have asked the importer's allocateMemory callback for, in
+// this process (the callback carries no instance). What an FMU allocates
+// otherwise, and every FMI 3 FMU (FMI 3 has no allocator callback), is out
+// of sight: the operator-new counter of the tests cannot see it either.
+std::uint64_t fmi2_allocations();
+
+// A subsystem that is one instance of `fmu`, named `instance` (its
+// component name), initialised at t = 0. Throws FmuError naming the FMU,
+// the function and the status for a failure at instantiation or
+// initialisation, and for a start value naming no parameter or input.
+std::shared_ptr<models::Subsystem> instantiate(std::shared_ptr<Fmu> fmu, const std::string& instance,
+                                               const InstanceOptions& options = {});
+
+// The log of an instance made by instantiate(); null for other subsystems.
+const InstanceLog* log_of(const models::Subsystem& subsystem);
+
+}  // namespace hilsim::fmu

@@ -1,0 +1,77 @@
+// An FMU's modelDescription.xml as hilsim uses it, for FMI 2.0 and 3.0:
+// what the unit is (version, identifier, token, capabilities), its
+// variables (name, value reference, causality, variability, type, start,
+// unit, nominal) and its structure (continuous states and their
+// derivatives, outputs and their dependencies, event indicators).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hilsim::fmu {
+
+// Anything wrong with an FMU before the run: the message names the FMU and
+// what (the file, the XML element, the function and its status).
+class FmuError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Causality { parameter, calculated_parameter, input, output, local, independent, structural_parameter };
+enum class Variability { constant, fixed, tunable, discrete, continuous };
+// The types hilsim exchanges, all as doubles on the ports: real numbers
+// (FMI 2 Real, FMI 3 Float64), integers (FMI 2 Integer and Enumeration,
+// FMI 3 Int32) and booleans. Others (String, Float32, Int64, Binary,
+// Clock, ...) are listed but cannot be ports.
+enum class Type { real, integer, boolean, other };
+
+const char* to_string(Causality c);
+const char* to_string(Variability v);
+
+struct Variable {
+  std::string name;
+  std::uint32_t value_reference = 0;
+  Causality causality = Causality::local;
+  Variability variability = Variability::continuous;
+  Type type = Type::real;
+  std::string type_name;        // as written: "Real", "Float64", "Int32", ...
+  std::optional<double> start;  // booleans as 0/1
+  std::string unit;             // "" when none is declared
+  double nominal = 1.0;
+  // For a state derivative: the index (into variables) of its state.
+  std::optional<std::size_t> derivative_of;
+};
+
+struct ModelDescription {
+  int fmi_version = 2;  // 2 or 3
+  std::string model_name, description, generation_tool;
+  std::string token;  // FMI 2 guid, FMI 3 instantiationToken
+  bool model_exchange = false, co_simulation = false;
+  std::string model_identifier;  // of the model-exchange interface
+  bool instantiate_once_per_process = false;
+  bool needs_completed_integrator_step = true;
+  std::size_t event_indicators = 0;
+  std::vector<Variable> variables;
+  std::vector<std::size_t> states, derivatives;  // indices into variables, in state order
+  std::vector<std::size_t> outputs;              // causality output, in ModelStructure order
+  // Per output: whether it depends directly on an input (dependencies
+  // absent means on everything).
+  std::vector<bool> output_feedthrough;
+  std::optional<double> default_start_s, default_stop_s, default_tolerance, default_step_s;
+
+  // Index of the variable called `name`, or npos.
+  std::size_t find(const std::string& name) const;
+  std::vector<std::size_t> with_causality(Causality c) const;
+};
+
+inline constexpr std::size_t npos = static_cast<std::size_t>(-1);
+
+// Parses modelDescription.xml; `fmu` (the .fmu's path) prefixes every
+// error. Throws FmuError for malformed XML, an unknown fmiVersion and
+// structure that contradicts itself.
+ModelDescription read_model_description(const std::string& xml_path, const std::string& fmu);
+
+}  // namespace hilsim::fmu

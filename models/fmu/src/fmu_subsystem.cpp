@@ -1,0 +1,245 @@
+// An FMU instance behind the subsystem contract. Every call of the contract
+// first gives the instance the time, states and inputs it is asked about,
+// then reads what it asks for: the contract is stateless towards the
+// solver, the instance is not, and this makes each call stand alone.
+// Nothing here allocates or throws once the instance is made; an FMI
+// status of Error or Fatal (or Discard, which a solver cannot honour at
+// that call) becomes failure(), which fails the partition's step.
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <set>
+
+#include "hilsim/fmu/fmu.hpp"
+#include "hilsim/models/parameters.hpp"
+#include "instance.hpp"
+
+namespace hilsim::fmu {
+
+const char* status_name(int fmi_version, int status) {
+  static const char* const v2[] = {"fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"};
+  static const char* const v3[] = {"fmi3OK", "fmi3Warning", "fmi3Discard", "fmi3Error", "fmi3Fatal"};
+  if (fmi_version == 2 && status >= 0 && status <= 5) return v2[status];
+  if (fmi_version == 3 && status >= 0 && status <= 4) return v3[status];
+  return "an unknown status";
+}
+
+void record(InstanceLog& log, int status, const char* category, const char* text) {
+  const std::size_t n = log.count.fetch_add(1, std::memory_order_relaxed);
+  if (n >= InstanceLog::kCapacity) return;  // counted, not kept
+  InstanceLog::Message& m = log.messages[n];
+  m.status = status;
+  std::snprintf(m.category, sizeof m.category, "%s", category);
+  std::snprintf(m.text, sizeof m.text, "%s", text);
+}
+
+namespace {
+
+// FMUs that may be instantiated once per process, by model identifier and
+// token (the same FMU opened twice is two Fmu objects): the first claim wins.
+bool claim_process_instance(const ModelDescription& md) {
+  static std::mutex mutex;
+  static std::set<std::string> claimed;
+  std::lock_guard<std::mutex> lock(mutex);
+  return claimed.insert(md.model_identifier + "\n" + md.token).second;
+}
+
+// A variable as a port: its unit, or "1" when it declares none (hilsim's
+// dimensionless), and the state's nominal.
+models::Port port_of(const Variable& v) { return {v.name, v.unit.empty() ? "1" : v.unit, {}, v.nominal}; }
+
+void add(Refs& refs, const Variable& v, std::size_t at) {
+  switch (v.type) {
+    case Type::real: refs.real.push_back(v.value_reference), refs.real_at.push_back(at); break;
+    case Type::integer: refs.integer.push_back(v.value_reference), refs.integer_at.push_back(at); break;
+    case Type::boolean: refs.boolean.push_back(v.value_reference), refs.boolean_at.push_back(at); break;
+    case Type::other: break;
+  }
+}
+
+class FmuSubsystem final : public models::Subsystem {
+ public:
+  FmuSubsystem(std::shared_ptr<Fmu> fmu, const std::string& name, const InstanceOptions& options)
+      : fmu_(std::move(fmu)), name_(name) {
+    const ModelDescription& md = fmu_->description();
+    if (md.instantiate_once_per_process && !claim_process_instance(md))
+      throw FmuError(fmu_->path() + ": '" + md.model_name + "' can be instantiated only once per process "
+                     "(canBeInstantiatedOnlyOncePerProcess), so '" + name + "' cannot be a second instance");
+    for (std::size_t s : md.states) states_.push_back(port_of(md.variables[s]));
+    for (std::size_t i : md.with_causality(Causality::input)) {
+      const Variable& v = md.variables[i];
+      if (v.type == Type::other)
+        throw FmuError(fmu_->path() + ": input '" + v.name + "' is of type " + v.type_name +
+                       ", which hilsim cannot connect (Real/Float64, Integer/Int32 and Boolean can be)");
+      // FMI lets discrete inputs (Integer, Boolean) change in event mode only.
+      add(v.type == Type::real ? input_reals_ : input_discrete_, v, inputs_.size());
+      inputs_.push_back(port_of(v));
+    }
+    for (std::size_t k = 0; k < md.outputs.size(); ++k) {
+      const Variable& v = md.variables[md.outputs[k]];
+      if (v.type == Type::other) continue;  // not a port (a String output)
+      add(output_refs_, v, outputs_.size());
+      outputs_.push_back(port_of(v));
+      feedthrough_ = feedthrough_ || md.output_feedthrough[k];
+    }
+    if (options.states_as_outputs)
+      for (const models::Port& s : states_) {
+        if (models::find_port(outputs_, s.name) != models::npos) continue;
+        state_outputs_.push_back(outputs_.size());
+        outputs_.push_back({s.name, s.unit});
+      }
+    else
+      state_outputs_.clear();
+    const std::size_t scratch = std::max({inputs_.size(),
+                                          output_refs_.real.size() + output_refs_.integer.size() + output_refs_.boolean.size(),
+                                          std::size_t{1}});
+    instance_ = md.fmi_version == 2 ? make_fmi2_instance(*fmu_, name, log_, scratch)
+                                    : make_fmi3_instance(*fmu_, name, log_, scratch);
+    // Start values, by name: a parameter or an input, anything else refused.
+    for (const auto& [var, value] : options.start_values) {
+      const std::size_t i = md.find(var);
+      if (i == npos) throw FmuError(fmu_->path() + ": '" + md.model_name + "' has no variable '" + var + "'" + suggestion(md, var));
+      const Variable& v = md.variables[i];
+      // Parameters, inputs, and locals with a start value (a state's initial value).
+      const bool settable = v.causality == Causality::parameter || v.causality == Causality::input ||
+                            (v.causality == Causality::local && v.start);
+      if (!settable || v.type == Type::other || v.variability == Variability::constant)
+        throw FmuError(fmu_->path() + ": '" + var + "' is a " + to_string(v.variability) + " " + to_string(v.causality) + " " +
+                       v.type_name + " variable; a start value can be given to a parameter, an input or a state");
+      instance_->set_start(v, value);
+    }
+    const EventResult init = instance_->initialize();
+    next_event_s_ = init.next_time_s;
+    terminate_ = init.terminate;
+    x0_.resize(states_.size());
+    if (!x0_.empty()) {
+      fail_on(instance_->get_states(x0_), 0.0);
+      std::vector<double> nominals(states_.size());
+      fail_on(instance_->get_nominals(nominals), 0.0);
+      for (std::size_t i = 0; i < states_.size(); ++i)
+        if (nominals[i] > 0) states_[i].nominal = nominals[i];
+    }
+    if (failure_[0]) throw FmuError(fmu_->path() + ": " + failure_);
+    u_last_.assign(inputs_.size(), 0.0);
+  }
+
+  std::string_view name() const override { return name_; }
+  std::span<const models::Port> states() const override { return states_; }
+  std::span<const models::Port> inputs() const override { return inputs_; }
+  std::span<const models::Port> outputs() const override { return outputs_; }
+  std::size_t num_event_indicators() const override { return fmu_->description().event_indicators; }
+  bool has_direct_feedthrough() const override { return feedthrough_; }
+
+  void initial_state(std::span<double> x) const override { std::copy(x0_.begin(), x0_.end(), x.begin()); }
+
+  void derivatives(double t, std::span<const double> x, std::span<const double> u, std::span<double> dx) const override {
+    if (!give(t, x, u) || dx.empty()) return;
+    fail_on(instance_->get_derivatives(dx), t);
+  }
+  void outputs(double t, std::span<const double> x, std::span<const double> u, std::span<double> y) const override {
+    if (!give(t, x, u)) return;
+    fail_on(instance_->get_values(output_refs_, y), t);
+    for (std::size_t i = 0; i < state_outputs_.size(); ++i) y[state_outputs_[i]] = x[i];
+  }
+  void event_indicators(double t, std::span<const double> x, std::span<const double> u, std::span<double> g) const override {
+    if (!give(t, x, u) || g.empty()) return;
+    fail_on(instance_->get_indicators(g), t);
+  }
+  void discrete_update(double t, std::span<double> x, std::span<const double> u,
+                       std::span<const models::Crossing>) const override {
+    if (!give(t, x, u)) return;
+    EventResult r;
+    if (!fail_on(instance_->event(r), t)) return;
+    next_event_s_ = r.next_time_s;
+    terminate_ = terminate_ || r.terminate;
+    if (r.states_changed && !x.empty()) fail_on(instance_->get_states(x), t);
+  }
+  double next_time_event_s() const override { return next_event_s_; }
+  bool needs_step_completed() const override { return fmu_->description().needs_completed_integrator_step; }
+  bool step_completed(double t, std::span<const double> x, std::span<const double> u) const override {
+    if (!give(t, x, u)) return false;
+    bool event = false, end = false;
+    fail_on(instance_->completed_step(event, end), t);
+    terminate_ = terminate_ || end;
+    return event && !terminate_;
+  }
+  const char* failure() const override { return failure_[0] ? failure_ : nullptr; }
+  bool terminate_requested() const override { return terminate_; }
+
+  const InstanceLog& log() const { return log_; }
+
+ private:
+  static std::string suggestion(const ModelDescription& md, const std::string& name) {
+    std::string best;
+    std::size_t best_d = 3;
+    for (const Variable& v : md.variables) {
+      const std::size_t d = models::edit_distance(name, v.name);
+      if (d < best_d) best_d = d, best = v.name;
+    }
+    return best.empty() ? "" : " (did you mean '" + best + "'?)";
+  }
+
+  // Time, states and inputs to the instance; false once it has failed or
+  // ended (it is then left alone).
+  bool give(double t, std::span<const double> x, std::span<const double> u) const {
+    if (failure_[0] || terminate_) return false;
+    if (!fail_on(instance_->set_time(t), t)) return false;
+    if (!x.empty() && !fail_on(instance_->set_states(x), t)) return false;
+    if (u.empty() || (inputs_given_ && std::equal(u.begin(), u.end(), u_last_.begin()))) return true;
+    if (!fail_on(instance_->set_values(input_reals_, u), t)) return false;
+    bool discrete_changed = !inputs_given_;
+    for (std::size_t at : input_discrete_.integer_at) discrete_changed = discrete_changed || u[at] != u_last_[at];
+    for (std::size_t at : input_discrete_.boolean_at) discrete_changed = discrete_changed || u[at] != u_last_[at];
+    std::copy(u.begin(), u.end(), u_last_.begin());
+    inputs_given_ = true;
+    if (discrete_changed && (!input_discrete_.integer.empty() || !input_discrete_.boolean.empty())) {
+      // An event of its own; states it resets are not handed back here (x
+      // is the solver's, read-only in this call): such an FMU needs its
+      // reset on an indicator or time event.
+      EventResult r;
+      if (!fail_on(instance_->event(r, &input_discrete_, u), t)) return false;
+      next_event_s_ = r.next_time_s;
+      terminate_ = terminate_ || r.terminate;
+    }
+    return true;
+  }
+  // Records the first failure, in a buffer of its own (no allocation).
+  bool fail_on(Status s, double t) const {
+    if (s < discard) return true;
+    if (!failure_[0])
+      std::snprintf(failure_, sizeof failure_, "FMU '%s' (%s): %s returned %s at t = %.9g s", name_.c_str(),
+                    fmu_->description().model_name.c_str(), instance_->last_call,
+                    status_name(fmu_->description().fmi_version, s), t);
+    return false;
+  }
+
+  std::shared_ptr<Fmu> fmu_;
+  std::string name_;
+  std::vector<models::Port> states_, inputs_, outputs_;
+  std::vector<std::size_t> state_outputs_;  // outputs that are states (states_as_outputs), in state order
+  Refs input_reals_, input_discrete_, output_refs_;
+  bool feedthrough_ = false;
+  std::vector<double> x0_;
+  mutable InstanceLog log_;
+  std::unique_ptr<Instance> instance_;
+  mutable std::vector<double> u_last_;  // the inputs last given, set only when they change
+  mutable bool inputs_given_ = false;
+  mutable double next_event_s_ = models::kNoEvent;
+  mutable bool terminate_ = false;
+  mutable char failure_[320] = {};
+};
+
+}  // namespace
+
+std::shared_ptr<models::Subsystem> instantiate(std::shared_ptr<Fmu> fmu, const std::string& instance,
+                                               const InstanceOptions& options) {
+  return std::make_shared<FmuSubsystem>(std::move(fmu), instance, options);
+}
+
+const InstanceLog* log_of(const models::Subsystem& s) {
+  const auto* f = dynamic_cast<const FmuSubsystem*>(&s);
+  return f ? &f->log() : nullptr;
+}
+
+}  // namespace hilsim::fmu

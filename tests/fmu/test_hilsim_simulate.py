@@ -1,0 +1,278 @@
+"""`hilsim simulate` and FMU partitions against FMPy and against the built-in models.
+
+Each of the project's test FMUs (tests/fmus, FMI 2.0 and 3.0) is simulated by hilsim (`hilsim
+simulate`, CVODE BDF and RK4) and by FMPy (model exchange, CVode), and the two must agree at the
+tolerances stated with each check, event-aware (rows next to an event are left out of
+value-by-value comparisons, and the event times are compared instead). The two lags as FMUs,
+partitioned on two workers, must give the built-in `two_lags` bit for bit under both couplings.
+Every error of an FMU before the run is exit 2 with a message naming the FMU and what is wrong;
+an Error status during the run is exit 1 with the outputs and report up to that step.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy", reason="fmpy is not installed: run tools/setup.sh")
+
+ROOT = Path(__file__).resolve().parents[2]
+FMUS = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests" / "fmus"
+VERSIONS = [2, 3]
+
+
+def fmu(model: str, version: int) -> Path:
+    path = FMUS / f"fmi{version}" / f"{model}.fmu"
+    assert path.exists(), f"{path} is not built (target hilsim_test_fmus)"
+    return path
+
+
+def simulate(hilsim: Path, path: Path, out: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([hilsim, "simulate", path, "--out", out, *args], capture_output=True, text=True, timeout=120)
+
+
+def table(path: Path) -> dict[str, np.ndarray]:
+    """outputs.csv by column, the column names without partition and unit ("h", not "BB/BB.h [m]")."""
+    with path.open() as f:
+        rows = list(csv.reader(f))
+    names = ["time" if c.startswith("t [") else c.split(" [")[0].split(".")[-1] for c in rows[0]]
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("solver", ["cvode_bdf", "rk4"])
+def test_lag_agrees_with_fmpy(hilsim: Path, tmp_path: Path, version: int, solver: str) -> None:
+    path = fmu("Lag", version)
+    r = simulate(hilsim, path, tmp_path, "--duration", "2", "--output-interval", "0.01", "--solver", solver,
+                 "--rtol", "1e-8", "--set", "u=1", "--set", "tau=0.8")
+    assert r.returncode == 0, r.stderr
+    ours = table(tmp_path / "outputs.csv")
+    theirs = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode", stop_time=2.0,
+                               output_interval=0.01, relative_tolerance=1e-8, start_values={"u": 1.0, "tau": 0.8})
+    np.testing.assert_allclose(ours["time"], theirs["time"], rtol=0, atol=1e-12)
+    # Both near the exact 1 - exp(-t/0.8): CVODE at rtol 1e-8, RK4 at a 1 ms step.
+    np.testing.assert_allclose(ours["y"], theirs["y"], rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_bouncing_ball_agrees_with_fmpy_event_aware(hilsim: Path, tmp_path: Path, version: int) -> None:
+    path = fmu("BouncingBall", version)
+    r = simulate(hilsim, path, tmp_path, "--duration", "2", "--output-interval", "0.001", "--rtol", "1e-8")
+    assert r.returncode == 0, r.stderr
+    ours = table(tmp_path / "outputs.csv")
+    theirs = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode", stop_time=2.0,
+                               output_interval=0.001, relative_tolerance=1e-8)
+
+    def rises(t: np.ndarray, v: np.ndarray) -> np.ndarray:  # the rows just after each bounce
+        return t[1:][(v[1:] > 0) & (v[:-1] <= 0)]
+
+    ours_b, theirs_b = rises(ours["time"], ours["v"]), rises(theirs["time"], theirs["v"])
+    assert len(ours_b) == len(theirs_b) >= 4
+    np.testing.assert_allclose(ours_b, theirs_b, rtol=0, atol=2e-3)  # within two output rows
+    # Away from every bounce (more than 5 ms), the heights agree.
+    t = ours["time"]
+    away = np.min(np.abs(t[:, None] - theirs_b[None, :]), axis=1) > 5e-3
+    theirs_h = np.interp(t, theirs["time"], theirs["h"])
+    np.testing.assert_allclose(ours["h"][away], theirs_h[away], rtol=0, atol=1e-4)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_staircase_steps_at_its_time_events(hilsim: Path, tmp_path: Path, version: int) -> None:
+    r = simulate(hilsim, fmu("Staircase", version), tmp_path, "--duration", "5", "--output-interval", "0.05")
+    assert r.returncode == 0, r.stderr
+    ours = table(tmp_path / "outputs.csv")
+    t = ours["time"]
+    away = np.abs(t - np.round(t)) > 1e-6
+    np.testing.assert_array_equal(ours["counter"][away], np.floor(t[away]))
+    # On a step's own row the event has happened: outputs at t are after the event at t.
+    on = ~away & (t > 0)
+    np.testing.assert_array_equal(ours["counter"][on], np.round(t[on]))
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_feedthrough_of_every_input_type(hilsim: Path, tmp_path: Path, version: int) -> None:
+    r = simulate(hilsim, fmu("Feedthrough", version), tmp_path, "--duration", "1", "--set", "u_real=1.5",
+                 "--set", "u_int=3", "--set", "u_bool=true")
+    assert r.returncode == 0, r.stderr
+    ours = table(tmp_path / "outputs.csv")
+    np.testing.assert_array_equal(ours["y"], np.full(len(ours["y"]), 2 * 1.5 + 3 + 1))
+    np.testing.assert_allclose(ours["x"], 1.5 * ours["time"], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_an_error_status_in_the_run_fails_it_with_what_came_before(hilsim: Path, tmp_path: Path, version: int) -> None:
+    r = simulate(hilsim, fmu("ErrorAt", version), tmp_path, "--duration", "1", "--output-interval", "0.01")
+    assert r.returncode == 1, r.stdout + r.stderr
+    fn = "fmi2GetDerivatives" if version == 2 else "fmi3GetContinuousStateDerivatives"
+    assert f"{fn} returned fmi{version}Error at t = 0.5" in r.stdout, r.stdout
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["end"] == "solver_failed"
+    ours = table(tmp_path / "outputs.csv")
+    assert 0.45 <= ours["time"][-1] < 0.5  # the rows before the failing step are there
+
+
+def two_lags_system(tmp: Path, coupling: str, versions: tuple[int, int]) -> Path:
+    config = tmp / f"fmu_lags_{coupling}.yaml"
+    config.write_text(f"""
+run: {{duration_s: 2.0, mode: afap}}
+model:
+  name: system
+  components:
+    - {{name: lag1, fmu: {fmu('Lag', versions[0])}, parameters: {{tau: 0.5, y0: 0}}}}
+    - {{name: lag2, fmu: {fmu('Lag', versions[1])}, parameters: {{tau: 0.5, y0: 0}}}}
+  connections:
+    - [lag1.y, lag2.u]
+executive:
+  communication_step_s: 0.001
+  coupling: {coupling}
+  workers: [{{partitions: [lag1]}}, {{partitions: [lag2]}}]
+solver: {{method: rk4, step_s: 0.0005}}
+inputs: {{lag1.u: 1.0}}
+logging: {{enabled: false}}
+""")
+    return config
+
+
+@pytest.mark.parametrize("coupling", ["relaxed", "strict"])
+@pytest.mark.parametrize("versions", [(2, 2), (3, 3), (2, 3)])
+def test_two_lag_fmus_on_two_workers_are_the_built_in_two_lags(hilsim: Path, tmp_path: Path, coupling: str,
+                                                               versions: tuple[int, int]) -> None:
+    fmus, built_in = tmp_path / "fmus", tmp_path / "built_in"
+    subprocess.run([hilsim, "run", two_lags_system(tmp_path, coupling, versions), "--out", fmus],
+                   check=True, capture_output=True, text=True, timeout=60)
+    subprocess.run([hilsim, "run", ROOT / "configs/two_lags.yaml", "--out", built_in, "--mode", "afap",
+                    "--duration", "2", "--set", "executive.communication_step_s=0.001", "--set", "solver.method=rk4",
+                    "--set", "solver.step_s=0.0005", "--set", "inputs.lag1.u=1.0", "--set", "logging.enabled=false",
+                    "--set", f"executive.coupling={coupling}",
+                    "--set", "executive.workers=[{partitions: [lag1]}, {partitions: [lag2]}]"],
+                   check=True, capture_output=True, text=True, timeout=60)
+    assert (fmus / "outputs.csv").read_bytes() == (built_in / "outputs.csv").read_bytes()
+
+
+def broken(tmp: Path, name: str, edit: dict[str, bytes | None]) -> Path:
+    """The FMI 2 Lag with entries replaced (bytes) or removed (None)."""
+    out = tmp / f"{name}.fmu"
+    with zipfile.ZipFile(fmu("Lag", 2)) as src, zipfile.ZipFile(out, "w") as dst:
+        for item in src.infolist():
+            if item.filename in edit:
+                if edit[item.filename] is not None:
+                    dst.writestr(item.filename, edit[item.filename])
+            else:
+                dst.writestr(item, src.read(item.filename))
+    return out
+
+
+def description() -> str:
+    with zipfile.ZipFile(fmu("Lag", 2)) as z:
+        return z.read("modelDescription.xml").decode()
+
+
+def binary_name() -> str:
+    with zipfile.ZipFile(fmu("Lag", 2)) as z:
+        return next(n for n in z.namelist() if n.endswith(".so"))
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("missing", "no such FMU file"),
+    ("not_a_zip", "not an FMU (an FMU is a zip archive)"),
+    ("no_description", "has no modelDescription.xml"),
+    ("malformed_xml", "modelDescription.xml is not well-formed XML"),
+    ("co_simulation_only", "co-simulation only; hilsim runs model-exchange FMUs"),
+    ("no_binary", "no binary for Linux x86_64"),
+    ("missing_function", "lacks the function fmi2Instantiate"),
+    ("unknown_variable", "has no variable 'taux' (did you mean 'tau'?)"),
+])
+def test_every_error_before_the_run_is_exit_2_naming_the_fmu(hilsim: Path, tmp_path: Path, case: str,
+                                                             expected: str) -> None:
+    xml = description()
+    if case == "missing":
+        path = tmp_path / "nothing.fmu"
+    elif case == "not_a_zip":
+        path = tmp_path / "text.fmu"
+        path.write_text("not a zip")
+    elif case == "no_description":
+        path = broken(tmp_path, case, {"modelDescription.xml": None})
+    elif case == "malformed_xml":
+        path = broken(tmp_path, case, {"modelDescription.xml": xml[: len(xml) // 2].encode()})
+    elif case == "co_simulation_only":
+        path = broken(tmp_path, case, {"modelDescription.xml": xml.replace("<ModelExchange", "<CoSimulation").encode()})
+    elif case == "no_binary":
+        path = broken(tmp_path, case, {binary_name(): None})
+    elif case == "missing_function":  # a real shared object that is no FMU
+        libm = next(p for p in [Path("/lib/x86_64-linux-gnu/libm.so.6"), Path("/usr/lib/x86_64-linux-gnu/libm.so.6")] if p.exists())
+        path = broken(tmp_path, case, {binary_name(): libm.read_bytes()})
+    else:
+        path = fmu("Lag", 2)
+    args = ["--set", "taux=1"] if case == "unknown_variable" else []
+    r = simulate(hilsim, path, tmp_path / "out", *args)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert expected in r.stderr, r.stderr
+    assert str(path) in r.stderr or path.name in r.stderr, r.stderr
+
+
+def test_inspect_lists_the_variables(hilsim: Path) -> None:
+    r = subprocess.run([hilsim, "inspect", fmu("BouncingBall", 3)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    assert "FMI 3.0" in r.stdout and "2 continuous states, 1 event indicators" in r.stdout
+    line = next(l for l in r.stdout.splitlines() if l.split()[:1] == ["g"])
+    assert line.split()[1:] == ["parameter", "fixed", "Float64", "m/s2", "9.81"]
+
+
+def system_config(tmp: Path, components: str, connections: str) -> Path:
+    config = tmp / "system.yaml"
+    config.write_text(f"""run: {{duration_s: 0.1, mode: afap}}
+model:
+  name: system
+  components:
+{components}
+  connections:
+{connections}
+executive: {{communication_step_s: 0.001}}
+solver: {{method: rk4, step_s: 0.0005}}
+inputs: {{lag1.u: 1.0}}
+logging: {{enabled: false}}
+""")
+    return config
+
+
+@pytest.mark.parametrize("connection, expected", [
+    ("[lag1.yy, lag2.u]", "component 'lag1' has no output 'yy' (did you mean 'y'?); its outputs: y"),
+    ("[lag1.u, lag2.u]", "'u' is an input: a connection runs from an output to an input"),
+    ("[lagg1.y, lag2.u]", "'lagg1.y' names no component's port (component.port) (did you mean 'lag1'?)"),
+    ("[lag1.y, ball.h0]", "component 'ball' has no input 'h0'"),
+    ("[ball.h, lag2.u]", "'ball.h' is in m but 'lag2.u' is in 1: connect ports of one unit"),
+])
+def test_connection_mistakes_name_the_file_line_component_and_port(hilsim: Path, tmp_path: Path, connection: str,
+                                                                   expected: str) -> None:
+    config = system_config(tmp_path, f"""    - {{name: lag1, fmu: {fmu('Lag', 2)}}}
+    - {{name: lag2, fmu: {fmu('Lag', 3)}}}
+    - {{name: ball, fmu: {fmu('BouncingBall', 2)}}}""", f"    - {connection}")
+    r = subprocess.run([hilsim, "run", config, "--out", tmp_path / "out"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"{config}:9:" in r.stderr, r.stderr  # the connection's line
+    assert expected in r.stderr, r.stderr
+
+
+def test_an_fmu_allowed_once_per_process_refuses_a_second_instance(hilsim: Path, tmp_path: Path) -> None:
+    once = broken(tmp_path, "once", {"modelDescription.xml": description().replace(
+        'canBeInstantiatedOnlyOncePerProcess="false"', 'canBeInstantiatedOnlyOncePerProcess="true"').encode()})
+    config = system_config(tmp_path, f"""    - {{name: lag1, fmu: {once}}}
+    - {{name: lag2, fmu: {once}}}""", "    - [lag1.y, lag2.u]")
+    r = subprocess.run([hilsim, "run", config, "--out", tmp_path / "out"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "can be instantiated only once per process" in r.stderr and "'lag2'" in r.stderr, r.stderr
+
+
+def test_a_failing_initialisation_is_exit_2_naming_the_function(hilsim: Path, tmp_path: Path) -> None:
+    r = simulate(hilsim, fmu("Lag", 3), tmp_path, "--set", "tau=0")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "fmi3ExitInitializationMode returned fmi3Error" in r.stderr, r.stderr

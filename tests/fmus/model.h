@@ -1,0 +1,96 @@
+/* The one interface between a test model and everything around it.
+ *
+ * A model is a plain C struct of its variables plus one const hs_model that
+ * describes them (hs_variable: name, type, causality, start, unit, where
+ * the value lives in the struct) and computes them (initialize, calculate,
+ * derivatives, event). instance.c runs it through the FMI state machine,
+ * fmi2_frame.c and fmi3_frame.c put that behind the FMI 2.0 and FMI 3.0
+ * model-exchange APIs, and describe.c writes its modelDescription.xml, so
+ * that the C file is the only place a model is written down. Each model's
+ * C file defines `const hs_model hs_this_model`.
+ *
+ * Value references: variable i of the table has valueReference i + 1; 0 is
+ * the independent variable `time`. The number of continuous states and of
+ * event indicators is that of the variables marked `state` and `indicator`.
+ *
+ * A model's functions see only its own struct (no global mutable state):
+ * instances are independent and may run on different threads. */
+#ifndef HILSIM_TEST_FMU_MODEL_H
+#define HILSIM_TEST_FMU_MODEL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+typedef enum {
+  HS_REAL,     /* a double member; FMI 2 Real, FMI 3 Float64 */
+  HS_INTEGER,  /* an int32_t member; FMI 2 Integer, FMI 3 Int32 */
+  HS_BOOLEAN,  /* a bool member; FMI 2 Boolean, FMI 3 Boolean */
+} hs_type;
+
+typedef enum {
+  HS_PARAMETER, /* fixed, start exact: settable until exitInitializationMode */
+  HS_INPUT,     /* start exact: a Real one is continuous, others discrete */
+  HS_OUTPUT,    /* calculated */
+  HS_LOCAL,     /* calculated: states, derivatives, event indicators */
+} hs_kind;
+
+typedef struct {
+  const char* name;
+  const char* description;
+  hs_type type;
+  hs_kind kind;
+  size_t offset;           /* offsetof(the model's struct, the member) */
+  double start;            /* parameters and inputs (Boolean: 0 or 1) */
+  const char* unit;        /* Real only, one describe.c knows; NULL: none */
+  bool discrete;           /* a Real output that changes only at events */
+  int state;               /* k > 0: the continuous state x[k - 1] */
+  int derivative;          /* k > 0: der(x[k - 1]) */
+  int indicator;           /* k > 0: the event indicator z[k - 1] */
+  bool reinit;             /* a state the event update may reset */
+  /* Outputs and derivatives: the inputs and states they depend on, names
+   * separated by spaces ("" none); NULL: all. */
+  const char* depends;
+} hs_variable;
+
+/* What the model tells its importer after an event update. */
+typedef struct {
+  bool states_changed;     /* valuesOfContinuousStatesChanged */
+  bool next_time_defined;  /* a time event is scheduled at next_time */
+  double next_time;
+} hs_event;
+
+/* How a model reports why it failed: through the importer's logger,
+ * log->error(log->instance, printf format, ...). */
+typedef struct {
+  void (*error)(void* instance, const char* format, ...) __attribute__((format(printf, 2, 3)));
+  void* instance;
+} hs_log;
+
+typedef struct {
+  const char* name;         /* modelName and modelIdentifier */
+  const char* description;
+  const char* token;        /* FMI 2 guid, FMI 3 instantiationToken */
+  double stop_time;         /* DefaultExperiment */
+  size_t size;              /* of the model's struct (allocated zeroed) */
+  const hs_variable* variables;
+  size_t n_variables;
+  /* Initialization Mode: the calculated variables (states, discrete
+   * outputs, the first time event) from the parameters; idempotent. False,
+   * after log->error(...) saying why, for parameters it cannot run with. */
+  bool (*initialize)(void* m, double time, const hs_log* log);
+  /* Outputs and event indicators from time, states, inputs and
+   * parameters. NULL: nothing to calculate. */
+  void (*calculate)(void* m, double time);
+  /* The derivative members from time, states, inputs and parameters; false,
+   * after log->error(...) saying why, when they cannot be computed. NULL:
+   * the model has no continuous states. */
+  bool (*derivatives)(void* m, double time, const hs_log* log);
+  /* Event Mode: the discrete update at a time or state event (also the
+   * initial one after initialization). NULL: the model has no events. */
+  void (*event)(void* m, double time, hs_event* event);
+} hs_model;
+
+extern const hs_model hs_this_model;
+
+#endif
