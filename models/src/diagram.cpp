@@ -215,6 +215,10 @@ const char* Diagram::failure() const {
   return nullptr;
 }
 
+void Diagram::run_messages(std::vector<std::string>& lines) const {
+  for (const Part& p : parts_) p.system->run_messages(lines);
+}
+
 bool Diagram::terminate_requested() const {
   return std::any_of(parts_.begin(), parts_.end(), [](const Part& p) { return p.system->terminate_requested(); });
 }

@@ -94,16 +94,19 @@ TEST(Executive, AModelThatAsksToEndTheRunEndsItCleanly) {
       << r.end_reason;
 }
 
-// On two workers the other may already run the next step (relaxed
-// coupling lets it be one ahead): the run then ends after that one, as a
-// stop does, still cleanly.
-TEST(Executive, AModelThatAsksToEndTheRunOnTwoWorkersEndsWithinAStep) {
+// On two workers the other may already have started a later step when the
+// request comes (relaxed coupling lets it run ahead on lag1's published
+// outputs; and the event at 0.6 s, the boundary of steps 59 and 60, may be
+// taken at the start of step 60 by rounding). The run then ends before the
+// first step no worker has started, as a stop does, still cleanly: after
+// step 59, 60 or 61.
+TEST(Executive, AModelThatAsksToEndTheRunOnTwoWorkersEndsBeforeTheFirstStepNotStarted) {
   CoupledSystem sys = lags_and_an_ending_model();
   std::atomic<bool> stop{false};
   RunResult r = Executive(sys, settings(Mode::afap, 100, {{0, 2}, {1}})).run(stop);
   EXPECT_EQ(r.end, RunResult::End::terminated) << r.end_reason;
   EXPECT_GE(r.steps_done, 60);
-  EXPECT_LE(r.steps_done, 61);
+  EXPECT_LE(r.steps_done, 62);
   EXPECT_EQ(r.outputs_step, r.steps_done);
 }
 

@@ -276,3 +276,31 @@ def test_a_failing_initialisation_is_exit_2_naming_the_function(hilsim: Path, tm
     r = simulate(hilsim, fmu("Lag", 3), tmp_path, "--set", "tau=0")
     assert r.returncode == 2, r.stdout + r.stderr
     assert "fmi3ExitInitializationMode returned fmi3Error" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_the_fmus_messages_and_allocations_reach_the_report(hilsim: Path, tmp_path: Path, version: int) -> None:
+    r = simulate(hilsim, fmu("ErrorAt", version), tmp_path, "--duration", "1")
+    assert r.returncode == 1, r.stdout + r.stderr
+    messages = json.loads((tmp_path / "report.json").read_text())["partitions"][0]["messages"]
+    assert any("ErrorAt: Error" in m and "error_time" in m for m in messages), messages
+    assert "Messages of partition 'ErrorAt'" in r.stdout, r.stdout
+    # FMI 2 FMUs allocate through the importer's callback, where it is counted.
+    assert any("allocateMemory calls" in m for m in messages) == (version == 2), messages
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("solver", ["cvode_bdf", "rk4"])
+def test_step_events_and_a_model_that_ends_the_run(hilsim: Path, tmp_path: Path, version: int, solver: str) -> None:
+    """Stepper asks for one step event from 0.25 s (completedIntegratorStep) and ends the run at
+    0.75 s (terminateSimulation): a clean end, exit 0, outputs up to then."""
+    r = simulate(hilsim, fmu("Stepper", version), tmp_path, "--duration", "1", "--output-interval", "0.01",
+                 "--solver", solver)
+    assert r.returncode == 0, r.stdout + r.stderr
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["end"] == "terminated", report["end_reason"]
+    assert "asked to end the run at t = 0.75 s" in report["end_reason"]
+    ours = table(tmp_path / "outputs.csv")
+    assert ours["time"][-1] == pytest.approx(0.75)
+    t, steps = ours["time"], ours["steps"]
+    assert np.all(steps[t < 0.25] == 0) and np.all(steps[t > 0.27] == 1)  # taken once, just after 0.25 s

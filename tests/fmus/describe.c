@@ -243,17 +243,20 @@ int main(int argc, char** argv) {
   if (fmi == 2) fprintf(out, " numberOfEventIndicators=\"%zu\"", hs_count_indicators(model));
   fputs(">\n  <ModelExchange", out);
   attr("modelIdentifier", model->name);
+  const char* steps = model->step ? "true" : "false";
   if (fmi == 2)
-    fputs(" canNotUseMemoryManagementFunctions=\"false\" canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\""
-          " providesDirectionalDerivative=\"false\" completedIntegratorStepNotNeeded=\"true\""
-          " canBeInstantiatedOnlyOncePerProcess=\"false\"/>\n",
-          out);
+    fprintf(out,
+            " canNotUseMemoryManagementFunctions=\"false\" canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\""
+            " providesDirectionalDerivative=\"false\" completedIntegratorStepNotNeeded=\"%s\""
+            " canBeInstantiatedOnlyOncePerProcess=\"false\"/>\n",
+            model->step ? "false" : "true");
   else
-    fputs(" canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"false\" canSerializeFMUState=\"false\""
-          " providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\""
-          " providesPerElementDependencies=\"false\" needsCompletedIntegratorStep=\"false\""
-          " providesEvaluateDiscreteStates=\"false\"/>\n",
-          out);
+    fprintf(out,
+            " canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"false\" canSerializeFMUState=\"false\""
+            " providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\""
+            " providesPerElementDependencies=\"false\" needsCompletedIntegratorStep=\"%s\""
+            " providesEvaluateDiscreteStates=\"false\"/>\n",
+            steps);
   unit_definitions();
   fputs("  <LogCategories>\n"
         "    <Category name=\"logEvents\" description=\"event updates (debug logging)\"/>\n"

@@ -130,7 +130,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* eventInfo) {
   hs_event event;
   hs_status s = hs_update_discrete_states(core(c), __func__, &event);
   eventInfo->newDiscreteStatesNeeded = fmi2False;
-  eventInfo->terminateSimulation = fmi2False;
+  eventInfo->terminateSimulation = event.terminate;
   eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
   eventInfo->valuesOfContinuousStatesChanged = event.states_changed;
   eventInfo->nextEventTimeDefined = event.next_time_defined;
@@ -142,9 +142,11 @@ fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { return status(hs_enter
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean* enterEventMode, fmi2Boolean* terminateSimulation) {
-  *enterEventMode = fmi2False;
+  bool event = false;
+  const fmi2Status s = status(hs_completed_integrator_step(core(c), __func__, &event));
+  *enterEventMode = event;
   *terminateSimulation = fmi2False;
-  return status(hs_completed_integrator_step(core(c), __func__));
+  return s;
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) { return status(hs_set_time(core(c), __func__, time)); }

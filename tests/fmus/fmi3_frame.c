@@ -175,7 +175,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discrete
   hs_event event;
   hs_status s = hs_update_discrete_states(core(instance), __func__, &event);
   *discreteStatesNeedUpdate = false;
-  *terminateSimulation = false;
+  *terminateSimulation = event.terminate;
   *nominalsOfContinuousStatesChanged = false;
   *valuesOfContinuousStatesChanged = event.states_changed;
   *nextEventTimeDefined = event.next_time_defined;
@@ -189,9 +189,11 @@ fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation) {
-  *enterEventMode = false;
+  bool event = false;
+  const fmi3Status s = status(hs_completed_integrator_step(core(instance), __func__, &event));
+  *enterEventMode = event;
   *terminateSimulation = false;
-  return status(hs_completed_integrator_step(core(instance), __func__));
+  return s;
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {

@@ -230,8 +230,11 @@ hs_status hs_update_discrete_states(hs_instance* instance, const char* fn, hs_ev
   return HS_STATUS_OK;
 }
 
-hs_status hs_completed_integrator_step(hs_instance* instance, const char* fn) {
-  return allowed(instance, fn, HS_CONTINUOUS_TIME) ? HS_STATUS_OK : HS_STATUS_ERROR;
+hs_status hs_completed_integrator_step(hs_instance* instance, const char* fn, bool* enter_event) {
+  *enter_event = false;
+  if (!allowed(instance, fn, HS_CONTINUOUS_TIME)) return HS_STATUS_ERROR;
+  if (instance->model->step) *enter_event = instance->model->step(instance->data, instance->time);
+  return HS_STATUS_OK;
 }
 
 hs_status hs_set_time(hs_instance* instance, const char* fn, double time) {

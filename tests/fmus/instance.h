@@ -66,8 +66,8 @@ hs_status hs_exit_initialization(hs_instance* instance, const char* fn);
 hs_status hs_enter_event_mode(hs_instance* instance, const char* fn);
 hs_status hs_update_discrete_states(hs_instance* instance, const char* fn, hs_event* event);
 hs_status hs_enter_continuous_time(hs_instance* instance, const char* fn);
-/* No step events: the caller answers enterEventMode = terminate = false. */
-hs_status hs_completed_integrator_step(hs_instance* instance, const char* fn);
+/* *enter_event: the model's step hook asks for a step event. */
+hs_status hs_completed_integrator_step(hs_instance* instance, const char* fn, bool* enter_event);
 hs_status hs_terminate(hs_instance* instance, const char* fn);
 
 hs_status hs_set_time(hs_instance* instance, const char* fn, double time);

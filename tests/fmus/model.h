@@ -58,6 +58,7 @@ typedef struct {
   bool states_changed;     /* valuesOfContinuousStatesChanged */
   bool next_time_defined;  /* a time event is scheduled at next_time */
   double next_time;
+  bool terminate;          /* terminateSimulation: the model asks to end the run */
 } hs_event;
 
 /* How a model reports why it failed: through the importer's logger,
@@ -89,6 +90,10 @@ typedef struct {
   /* Event Mode: the discrete update at a time or state event (also the
    * initial one after initialization). NULL: the model has no events. */
   void (*event)(void* m, double time, hs_event* event);
+  /* After each completed integrator step (completedIntegratorStep): true
+   * to ask for an event now (a step event). NULL: the model needs no call
+   * (completedIntegratorStepNotNeeded / needsCompletedIntegratorStep). */
+  bool (*step)(void* m, double time);
 } hs_model;
 
 extern const hs_model hs_this_model;

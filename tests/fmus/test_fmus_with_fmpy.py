@@ -45,7 +45,7 @@ from fmpy.validation import validate_fmu
 
 ROOT = Path(__file__).resolve().parents[2]
 FMUS = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests" / "fmus"
-MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt"]
+MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt", "Stepper"]
 VERSIONS = [2, 3]
 SOLVERS = ["CVode", "Euler"]
 G, E, H0 = 9.81, 0.7, 1.0  # BouncingBall's parameter starts
@@ -317,3 +317,11 @@ def test_calls_the_standard_forbids_fail(version: int, tmp_path: Path) -> None:
     fmu.enterInitializationMode()
     assert get_real([vr["tau"]]) == [0.5]
     fmu.freeInstance()
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_stepper_asks_for_a_step_event_and_ends_the_run(version: int) -> None:
+    r = fmpy.simulate_fmu(str(fmu_path("Stepper", version)), fmi_type="ModelExchange", solver="CVode",
+                          stop_time=1.0, output_interval=0.01, timeout=30)
+    assert r["time"][-1] == pytest.approx(0.75)  # terminateSimulation at end_at
+    assert np.all(r["steps"][r["time"] < 0.25] == 0) and r["steps"][-1] == 1

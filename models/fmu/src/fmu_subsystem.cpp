@@ -122,6 +122,7 @@ class FmuSubsystem final : public models::Subsystem {
     }
     if (failure_[0]) throw FmuError(fmu_->path() + ": " + failure_);
     u_last_.assign(inputs_.size(), 0.0);
+    allocations_at_start_ = fmi2_allocations();
   }
 
   std::string_view name() const override { return name_; }
@@ -165,6 +166,22 @@ class FmuSubsystem final : public models::Subsystem {
     return event && !terminate_;
   }
   const char* failure() const override { return failure_[0] ? failure_ : nullptr; }
+  void run_messages(std::vector<std::string>& lines) const override {
+    static const char* const status[] = {"OK", "Warning", "Discard", "Error", "Fatal", "Pending"};
+    const std::size_t n = log_.count.load();
+    for (std::size_t i = 0; i < std::min(n, InstanceLog::kCapacity); ++i) {
+      const InstanceLog::Message& m = log_.messages[i];
+      lines.push_back(name_ + ": " + (m.status >= 0 && m.status <= 5 ? status[m.status] : "?") +
+                      (m.category[0] ? std::string(" [") + m.category + "]" : "") + ": " + m.text);
+    }
+    if (n > InstanceLog::kCapacity)
+      lines.push_back(name_ + ": " + std::to_string(n - InstanceLog::kCapacity) + " more messages, not kept (" +
+                      std::to_string(InstanceLog::kCapacity) + " are)");
+    // Measured where FMI lets the importer see it (FMI 2's allocator callback, for the process).
+    if (fmu_->description().fmi_version == 2)
+      lines.push_back(name_ + ": FMI 2 allocateMemory calls in this process: " + std::to_string(allocations_at_start_) +
+                      " when it was ready to run, " + std::to_string(fmi2_allocations()) + " after the run");
+  }
   bool terminate_requested() const override { return terminate_; }
 
   const InstanceLog& log() const { return log_; }
@@ -228,6 +245,7 @@ class FmuSubsystem final : public models::Subsystem {
   mutable double next_event_s_ = models::kNoEvent;
   mutable bool terminate_ = false;
   mutable char failure_[320] = {};
+  std::uint64_t allocations_at_start_ = 0;
 };
 
 }  // namespace

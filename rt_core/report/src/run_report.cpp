@@ -76,7 +76,10 @@ json to_json(const RunRecord& r) {
       for (std::size_t j = 0; j < y.size(); ++j)
         outputs[sys.outputs()[j].name] = {{"value", y[j]}, {"unit", sys.outputs()[j].unit}};
     }
+    std::vector<std::string> messages;
+    sys.run_messages(messages);
     parts.push_back({{"name", r.system.partition_name(i)},
+                     {"messages", messages},
                      {"solver", c.partitions[i].solver.method},
                      {"solver_step_s", c.partitions[i].solver.step_s},
                      {"solver_settings",
@@ -195,6 +198,15 @@ void print_summary(std::ostream& out, const RunRecord& r) {
         << st.rhs_evaluations << std::setw(10) << st.jacobian_evaluations << std::setw(8) << st.events_located
         << std::setw(30) << steps.str() << std::setw(22)
         << (std::to_string(st.error_test_failures) + " / " + std::to_string(st.convergence_failures)) << "\n";
+  }
+  // What the partitions' models said (an FMU's logger), the first few.
+  for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
+    std::vector<std::string> messages;
+    r.system.partition_system(i).run_messages(messages);
+    if (messages.empty()) continue;
+    out << "Messages of partition '" << r.system.partition_name(i) << "' (" << messages.size()
+        << ", all in report.json):\n";
+    for (std::size_t m = 0; m < std::min<std::size_t>(messages.size(), 5); ++m) out << "  " << messages[m] << "\n";
   }
   const double period_us = r.config.communication_step_s / r.config.executive.realtime_factor * 1e6;
   for (std::size_t w = 0; w < res.workers.size(); ++w) {

@@ -92,6 +92,9 @@ class Subsystem {
   // The part asks to end the run (FMI's terminateSimulation): the run ends
   // cleanly after this step.
   virtual bool terminate_requested() const { return false; }
+  // What the part has to say about its run, read after it (an FMU's logged
+  // messages): one line each, appended to `lines`. Off the real-time path.
+  virtual void run_messages(std::vector<std::string>& /*lines*/) const {}
 
   std::size_t num_states() const { return states().size(); }
   std::size_t num_inputs() const { return inputs().size(); }
