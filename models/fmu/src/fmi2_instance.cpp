@@ -47,20 +47,6 @@ class Fmi2Instance final : public Instance {
     f_.free_instance(c_);
   }
 
-  void set_start(const Variable& v, double value) override {
-    const fmi2ValueReference vr = v.value_reference;
-    fmi2Status s = fmi2OK;
-    if (v.type == Type::real) s = f_.set_real(c_, &vr, 1, &value);
-    else if (v.type == Type::integer) {
-      const fmi2Integer i = static_cast<fmi2Integer>(value);
-      s = f_.set_integer(c_, &vr, 1, &i);
-    } else {
-      const fmi2Boolean b = value != 0.0;
-      s = f_.set_boolean(c_, &vr, 1, &b);
-    }
-    check(s, "fmi2Set" + std::string(v.type_name) + " of '" + v.name + "'");
-  }
-
   EventResult initialize() override {
     check(f_.setup_experiment(c_, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
     check(f_.enter_initialization_mode(c_), "fmi2EnterInitializationMode");

@@ -27,20 +27,6 @@ class Fmi3Instance final : public Instance {
     f_.free_instance(c_);
   }
 
-  void set_start(const Variable& v, double value) override {
-    const fmi3ValueReference vr = v.value_reference;
-    fmi3Status s = fmi3OK;
-    if (v.type == Type::real) s = f_.set_float64(c_, &vr, 1, &value, 1);
-    else if (v.type == Type::integer) {
-      const fmi3Int32 i = static_cast<fmi3Int32>(value);
-      s = f_.set_int32(c_, &vr, 1, &i, 1);
-    } else {
-      const fmi3Boolean b = value != 0.0;
-      s = f_.set_boolean(c_, &vr, 1, &b, 1);
-    }
-    check(s, "fmi3Set" + std::string(v.type_name) + " of '" + v.name + "'");
-  }
-
   EventResult initialize() override {
     check(f_.enter_initialization_mode(c_, fmi3False, 0.0, 0.0, fmi3False, 0.0), "fmi3EnterInitializationMode");
     check(f_.exit_initialization_mode(c_), "fmi3ExitInitializationMode");

@@ -107,7 +107,11 @@ class FmuSubsystem final : public models::Subsystem {
       if (!settable || v.type == Type::other || v.variability == Variability::constant)
         throw FmuError(fmu_->path() + ": '" + var + "' is a " + to_string(v.variability) + " " + to_string(v.causality) + " " +
                        v.type_name + " variable; a start value can be given to a parameter, an input or a state");
-      instance_->set_start(v, value);
+      Refs one;
+      add(one, v, 0);
+      if (const Status s = instance_->set_values(one, std::span<const double>(&value, 1)); s >= error)
+        throw FmuError(fmu_->path() + ": " + instance_->last_call + " of '" + var + "' returned " +
+                       status_name(md.fmi_version, s));
     }
     const EventResult init = instance_->initialize();
     next_event_s_ = init.next_time_s;

@@ -33,9 +33,9 @@ struct Refs {
 class Instance {
  public:
   virtual ~Instance() = default;
-  // Set-up, off the real-time path.
-  virtual void set_start(const Variable& v, double value) = 0;
-  // Initialisation at t = 0, its event iteration, then continuous time.
+  // Set-up, off the real-time path (start values go in through
+  // set_values before it). Initialisation at t = 0, its event iteration,
+  // then continuous time.
   virtual EventResult initialize() = 0;
 
   // During a run. The last function called, for messages.

@@ -69,23 +69,26 @@ StepResult Integrator::advance(double t_s, double t_end_s,
   // cannot be integrated (and an FMU's 1.0 s meets a grid's 0.99999... s).
   auto due = [](double t_event, double t) { return t_event <= t + 1e-12 * std::max(1.0, std::abs(t)); };
   double t = t_s;
+  double t_event = system_.next_time_event_s();
   for (;;) {
-    if (const double t_event = system_.next_time_event_s(); due(t_event, t)) {
+    if (due(t_event, t)) {
       // At the event's own time, which may be a rounding past t: the
       // subsystem compares the two.
       t = std::max(t, t_event);
       apply_scheduled_event(t, u, x);
       if (const char* why = system_.failure()) return {false, -1, why};
-      if (due(system_.next_time_event_s(), t)) return {false, -2, "the subsystem's next time event did not move past its last"};
+      t_event = system_.next_time_event_s();
+      if (due(t_event, t)) return {false, -2, "the subsystem's next time event did not move past its last"};
       if (system_.terminate_requested()) return {true, 0, "", true};
     }
     if (t >= t_end_s || due(t_end_s, t)) return {};
-    const double t_to = std::min(system_.next_time_event_s(), t_end_s);
+    const double t_to = std::min(t_event, t_end_s);
     const StepResult r = do_advance(t, t_to, u, x);
     if (const char* why = system_.failure()) return {false, -1, why};
     if (!r.ok) return r;
     if (system_.terminate_requested()) return {true, 0, "", true};
     t = t_to;
+    t_event = system_.next_time_event_s();  // an event inside the interval may have moved it
   }
 }
 
