@@ -1,6 +1,7 @@
 # The subsystem contract, model components and their assemblies.
 add_library(hilsim_models
   src/parameters.cpp
+  src/message_log.cpp
   src/diagram.cpp
   src/assembly.cpp
   src/component.cpp

@@ -11,7 +11,8 @@ function(hilsim_test name)
 endfunction()
 
 set(HILSIM_TEST_LIBS hilsim_models)
-hilsim_test(models_test models/diagram_test.cpp models/assembly_test.cpp models/parameters_test.cpp)
+hilsim_test(models_test models/diagram_test.cpp models/assembly_test.cpp models/parameters_test.cpp
+  models/message_log_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_solvers)
 hilsim_test(solvers_test solvers/fixed_step_test.cpp solvers/integrator_test.cpp solvers/cvode_test.cpp
   solvers/linearly_implicit_test.cpp)

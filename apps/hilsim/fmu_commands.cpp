@@ -43,7 +43,7 @@ void inspect(const std::string& path) {
   }
 }
 
-std::string write_simulate_config(const SimulateOptions& o) {
+SimulateRun write_simulate_config(const SimulateOptions& o) {
   const auto f = fmu::Fmu::open(o.fmu);
   const fmu::ModelDescription& md = f->description();
   const std::string name = md.model_identifier;
@@ -99,7 +99,7 @@ std::string write_simulate_config(const SimulateOptions& o) {
        << "# hilsim run " << path << "\n"
        << YAML::Dump(root) << "\n";
   if (!file) throw executive::EnvironmentError("cannot write " + path);
-  return path;
+  return {path, f};
 }
 
 }  // namespace hilsim::app

@@ -5,9 +5,14 @@
 // runs that.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+namespace hilsim::fmu {
+class Fmu;
+}
 
 namespace hilsim::app {
 
@@ -24,8 +29,15 @@ struct SimulateOptions {
   bool realtime = false;
 };
 
-// Writes <out>/simulate.yaml and returns its path. Throws fmu::FmuError,
-// and config::ConfigError for a malformed VAR=VALUE.
-std::string write_simulate_config(const SimulateOptions& options);
+// The run simulate makes: its configuration, and the FMU it read, kept open
+// so that the run shares it (fmu::Fmu::open) instead of unpacking it again.
+struct SimulateRun {
+  std::string config;
+  std::shared_ptr<const fmu::Fmu> fmu;
+};
+
+// Writes <out>/simulate.yaml. Throws fmu::FmuError, and config::ConfigError
+// for a malformed VAR=VALUE.
+SimulateRun write_simulate_config(const SimulateOptions& options);
 
 }  // namespace hilsim::app

@@ -274,7 +274,10 @@ int main(int argc, char** argv) {
     if (simulate_cmd->count("--output-interval")) sim.output_interval_s = sim_interval;
     if (simulate_cmd->count("--rtol")) sim.rtol = sim_rtol;
     sim.realtime = sim_mode == "realtime";
-    return exit_code_of([&] { return run(hilsim::app::write_simulate_config(sim), {}); });
+    return exit_code_of([&] {
+      const hilsim::app::SimulateRun simulate = hilsim::app::write_simulate_config(sim);
+      return run(simulate.config, {});
+    });
   }
 
   hilsim::config::Overrides overrides;

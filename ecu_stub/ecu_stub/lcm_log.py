@@ -25,6 +25,7 @@ from .run_folder import split_column
 SYNC_WORD = bytes.fromhex("EDA1DA01")
 RUN, CATALOG, SUMMARY = "HILSIM_RUN", "HILSIM_CATALOG", "HILSIM_SUMMARY"
 SIGNALS_PREFIX, TIMING_PREFIX, EVENTS = "HILSIM_SIGNALS_", "HILSIM_TIMING_W", "HILSIM_EVENTS"
+MESSAGES = "HILSIM_MESSAGES"
 
 
 class LcmLogError(Exception):
@@ -62,7 +63,7 @@ class Channel:
     """One channel's records, in the order they were logged."""
 
     name: str
-    kind: str  # signals | timing | can
+    kind: str  # signals | timing | events | messages
     messages: list[Any] = field(default_factory=list)
     gaps: list[Gap] = field(default_factory=list)
     offered: int | None = None   # from the summary: records the simulator's producers offered
@@ -94,7 +95,7 @@ def _kind(channel: str) -> str | None:
         return "signals"
     if channel.startswith(TIMING_PREFIX):
         return "timing"
-    return "events" if channel == EVENTS else None
+    return {EVENTS: "events", MESSAGES: "messages"}.get(channel)
 
 
 def find_gaps(seqs: list[int], offered: int | None) -> list[Gap]:
@@ -124,7 +125,8 @@ def read_log(path: Path) -> RunLog:
         if f.read(4) != SYNC_WORD:
             raise LcmLogError(f"{path}: not an LCM log (it does not start with LCM's sync word)")
     t = lcm_types()
-    decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "events": t.run_event_t}
+    decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "events": t.run_event_t,
+                "messages": t.model_message_t}
     log = RunLog(path, None, {}, {}, None, {})
     events = lcm.EventLog(str(path), "r")
     for ev in events:
@@ -187,6 +189,9 @@ def channel_table(ch: Channel, log: RunLog) -> tuple[list[str], list[list[Any]]]
         return head, [[m.seq, m.step, m.t_s, m.wake_latency_ns / 1e3, m.execution_ns / 1e3,
                        m.turnaround_ns / 1e3, int(m.overrun), *(ns / 1e3 for ns in m.partition_execution_ns)]
                       for m in ms]
+    if ch.kind == "messages":
+        head = ["seq", "t_s", "partition", "part", "status", "category", "text"]
+        return head, [[m.seq, m.t_s, m.partition, m.part, m.status, m.category, m.text] for m in ms]
     # Events: the producers' own names; one column per value name seen.
     value_names = list(dict.fromkeys(name for m in ms for name in m.value_names))
     head = ["seq", "step", "t_s", "producer", "kind", "subject", "subject_id", "detail"] + value_names

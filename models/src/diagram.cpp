@@ -215,8 +215,8 @@ const char* Diagram::failure() const {
   return nullptr;
 }
 
-void Diagram::run_messages(std::vector<std::string>& lines) const {
-  for (const Part& p : parts_) p.system->run_messages(lines);
+void Diagram::parts(std::vector<const Subsystem*>& out) const {
+  for (const Part& p : parts_) p.system->parts(out);
 }
 
 bool Diagram::terminate_requested() const {

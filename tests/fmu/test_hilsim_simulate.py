@@ -283,10 +283,39 @@ def test_the_fmus_messages_and_allocations_reach_the_report(hilsim: Path, tmp_pa
     r = simulate(hilsim, fmu("ErrorAt", version), tmp_path, "--duration", "1")
     assert r.returncode == 1, r.stdout + r.stderr
     messages = json.loads((tmp_path / "report.json").read_text())["partitions"][0]["messages"]
-    assert any("ErrorAt: Error" in m and "error_time" in m for m in messages), messages
+    assert any(m.startswith("ErrorAt: Error") and " at t = 0.5" in m and "error_time" in m for m in messages), messages
     assert "Messages of partition 'ErrorAt'" in r.stdout, r.stdout
     # FMI 2 FMUs allocate through the importer's callback, where it is counted.
     assert any("allocateMemory calls" in m for m in messages) == (version == 2), messages
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_the_fmus_messages_are_in_the_lcm_log_on_a_channel_of_their_own(hilsim: Path, tmp_path: Path,
+                                                                        version: int) -> None:
+    from ecu_stub.lcm_log import read_log, write_csvs
+
+    simulate(hilsim, fmu("ErrorAt", version), tmp_path / "sim", "--duration", "1", "--set", "error_time=0.3")
+    config = tmp_path / "sim/simulate.yaml"
+    text = config.read_text()
+    assert "enabled: false" in text
+    config.write_text(text.replace("enabled: false", "enabled: true"))
+    r = subprocess.run([hilsim, "run", config, "--out", tmp_path / "run"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1, r.stdout + r.stderr
+    log = read_log(tmp_path / "run")
+    messages = log.channels["HILSIM_MESSAGES"]
+    # The test FMUs log their initial event iteration (logEvents), then ErrorAt its failure.
+    assert [m.status for m in messages.messages] == ["OK", "Error"], messages
+    assert messages.offered == 2 and messages.gaps == [], messages
+    assert [m.seq for m in messages.messages] == [0, 1]
+    m = messages.messages[1]
+    assert (m.partition, m.part, m.category) == ("ErrorAt", "ErrorAt", "logStatusError"), m
+    assert "error_time 0.29999999999999999" in m.text and 0.3 <= m.t_s < 0.3 + 1e-2, (m.t_s, m.text)
+    assert messages.messages[0].t_s == 0.0
+    assert "HILSIM_MESSAGES" in log.metadata.channels
+    write_csvs(log, tmp_path / "csv")
+    rows = list(csv.reader((tmp_path / "csv/HILSIM_MESSAGES.csv").open()))
+    assert rows[0] == ["seq", "t_s", "partition", "part", "status", "category", "text"]
+    assert rows[2][2:6] == ["ErrorAt", "ErrorAt", "Error", "logStatusError"] and rows[2][6] == m.text
 
 
 @pytest.mark.parametrize("version", VERSIONS)

@@ -11,12 +11,16 @@
 
 #include "instance.h"
 
-/* The units the models use, with their SI base-unit exponents. */
+/* The units the models use, with their SI base-unit exponents and factor
+ * (FMI's BaseUnit; 0: a factor of 1). */
 static const struct {
   const char* name;
-  int m, s;
+  int kg, m, s, rad;
+  double factor;
 } units[] = {
-    {"1", 0, 0}, {"s", 0, 1}, {"1/s", 0, -1}, {"m", 1, 0}, {"m/s", 1, -1}, {"m/s2", 1, -2},
+    {"1", 0, 0, 0, 0, 0},     {"s", 0, 0, 1, 0, 0},     {"1/s", 0, 0, -1, 0, 0},    {"m", 0, 1, 0, 0, 0},
+    {"m/s", 0, 1, -1, 0, 0},  {"m/s2", 0, 1, -2, 0, 0}, {"Pa", 1, -1, -2, 0, 0},    {"Pa/s", 1, -1, -3, 0, 0},
+    {"kg/s", 1, 0, -1, 0, 0}, {"%", 0, 0, 0, 0, 0.01},  {"deg", 0, 0, 0, 1, 0.017453292519943295},
 };
 enum { N_UNITS = sizeof units / sizeof units[0] };
 
@@ -102,8 +106,11 @@ static void unit_definitions(void) {
     fputs("    <Unit", out);
     attr("name", units[u].name);
     fputs("><BaseUnit", out);
+    if (units[u].kg) fprintf(out, " kg=\"%d\"", units[u].kg);
     if (units[u].m) fprintf(out, " m=\"%d\"", units[u].m);
     if (units[u].s) fprintf(out, " s=\"%d\"", units[u].s);
+    if (units[u].rad) fprintf(out, " rad=\"%d\"", units[u].rad);
+    if (units[u].factor) fprintf(out, " factor=\"%.17g\"", units[u].factor);
     fputs("/></Unit>\n", out);
   }
   fputs("  </UnitDefinitions>\n", out);

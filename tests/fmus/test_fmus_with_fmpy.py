@@ -45,7 +45,7 @@ from fmpy.validation import validate_fmu
 
 ROOT = Path(__file__).resolve().parents[2]
 FMUS = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests" / "fmus"
-MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt", "Stepper"]
+MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt", "Stepper", "Manifold"]
 VERSIONS = [2, 3]
 SOLVERS = ["CVode", "Euler"]
 G, E, H0 = 9.81, 0.7, 1.0  # BouncingBall's parameter starts
@@ -100,6 +100,19 @@ def test_lag_step_response(version: int, solver: str, y0: float) -> None:
     else:  # the FMU's arithmetic, step by step: within rounding of the recurrence
         n = np.round(t / h)
         np.testing.assert_allclose(y, 1 + (y0 - 1) * (1 - h / tau) ** n, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_manifold_fills_to_what_throttle_and_wastegate_let_through(version: int) -> None:
+    inputs = {"throttle_cmd": 40.0, "wastegate_cmd": 50.0, "cam_in_cmd": 20.0, "cam_ex_cmd": 5.0}
+    r = simulate("Manifold", version, "CVode", stop_time=0.5, output_interval=1e-3, relative_tolerance=1e-9,
+                 start_values=inputs)
+    p_amb, boost, tau = 101325.0, 80000.0 * 0.5, 0.05
+    target = (p_amb + boost) * (0.25 + 0.75 * 0.40)
+    want = target + (p_amb - target) * np.exp(-r["time"] / tau)
+    np.testing.assert_allclose(r["map"], want, rtol=1e-6)
+    np.testing.assert_allclose(r["boost_pressure"], p_amb + boost, rtol=1e-15)
+    np.testing.assert_allclose(r["maf"], 3e-7 * want * (1 + 0.002 * 15.0), rtol=1e-6)
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

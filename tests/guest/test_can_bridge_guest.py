@@ -1,12 +1,16 @@
 """The simulator on a real vcan0 in the qemu guest, checked with the tools a
 bench engineer would use: candump captures, `cantools decode` decodes with
-the same DBC, cansend injects bad frames. One guest boot runs three
-simulator runs (as fast as possible; real time x0.1 with no ECU; real time
-x0.1 with a small ECU and bad frames), the tests then read what they left."""
+the same DBC, cansend injects bad frames. One guest boot runs four
+simulator runs (as fast as possible; real time x0.05 with no ECU; real time
+x0.05 with a small ECU and bad frames; a user's FMU as the plant, in closed
+loop with a controller that speaks only CAN), the tests then read what they
+left."""
 
 from __future__ import annotations
 
+import csv
 import json
+import os
 import re
 import statistics
 import subprocess
@@ -16,12 +20,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 import cantools
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
 DBC = ROOT / "configs/engine.dbc"
 CONFIG = "configs/engine_can.yaml"
+FMU = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests/fmus/fmi2/Manifold.fmu"
 # TCG runs the engine several times slower than the host: real-time runs go
 # at x0.05 with a 100 us step, where the guest keeps its deadlines.
 FACTOR = 0.05
@@ -49,26 +55,83 @@ with can.Bus(interface='socketcan', channel='vcan0') as bus:
         time.sleep(max(0.0, start + n * float(sys.argv[3]) - time.monotonic()))
 """
 
+# The user's own plant: the Manifold test FMU (tests/fmus/manifold.c) as the
+# only partition, its ports bound to the DBC like the engine's, run with
+# CVODE. Its controller speaks only CAN: on each ENG_Intake frame (10 ms) an
+# integral law moves ThrottleCmd to hold MAP at TARGET_KPA and answers with
+# ECU_Airpath.
+FMU_DIR = ROOT / "build/guest_fmu"
+TARGET_KPA, KI = 60.0, 13.0  # %/(kPa s): settles in ~0.8 s through the FMU's 50 ms filling lag
+FMU_CONFIG = """
+run: {{duration_s: 1.5, mode: realtime}}
+model:
+  name: system
+  components:
+    - {{name: manifold, fmu: {fmu}}}
+executive: {{communication_step_s: 0.001}}
+solver: {{method: cvode_bdf, step_s: 0.001}}
+can: {{enabled: true, interface: vcan0, bindings: bindings.yaml}}
+logging: {{enabled: false}}
+inputs: {{manifold.throttle_cmd: 0.0, manifold.wastegate_cmd: 100.0, manifold.cam_in_cmd: 0.0,
+         manifold.cam_ex_cmd: 0.0}}
+"""
+FMU_BINDINGS = """
+dbc: {dbc}
+transmit:
+  ENG_Intake: {{MAP: manifold.map, BoostPressure: manifold.boost_pressure, MAF: manifold.maf}}
+  ENG_Status: {{SimTime: bridge.sim_time, OverrunCount: bridge.overruns, FailsafeActive: bridge.failsafe_active}}
+receive:
+  ECU_Airpath:
+    timeout_ms: 50
+    signals:
+      ThrottleCmd: {{input: manifold.throttle_cmd, failsafe: 0.0}}
+      WastegateCmd: {{input: manifold.wastegate_cmd, failsafe: 100.0}}
+      CamIntakeCmd: {{input: manifold.cam_in_cmd, failsafe: 0.0}}
+      CamExhaustCmd: {{input: manifold.cam_ex_cmd, failsafe: 0.0}}
+"""
+CONTROLLER = """
+import sys, can
+from ecu_stub.frames import FrameCodec
+codec = FrameCodec('configs/engine.dbc')
+intake = codec.db.get_message_by_name('ENG_Intake').frame_id
+airpath = codec.db.get_message_by_name('ECU_Airpath').frame_id
+target_kpa, ki, dt = float(sys.argv[1]), float(sys.argv[2]), 0.010  # ENG_Intake's cycle, simulated s
+throttle, n, timeout = 0.0, 0, 120.0  # until the simulator's first frame, then 5 s of silence ends it
+with can.Bus(interface='socketcan', channel='vcan0', can_filters=[{'can_id': intake, 'can_mask': 0x7FF}]) as bus:
+    open(sys.argv[3], 'w').close()
+    while (msg := bus.recv(timeout=timeout)) is not None:
+        timeout = 5.0
+        d = codec.decode(msg.arbitration_id, msg.data)
+        throttle = min(100.0, max(0.0, throttle + ki * (target_kpa - d.values['MAP']) * dt))
+        values = {'ThrottleCmd': throttle, 'WastegateCmd': 100.0, 'CamIntakeCmd': 10.0, 'CamExhaustCmd': 5.0}
+        bus.send(can.Message(arbitration_id=airpath, data=codec.encode('ECU_Airpath', values, n), is_extended_id=False))
+        n += 1
+"""
+
 SCRIPT = f"""
 set -u
 out=build/guest_can
 rm -rf $out && mkdir -p $out
-run() {{  # NAME ARGS...: candump around one simulator run
-  name=$1; shift
+run() {{  # NAME CONFIG ARGS...: candump around one simulator run
+  name=$1; config=$2; shift 2
   candump -L vcan0 > $out/$name.log & dump=$!
   sleep 0.3
-  build/hilsim run {CONFIG} --out $out/$name "$@" > $out/$name.txt 2>&1
+  build/hilsim run $config --out $out/$name "$@" > $out/$name.txt 2>&1
   echo $? > $out/$name.rc
   sleep 0.3; kill $dump
 }}
-run afap --mode afap --duration 0.3
-run silent {SLOW} --duration 0.5
+run afap {CONFIG} --mode afap --duration 0.3
+run silent {CONFIG} {SLOW} --duration 0.5
 {sys.executable} build/guest_can_ecu.py 120 $out/ecu.ready {0.010 / FACTOR} & ecu=$!
 for i in $(seq 300); do [ -e $out/ecu.ready ] && break; sleep 0.1; done
 (sleep 5; cansend vcan0 200#0011; cansend vcan0 201#0000000000000000; cansend vcan0 202#R
  cansend vcan0 7FF#DEADBEEF; cansend vcan0 12345678#00) &
-run bad_frames {SLOW} --duration 0.4
+run bad_frames {CONFIG} {SLOW} --duration 0.4
 kill $ecu 2>/dev/null
+{sys.executable} {FMU_DIR}/controller.py {TARGET_KPA} {KI} $out/controller.ready > $out/controller.txt 2>&1 & ctl=$!
+for i in $(seq 300); do [ -e $out/controller.ready ] && break; sleep 0.1; done
+run fmu {FMU_DIR}/manifold.yaml --realtime-factor {FACTOR}
+wait $ctl; echo $? > $out/controller.rc
 true
 """
 
@@ -78,9 +141,14 @@ OUT = ROOT / "build/guest_can"
 @pytest.fixture(scope="module")
 def guest_runs(in_guest: InGuest) -> Path:
     (ROOT / "build/guest_can_ecu.py").write_text(ECU)
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=240)
+    FMU_DIR.mkdir(parents=True, exist_ok=True)
+    (FMU_DIR / "controller.py").write_text(CONTROLLER)
+    (FMU_DIR / "manifold.yaml").write_text(FMU_CONFIG.format(fmu=FMU))
+    (FMU_DIR / "bindings.yaml").write_text(FMU_BINDINGS.format(dbc=os.path.relpath(DBC, FMU_DIR)))
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    for name in ("afap", "silent", "bad_frames"):
+    assert (OUT / "controller.rc").read_text().strip() == "0", (OUT / "controller.txt").read_text()
+    for name in ("afap", "silent", "bad_frames", "fmu"):
         rc = (OUT / f"{name}.rc").read_text().strip()
         assert rc == "0", (OUT / f"{name}.txt").read_text()
     return OUT
@@ -208,3 +276,27 @@ def test_bad_frames_from_cansend_are_counted_and_harmless(guest_runs: Path) -> N
     # RTR, foreign and extended frames never reach the bridge: the kernel filters them.
     assert rep["can"]["bus"]["unexpected_frames"] == 0
     assert rep["can"]["bus"]["kernel_drops"] == 0
+
+
+def test_an_fmu_partition_closes_the_loop_with_a_controller_over_can(guest_runs: Path) -> None:
+    """The FMU's outputs go out on ENG_Intake, the controller's ECU_Airpath comes back to its inputs:
+    MAP reaches the controller's target only if the throttle command reaches the FMU in the right unit
+    (without the loop it would fall from 101 kPa to the closed-throttle 25 kPa)."""
+    rep = report(guest_runs / "fmu")
+    assert rep["end"] == "completed" and rep["steps_done"] == rep["steps_planned"] == 1500
+    rx = {r["frame"]: r for r in rep["can"]["receive"]}["ECU_Airpath"]
+    assert rx["accepted"] > 100 and rx["failsafe_entries"] == 0, rx
+    assert [s["input"] for s in rx["signals"]][:1] == ["manifold.throttle_cmd"], rx["signals"]
+    with (guest_runs / "fmu/outputs.csv").open() as f:
+        rows = list(csv.reader(f))
+    column = rows[0].index("manifold/manifold.map [Pa]")
+    t = np.array([float(r[0]) for r in rows[1:]])
+    map_kpa = np.array([float(r[column]) for r in rows[1:]]) / 1e3
+    assert map_kpa[0] > 95.0  # ambient at the start
+    assert np.all(np.abs(map_kpa[t >= 1.1] - TARGET_KPA) < 0.5), map_kpa[t >= 1.1]
+    frames = decoded_frames(guest_runs / "fmu.log")
+    throttle = [v["ThrottleCmd"] for _, name, v in frames if name == "ECU_Airpath"]
+    # The FMU's steady state at 60 kPa: (60 / 101.325 - f_closed) / (1 - f_closed) = 45.6 % open.
+    assert abs(throttle[-1] - (TARGET_KPA / 101.325 - 0.25) / 0.75 * 100) < 0.5, throttle[-10:]
+    sent = [v["MAP"] for _, name, v in frames if name == "ENG_Intake"]
+    assert len(sent) == 150 and abs(sent[-1] - map_kpa[-1]) < 0.5, sent[-5:]

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <vector>
 
 #include "library.hpp"
@@ -121,6 +123,13 @@ void resolve_fmi3(Library& l, const std::string& fmu) {
 
 std::shared_ptr<Fmu> Fmu::open(const std::string& path) {
   if (!fs::is_regular_file(path)) throw FmuError(path + ": no such FMU file");
+  // An FMU open in this process is shared, by its canonical path: one
+  // unpacked folder and one loaded binary for all its instances.
+  static std::mutex mutex;
+  static std::map<std::string, std::weak_ptr<Fmu>> open_fmus;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::weak_ptr<Fmu>& open = open_fmus[fs::canonical(path).string()];
+  if (auto shared = open.lock()) return shared;
   std::shared_ptr<Fmu> fmu(new Fmu);
   fmu->path_ = path;
   // A folder of its own under $TMPDIR, removed by ~Fmu.
@@ -158,6 +167,7 @@ std::shared_ptr<Fmu> Fmu::open(const std::string& path) {
   if (!lib.handle) throw FmuError(path + ": cannot load its binary: " + dlerror());
   if (md.fmi_version == 2) resolve_fmi2(lib, path);
   else resolve_fmi3(lib, path);
+  open = fmu;
   return fmu;
 }
 

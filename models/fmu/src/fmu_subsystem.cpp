@@ -25,15 +25,6 @@ const char* status_name(int fmi_version, int status) {
   return "an unknown status";
 }
 
-void record(InstanceLog& log, int status, const char* category, const char* text) {
-  const std::size_t n = log.count.fetch_add(1, std::memory_order_relaxed);
-  if (n >= InstanceLog::kCapacity) return;  // counted, not kept
-  InstanceLog::Message& m = log.messages[n];
-  m.status = status;
-  std::snprintf(m.category, sizeof m.category, "%s", category);
-  std::snprintf(m.text, sizeof m.text, "%s", text);
-}
-
 namespace {
 
 // FMUs that may be instantiated once per process, by model identifier and
@@ -170,25 +161,14 @@ class FmuSubsystem final : public models::Subsystem {
     return event && !terminate_;
   }
   const char* failure() const override { return failure_[0] ? failure_ : nullptr; }
-  void run_messages(std::vector<std::string>& lines) const override {
-    static const char* const status[] = {"OK", "Warning", "Discard", "Error", "Fatal", "Pending"};
-    const std::size_t n = log_.count.load();
-    for (std::size_t i = 0; i < std::min(n, InstanceLog::kCapacity); ++i) {
-      const InstanceLog::Message& m = log_.messages[i];
-      lines.push_back(name_ + ": " + (m.status >= 0 && m.status <= 5 ? status[m.status] : "?") +
-                      (m.category[0] ? std::string(" [") + m.category + "]" : "") + ": " + m.text);
-    }
-    if (n > InstanceLog::kCapacity)
-      lines.push_back(name_ + ": " + std::to_string(n - InstanceLog::kCapacity) + " more messages, not kept (" +
-                      std::to_string(InstanceLog::kCapacity) + " are)");
+  const models::MessageLog* message_log() const override { return &log_; }
+  void run_notes(std::vector<std::string>& lines) const override {
     // Measured where FMI lets the importer see it (FMI 2's allocator callback, for the process).
     if (fmu_->description().fmi_version == 2)
       lines.push_back(name_ + ": FMI 2 allocateMemory calls in this process: " + std::to_string(allocations_at_start_) +
                       " when it was ready to run, " + std::to_string(fmi2_allocations()) + " after the run");
   }
   bool terminate_requested() const override { return terminate_; }
-
-  const InstanceLog& log() const { return log_; }
 
  private:
   static std::string suggestion(const ModelDescription& md, const std::string& name) {
@@ -205,6 +185,7 @@ class FmuSubsystem final : public models::Subsystem {
   // ended (it is then left alone).
   bool give(double t, std::span<const double> x, std::span<const double> u) const {
     if (failure_[0] || terminate_) return false;
+    log_.set_time(t);
     if (!fail_on(instance_->set_time(t), t)) return false;
     if (!x.empty() && !fail_on(instance_->set_states(x), t)) return false;
     if (u.empty() || (inputs_given_ && std::equal(u.begin(), u.end(), u_last_.begin()))) return true;
@@ -242,7 +223,7 @@ class FmuSubsystem final : public models::Subsystem {
   Refs input_reals_, input_discrete_, output_refs_;
   bool feedthrough_ = false;
   std::vector<double> x0_;
-  mutable InstanceLog log_;
+  mutable models::MessageLog log_;
   std::unique_ptr<Instance> instance_;
   mutable std::vector<double> u_last_;  // the inputs last given, set only when they change
   mutable bool inputs_given_ = false;
@@ -257,11 +238,6 @@ class FmuSubsystem final : public models::Subsystem {
 std::shared_ptr<models::Subsystem> instantiate(std::shared_ptr<Fmu> fmu, const std::string& instance,
                                                const InstanceOptions& options) {
   return std::make_shared<FmuSubsystem>(std::move(fmu), instance, options);
-}
-
-const InstanceLog* log_of(const models::Subsystem& s) {
-  const auto* f = dynamic_cast<const FmuSubsystem*>(&s);
-  return f ? &f->log() : nullptr;
 }
 
 }  // namespace hilsim::fmu

@@ -1,11 +1,10 @@
-// One instance of an FMU behind a version-neutral interface: FMI 2 and
-// FMI 3 each implement it over their own functions (fmi2_instance.cpp,
+// One instance of an FMU behind a version-neutral interface, implemented
+// once (fmi_instance.hpp) over each version's functions (fmi2_instance.cpp,
 // fmi3_instance.cpp). Set-up throws FmuError; the calls made during a run
 // return FMI's status (0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal, the
 // same numbers in both versions) and never allocate or throw.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -56,58 +55,14 @@ class Instance {
   const char* last_call = "";
 };
 
-// A group's values between the port vector and one FMI call per type, over
-// the version's buffers: `set_real()` and the like make the call on what
-// the buffers hold (set) or fill them (get). Shared by both versions.
-template <class Real, class Int, class Bool, class CallReal, class CallInt, class CallBool>
-Status set_grouped(const Refs& r, std::span<const double> v, Real* reals, Int* ints, Bool* bools, CallReal set_real,
-                   CallInt set_int, CallBool set_bool) {
-  Status worst = ok;
-  if (!r.real.empty()) {
-    for (std::size_t i = 0; i < r.real.size(); ++i) reals[i] = v[r.real_at[i]];
-    worst = std::max(worst, set_real());
-  }
-  if (!r.integer.empty()) {
-    for (std::size_t i = 0; i < r.integer.size(); ++i) ints[i] = static_cast<Int>(v[r.integer_at[i]]);
-    worst = std::max(worst, set_int());
-  }
-  if (!r.boolean.empty()) {
-    for (std::size_t i = 0; i < r.boolean.size(); ++i) bools[i] = v[r.boolean_at[i]] != 0.0;
-    worst = std::max(worst, set_bool());
-  }
-  return worst;
-}
-
-template <class Real, class Int, class Bool, class CallReal, class CallInt, class CallBool>
-Status get_grouped(const Refs& r, std::span<double> v, const Real* reals, const Int* ints, const Bool* bools,
-                   CallReal get_real, CallInt get_int, CallBool get_bool) {
-  Status worst = ok;
-  if (!r.real.empty()) {
-    worst = std::max(worst, get_real());
-    for (std::size_t i = 0; i < r.real.size(); ++i) v[r.real_at[i]] = reals[i];
-  }
-  if (!r.integer.empty()) {
-    worst = std::max(worst, get_int());
-    for (std::size_t i = 0; i < r.integer.size(); ++i) v[r.integer_at[i]] = ints[i];
-  }
-  if (!r.boolean.empty()) {
-    worst = std::max(worst, get_bool());
-    for (std::size_t i = 0; i < r.boolean.size(); ++i) v[r.boolean_at[i]] = bools[i] ? 1.0 : 0.0;
-  }
-  return worst;
-}
-
 // Throws FmuError naming the FMU and the function when instantiation fails.
 // `scratch`: the most integer or boolean values one call converts.
-std::unique_ptr<Instance> make_fmi2_instance(const Fmu& fmu, const std::string& name, InstanceLog& log,
+std::unique_ptr<Instance> make_fmi2_instance(const Fmu& fmu, const std::string& name, models::MessageLog& log,
                                              std::size_t scratch);
-std::unique_ptr<Instance> make_fmi3_instance(const Fmu& fmu, const std::string& name, InstanceLog& log,
+std::unique_ptr<Instance> make_fmi3_instance(const Fmu& fmu, const std::string& name, models::MessageLog& log,
                                              std::size_t scratch);
 
 // "fmi2Error" and the like, for messages.
 const char* status_name(int fmi_version, int status);
-
-// Puts a message into `log` (the FMU's logger callbacks); never allocates.
-void record(InstanceLog& log, int status, const char* category, const char* text);
 
 }  // namespace hilsim::fmu

@@ -13,6 +13,7 @@
 #include "hilsim/executive/spsc_ring.hpp"
 #include "hilsim_lcm/run_event_t.hpp"
 #include "hilsim_lcm/log_summary_t.hpp"
+#include "hilsim_lcm/model_message_t.hpp"
 #include "hilsim_lcm/partition_signals_t.hpp"
 #include "hilsim_lcm/run_metadata_t.hpp"
 #include "hilsim_lcm/signal_catalog_t.hpp"
@@ -91,9 +92,9 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
   };
   for (const ChannelEvery& e : settings_.every) {
     if (std::find(names.begin(), names.end(), e.channel) != names.end()) continue;
-    if (e.channel == kEventsChannel)
+    if (e.channel == kEventsChannel || e.channel == kMessagesChannel)
       throw config::ConfigError(e.where + ": 'logging.every." + e.channel +
-                                "': events are logged as they happen, not decimated");
+                                "': events and messages are logged as they happen, not decimated");
     throw config::ConfigError(e.where + ": 'logging.every." + e.channel + "': no channel called '" + e.channel +
                               "'" + config::did_you_mean(e.channel, names) + "; this run has " +
                               config::join(names));
@@ -110,6 +111,13 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
     channels_.push_back(std::make_unique<Channel>(Channel::Kind::events, kEventsChannel, 0, 1, cap,
                                                   kEventFixed + executive::kMaxEventValues));
     events_channel_ = channels_.back().get();
+  }
+  for (std::size_t i = 0; i < system_.num_partitions(); ++i) {
+    std::vector<const models::Subsystem*> parts;
+    system_.partition_system(i).parts(parts);
+    for (const models::Subsystem* p : parts)
+      if (const models::MessageLog* log = p->message_log())
+        message_sources_.push_back({system_.partition_name(i), std::string(p->name()), log});
   }
 
   lcm_ = std::make_unique<lcm::LCM>(settings_.url);
@@ -195,11 +203,12 @@ void LcmLogger::start(const executive::RunDescription& run) {
     meta.worker_cpu.push_back(static_cast<std::int16_t>(workers_[w].rt.core));
     for (std::size_t i : workers_[w].partitions) meta.partition_worker[i] = static_cast<std::int16_t>(w);
   }
-  meta.num_channels = static_cast<std::int16_t>(channels_.size());
   for (const auto& c : channels_) {
     meta.channels.push_back(c->name);
     meta.every_n_steps.push_back(static_cast<std::int32_t>(c->every));
   }
+  if (!message_sources_.empty()) meta.channels.push_back(kMessagesChannel), meta.every_n_steps.push_back(1);
+  meta.num_channels = static_cast<std::int16_t>(meta.channels.size());
   meta.ring_capacity = static_cast<std::int32_t>(settings_.ring_capacity);
   lcm_->publish(kRunChannel, &meta);
 
@@ -227,6 +236,26 @@ void LcmLogger::start(const executive::RunDescription& run) {
 
 void LcmLogger::drain_all() {
   for (auto& c : channels_) drain(*c);
+  drain_messages();
+}
+
+void LcmLogger::drain_messages() {
+  hilsim_lcm::model_message_t msg{};
+  for (MessageSource& src : message_sources_) {
+    const std::size_t published = src.log->published();
+    messages_.max_fill = std::max<std::uint64_t>(messages_.max_fill, published - src.next);
+    for (; src.next < published; ++src.next) {
+      const models::MessageLog::Message& m = (*src.log)[src.next];
+      msg.seq = static_cast<std::int64_t>(messages_.published + messages_.failed);
+      msg.t_s = m.t_s;
+      msg.partition = src.partition;
+      msg.part = src.part;
+      msg.status = models::MessageLog::status_name(m.status);
+      msg.category = m.category;
+      msg.text = m.text;
+      ++(publish(kMessagesChannel, msg) == 0 ? messages_.published : messages_.failed);
+    }
+  }
 }
 
 void LcmLogger::drain(Channel& c) {
@@ -310,16 +339,24 @@ void LcmLogger::stop(std::int64_t steps_done) {
 
   hilsim_lcm::log_summary_t summary{};
   summary.steps_done = steps_done;
-  summary.num_channels = static_cast<std::int16_t>(channels_.size());
   stats_.channels.clear();
-  for (const auto& c : channels_) {
+  for (const auto& c : channels_)
     stats_.channels.push_back({c->name, c->every, c->offered, c->dropped, c->published, c->failed, c->max_fill});
-    summary.channels.push_back(c->name);
-    summary.offered.push_back(static_cast<std::int64_t>(c->offered));
-    summary.published.push_back(static_cast<std::int64_t>(c->published));
-    summary.dropped.push_back(static_cast<std::int64_t>(c->dropped));
-    summary.failed.push_back(static_cast<std::int64_t>(c->failed));
+  if (!message_sources_.empty()) {
+    // What the parts offered and their logs could not keep.
+    messages_.offered = messages_.dropped = 0;
+    for (const MessageSource& src : message_sources_)
+      messages_.offered += src.log->offered(), messages_.dropped += src.log->dropped();
+    stats_.channels.push_back(messages_);
   }
+  for (const ChannelStats& c : stats_.channels) {
+    summary.channels.push_back(c.name);
+    summary.offered.push_back(static_cast<std::int64_t>(c.offered));
+    summary.published.push_back(static_cast<std::int64_t>(c.published));
+    summary.dropped.push_back(static_cast<std::int64_t>(c.dropped));
+    summary.failed.push_back(static_cast<std::int64_t>(c.failed));
+  }
+  summary.num_channels = static_cast<std::int16_t>(summary.channels.size());
   lcm_->publish(kSummaryChannel, &summary);
   lcm_.reset();  // closes (and flushes) a log file before the report names it
 }

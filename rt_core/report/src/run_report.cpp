@@ -62,6 +62,31 @@ void row(std::ostream& out, const char* label, const executive::DurationStats& s
 }
 
 
+// What a partition's parts said while running (their message logs), then
+// what they note about the run, one line each.
+std::vector<std::string> partition_messages(const models::Subsystem& partition) {
+  std::vector<const models::Subsystem*> parts;
+  partition.parts(parts);
+  std::vector<std::string> lines;
+  for (const models::Subsystem* part : parts) {
+    const std::string name(part->name());
+    if (const models::MessageLog* log = part->message_log()) {
+      for (std::size_t i = 0; i < log->published(); ++i) {
+        const models::MessageLog::Message& m = (*log)[i];
+        std::ostringstream line;
+        line << name << ": " << models::MessageLog::status_name(m.status)
+             << (m.category[0] ? std::string(" [") + m.category + "]" : "") << " at t = " << m.t_s << " s: " << m.text;
+        lines.push_back(line.str());
+      }
+      if (log->dropped())
+        lines.push_back(name + ": " + std::to_string(log->dropped()) + " more messages, not kept (" +
+                        std::to_string(models::MessageLog::kCapacity) + " are)");
+    }
+    part->run_notes(lines);
+  }
+  return lines;
+}
+
 }  // namespace
 
 json to_json(const RunRecord& r) {
@@ -76,10 +101,8 @@ json to_json(const RunRecord& r) {
       for (std::size_t j = 0; j < y.size(); ++j)
         outputs[sys.outputs()[j].name] = {{"value", y[j]}, {"unit", sys.outputs()[j].unit}};
     }
-    std::vector<std::string> messages;
-    sys.run_messages(messages);
     parts.push_back({{"name", r.system.partition_name(i)},
-                     {"messages", messages},
+                     {"messages", partition_messages(sys)},
                      {"solver", c.partitions[i].solver.method},
                      {"solver_step_s", c.partitions[i].solver.step_s},
                      {"solver_settings",
@@ -201,8 +224,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
   }
   // What the partitions' models said (an FMU's logger), the first few.
   for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
-    std::vector<std::string> messages;
-    r.system.partition_system(i).run_messages(messages);
+    const std::vector<std::string> messages = partition_messages(r.system.partition_system(i));
     if (messages.empty()) continue;
     out << "Messages of partition '" << r.system.partition_name(i) << "' (" << messages.size()
         << ", all in report.json):\n";

@@ -50,7 +50,7 @@ class Diagram final : public Subsystem {
   bool step_completed(double t_s, std::span<const double> x, std::span<const double> u) const override;
   const char* failure() const override;
   bool terminate_requested() const override;
-  void run_messages(std::vector<std::string>& lines) const override;
+  void parts(std::vector<const Subsystem*>& out) const override;
 
  private:
   struct Part {

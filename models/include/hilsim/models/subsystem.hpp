@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hilsim/models/message_log.hpp"
+
 namespace hilsim::models {
 
 // A named, unit-carrying signal: a state, an input or an output.
@@ -92,9 +94,16 @@ class Subsystem {
   // The part asks to end the run (FMI's terminateSimulation): the run ends
   // cleanly after this step.
   virtual bool terminate_requested() const { return false; }
-  // What the part has to say about its run, read after it (an FMU's logged
-  // messages): one line each, appended to `lines`. Off the real-time path.
-  virtual void run_messages(std::vector<std::string>& /*lines*/) const {}
+  // The leaf parts this one is made of, appended to `out`: a Diagram's
+  // components (recursively), else the part itself. Readers of the two
+  // below go through them.
+  virtual void parts(std::vector<const Subsystem*>& out) const { out.push_back(this); }
+  // What the part says while it runs (an FMU's logger), or null: the
+  // report and the LCM log read it.
+  virtual const MessageLog* message_log() const { return nullptr; }
+  // Lines about the part's run for the report (an FMU's allocations),
+  // appended to `lines` after it. Off the real-time path.
+  virtual void run_notes(std::vector<std::string>& /*lines*/) const {}
 
   std::size_t num_states() const { return states().size(); }
   std::size_t num_inputs() const { return inputs().size(); }

@@ -5,7 +5,6 @@
 // (models::Subsystem), each a component or a partition like any other.
 #pragma once
 
-#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,7 +21,8 @@ class Fmu {
   // Unpacks, reads the description and loads the binary. Throws FmuError
   // naming the file: missing, not a zip, no modelDescription.xml,
   // malformed XML, co-simulation only, no x86_64-linux binary, a missing
-  // function.
+  // function. A file already open in this process is shared, not opened
+  // again.
   static std::shared_ptr<Fmu> open(const std::string& path);
   ~Fmu();
   Fmu(const Fmu&) = delete;
@@ -48,20 +48,6 @@ struct InstanceOptions {
   bool states_as_outputs = false;
 };
 
-// What an instance's logger callback saw: its messages, kept in a buffer
-// sized at instantiation (no allocation or I/O on the worker that calls
-// the FMU), counted when full.
-struct InstanceLog {
-  struct Message {
-    int status;        // 0 OK .. 4 Fatal
-    char category[32];
-    char text[224];
-  };
-  static constexpr std::size_t kCapacity = 256;
-  Message messages[kCapacity];
-  std::atomic<std::size_t> count{0};  // messages offered (dropped = count - kCapacity when above)
-};
-
 // What FMI 2 FMUs have asked the importer's allocateMemory callback for, in
 // this process (the callback carries no instance). What an FMU allocates
 // otherwise, and every FMI 3 FMU (FMI 3 has no allocator callback), is out
@@ -69,13 +55,12 @@ struct InstanceLog {
 std::uint64_t fmi2_allocations();
 
 // A subsystem that is one instance of `fmu`, named `instance` (its
-// component name), initialised at t = 0. Throws FmuError naming the FMU,
+// component name), initialised at t = 0; what its logger callback gets is
+// its message_log(). Throws FmuError naming the FMU,
 // the function and the status for a failure at instantiation or
 // initialisation, and for a start value naming no parameter or input.
 std::shared_ptr<models::Subsystem> instantiate(std::shared_ptr<Fmu> fmu, const std::string& instance,
                                                const InstanceOptions& options = {});
 
-// The log of an instance made by instantiate(); null for other subsystems.
-const InstanceLog* log_of(const models::Subsystem& subsystem);
 
 }  // namespace hilsim::fmu

@@ -17,7 +17,9 @@
 // Channels: HILSIM_RUN (run_metadata_t, first), HILSIM_CATALOG
 // (signal_catalog_t, one per partition), HILSIM_SIGNALS_<partition>
 // (partition_signals_t), HILSIM_TIMING_W<worker> (step_timing_t),
-// HILSIM_EVENTS (run_event_t, runs with an event producer), HILSIM_SUMMARY
+// HILSIM_EVENTS (run_event_t, runs with an event producer), HILSIM_MESSAGES
+// (model_message_t, runs with a part that has a message log: an FMU's
+// messages, read from its log by the logger thread), HILSIM_SUMMARY
 // (log_summary_t, last).
 #pragma once
 
@@ -91,6 +93,7 @@ struct LoggerStats {
 std::string signals_channel(const std::string& partition);
 std::string timing_channel(std::size_t worker);
 inline constexpr const char* kEventsChannel = "HILSIM_EVENTS";
+inline constexpr const char* kMessagesChannel = "HILSIM_MESSAGES";
 
 class LcmLogger final : public executive::StepProbe, public executive::EventSink {
  public:
@@ -119,8 +122,15 @@ class LcmLogger final : public executive::StepProbe, public executive::EventSink
 
  private:
   struct Channel;
+  // A part's message log and how far the logger has published it.
+  struct MessageSource {
+    std::string partition, part;
+    const models::MessageLog* log;
+    std::size_t next = 0;
+  };
   void drain_all();
   void drain(Channel& c);
+  void drain_messages();
   // Decimates, claims, fills (the callback) and counts: the one push path.
   template <class Fill>
   void offer(Channel& c, std::int64_t k, Fill&& fill);
@@ -135,6 +145,8 @@ class LcmLogger final : public executive::StepProbe, public executive::EventSink
   std::vector<std::unique_ptr<Channel>> channels_;  // partitions, workers, events
   std::vector<executive::EventCatalog> producers_;
   Channel* events_channel_ = nullptr;               // null without producers
+  std::vector<MessageSource> message_sources_;      // none, no messages channel
+  ChannelStats messages_{kMessagesChannel};         // the logger thread's counts
   // Wakes the logger thread early to stop; the workers never touch it.
   std::mutex wake_mutex_;
   std::condition_variable wake_;
