@@ -37,14 +37,16 @@ target_compile_options(hilsim_warnings INTERFACE -Wall -Wextra -Werror)
 # One target per part, dependencies one way (tests/test_layering.py checks
 # the includes and links of every part against its allowed list):
 #   models (subsystem contract + components) <- solvers <- executive (the
-#   core; models/fmu puts FMUs behind the subsystem contract, over models);
-#   core, with the run-plugin interface); host (the host check) stands
+#   core, with the run-plugin interface); models/fmu puts FMUs behind the
+#   subsystem contract and models/fmu_export the built-in models behind
+#   FMI, both over models only; host (the host check) stands
 #   alone; config reads YAML into core types and says what a plugin's setup
 #   is; report (with the CSV trace), can_bridge and logger are run plugins
 #   over the core and config, none using another; apps/hilsim is the
 #   composition root.
 add_subdirectory(models)
 add_subdirectory(models/fmu)
+add_subdirectory(models/fmu_export)
 add_subdirectory(rt_core)
 add_subdirectory(can_bridge)
 add_subdirectory(apps/hilsim)

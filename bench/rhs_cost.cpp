@@ -1,5 +1,6 @@
 // Cost of one right-hand-side evaluation (Subsystem::derivatives) of the
-// whole model (monolithic) and of each partition, in ns, averaged over 96
+// whole model (monolithic) and of each partition (for a system of FMUs:
+// each of its partitions, through the FMI calls), in ns, averaged over 96
 // states spread over one engine cycle of a settled run of the given config
 // (valves, combustion and injection each cost differently; a model without
 // a crankshaft: over 96 steps). A benchmark, not a test: it prints figures;
@@ -31,8 +32,7 @@ struct Snapshots {
   std::vector<std::vector<std::vector<double>>> x, u;  // [partition][snapshot]
 };
 
-Snapshots settled(const config::RunConfig& cfg, const models::Grouping& grouping, const models::Model& m) {
-  models::Assembly a = models::assemble(m, grouping);
+Snapshots settled(const config::RunConfig& cfg, models::Assembly a) {
   std::vector<executive::PartitionSetup> order;
   for (const auto& p : a.partitions) order.push_back({p.name, {"rk4", cfg.communication_step_s}});
   Snapshots s;
@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   std::string path = "configs/engine_2500rpm.yaml";
   long n = 200000;
   app.add_option("CONFIG", path, "run configuration (YAML)")->capture_default_str();
+  config::RunConfig loaded;
   app.add_option("--evaluations", n, "evaluations per timed run (7 runs, median)")
       ->capture_default_str()
       ->check(CLI::Range(1L, 1'000'000'000L));
@@ -97,20 +98,29 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // --help is no error; the rest are bad usage, as in hilsim
   }
-  config::RunConfig cfg;
-  models::Model m;
+  // A built-in model whole and partitioned; a system of FMUs (an engine
+  // exported as FMUs: configs/engine_fmus.yaml) as its config groups it.
+  std::vector<models::Assembly> assemblies;
   try {
-    cfg = config::load_core_config(path);
-    m = models::make_model(cfg.model_name, config::load_parameters(cfg.parameters_file));
+    config::RunConfig cfg = config::load_core_config(path);
+    if (cfg.model_name == "system") {
+      assemblies.push_back(std::move(cfg.assembly));
+    } else {
+      const models::Model m = models::make_model(cfg.model_name, config::load_parameters(cfg.parameters_file));
+      assemblies.push_back(models::assemble(m, models::single_partition(m, "monolithic")));
+      assemblies.push_back(models::assemble(m, models::partitioned(m)));
+    }
+    loaded = std::move(cfg);
   } catch (const config::ConfigError& e) {
     std::cerr << "rhs_cost: configuration error: " << e.what() << "\n";
     return 2;
   }
+  const config::RunConfig& cfg = loaded;
 
   std::printf("RHS cost, %s, median of 7 x %ld evaluations\n", path.c_str(), n);
   std::printf("  %-12s %7s %11s %9s\n", "subsystem", "states", "indicators", "ns/RHS");
-  for (const auto& grouping : {models::single_partition(m, "monolithic"), models::partitioned(m)}) {
-    const Snapshots snaps = settled(cfg, grouping, m);
+  for (models::Assembly& assembly : assemblies) {
+    const Snapshots snaps = settled(cfg, std::move(assembly));
     for (std::size_t i = 0; i < snaps.system->num_partitions(); ++i) {
       const auto& s = snaps.system->partition_system(i);
       std::printf("  %-12s %7zu %11zu %9.0f\n", snaps.system->partition_name(i).c_str(), s.num_states(),

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # folder -> part, and the include prefix / CMake target of each part
 PARTS = {
-    "models": "models", "models/fmu": "fmu", "rt_core/solvers": "solvers", "rt_core/executive": "executive", "rt_core/host": "host",
+    "models": "models", "models/fmu": "fmu", "models/fmu_export": "fmu_export", "rt_core/solvers": "solvers", "rt_core/executive": "executive", "rt_core/host": "host",
     "rt_core/config": "config", "rt_core/logger": "logger", "rt_core/report": "report",
     "can_bridge": "can_bridge", "apps/hilsim": "app",
 }
@@ -24,6 +24,7 @@ CORE = {"models", "solvers", "executive"}
 ALLOWED = {
     "models": set(),
     "fmu": {"models"},
+    "fmu_export": {"models"},
     "solvers": {"models"},
     "executive": {"models", "solvers"},
     "host": set(),
@@ -35,7 +36,8 @@ ALLOWED = {
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"(hilsim/(\w+)/|hilsim_lcm/)')
 LINK = re.compile(r"target_link_libraries\((\w+)(.*?)\)", re.S)
-TARGETS = {"hilsim_models": "models", "hilsim_fmu": "fmu", "hilsim_solvers": "solvers", "hilsim_executive": "executive",
+TARGETS = {"hilsim_models": "models", "hilsim_fmu": "fmu", "hilsim_fmu_export": "fmu_export",
+           "hilsim_fmu_runtime": "fmu_export", "hilsim_solvers": "solvers", "hilsim_executive": "executive",
            "hilsim_host": "host", "hilsim_config": "config", "hilsim_logger": "logger", "hilsim_report": "report",
            "hilsim_can_bridge": "can_bridge", "hilsim": "app", "hilsim_app_plugins": "app"}
 

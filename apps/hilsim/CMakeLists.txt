@@ -7,6 +7,26 @@ target_link_libraries(hilsim_app_plugins PUBLIC hilsim_report hilsim_can_bridge 
 
 add_executable(hilsim hilsim_main.cpp fmu_commands.cpp)
 target_compile_definitions(hilsim PRIVATE HILSIM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(hilsim PRIVATE hilsim_app_plugins hilsim_report hilsim_host CLI11::CLI11 hilsim_warnings)
+target_link_libraries(hilsim PRIVATE hilsim_app_plugins hilsim_report hilsim_host hilsim_fmu_export CLI11::CLI11
+  hilsim_warnings)
+# export-fmu copies the FMU binary from beside it.
+add_dependencies(hilsim hilsim_fmu_runtime)
 # The binary lands at the top of the build folder: build/hilsim.
 set_target_properties(hilsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The seed paper's workflow (configs/engine_fmus.yaml): the engine's
+# partitions at the part-load point exported as FMUs by the hilsim just built.
+set(engine_fmus_dir ${PROJECT_BINARY_DIR}/engine_fmus)
+set(engine_fmus "")
+foreach(part airpath cyl1 cyl2 cyl3 cyl4)
+  list(APPEND engine_fmus ${engine_fmus_dir}/${part}.fmu)
+endforeach()
+add_custom_command(
+  OUTPUT ${engine_fmus}
+  COMMAND hilsim export-fmu --config ${PROJECT_SOURCE_DIR}/configs/engine_2500rpm.yaml --partition "*"
+          -o ${engine_fmus_dir}
+  DEPENDS hilsim hilsim_fmu_runtime ${PROJECT_SOURCE_DIR}/configs/engine_2500rpm.yaml
+          ${PROJECT_SOURCE_DIR}/configs/params/engine.yaml
+  COMMENT "Exporting the engine's partitions as FMUs into build/engine_fmus"
+  VERBATIM)
+add_custom_target(hilsim_engine_fmus ALL DEPENDS ${engine_fmus})

@@ -8,10 +8,13 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
+#include "hilsim/config/run_config.hpp"
 #include "hilsim/config/yaml_schema.hpp"
 #include "hilsim/executive/environment_error.hpp"
 #include "hilsim/fmu/fmu.hpp"
+#include "hilsim/fmu_export/package.hpp"
 
 namespace hilsim::app {
 
@@ -100,6 +103,68 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
        << YAML::Dump(root) << "\n";
   if (!file) throw executive::EnvironmentError("cannot write " + path);
   return {path, f};
+}
+
+namespace {
+
+// The FMU binary is built beside the hilsim executable.
+std::string runtime_path() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return (ec ? fs::path(".") : self.parent_path()) / "hilsim_fmu_runtime.so";
+}
+
+std::uint64_t fnv1a64(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+void export_fmus(const ExportOptions& o) {
+  fmu_export::PartSpec spec;
+  if (!o.config.empty()) {
+    const config::RunConfig cfg = config::load_core_config(o.config);
+    if (cfg.model_name == "system")
+      throw config::ConfigError(o.config + ": model 'system' is made of FMUs already; export-fmu exports built-in models");
+    spec.model = cfg.model_name;
+    spec.parameters = config::load_parameters(cfg.parameters_file);
+    for (const auto& in : cfg.inputs) spec.input_starts[in.name] = in.value;
+  } else {
+    if (o.model.empty() || o.parameters.empty())
+      throw config::ConfigError("export-fmu: give --config RUN.yaml, or --model NAME with --parameters FILE");
+    spec.model = o.model;
+    spec.parameters = config::load_parameters(o.parameters);
+  }
+  std::vector<std::string> parts = o.partitions;
+  if (parts.size() == 1 && parts[0] == "*") parts = fmu_export::ExportedPart::partitions_of(spec.model, spec.parameters);
+  if (parts.empty()) parts.push_back("");
+  const bool several = o.partitions.size() == 1 && o.partitions[0] == "*";
+  if (several) fs::create_directories(o.out);
+  for (const std::string& partition : parts) {
+    spec.partition = partition;
+    const std::string part = partition.empty() ? "monolithic" : partition;
+    fmu_export::FmuInfo info;
+    info.fmi_version = o.fmi_version;
+    info.model_identifier = "hilsim_" + spec.model + "_" + part;
+    info.model_name = "hilsim " + spec.model + (partition.empty() ? "" : ", partition " + partition);
+    info.description = partition.empty() ? "hilsim's built-in model '" + spec.model + "', whole"
+                                         : "partition '" + partition + "' of hilsim's built-in model '" + spec.model + "'";
+    info.hilsim_version = HILSIM_VERSION;
+    // Another part or other parameters give another token.
+    std::ostringstream token;
+    token << "{hilsim-" << spec.model << "-" << part << "-" << std::hex
+          << fnv1a64(fmu_export::part_resource_text({spec, ""})) << "}";
+    info.token = token.str();
+    const std::string path = several ? (fs::path(o.out) / (part + ".fmu")).string() : o.out;
+    const fmu_export::ExportedPart exported(spec);
+    fmu_export::write_fmu(path, exported, spec, info, runtime_path());
+    const models::Subsystem& s = exported.system();
+    std::cout << path << ": FMI " << o.fmi_version << ".0 model exchange, '" << info.model_name << "': "
+              << s.num_states() << " states, " << s.num_event_indicators() << " event indicators, " << s.num_inputs()
+              << " inputs, " << s.num_outputs() << " outputs, " << exported.num_parameters() << " parameters\n";
+  }
 }
 
 }  // namespace hilsim::app

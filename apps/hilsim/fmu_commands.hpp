@@ -1,8 +1,9 @@
-// The one-FMU commands, for a user who wants to try an FMU as with
-// `fmpy simulate`: `hilsim inspect` lists what it has, `hilsim simulate`
-// writes the run configuration of one instance in one partition into the
-// output folder (simulate.yaml: edit it and run it with `hilsim run`) and
-// runs that.
+// The FMU commands. For a user who wants to try an FMU as with `fmpy
+// simulate`: `hilsim inspect` lists what it has, `hilsim simulate` writes
+// the run configuration of one instance in one partition into the output
+// folder (simulate.yaml: edit it and run it with `hilsim run`) and runs
+// that. `hilsim export-fmu` writes a built-in model, or a partition of it,
+// as an FMU for other tools (and for hilsim itself).
 #pragma once
 
 #include <memory>
@@ -39,5 +40,17 @@ struct SimulateRun {
 // Writes <out>/simulate.yaml. Throws fmu::FmuError, and config::ConfigError
 // for a malformed VAR=VALUE.
 SimulateRun write_simulate_config(const SimulateOptions& options);
+
+struct ExportOptions {
+  std::string config;                  // a run config: its model, parameters and inputs
+  std::string model, parameters;       // or these two
+  std::vector<std::string> partitions; // empty: the whole model; "*": each partition
+  int fmi_version = 2;
+  std::string out;                     // the .fmu, or the folder for several
+};
+
+// Writes the FMU(s) and prints what each is. Throws config::ConfigError,
+// fmu_export::ExportError and models' errors, each naming what is wrong.
+void export_fmus(const ExportOptions& options);
 
 }  // namespace hilsim::app

@@ -23,6 +23,7 @@
 #include "hilsim/report/run_folder.hpp"
 #include "hilsim/report/run_report.hpp"
 #include "fmu_commands.hpp"
+#include "hilsim/fmu_export/package.hpp"
 #include "hilsim/fmu/fmu.hpp"
 #include "plugins.hpp"
 
@@ -157,6 +158,15 @@ int exit_code_of(const std::function<int()>& command) {
   } catch (const fmu::FmuError& e) {
     std::cerr << "hilsim: " << e.what() << "\n";
     return 2;
+  } catch (const models::ParameterError& e) {  // export-fmu's; a run reports them as configuration errors
+    std::cerr << "hilsim: " << e.what() << "\n";
+    return 2;
+  } catch (const models::AssemblyError& e) {
+    std::cerr << "hilsim: " << e.what() << "\n";
+    return 2;
+  } catch (const fmu_export::ExportError& e) {  // no FMU binary, an unwritable file
+    std::cerr << "hilsim: " << e.what() << "\n";
+    return 3;
   } catch (const executive::EnvironmentError& e) {
     std::cerr << "hilsim: " << e.what() << "\n";
     return 3;
@@ -238,6 +248,17 @@ int main(int argc, char** argv) {
   hilsim::app::SimulateOptions sim;
   double sim_duration = 0, sim_step = 0, sim_interval = 0, sim_rtol = 0;
   std::string sim_mode = "afap";
+  hilsim::app::ExportOptions exp;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export-fmu", "a built-in model, or one partition of it, as an FMI 2.0/3.0 model-exchange FMU for other tools");
+  export_cmd->add_option("--config", exp.config, "a run configuration: its model, parameter file and inputs (as start values)");
+  export_cmd->add_option("--model", exp.model, "a built-in model (instead of --config), e.g. engine");
+  export_cmd->add_option("--parameters", exp.parameters, "its parameter file (with --model), e.g. configs/params/engine.yaml");
+  export_cmd->add_option("--partition", exp.partitions,
+                         "a partition of the model's partitioned layout (e.g. cyl1); '*' every one, into the folder -o; "
+                         "none: the whole model (monolithic)");
+  export_cmd->add_option("--fmi", exp.fmi_version, "FMI version, 2 (default) or 3")->check(CLI::IsMember({2, 3}));
+  export_cmd->add_option("-o,--out", exp.out, "the .fmu to write (a folder with --partition '*')")->required();
   CLI::App* simulate_cmd = app.add_subcommand(
       "simulate", "one FMU (FMI 2.0/3.0 model exchange) as one partition, like fmpy simulate: writes the run "
                   "configuration (simulate.yaml) into the output folder and runs it");
@@ -268,6 +289,7 @@ int main(int argc, char** argv) {
   if (check_cmd->parsed()) return check_host(check_cpus);
   if (reference_cmd->parsed()) return exit_code_of(config_reference);
   if (inspect_cmd->parsed()) return exit_code_of([&] { return hilsim::app::inspect(inspect_path), 0; });
+  if (export_cmd->parsed()) return exit_code_of([&] { return hilsim::app::export_fmus(exp), 0; });
   if (simulate_cmd->parsed()) {
     if (simulate_cmd->count("--duration")) sim.duration_s = sim_duration;
     if (simulate_cmd->count("--step")) sim.step_s = sim_step;

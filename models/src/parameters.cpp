@@ -23,8 +23,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 ParameterSet::ParameterSet(std::string source) : source_(std::move(source)) {}
 
-void ParameterSet::set(std::string key, double value, std::string where) {
-  entries_[std::move(key)] = Entry{value, std::move(where), false};
+void ParameterSet::set(std::string key, double value, std::string where, std::string unit, std::string source) {
+  entries_[std::move(key)] = Entry{value, std::move(where), false, std::move(unit), std::move(source)};
 }
 
 double ParameterSet::get(std::string_view key, double min, double max) const {

@@ -289,6 +289,19 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
                             ? static_cast<std::size_t>(root.attribute("numberOfEventIndicators").as_uint(0))
                             : static_cast<std::size_t>(std::distance(structure.children("EventIndicator").begin(),
                                                                      structure.children("EventIndicator").end()));
+  // FMI 2: <VendorAnnotations><Tool name="hilsim"><hilsim><Rate/>...; FMI 3: <Annotations><Annotation type="hilsim"><Rate/>...
+  const pugi::xml_node hilsim = md.fmi_version == 2
+                                    ? root.child("VendorAnnotations").find_child_by_attribute("Tool", "name", "hilsim").child("hilsim")
+                                    : root.child("Annotations").find_child_by_attribute("Annotation", "type", "hilsim");
+  for (const pugi::xml_node rate : hilsim.children("Rate")) {
+    const std::string output = rate.attribute("output").value(), integral = rate.attribute("integral").value();
+    const std::size_t o = md.find(output), i = md.find(integral);
+    if (o == npos || i == npos || md.variables[o].causality != Causality::output ||
+        md.variables[i].causality != Causality::output)
+      throw FmuError(fmu + ": hilsim's annotation <Rate output=\"" + output + "\" integral=\"" + integral +
+                     "\"/> does not name two outputs");
+    md.rate_integrals[output] = integral;
+  }
   return md;
 }
 

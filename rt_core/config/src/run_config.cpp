@@ -135,10 +135,10 @@ void flatten(const YAML::Node& node, const std::string& file, const std::string&
     if (v.IsMap() && v["value"].IsDefined()) {
       Section leaf(v, file, key);
       double value = leaf.number("value", std::nullopt, -1e300, 1e300);
-      leaf.string("unit", std::nullopt);
-      leaf.string("source", std::nullopt);
+      const std::string unit = leaf.string("unit", std::nullopt);
+      const std::string source = leaf.string("source", std::nullopt);
       leaf.finish();
-      out.set(key, value, location(file, v["value"].Mark()));
+      out.set(key, value, location(file, v["value"].Mark()), unit, source);
     } else if (v.IsMap()) {
       flatten(v, file, key, out);
     } else {

@@ -76,7 +76,8 @@ models::Model read_system_model(Section& model) {
     return nullptr;
   };
 
-  // connections: [[from.output, to.input], ...]
+  // connections: [[from.output, to.input], ...]; a third element `sample`
+  // passes a rate output's sample instead of its step mean (models::Connection).
   const YAML::Node connections = model.raw("connections");
   const std::string connections_where = model.where("connections");
   const bool any = connections.IsDefined() && !connections.IsNull();
@@ -86,8 +87,10 @@ models::Model read_system_model(Section& model) {
     const YAML::Node pair = connections[i];
     const std::string where = location(model.file(), pair.Mark());
     const std::string key = "model.connections[" + std::to_string(i) + "]";
-    if (!pair.IsSequence() || pair.size() != 2 || !pair[0].IsScalar() || !pair[1].IsScalar())
-      throw ConfigError(where + ": '" + key + "': expected [component.output, component.input]");
+    const bool sample = pair.IsSequence() && pair.size() == 3 && pair[2].IsScalar() && pair[2].Scalar() == "sample";
+    if (!pair.IsSequence() || (pair.size() != 2 && !sample) || !pair[0].IsScalar() || !pair[1].IsScalar())
+      throw ConfigError(where + ": '" + key + "': expected [component.output, component.input] or "
+                        "[component.output, component.input, sample]");
     std::string end[2] = {pair[0].Scalar(), pair[1].Scalar()};
     std::string unit[2];
     for (int k = 0; k < 2; ++k) {
@@ -114,7 +117,7 @@ models::Model read_system_model(Section& model) {
     if (unit[0] != unit[1])
       throw ConfigError(where + ": '" + key + "': '" + end[0] + "' is in " + unit[0] + " but '" + end[1] + "' is in " +
                         unit[1] + ": connect ports of one unit");
-    m.connections.push_back({end[0], end[1]});
+    m.connections.push_back({end[0], end[1], sample});
   }
 
   // partitions: {name: [components]}; absent: one per component.

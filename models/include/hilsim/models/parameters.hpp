@@ -23,13 +23,14 @@ class ParameterSet {
     double value = 0.0;
     std::string where;  // "file:line" of the value
     mutable bool used = false;
+    std::string unit = {}, source = {};  // as the file gives them (an exported FMU shows them)
   };
 
   // `source` names the whole set (the parameter file) for messages about
   // keys that are missing from it.
   explicit ParameterSet(std::string source = "<built-in>");
 
-  void set(std::string key, double value, std::string where);
+  void set(std::string key, double value, std::string where, std::string unit = {}, std::string source = {});
 
   // The value of `key` (a dotted path such as "lag1.tau_s"), checked to lie
   // in [min, max]. Throws ParameterError naming the key and the range.
@@ -40,6 +41,8 @@ class ParameterSet {
   void check_all_used() const;
 
   const std::string& source() const { return source_; }
+  // Every parameter, by key in order.
+  const std::map<std::string, Entry, std::less<>>& entries() const { return entries_; }
 
  private:
   std::string source_;

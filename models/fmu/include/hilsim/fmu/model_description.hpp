@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -61,6 +62,10 @@ struct ModelDescription {
   // absent means on everything).
   std::vector<bool> output_feedthrough;
   std::optional<double> default_start_s, default_stop_s, default_tolerance, default_step_s;
+  // hilsim's own annotation (an FMU hilsim exported): outputs that are
+  // rates, each with the output that is its integral (models::Port::integral),
+  // so that the coupling passes their step mean across partitions.
+  std::map<std::string, std::string> rate_integrals;
 
   // Index of the variable called `name`, or npos.
   std::size_t find(const std::string& name) const;
