@@ -3,7 +3,8 @@
 # with the engine on vcan0, the stub ECU and the bench (ecu-stub scenario),
 # the default scenario's verdict and the deadline summary on screen, the
 # report folder in runs/<scenario>/. On a host whose kernel has no SocketCAN
-# the same run goes inside the qemu guest (tools/vcan_guest.sh), slowed down.
+# the same scenario goes inside the qemu guest (tools/vcan_guest.sh), in
+# lock-step.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -25,11 +26,11 @@ if .venv/bin/python -c 'import socket; socket.socket(socket.AF_CAN, socket.SOCK_
   exec "${run[@]}"
 fi
 
-# TCG emulation runs the engine several times slower than this machine: a
-# tenth of real time, a 100 us communication step (the paper's Table 2 case
-# 2 accuracy), the bench and ECU above the workers on the guest's two CPUs.
-factor=0.1
+# TCG emulation runs the engine several times slower than this machine and
+# says nothing about real time, so there the closed loop runs in lock-step:
+# as fast as the guest allows, the bench and the ECU answering each CAN tick,
+# the same verdict every time (`ecu-stub scenario --realtime-factor 0.1
+# --emulated` inside tools/vcan_guest.sh paces it instead).
 echo "main: this kernel has no SocketCAN, so the closed loop runs inside the qemu guest (tools/vcan_guest.sh)"
-echo "main: at x$factor real time with a 100 us communication step; deadlines there are reported, not judged"
-exec tools/vcan_guest.sh --timeout 1200 -- "${run[@]}" --realtime-factor "$factor" --priority 85 --emulated \
-  --sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4
+echo "main: in lock-step (deterministic, as fast as the guest allows); deadlines there are reported, not judged"
+exec tools/vcan_guest.sh --timeout 1800 -- "${run[@]}" --lockstep --emulated

@@ -140,7 +140,8 @@ void export_fmus(const ExportOptions& o) {
   std::vector<std::string> parts = o.partitions;
   if (parts.size() == 1 && parts[0] == "*") parts = fmu_export::ExportedPart::partitions_of(spec.model, spec.parameters);
   if (parts.empty()) parts.push_back("");
-  const bool several = o.partitions.size() == 1 && o.partitions[0] == "*";
+  // Several FMUs go into a folder, each named after its part.
+  const bool several = parts.size() > 1 || (o.partitions.size() == 1 && o.partitions[0] == "*");
   if (several) fs::create_directories(o.out);
   for (const std::string& partition : parts) {
     spec.partition = partition;

@@ -70,6 +70,9 @@ BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<c
 
   executive::ExecutiveSettings settings = cfg.executive;
   settings.probes = b.plugins.probes();
+  settings.gate = b.plugins.gate();
+  if (settings.mode == executive::Mode::lockstep && !settings.gate)  // the CAN setup refuses that when it reads
+    throw std::logic_error("a lock-step run without a gate");
   b.exec = std::make_unique<executive::Executive>(*b.system, settings, b.plugins.observers());
   if (cfg.executive.mode == executive::Mode::realtime) {
     std::vector<int> cpus;
@@ -102,7 +105,10 @@ void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRu
       << "  model " << cfg.model_name << " (" << cfg.layout << "): " << states << " states, " << indicators
       << " event indicators, " << b.system->num_partitions() << " partition(s), coupling "
       << executive::to_string(cfg.coupling) << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
-      << "  mode " << (realtime ? "realtime" : "as fast as possible");
+      << "  mode "
+      << (realtime ? "realtime"
+          : cfg.executive.mode == executive::Mode::lockstep ? "lock-step (as fast as the controller answers)"
+                                                             : "as fast as possible");
   if (realtime) out << " x" << cfg.executive.realtime_factor << ", pacing " << executive::to_string(cfg.executive.pacing);
   out << ", " << cfg.duration_s << " s simulated\n";
   for (const auto& warn : b.exec->warnings()) out << "  warning: " << warn << "\n";
@@ -227,8 +233,8 @@ int main(int argc, char** argv) {
       },
       "SECONDS");
   run_cmd->add_option("--duration", duration, "simulated seconds (overrides run.duration_s)")->check(seconds);
-  run_cmd->add_option("--mode", mode, "realtime or afap (overrides run.mode)")
-      ->check(CLI::IsMember({"realtime", "afap"}));
+  run_cmd->add_option("--mode", mode, "realtime, afap or lockstep (overrides run.mode)")
+      ->check(CLI::IsMember({"realtime", "afap", "lockstep"}));
   run_cmd->add_option("--out", out, "output folder (overrides run.output_dir)");
   run_cmd->add_option("--realtime-factor", realtime_factor,
                       "simulated s per wall s, e.g. 0.1 in the qemu guest (overrides run.realtime_factor)")
@@ -305,7 +311,9 @@ int main(int argc, char** argv) {
   hilsim::config::Overrides overrides;
   if (run_cmd->count("--duration")) overrides.duration_s = duration;
   if (!mode.empty())
-    overrides.mode = mode == "afap" ? hilsim::executive::Mode::afap : hilsim::executive::Mode::realtime;
+    overrides.mode = mode == "afap"       ? hilsim::executive::Mode::afap
+                     : mode == "lockstep" ? hilsim::executive::Mode::lockstep
+                                          : hilsim::executive::Mode::realtime;
   if (!out.empty()) overrides.output_dir = out;
   if (run_cmd->count("--realtime-factor")) overrides.realtime_factor = realtime_factor;
   for (const auto& s : settings) overrides.settings.push_back({s, "--set " + s});

@@ -10,8 +10,12 @@
 #include <cerrno>
 #include <cstring>
 #include <cmath>
+#include <sstream>
+#include <iomanip>
 #include <numeric>
 #include <span>
+
+#include "hilsim/config/yaml_schema.hpp"
 
 namespace hilsim::can_bridge {
 
@@ -110,8 +114,17 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
   }
   for (std::size_t f = 0; f < bindings_.transmit.size(); ++f)
     tx_.push_back({&bindings_.transmit[f], &stats_.transmit[f], port_values(bindings_.transmit[f])});
-  for (std::size_t r = 0; r < bindings_.receive.size(); ++r)
+  // HIL_Tick goes out last in its tick: what comes before it is the tick's.
+  const auto tick = std::find_if(tx_.begin(), tx_.end(),
+                                 [](const TxState& t) { return std::string(t.frame->message->name) == kTickFrame; });
+  if (tick != tx_.end()) std::rotate(tick, tick + 1, tx_.end());
+  else if (settings_.lockstep)
+    throw config::ConfigError(bindings_.file + ": lock-step (run.mode: lockstep) needs the tick frame " + kTickFrame +
+                              " under 'transmit:' (HIL_Tick: {SimTime: bridge.sim_time}): controllers answer it");
+  for (std::size_t r = 0; r < bindings_.receive.size(); ++r) {
     rx_.push_back({&bindings_.receive[r], &stats_.receive[r]});
+    rx_.back().period_steps = std::max<std::int64_t>(1, std::llround(bindings_.receive[r].message->cycle_ms * 1e-3 / h_s_));
+  }
   decoded_.resize(kMaxSignals);
   tx_values_.resize(kMaxSignals);
   stats_.interface_name = transport_->interface_name();
@@ -150,6 +163,8 @@ void CanBridge::start(const executive::Executive& exec, executive::EventSink* ev
 void CanBridge::stop() {
   if (!io_.joinable()) return;
   stopping_.store(true);
+  // No worker waits at the gate any more (the run is over); none may.
+  open_gate(kNoGate);
   const std::uint64_t one = 1;
   [[maybe_unused]] ssize_t n = ::write(event_fd_, &one, sizeof one);
   io_.join();
@@ -178,18 +193,22 @@ void CanBridge::on_step_end(std::int64_t k, const executive::CoupledSystem& syst
 }
 
 void CanBridge::io_loop() {
-  pollfd fds[2] = {{transport_->fd(), POLLIN, 0}, {event_fd_, POLLIN, 0}};
-  while (!stopping_.load()) {
+  // In lock-step the socket is read only while a tick waits for its answer
+  // (await_answer): commands then count at the step after the tick, never
+  // at whatever step the workers happen to be at.
+  pollfd fds[2] = {{event_fd_, POLLIN, 0}, {transport_->fd(), POLLIN, 0}};
+  const nfds_t watched = settings_.lockstep ? 1 : 2;
+  while (!stopping_.load() && !gate_failed_.load()) {
     // Bounded so that a stop is seen even if no wake-up arrives.
-    if (::poll(fds, 2, 100) < 0 && errno != EINTR) break;
-    if (fds[1].revents & POLLIN) {
+    if (::poll(fds, watched, 100) < 0 && errno != EINTR) break;
+    if (fds[0].revents & POLLIN) {
       std::uint64_t pending;
       [[maybe_unused]] ssize_t n = ::read(event_fd_, &pending, sizeof pending);
     }
-    drain_socket();
+    if (!settings_.lockstep) drain_socket(std::max<std::int64_t>(system_.published_step(), 0));
     drain_ticks();
   }
-  drain_ticks();  // whatever the last steps published
+  if (!gate_failed_.load()) drain_ticks();  // whatever the last steps published
 }
 
 void CanBridge::drain_ticks() {
@@ -197,9 +216,58 @@ void CanBridge::drain_ticks() {
   for (std::span<const double> r = ring_.front(); !r.empty(); ring_.pop(), r = ring_.front()) {
     const auto k = static_cast<std::int64_t>(r[0]);
     send_frames(k, epoch_ns_ + static_cast<std::int64_t>(r[1]), r.data() + kTickHeader);
+    if (settings_.lockstep && !await_answer(k)) return;
     check_timeouts(k);
+    if (settings_.lockstep) open_gate(k + 1);
   }
 }
+
+bool CanBridge::await_answer(std::int64_t k) {
+  for (RxState& r : rx_) r.arrived = false;
+  const std::int64_t deadline = monotonic_ns() + std::llround(settings_.lockstep_timeout_s * 1e9);
+  for (;;) {
+    drain_socket(k);
+    const RxState* missing = nullptr;
+    for (const RxState& r : rx_)
+      if (k % r.period_steps == 0 && !r.arrived) missing = missing ? missing : &r;
+    if (!missing) return true;
+    const std::int64_t left_ns = deadline - monotonic_ns();
+    if (stopping_.load()) return false;
+    if (left_ns <= 0) {
+      std::ostringstream why;
+      why << "lock-step: no " << missing->frame->message->name << " (0x" << std::hex << missing->frame->message->id
+          << std::dec << ") within " << settings_.lockstep_timeout_s << " s of the tick at t = " << std::fixed
+          << std::setprecision(3) << static_cast<double>(k) * h_s_ << " s (step " << k
+          << "): the controller must answer each " << kTickFrame << " with its command frames";
+      failure_ = why.str();
+      gate_failed_.store(true);
+      open_gate(kNoGate);
+      return false;
+    }
+    pollfd p{transport_->fd(), POLLIN, 0};
+    ::poll(&p, 1, static_cast<int>(std::min<std::int64_t>(left_ns / 1'000'000 + 1, 100)));
+  }
+}
+
+void CanBridge::open_gate(std::int64_t first_step) {
+  released_.store(first_step, std::memory_order_release);
+  released_.notify_all();
+}
+
+bool CanBridge::wait_open(std::int64_t k, const std::atomic<bool>& abort) {
+  // Blocks in the kernel (futex): a lock-step worker has no deadline, and
+  // the I/O thread may share its CPU. A failing gate, and the stop after
+  // the run, set kNoGate; another worker's abort is seen at the latest
+  // when the bridge gives up on the tick.
+  for (std::int64_t seen = released_.load(std::memory_order_acquire); seen < k;
+       seen = released_.load(std::memory_order_acquire)) {
+    if (abort.load(std::memory_order_relaxed)) return false;
+    released_.wait(seen, std::memory_order_acquire);
+  }
+  return !gate_failed_.load();
+}
+
+std::string CanBridge::failure() const { return gate_failed_.load() ? failure_ : "lock-step: the run ended"; }
 
 void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const double* values) {
   bool any_failsafe = false;
@@ -302,11 +370,11 @@ void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
     if (!s.hold) system_.set_input(s.external, s.to_model(s.failsafe_dbc));
 }
 
-void CanBridge::drain_socket() {
+void CanBridge::drain_socket(std::int64_t k) {
   ReceivedFrame f{};
   while (transport_->receive(f)) {
     stats_.bus.kernel_drops = f.kernel_drops;
-    handle(f);
+    handle(f, k);
   }
   if (transport_->last_error() != 0) {
     ++stats_.bus.receive_errors;
@@ -317,12 +385,12 @@ void CanBridge::drain_socket() {
   }
 }
 
-void CanBridge::handle(const ReceivedFrame& f) {
+void CanBridge::handle(const ReceivedFrame& f, std::int64_t k) {
   const canid_t id = f.frame.can_id;
   if (id & CAN_ERR_FLAG) {
     ++stats_.bus.error_frames;
     stats_.bus.bus_off += (id & CAN_ERR_BUSOFF) != 0;
-    return emit(CanEventKind::bus_error, std::max<std::int64_t>(system_.published_step(), 0));
+    return emit(CanEventKind::bus_error, k);
   }
   std::size_t r = 0;
   while (r < rx_.size() && rx_[r].frame->message->id != (id & CAN_EFF_MASK)) ++r;
@@ -333,7 +401,7 @@ void CanBridge::handle(const ReceivedFrame& f) {
   }
   RxState& state = rx_[r];
   RxFrameStats& st = *state.stats;
-  const std::int64_t k = std::max<std::int64_t>(system_.published_step(), 0);
+  state.arrived = true;  // answered, valid or not: the checks below count what is wrong with it
   if (f.kernel_time_ns != 0) {
     if (state.last_arrival_ns != 0) st.interval.record(f.kernel_time_ns - state.last_arrival_ns);
     state.last_arrival_ns = f.kernel_time_ns;

@@ -102,18 +102,28 @@ const config::KeyTable kCan{"can", {
     config::integer("queue_ticks", 256, 2, 1 << 20,
                     "capacity of the ring between worker 0 and the I/O thread, in CAN ticks (a full ring drops "
                     "and counts)"),
+    config::number("lockstep_timeout_s", 1.0, 1e-3, 3600.0,
+                   "lock-step: how long (wall clock) a tick waits for the controller's command frames before the "
+                   "run ends with exit 1"),
 }};
 
 }  // namespace
 
-CanPlugin::CanPlugin(std::unique_ptr<CanBridge> bridge, bool afap)
-    : bridge_(std::move(bridge)), catalog_(bridge_->event_catalog()), afap_(afap) {}
+CanPlugin::CanPlugin(std::unique_ptr<CanBridge> bridge, executive::Mode mode, double lockstep_timeout_s)
+    : bridge_(std::move(bridge)),
+      catalog_(bridge_->event_catalog()),
+      afap_(mode == executive::Mode::afap),
+      lockstep_(mode == executive::Mode::lockstep),
+      lockstep_timeout_s_(lockstep_timeout_s) {}
 
 void CanPlugin::describe(std::ostream& out) const {
   const CanStats& c = bridge_->stats();
   out << "  CAN on " << c.interface_name << ": " << c.transmit.size() << " frames out, " << c.receive.size()
       << " command frames in (" << c.bindings_file << ")\n";
   if (afap_) out << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
+  if (lockstep_)
+    out << "  lock-step: after each " << kTickFrame << " the run waits for the command frames due at that tick (at most "
+        << lockstep_timeout_s_ << " s) and applies them from the next step\n";
 }
 
 void CanPlugin::start(const executive::PluginStart& s) { bridge_->start(s.exec, s.events, s.producer); }
@@ -134,6 +144,11 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   settings_.bridge.io_thread.core = static_cast<int>(s.integer("cpu"));
   settings_.bridge.io_thread.priority = static_cast<int>(s.integer("priority", std::max(run.priority - 1, 0)));
   settings_.bridge.queue_ticks = static_cast<std::size_t>(s.integer("queue_ticks"));
+  settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
+  settings_.bridge.lockstep_timeout_s = s.number("lockstep_timeout_s");
+  if (settings_.bridge.lockstep && !settings_.enabled)
+    s.fail("enabled", "run.mode lockstep waits at each CAN tick for a controller's command frames: it needs the CAN "
+                      "bridge (can.enabled: true); a run without a controller is --mode afap");
 }
 
 std::unique_ptr<executive::RunPlugin> CanSetup::build(const config::BuildContext& c) const {
@@ -143,7 +158,7 @@ std::unique_ptr<executive::RunPlugin> CanSetup::build(const config::BuildContext
     auto socket = std::make_unique<CanSocket>(CanSocket::open(settings_.interface_name, bindings.receive_ids()));
     return std::make_unique<CanPlugin>(
         std::make_unique<CanBridge>(std::move(socket), std::move(bindings), c.system, settings_.bridge),
-        c.run.executive.mode == executive::Mode::afap);
+        c.run.executive.mode, settings_.bridge.lockstep_timeout_s);
   } catch (const CanError& e) {
     throw CanError("CAN is enabled (can.enabled in " + c.run.file + ") but " + e.what());
   }

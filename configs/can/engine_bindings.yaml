@@ -33,6 +33,8 @@ transmit:                       # engine -> ECU, each on its GenMsgCycleTime
     SimTime: bridge.sim_time
     OverrunCount: bridge.overruns
     FailsafeActive: bridge.failsafe_active
+  HIL_Tick:                     # always last in its tick: lock-step controllers answer it
+    SimTime: bridge.sim_time
 
 # ECU -> engine: sample-and-hold inputs. Until the first frame the run
 # config's `inputs:` hold; a frame silent for timeout_ms of simulated time

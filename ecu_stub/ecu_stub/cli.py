@@ -138,7 +138,7 @@ def _ecu(args: argparse.Namespace) -> int:
     import can
 
     from .control import Calibration
-    from .ecu import EcuNode, raise_to_fifo, run_periodic
+    from .ecu import EcuNode, TickClock, raise_to_fifo, run_on_ticks, run_periodic
     from .frames import FrameCodec
 
     cal = Calibration.load(args.calibration)
@@ -148,13 +148,24 @@ def _ecu(args: argparse.Namespace) -> int:
     if args.priority:
         print(f"ecu-stub: {raise_to_fifo(args.priority)}", flush=True)
     with can.Bus(interface="socketcan", channel=args.channel) as bus:
-        node = EcuNode(bus, FrameCodec(args.dbc), cal, args.realtime_factor,
-                       lambda line: print(f"ecu-stub: {line}", flush=True))
+        codec = FrameCodec(args.dbc)
+        node = EcuNode(bus, codec, cal, args.realtime_factor, lambda line: print(f"ecu-stub: {line}", flush=True),
+                       lockstep=args.lockstep)
         end = time.monotonic() + args.duration if args.duration else float("inf")
-        print(f"ecu-stub: ECU on {args.channel}, task every {cal.period_s * 1e3:g} ms simulated "
-              f"(x{args.realtime_factor:g}), waiting for engine frames", flush=True)
+        done = lambda: stop[0] or time.monotonic() > end  # noqa: E731
         try:
-            run_periodic([node.step], cal.period_s / args.realtime_factor, lambda: stop[0] or time.monotonic() > end)
+            if args.lockstep:
+                ticks = TickClock(args.channel, codec)
+                node.sim_clock = lambda: ticks.t_s
+                print(f"ecu-stub: ECU on {args.channel}, lock-step: its task answers each HIL_Tick", flush=True)
+                try:
+                    run_on_ticks([node.step], ticks, done)
+                finally:
+                    ticks.close()
+            else:
+                print(f"ecu-stub: ECU on {args.channel}, task every {cal.period_s * 1e3:g} ms simulated "
+                      f"(x{args.realtime_factor:g}), waiting for engine frames", flush=True)
+                run_periodic([node.step], cal.period_s / args.realtime_factor, done)
         except KeyboardInterrupt:
             pass
     return 0
@@ -171,10 +182,12 @@ def _scenario(args: argparse.Namespace) -> int:
         raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
     out = output_dir(args.out or REPO / "runs" / scenario.file.stem)
     _open_bus_or_explain(args.channel)
-    print(f"ecu-stub: scenario '{scenario.name}' ({scenario.duration_s:g} s simulated at x{args.realtime_factor:g} "
+    pace = "in lock-step" if args.lockstep else f"at x{args.realtime_factor:g}"
+    print(f"ecu-stub: scenario '{scenario.name}' ({scenario.duration_s:g} s simulated {pace} "
           f"on {args.channel}, {'stub ECU' if not args.no_ecu else 'no ECU from this process'})", flush=True)
     result = Runner(scenario, codec, out, channel=args.channel, realtime_factor=args.realtime_factor,
-                    hilsim=args.hilsim, with_ecu=not args.no_ecu, simulator_settings=tuple(args.sim_set), priority=args.priority, emulated=args.emulated).run()
+                    hilsim=args.hilsim, with_ecu=not args.no_ecu, simulator_settings=tuple(args.sim_set),
+                    priority=args.priority, emulated=args.emulated, lockstep=args.lockstep).run()
     print((out / "sim/stdout.txt").read_text(), end="")
     if result.ecu_log:
         print("ECU log:\n" + "\n".join("  " + line for line in result.ecu_log))
@@ -233,6 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="wall seconds to run (default: until Ctrl-C or SIGTERM)")
     ecu.add_argument("--priority", type=int, default=0, choices=range(0, 100), metavar="0-99",
                      help="SCHED_FIFO priority (0: leave SCHED_OTHER)")
+    ecu.add_argument("--lockstep", action="store_true",
+                     help="run the task on each HIL_Tick (a simulator in run.mode lockstep), not on the clock")
     ecu.set_defaults(func=_ecu)
 
     sc = sub.add_parser("scenario", help="run a closed-loop scenario: simulator, bench, ECU, verdict")
@@ -252,6 +267,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="this machine is an emulator (the qemu guest): deadline assertions are reported, not judged")
     sc.add_argument("--no-ecu", action="store_true",
                     help="do not run the stub ECU (another controller drives the engine, or none)")
+    sc.add_argument("--lockstep", action="store_true",
+                    help="deterministic and as fast as the machine allows: the simulator in run.mode lockstep, "
+                         "the bench and the ECU answering each HIL_Tick (--realtime-factor unused)")
     sc.set_defaults(func=_scenario)
     return p
 

@@ -1,7 +1,8 @@
 """The emulated ECU on the bus: reads the engine frames and the bench's
-pedal, runs its control task on a drift-free period, sends its three command
-frames, and watches the engine frames (none for `watchdog_ms` of simulated
-time: safe state, logged; they come back: running again, logged)."""
+pedal, runs its control task on a drift-free period (or, in lock-step, on
+each HIL_Tick the simulator sends), sends its three command frames, and
+watches the engine frames (none for `watchdog_ms` of simulated time: safe
+state, logged; they come back: running again, logged)."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from .control import Calibration, Commands, Ecu, EngineData
 from .frames import FrameCodec
 
 SIMULATOR_NODE = "HILSIM"
+TICK_FRAME = "HIL_Tick"  # last in each CAN tick; in lock-step the simulator waits for its answer
 
 
 def is_data_frame(msg: can.Message) -> bool:
@@ -66,12 +68,15 @@ class EcuNode:
     NEEDS = ("EngineSpeed", "MAP", "BoostPressure", "MAF", "Lambda", "IntakeAirTemp")
 
     def __init__(self, bus: can.BusABC, codec: FrameCodec, calibration: Calibration, realtime_factor: float,
-                 log: Callable[[str], None]) -> None:
+                 log: Callable[[str], None], lockstep: bool = False) -> None:
         self.bus, self.codec, self.cal = bus, codec, calibration
         # Only the frames it reads reach it (kernel filters): less to decode.
         bus.set_filters([{"can_id": codec.db.get_message_by_name(n).frame_id, "can_mask": 0x7FF, "extended": False}
                          for n in self.READS])
         self.factor = realtime_factor
+        # In lock-step the watchdog counts simulated time (the ticks), not wall time.
+        self.lockstep = lockstep
+        self.last_engine_sim_s = 0.0
         self.log = log
         self.view = BusView(codec)
         self.ecu = Ecu(calibration)
@@ -83,10 +88,14 @@ class EcuNode:
 
     def sim_time_silent(self, now: float) -> float:
         assert self.view.last_engine_frame is not None
+        if self.lockstep:
+            return self.sim_clock() - self.last_engine_sim_s
         return (now - self.view.last_engine_frame) * self.factor
 
     def step(self, now: float) -> None:
-        self.view.drain(self.bus)
+        seen = self.view.drain(self.bus)
+        if any(self.codec.db.get_message_by_name(n).senders == [SIMULATOR_NODE] for n in seen):
+            self.last_engine_sim_s = self.sim_clock()
         if self.view.last_engine_frame is None or any(n not in self.view.values for n in self.NEEDS):
             return  # nothing to control yet; the simulator holds its configured inputs
         if self.state == "waiting":
@@ -134,6 +143,41 @@ def raise_to_fifo(priority: int) -> str:
         return f"running at SCHED_FIFO {priority}"
     except PermissionError:
         return f"no permission for SCHED_FIFO {priority}: staying at SCHED_OTHER"
+
+
+class TickClock:
+    """Lock-step: waits for each HIL_Tick on its own socket and knows its simulated time. The
+    kernel delivers a frame to every socket before the next frame is sent, so when the tick is
+    here, the tick's other frames are in every other socket's queue too."""
+
+    def __init__(self, channel: str, codec: FrameCodec) -> None:
+        self.message = codec.db.get_message_by_name(TICK_FRAME)
+        self.bus = can.Bus(interface="socketcan", channel=channel,
+                           can_filters=[{"can_id": self.message.frame_id, "can_mask": 0x7FF, "extended": False}])
+        self.t_s = 0.0
+        self.ticks = 0
+
+    def wait(self, timeout_s: float) -> bool:
+        """True at the next tick (its time in t_s), False after timeout_s without one."""
+        msg = self.bus.recv(timeout=timeout_s)
+        if msg is None or not is_data_frame(msg) or len(msg.data) != self.message.length:
+            return False
+        self.t_s = float(self.message.decode(bytes(msg.data))["SimTime"])
+        self.ticks += 1
+        return True
+
+    def close(self) -> None:
+        self.bus.shutdown()
+
+
+def run_on_ticks(tasks: list[Callable[[float], None]], ticks: TickClock, done: Callable[[], bool]) -> int:
+    """Lock-step: runs the tasks once per HIL_Tick, until `done()`. Returns the ticks answered."""
+    while not done():
+        if ticks.wait(0.1):
+            now = time.monotonic()
+            for task in tasks:
+                task(now)
+    return ticks.ticks
 
 
 def run_periodic(tasks: list[Callable[[float], None]], period_s: float, done: Callable[[], bool]) -> int:

@@ -17,7 +17,7 @@ from pathlib import Path
 import can
 
 from .control import Calibration
-from .ecu import BusView, EcuNode, is_data_frame, raise_to_fifo, run_periodic
+from .ecu import TICK_FRAME, BusView, EcuNode, TickClock, is_data_frame, raise_to_fifo, run_on_ticks, run_periodic
 from .frames import FrameCodec
 from .yaml_file import ConfigError, Node, load
 
@@ -180,6 +180,7 @@ class SimClock:
     def __init__(self, codec: FrameCodec, cycle_s: float = 0.010) -> None:
         self.speed_id = codec.db.get_message_by_name("ENG_Speed").frame_id
         self.status = codec.db.get_message_by_name("ENG_Status")
+        self.tick = codec.db.get_message_by_name(TICK_FRAME)
         self.cycle_s = cycle_s
         self.t_s = 0.0
         self._status_t: float | None = None
@@ -191,6 +192,10 @@ class SimClock:
         return self._speed_frames > 0
 
     def raw_frame(self, frame_id: int, data: bytes) -> None:
+        if frame_id == self.tick.frame_id and len(data) == self.tick.length:
+            # Each tick says its time (a simulator bound without it is counted by ENG_Speed below).
+            self.t_s = float(self.tick.decode(data)["SimTime"])
+            return
         if frame_id == self.speed_id:
             self._speed_frames += 1
         elif frame_id == self.status.frame_id and len(data) == self.status.length:
@@ -231,12 +236,13 @@ class RunResult:
 class Runner:
     def __init__(self, scenario: Scenario, codec: FrameCodec, out_dir: Path, *, channel: str, realtime_factor: float,
                  hilsim: Path, with_ecu: bool = True, simulator_settings: tuple[str, ...] = (),
-                 priority: int = 0, emulated: bool = False) -> None:
+                 priority: int = 0, emulated: bool = False, lockstep: bool = False) -> None:
         self.s, self.codec, self.out = scenario, codec, out_dir
         self.channel, self.factor, self.hilsim, self.with_ecu = channel, realtime_factor, hilsim, with_ecu
         self.settings = simulator_settings
         self.priority = priority
         self.emulated = emulated
+        self.lockstep = lockstep
 
     def run(self) -> RunResult:
         self.out.mkdir(parents=True, exist_ok=True)
@@ -249,7 +255,8 @@ class Runner:
         buses = [can.Bus(interface="socketcan", channel=self.channel) for _ in range(3)]
         bench_bus, record_bus, ecu_bus = buses
         try:
-            ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note)
+            ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note,
+                          lockstep=self.lockstep)
             ecu.sim_clock = lambda: clock.t_s
             raw: list[tuple[int, bytes]] = []
             ticks: list[tuple[float, int, list[float]]] = []
@@ -257,9 +264,11 @@ class Runner:
             sim_out = self.out / "sim"
             sim_out.mkdir(exist_ok=True)
             with (sim_out / "stdout.txt").open("w") as stdout:
+                tick_clock = TickClock(self.channel, self.codec) if self.lockstep else None
+                pace = ["--mode", "lockstep"] if self.lockstep else ["--realtime-factor", repr(self.factor)]
                 proc = subprocess.Popen(
                     [str(self.hilsim), "run", str(self.s.simulator_config), "--duration", repr(self.s.duration_s),
-                     "--realtime-factor", repr(self.factor), "--can-interface", self.channel, "--out", str(sim_out),
+                     *pace, "--can-interface", self.channel, "--out", str(sim_out),
                      *(a for kv in self.settings for a in ("--set", kv))],
                     stdout=stdout, stderr=subprocess.STDOUT)
                 note(f"simulator started: {self.s.simulator_config}")
@@ -285,16 +294,27 @@ class Runner:
                     if clock.started:
                         ticks.append((clock.t_s, len(raw), internal_values(ecu)))
 
-                tasks = [bench, record] + ([ecu.step] if self.with_ecu else [])
-                # The bench and the ECU share the period; both scale with the real-time factor.
                 cpu0, wall0 = time.process_time(), time.monotonic()
-                late = run_periodic(tasks, BENCH_PERIOD_S / self.factor, lambda: proc.poll() is not None)
-                note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s wall, "
-                     f"{late} periods late")
-                # The ECU sees the simulator's end as its frames stopping.
-                end = time.monotonic() + 2 * ecu.cal.watchdog_s / self.factor
-                if self.with_ecu:
-                    run_periodic([ecu.step], ecu.cal.period_s / self.factor, lambda: time.monotonic() > end)
+                if tick_clock is not None:
+                    # Per tick: what the tick brought, then the bench's and the ECU's answers to it.
+                    try:
+                        answered = run_on_ticks([record, bench] + ([ecu.step] if self.with_ecu else []), tick_clock,
+                                                lambda: proc.poll() is not None)
+                    finally:
+                        tick_clock.close()
+                    note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s "
+                         f"wall, {answered} ticks answered")
+                    proc.wait()
+                else:
+                    tasks = [bench, record] + ([ecu.step] if self.with_ecu else [])
+                    # The bench and the ECU share the period; both scale with the real-time factor.
+                    late = run_periodic(tasks, BENCH_PERIOD_S / self.factor, lambda: proc.poll() is not None)
+                    note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s "
+                         f"wall, {late} periods late")
+                    # The ECU sees the simulator's end as its frames stopping.
+                    end = time.monotonic() + 2 * ecu.cal.watchdog_s / self.factor
+                    if self.with_ecu:
+                        run_periodic([ecu.step], ecu.cal.period_s / self.factor, lambda: time.monotonic() > end)
             rc = proc.returncode
             note(f"simulator exited with code {rc}")
         finally:

@@ -78,7 +78,7 @@ class BindingsTest : public ::testing::Test {
 
 TEST_F(BindingsTest, TheShippedBindingsCoverEveryFrameWithItsUnitConversions) {
   const Bindings b = load_bindings(testing::source_path("configs/can/engine_bindings.yaml"), compiled_dbc(), system_);
-  EXPECT_EQ(b.transmit.size(), 7u);
+  EXPECT_EQ(b.transmit.size(), 8u);
   ASSERT_EQ(b.receive.size(), 4u);
   for (const TxFrame& f : b.transmit) {
     EXPECT_EQ(f.signals.size(), f.message->signals.size());

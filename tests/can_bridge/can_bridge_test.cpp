@@ -8,12 +8,14 @@
 
 #include <gtest/gtest.h>
 #include <linux/can/error.h>
+#include <poll.h>
 #include <sys/socket.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <thread>
 #include <tuple>
 
 #include "hilsim/config/run_config.hpp"
@@ -35,6 +37,17 @@ class OutputLog final : public executive::Observer {
     steps.push_back(std::move(step));
   }
   std::vector<std::vector<std::vector<double>>> steps;
+};
+
+// The throttle command each step ran with (read on worker 0 after the step,
+// before the bridge hands that step's tick to its I/O thread).
+class InputLog final : public executive::Observer {
+ public:
+  void on_step_end(std::int64_t, const executive::CoupledSystem& system) override {
+    for (std::size_t e = 0; e < system.externals().size(); ++e)
+      if (system.externals()[e].name == "airpath.throttle_cmd") throttle.push_back(system.input_value(e));
+  }
+  std::vector<double> throttle;
 };
 
 // Every event the bridge reports (on its I/O thread; read after stop()).
@@ -65,7 +78,7 @@ std::string transport_name(Transport t) { return t == Transport::memory ? "Memor
 
 class BridgeFixture : public ::testing::Test {
  protected:
-  void open(Transport transport) {
+  void open(Transport transport, CanBridgeSettings settings = {}) {
     if (transport == Transport::socketcan && !testing::kernel_has_socketcan())
       GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
     cfg_ = config::load_core_config(testing::source_path("configs/engine_can.yaml"));
@@ -83,14 +96,15 @@ class BridgeFixture : public ::testing::Test {
       const int big = 4 << 20;
       ::setsockopt(peer_->fd(), SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);
     }
-    bridge_ = std::make_unique<CanBridge>(std::move(mine), std::move(b), *system_, CanBridgeSettings{});
+    bridge_ = std::make_unique<CanBridge>(std::move(mine), std::move(b), *system_, settings);
   }
 
-  executive::RunResult run(double seconds) {
+  executive::RunResult run(double seconds, executive::Mode mode = executive::Mode::afap) {
     executive::ExecutiveSettings s;
-    s.mode = executive::Mode::afap;
+    s.mode = mode;
     s.steps = std::llround(seconds / cfg_.communication_step_s);
-    executive::Executive exec(*system_, s, {&log_, bridge_.get()});
+    if (mode == executive::Mode::lockstep) s.gate = bridge_.get();
+    executive::Executive exec(*system_, s, {&log_, &inputs_, bridge_.get()});
     bridge_->start(exec, &events_, 3);
     std::atomic<bool> stop{false};
     executive::RunResult r = exec.run(stop);
@@ -143,6 +157,7 @@ class BridgeFixture : public ::testing::Test {
   std::unique_ptr<CanBridge> bridge_;
   std::unique_ptr<CanTransport> peer_;
   OutputLog log_;
+  InputLog inputs_;
   EventLog events_;
   std::vector<double> airpath_{30.0, 50.0, 10.0, 5.0}, ignition_{20.0, 21.0, 22.0, 23.0},
       fuel_{10.0, 11.0, 12.5, 13.0};
@@ -333,6 +348,105 @@ TEST_F(BridgeFixture, AFullRingDropsTicksAndCountsThem) {
     EXPECT_GE(st.latency.min_ns(), 0) << st.name;
     EXPECT_LT(st.latency.max_ns(), 60'000'000'000) << st.name;
   }
+}
+
+// A controller that speaks only CAN, as a lock-step controller must: it
+// answers each HIL_Tick with all four command frames, its throttle command
+// a function of the tick's number (1, 2, ...), for `answered` ticks.
+class TickController {
+ public:
+  static double throttle(int tick) { return 10.0 + tick % 7; }
+
+  TickController(CanTransport& bus, int answered) : bus_(bus), answered_(answered), thread_([this] { loop(); }) {}
+  ~TickController() {
+    stop_ = true;
+    thread_.join();
+  }
+
+ private:
+  void loop() {
+    const MessageCodec& tick = *compiled_dbc().find("HIL_Tick");
+    int ticks = 0;
+    while (!stop_) {
+      pollfd p{bus_.fd(), POLLIN, 0};
+      ::poll(&p, 1, 20);
+      for (ReceivedFrame f{}; bus_.receive(f);) {
+        if ((f.frame.can_id & CAN_EFF_MASK) != tick.id || ++ticks > answered_) continue;
+        const auto counter = static_cast<std::uint8_t>(ticks & 0x0F);
+        send("ECU_Airpath", {throttle(ticks), 50.0, 10.0, 5.0}, counter);
+        send("ECU_Ignition", {20.0, 21.0, 22.0, 23.0}, counter);
+        send("ECU_Fuel", {10.0, 11.0, 12.5, 13.0}, counter);
+        send("BENCH_Dyno", {2500.0, 0.0}, counter);
+      }
+    }
+  }
+  void send(const char* frame, std::vector<double> values, std::uint8_t counter) {
+    const MessageCodec& m = *compiled_dbc().find(frame);
+    std::array<std::uint8_t, 8> data{};
+    encode_frame(m, values.data(), counter, data);
+    can_frame f{};
+    f.can_id = m.id;
+    f.len = 8;
+    std::memcpy(f.data, data.data(), 8);
+    bus_.send(f);
+  }
+
+  CanTransport& bus_;
+  const int answered_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+CanBridgeSettings lockstep(double timeout_s) {
+  CanBridgeSettings s;
+  s.lockstep = true;
+  s.lockstep_timeout_s = timeout_s;
+  return s;
+}
+
+TEST_P(BridgeRun, InLockStepATicksCommandsApplyFromTheStepAfterItAndAtNoOtherStep) {
+  open(GetParam(), lockstep(10.0));
+  const executive::RunResult r = [&] {
+    TickController ecu(*peer_, 1000);
+    return run(0.2, executive::Mode::lockstep);
+  }();
+  ASSERT_EQ(r.end, executive::RunResult::End::completed) << r.end_reason;
+  const std::int64_t tick = bridge_->tick_steps();
+  ASSERT_EQ(inputs_.throttle.size(), 4000u);
+  EXPECT_EQ(inputs_.throttle[0], 12.0);  // the config's, until the first answer
+  for (std::size_t k = 1; k < inputs_.throttle.size(); ++k) {
+    const int answered = static_cast<int>((static_cast<std::int64_t>(k) - 1) / tick) + 1;  // ticks 0, tick, 2 tick ...
+    ASSERT_EQ(inputs_.throttle[k], TickController::throttle(answered)) << "step " << k;
+  }
+  EXPECT_EQ(rx("ECU_Airpath").accepted, 4000u / static_cast<std::size_t>(tick));
+  EXPECT_EQ(rx("ECU_Airpath").timeouts, 0u);
+}
+
+TEST_P(BridgeRun, TwoLockStepRunsGiveTheSameOutputsBitForBit) {
+  std::vector<std::vector<std::vector<double>>> first;
+  for (int run_no = 0; run_no < 2; ++run_no) {
+    peer_.reset();
+    bridge_.reset();
+    log_ = {};
+    open(GetParam(), lockstep(10.0));
+    TickController ecu(*peer_, 1000);
+    ASSERT_EQ(run(0.1, executive::Mode::lockstep).end, executive::RunResult::End::completed);
+    if (run_no == 0) first = log_.steps;
+  }
+  ASSERT_EQ(log_.steps.size(), 2000u);
+  EXPECT_TRUE(log_.steps == first);
+}
+
+TEST_P(BridgeRun, ASilentControllerEndsALockStepRunNamingTheFrameAndTheTick) {
+  open(GetParam(), lockstep(0.2));
+  const executive::RunResult r = [&] {
+    TickController ecu(*peer_, 3);  // ticks at 0, 10 and 20 ms; not the one at 30 ms
+    return run(0.2, executive::Mode::lockstep);
+  }();
+  EXPECT_EQ(r.end, executive::RunResult::End::gate_failed);
+  EXPECT_NE(r.end_reason.find("no ECU_Airpath (0x200) within 0.2 s of the tick at t = 0.030 s (step 600)"),
+            std::string::npos) << r.end_reason;
+  EXPECT_LE(r.steps_done, 601);
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, BridgeRun, ::testing::Values(Transport::memory, Transport::socketcan),

@@ -95,7 +95,7 @@ TEST(CanPlugin, DescribesAndReportsTheBridge) {
   const std::size_t tx = bindings.transmit.size(), rx = bindings.receive.size();
   CanPlugin plugin(std::make_unique<CanBridge>(bus.open(bindings.receive_ids()), std::move(bindings), system,
                                                can.settings().bridge),
-                   true);
+                   executive::Mode::afap);
   EXPECT_STREQ(plugin.name(), "can");
   EXPECT_EQ(plugin.observer(), static_cast<const executive::Observer*>(&plugin.bridge()));
   ASSERT_NE(plugin.event_catalog(), nullptr);

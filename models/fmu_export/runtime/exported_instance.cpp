@@ -29,8 +29,9 @@ std::string read_file(const std::string& path) {
 
 }  // namespace
 
-ExportedInstance::ExportedInstance(const std::string& resources, const std::string& token, Logger logger)
-    : logger_(std::move(logger)) {
+ExportedInstance::ExportedInstance(int fmi_version, const std::string& resources, const std::string& token,
+                                   Logger logger)
+    : logger_(std::move(logger)), fmi_version_(fmi_version) {
   const std::string file = resources + "/" + kPartResource;
   resource_ = read_part_resource(read_file(file), file);
   if (token != resource_.token)
@@ -60,9 +61,13 @@ void ExportedInstance::rebuild() {
   if (!rebuild_needed_) return;
   PartSpec spec = resource_.spec;
   std::size_t k = 0;
-  for (const Variable& v : part_->variables())
-    if (v.kind == Kind::parameter)
-      spec.parameters.set(v.name.substr(std::string(parameter_prefix).size()), parameters_[k++], "set by the importer");
+  for (const Variable& v : part_->variables()) {
+    if (v.kind != Kind::parameter) continue;
+    const std::string key = v.name.substr(std::string(parameter_prefix).size());
+    const models::ParameterSet::Entry& e = resource_.spec.parameters.entries().find(key)->second;
+    if (parameters_[k] != e.value) spec.parameters.set(key, parameters_[k], "set by the importer", e.unit, e.source);
+    ++k;
+  }
   part_ = std::make_unique<ExportedPart>(spec);  // throws ParameterError for a value out of its range
   rebuild_needed_ = false;
   const std::vector<double> inputs = u_;  // as the importer set them
@@ -102,6 +107,11 @@ const std::vector<double>& ExportedInstance::indicators() {
   return g_;
 }
 
+Status ExportedInstance::checked(const char* fn) {
+  if (const char* why = part_->system().failure()) return fail(fn, why);
+  return ok;
+}
+
 Status ExportedInstance::setup_experiment(const char* fn, double start_time_s) {
   if (!in(fn, {Mode::instantiated})) return error;
   start_time_s_ = start_time_s;
@@ -128,7 +138,8 @@ Status ExportedInstance::exit_initialization_mode(const char* fn) {
 }
 
 Status ExportedInstance::enter_event_mode(const char* fn) {
-  if (!in(fn, {Mode::continuous, Mode::event})) return error;
+  // FMI 2 lets an importer enter event mode again from event mode; FMI 3 does not.
+  if (fmi_version_ == 2 ? !in(fn, {Mode::continuous, Mode::event}) : !in(fn, {Mode::continuous})) return error;
   mode_ = Mode::event;
   return ok;
 }
@@ -140,7 +151,9 @@ Status ExportedInstance::update_discrete_states(const char* fn, bool& again, boo
   next_time_s = 0.0;
   const std::vector<double>& g = indicators();  // before the update: what crossed
   bool any = false;
-  if (sides_known_) {
+  // A second update at the same time (an importer iterating its other
+  // units, or entering event mode again) finds nothing new.
+  if (sides_known_ && t_ != t_event_) {
     // The step announced at this very time ended at the crossing: compare with the sides before it.
     const std::vector<signed char>& ref = t_ == t_completed_ ? side_before_ : side_;
     for (std::size_t i = 0; i < g.size(); ++i) {
@@ -153,11 +166,16 @@ Status ExportedInstance::update_discrete_states(const char* fn, bool& again, boo
   for (std::size_t i = 0; i < g.size(); ++i) side_[i] = side_before_[i] = side_of(g[i]);
   sides_known_ = sides_known_ || !g.empty();
   t_event_ = t_;
-  if (any) {
+  const models::Subsystem& s = part_->system();
+  const bool scheduled = s.next_time_event_s() <= t_ || step_event_;  // a time or step event of the part itself
+  if (scheduled && !any) std::fill(crossed_.begin(), crossed_.end(), models::Crossing::none);
+  step_event_ = false;
+  if (any || scheduled) {
     x_before_ = x_;
-    part_->system().discrete_update(t_, x_, u_, crossed_);
+    s.discrete_update(t_, x_, u_, crossed_);
     states_changed = x_ != x_before_;
     invalidate();
+    if (const char* why = s.failure()) return fail(fn, why);
     if (log_events_) {
       std::string which;
       for (std::size_t i = 0; i < crossed_.size(); ++i)
@@ -169,6 +187,10 @@ Status ExportedInstance::update_discrete_states(const char* fn, bool& again, boo
       logger_(ok, "logEvents", msg.str());
     }
   }
+  next_time_s = s.next_time_event_s();
+  next_time_defined = next_time_s != models::kNoEvent;
+  if (!next_time_defined) next_time_s = 0.0;
+  terminate = s.terminate_requested();
   return ok;
 }
 
@@ -182,19 +204,31 @@ Status ExportedInstance::completed_integrator_step(const char* fn, bool& enter_e
   if (!in(fn, {Mode::continuous})) return error;
   enter_event_mode = terminate = false;
   // Just after an event here (an importer that handles the event before
-  // announcing the step): the sides are those the event took.
-  if (t_ != t_event_ && !g_.empty()) {
+  // announcing the step), or a second announcement of this step: the sides
+  // stay those taken then.
+  if (t_ != t_event_ && t_ != t_completed_ && !g_.empty()) {
     const std::vector<double>& g = indicators();
     side_before_ = side_;
-    for (std::size_t i = 0; i < g.size(); ++i) side_[i] = side_of(g[i]);
+    bool changed = false;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const signed char now = side_of(g[i]);
+      changed = changed || (sides_known_ && side_before_[i] != 0 && now != side_before_[i]);
+      side_[i] = now;
+    }
     sides_known_ = true;
+    // A crossing at this step that the importer did not stop at: an event now, one step late.
+    enter_event_mode = changed;
   }
   t_completed_ = t_;
+  const models::Subsystem& s = part_->system();
+  if (s.needs_step_completed() && s.step_completed(t_, x_, u_)) step_event_ = enter_event_mode = true;
+  terminate = s.terminate_requested();
+  if (const char* why = s.failure()) return fail(fn, why);
   return ok;
 }
 
 Status ExportedInstance::terminate(const char* fn) {
-  if (!in(fn, {Mode::event, Mode::continuous, Mode::initialization})) return error;
+  if (!in(fn, {Mode::event, Mode::continuous})) return error;
   mode_ = Mode::terminated;
   return ok;
 }
@@ -237,6 +271,7 @@ Status ExportedInstance::get_continuous_states(const char* fn, double* x, std::s
   return ok;
 }
 
+// Allowed in every mode (FMI 2 and 3).
 Status ExportedInstance::get_nominals(const char* fn, double* nominals, std::size_t n) {
   if (n != x_.size()) return fail(fn, "asked for " + std::to_string(n) + " nominals, the FMU has " + std::to_string(x_.size()));
   for (std::size_t i = 0; i < n; ++i) nominals[i] = part_->system().states()[i].nominal;
@@ -244,11 +279,14 @@ Status ExportedInstance::get_nominals(const char* fn, double* nominals, std::siz
 }
 
 Status ExportedInstance::get_derivatives(const char* fn, double* dx, std::size_t n) {
-  if (!in(fn, {Mode::initialization, Mode::event, Mode::continuous, Mode::terminated})) return error;
+  // FMI 3 also in initialization mode, FMI 2 not.
+  if (fmi_version_ == 3 ? !in(fn, {Mode::initialization, Mode::event, Mode::continuous, Mode::terminated})
+                        : !in(fn, {Mode::event, Mode::continuous, Mode::terminated}))
+    return error;
   if (n != x_.size()) return fail(fn, "asked for " + std::to_string(n) + " derivatives, the FMU has " + std::to_string(x_.size()));
   const std::vector<double>& d = derivatives();
   std::copy(d.begin(), d.end(), dx);
-  return ok;
+  return checked(fn);
 }
 
 Status ExportedInstance::get_event_indicators(const char* fn, double* g, std::size_t n) {
@@ -262,7 +300,7 @@ Status ExportedInstance::get_event_indicators(const char* fn, double* g, std::si
     for (std::size_t i = 0; i < n; ++i) side_[i] = side_before_[i] = side_of(z[i]);
     sides_known_ = true;
   }
-  return ok;
+  return checked(fn);
 }
 
 Status ExportedInstance::get_real(const char* fn, const std::uint32_t* vr, std::size_t n, double* values) {
@@ -281,30 +319,42 @@ Status ExportedInstance::get_real(const char* fn, const std::uint32_t* vr, std::
       case Kind::indicator: values[i] = indicators()[v.index]; break;
     }
   }
-  return ok;
+  return checked(fn);
 }
 
 Status ExportedInstance::set_real(const char* fn, const std::uint32_t* vr, std::size_t n, const double* values) {
+  // The whole call is checked before any of it is applied: an Error leaves the instance as it was.
   const auto& vars = part_->variables();
+  bool parameters = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (vr[i] >= vars.size()) return fail(fn, "no variable with value reference " + std::to_string(vr[i]));
     const Variable& v = vars[vr[i]];
     if (v.kind == Kind::parameter) {
       // Fixed parameters: before initialisation ends.
       if (!in(fn, {Mode::instantiated, Mode::initialization})) return error;
-      if (parameters_[v.index] != values[i]) parameters_[v.index] = values[i], rebuild_needed_ = true;
+      parameters = true;
     } else if (v.kind == Kind::input) {
       if (!in(fn, {Mode::instantiated, Mode::initialization, Mode::event, Mode::continuous})) return error;
-      if (u_[v.index] != values[i]) u_[v.index] = values[i], invalidate();
     } else {
       return fail(fn, "'" + v.name + "' is not a parameter or an input: it cannot be set");
     }
   }
-  // Set in initialization mode, a parameter takes effect at once.
-  if (rebuild_needed_ && mode_ == Mode::initialization) {
+  const std::vector<double> before = parameters_;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Variable& v = vars[vr[i]];
+    if (v.kind == Kind::parameter && parameters_[v.index] != values[i])
+      parameters_[v.index] = values[i], rebuild_needed_ = true;
+    else if (v.kind == Kind::input && u_[v.index] != values[i])
+      u_[v.index] = values[i], invalidate();
+  }
+  // Set in initialization mode, a parameter takes effect at once; one the
+  // model refuses is taken back.
+  if (parameters && rebuild_needed_ && mode_ == Mode::initialization) {
     try {
       rebuild();
     } catch (const std::exception& e) {
+      parameters_ = before;
+      rebuild_needed_ = false;
       return fail(fn, e.what());
     }
   }

@@ -29,8 +29,9 @@ class ExportedInstance {
 
   // Reads <resources>/hilsim_part.txt and builds the part; throws
   // std::exception (ExportError, models::ParameterError, ...) for a
-  // resource it cannot use or a token that is not the FMU's.
-  ExportedInstance(const std::string& resources, const std::string& token, Logger logger);
+  // resource it cannot use or a token that is not the FMU's. The FMI
+  // version decides the few calls whose modes differ between 2 and 3.
+  ExportedInstance(int fmi_version, const std::string& resources, const std::string& token, Logger logger);
 
   void set_debug_logging(bool on, const std::vector<std::string>& categories);
 
@@ -67,6 +68,7 @@ class ExportedInstance {
   void rebuild();                 // the part from the parameters as set
   void start();                   // initial state and inputs of the part as built
   void invalidate() { y_ok_ = dx_ok_ = g_ok_ = false; }
+  Status checked(const char* fn);  // Error when the part's own calls failed (Subsystem::failure)
   const std::vector<double>& outputs();
   const std::vector<double>& derivatives();
   const std::vector<double>& indicators();
@@ -76,6 +78,7 @@ class ExportedInstance {
   std::unique_ptr<ExportedPart> part_;
   Logger logger_;
   bool log_events_ = false;
+  int fmi_version_;
   Mode mode_ = Mode::instantiated;
   std::vector<double> parameters_;  // as set, by parameter index
   bool rebuild_needed_ = false;
@@ -87,10 +90,15 @@ class ExportedInstance {
   // indicators crossed (FMI hands the FMU no such list). Before the step
   // just completed, too: an importer may announce the step that ends at a
   // crossing before it enters event mode there (FMI's own algorithm does).
+  // Zero counts as positive, as in hilsim's own solvers, so that an
+  // exported part run by hilsim sees the events the built-in one does; a
+  // crossing its importer did not stop at (an indicator that reached 0
+  // exactly) is asked for as a step event at the next completed step.
   std::vector<signed char> side_, side_before_;
   bool sides_known_ = false;
   static constexpr double kNever = std::numeric_limits<double>::quiet_NaN();  // equal to no time
   double t_completed_ = kNever, t_event_ = kNever;
+  bool step_event_ = false;  // the part asked for one at the last completed step
   std::vector<models::Crossing> crossed_;
 };
 

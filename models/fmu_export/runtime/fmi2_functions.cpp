@@ -56,20 +56,22 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
   (void)visible;
   if (!functions) return nullptr;
-  auto comp = std::make_unique<Component>(Component{instanceName ? instanceName : "", *functions, nullptr});
+  const std::string name = instanceName ? instanceName : "";
   if (fmuType != fmi2ModelExchange) {
-    log(comp->callbacks, comp->name, fmi2Error, "logStatusError",
+    log(*functions, name, fmi2Error, "logStatusError",
         "fmi2Instantiate: this FMU is for model exchange only (fmi2CoSimulation asked)");
     return nullptr;
   }
+  std::unique_ptr<Component> comp;
   try {
+    comp = std::make_unique<Component>(Component{name, *functions, nullptr});
     Component* raw = comp.get();
     comp->instance = std::make_unique<ExportedInstance>(
-        hilsim::fmu_export::resources_path(fmuResourceLocation), fmuGUID ? fmuGUID : "",
+        2, hilsim::fmu_export::resources_path(fmuResourceLocation), fmuGUID ? fmuGUID : "",
         [raw](int s, const char* category, const std::string& text) { log(raw->callbacks, raw->name, s, category, text); });
     comp->instance->set_debug_logging(loggingOn, {});
   } catch (const std::exception& e) {
-    log(comp->callbacks, comp->name, fmi2Error, "logStatusError", std::string("fmi2Instantiate: ") + e.what());
+    log(*functions, name, fmi2Error, "logStatusError", std::string("fmi2Instantiate: ") + e.what());
     return nullptr;
   }
   return comp.release();
@@ -80,7 +82,10 @@ void fmi2FreeInstance(fmi2Component c) { delete static_cast<Component*>(c); }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
   return call(c, __func__, [&](ExportedInstance& i, const char*) {
-    i.set_debug_logging(loggingOn, std::vector<std::string>(categories, categories + nCategories));
+    std::vector<std::string> names;
+    for (size_t k = 0; k < nCategories; ++k)
+      if (categories && categories[k]) names.emplace_back(categories[k]);
+    i.set_debug_logging(loggingOn, names);
     return 0;
   });
 }
@@ -132,6 +137,7 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
   return call(c, __func__, [&](ExportedInstance& i, const char* fn) { return i.enter_event_mode(fn); });
 }
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* info) {
+  if (!info) return fmi2Error;
   return call(c, __func__, [&](ExportedInstance& i, const char* fn) {
     bool again = false, end = false, changed = false, defined = false;
     double next = 0.0;
@@ -145,6 +151,7 @@ fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
 }
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean, fmi2Boolean* enterEventMode,
                                        fmi2Boolean* terminateSimulation) {
+  if (!enterEventMode || !terminateSimulation) return fmi2Error;
   return call(c, __func__, [&](ExportedInstance& i, const char* fn) {
     bool event = false, end = false;
     const int s = i.completed_integrator_step(fn, event, end);

@@ -60,15 +60,17 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
   (void)visible;
-  auto inst = std::make_unique<Instance>(Instance{instanceName ? instanceName : "", instanceEnvironment, logMessage, nullptr});
+  const Instance bare{instanceName ? instanceName : "", instanceEnvironment, logMessage, nullptr};
+  std::unique_ptr<Instance> inst;
   try {
+    inst = std::make_unique<Instance>(Instance{bare.name, bare.environment, bare.log_message, nullptr});
     Instance* raw = inst.get();
     inst->instance = std::make_unique<ExportedInstance>(
-        hilsim::fmu_export::resources_path(resourcePath), instantiationToken ? instantiationToken : "",
+        3, hilsim::fmu_export::resources_path(resourcePath), instantiationToken ? instantiationToken : "",
         [raw](int s, const char* category, const std::string& text) { log(*raw, s, category, text); });
     inst->instance->set_debug_logging(loggingOn, {});
   } catch (const std::exception& e) {
-    log(*inst, fmi3Error, "logStatusError", std::string("fmi3InstantiateModelExchange: ") + e.what());
+    log(bare, fmi3Error, "logStatusError", std::string("fmi3InstantiateModelExchange: ") + e.what());
     return nullptr;
   }
   return inst.release();
@@ -93,7 +95,10 @@ void fmi3FreeInstance(fmi3Instance c) { delete static_cast<Instance*>(c); }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t nCategories, const fmi3String categories[]) {
   return call(c, __func__, [&](ExportedInstance& i, const char*) {
-    i.set_debug_logging(loggingOn, std::vector<std::string>(categories, categories + nCategories));
+    std::vector<std::string> names;
+    for (size_t k = 0; k < nCategories; ++k)
+      if (categories && categories[k]) names.emplace_back(categories[k]);
+    i.set_debug_logging(loggingOn, names);
     return 0;
   });
 }
@@ -161,6 +166,9 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean* discreteStatesN
                                     fmi3Boolean* terminateSimulation, fmi3Boolean* nominalsOfContinuousStatesChanged,
                                     fmi3Boolean* valuesOfContinuousStatesChanged, fmi3Boolean* nextEventTimeDefined,
                                     fmi3Float64* nextEventTime) {
+  if (!discreteStatesNeedUpdate || !terminateSimulation || !nominalsOfContinuousStatesChanged ||
+      !valuesOfContinuousStatesChanged || !nextEventTimeDefined || !nextEventTime)
+    return fmi3Error;
   return call(c, __func__, [&](ExportedInstance& i, const char* fn) {
     *nominalsOfContinuousStatesChanged = false;
     return i.update_discrete_states(fn, *discreteStatesNeedUpdate, *terminateSimulation,
@@ -172,6 +180,7 @@ fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {
 }
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean, fmi3Boolean* enterEventMode,
                                        fmi3Boolean* terminateSimulation) {
+  if (!enterEventMode || !terminateSimulation) return fmi3Error;
   return call(c, __func__,
               [&](ExportedInstance& i, const char* fn) { return i.completed_integrator_step(fn, *enterEventMode, *terminateSimulation); });
 }
@@ -194,9 +203,11 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 nominal
   return call(c, __func__, [&](ExportedInstance& i, const char* fn) { return i.get_nominals(fn, nominals, n); });
 }
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t* n) {
+  if (!n) return fmi3Error;
   return call(c, __func__, [&](ExportedInstance& i, const char*) { return *n = i.num_event_indicators(), 0; });
 }
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t* n) {
+  if (!n) return fmi3Error;
   return call(c, __func__, [&](ExportedInstance& i, const char*) { return *n = i.num_states(), 0; });
 }
 

@@ -21,7 +21,13 @@ void write_fmu(const std::string& path, const ExportedPart& part, const PartSpec
   const std::string partial = path + ".partial";
   int error = 0;
   zip_t* zip = zip_open(partial.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
-  if (!zip) throw ExportError("cannot write " + partial + " (is its folder writable?)");
+  if (!zip) {
+    zip_error_t e;
+    zip_error_init_with_code(&e, error);
+    const std::string why = zip_error_strerror(&e);
+    zip_error_fini(&e);
+    throw ExportError("cannot write " + partial + ": " + why);
+  }
   auto fail = [&](const std::string& what) {
     const std::string why = zip_strerror(zip);
     zip_discard(zip);

@@ -16,8 +16,9 @@ namespace fs = std::filesystem;
 // The core's keys. Docs are one line each in README.md's reference.
 const KeyTable kRun{"run", {
     number("duration_s", 3.0, 1e-6, 1e6, "simulated time; a whole number of communication steps (`--duration`)"),
-    choice("mode", "realtime", {"realtime", "afap"},
-           "paced to the wall clock, or as fast as possible with the same results (`--mode`)"),
+    choice("mode", "realtime", {"realtime", "afap", "lockstep"},
+           "paced to the wall clock; as fast as possible with the same results; or lock-step: as fast as "
+           "possible, waiting at each CAN tick for the controller's answer (needs `can.enabled`) (`--mode`)"),
     number("realtime_factor", 1.0, 1e-3, 1e3,
            "simulated seconds per wall second; below 1 slows the run down (`--realtime-factor`)"),
     path("output_dir", "",
@@ -281,7 +282,10 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   c.duration_s = run.number("duration_s");
   if (ov.duration_s) c.duration_s = *ov.duration_s;
   const std::string mode = run.choice("mode");
-  ex_settings.mode = ov.mode ? *ov.mode : (mode == "afap" ? executive::Mode::afap : executive::Mode::realtime);
+  ex_settings.mode = ov.mode ? *ov.mode
+                    : mode == "afap"     ? executive::Mode::afap
+                    : mode == "lockstep" ? executive::Mode::lockstep
+                                         : executive::Mode::realtime;
   ex_settings.realtime_factor = run.number("realtime_factor");
   if (ov.realtime_factor) ex_settings.realtime_factor = *ov.realtime_factor;
   // Written in the file, a path is the file's (like every path in it); the

@@ -24,7 +24,14 @@ float to_us(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns)
 
 }  // namespace
 
-const char* to_string(Mode mode) { return mode == Mode::realtime ? "realtime" : "afap"; }
+const char* to_string(Mode mode) {
+  switch (mode) {
+    case Mode::realtime: return "realtime";
+    case Mode::afap: return "afap";
+    case Mode::lockstep: return "lockstep";
+  }
+  return "?";
+}
 
 const char* to_string(OverrunPolicy policy) {
   switch (policy) {
@@ -262,6 +269,10 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
 
   for (std::int64_t k = 0; k < settings_.steps; ++k) {
     if (abort_.load(std::memory_order_relaxed) || stops_before(w, k, stop, r)) break;
+    if (settings_.gate && settings_.gate->gates(k) && !settings_.gate->wait_open(k, abort_)) {
+      if (!abort_.load()) end_run(r, RunResult::End::gate_failed, settings_.gate->failure());
+      return;
+    }
     std::int64_t release = pace.t0 + (k + pace.skipped) * period_ns_;
     if (realtime) wait_for_release(release);
     const std::int64_t wake = clock_.now_ns();

@@ -36,6 +36,16 @@ std::vector<StepProbe*> RunPlugins::probes() const {
   return out;
 }
 
+StepGate* RunPlugins::gate() const {
+  StepGate* found = nullptr;
+  for (const auto& p : plugins_)
+    if (StepGate* g = p->gate()) {
+      if (found) throw std::logic_error("two run plugins gate the steps; a lock-step run has one gate");
+      found = g;
+    }
+  return found;
+}
+
 void RunPlugins::start(const Executive& exec, const RunDescription& run) {
   EventSink* sink = nullptr;
   for (const auto& p : plugins_)

@@ -32,6 +32,7 @@ const char* end_name(executive::RunResult::End e) {
     case executive::RunResult::End::terminated: return "terminated";
     case executive::RunResult::End::overrun_limit: return "overrun_limit";
     case executive::RunResult::End::solver_failed: return "solver_failed";
+    case executive::RunResult::End::gate_failed: return "lockstep_failed";
   }
   return "?";
 }
@@ -44,6 +45,7 @@ const char* end_text(executive::RunResult::End e) {
     case executive::RunResult::End::terminated: return "Run ended by the model";
     case executive::RunResult::End::overrun_limit: return "Run stopped at the overrun limit";
     case executive::RunResult::End::solver_failed: return "Run failed";
+    case executive::RunResult::End::gate_failed: return "Run failed in lock-step";
   }
   return "?";
 }

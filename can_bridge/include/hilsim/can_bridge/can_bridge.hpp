@@ -16,6 +16,14 @@
 // length, bad checksum, counter jump, value out of range) puts its inputs to
 // their fail-safe values until the next valid frame; every such event is
 // counted for the run report. A full ring or socket queue drops and counts.
+//
+// Lock-step (run.mode: lockstep): each tick's frames end with HIL_Tick;
+// the I/O thread then reads the bus until every command frame due at the
+// tick (its cycle divides the tick) has arrived once, applies them, and
+// opens the step after the tick to every worker (executive::StepGate). Only
+// then: commands take effect at that step and no other, so a run is a
+// function of its inputs. No answer within lockstep_timeout_s (wall) ends
+// the run, naming the frame and the tick.
 #pragma once
 
 #include <atomic>
@@ -102,12 +110,19 @@ inline constexpr const char* kEventValues[] = {"frames_sent", "frames_accepted",
 struct CanBridgeSettings {
   std::size_t queue_ticks = 256;   // ring capacity, in CAN ticks
   executive::RtRequest io_thread{-1, 0, false};
+  bool lockstep = false;
+  double lockstep_timeout_s = 1.0;  // wall clock, per tick
 };
 
-class CanBridge final : public executive::Observer {
+// The frame that ends each tick (configs/engine.dbc), what a lock-step
+// controller answers.
+inline constexpr const char* kTickFrame = "HIL_Tick";
+
+class CanBridge final : public executive::Observer, public executive::StepGate {
  public:
   // Over `transport` (a CanSocket, or a MemoryBus endpoint in tests).
-  // Throws CanError if the eventfd cannot be made.
+  // Throws CanError if the eventfd cannot be made, config::ConfigError for
+  // lock-step bindings that do not send HIL_Tick.
   CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings, executive::CoupledSystem& system,
             CanBridgeSettings settings);
   ~CanBridge() override;
@@ -127,6 +142,11 @@ class CanBridge final : public executive::Observer {
   void on_step_end(std::int64_t k, const executive::CoupledSystem& system) override;
 
   std::int64_t tick_steps() const { return tick_steps_; }
+
+  // The lock-step gate: every step after a tick waits for its answer.
+  bool gates(std::int64_t k) const override { return settings_.lockstep && k > 0 && (k - 1) % tick_steps_ == 0; }
+  bool wait_open(std::int64_t k, const std::atomic<bool>& abort) override;
+  std::string failure() const override;
   // Complete after stop().
   const CanStats& stats() const { return stats_; }
 
@@ -149,14 +169,20 @@ class CanBridge final : public executive::Observer {
     bool resync = true;       // accept any counter next (start, after a fault)
     bool failsafe = false;
     std::int64_t last_arrival_ns = 0;
+    std::int64_t period_steps = 1;  // its cycle
+    bool arrived = false;           // lock-step: since its tick went out
   };
 
   void io_loop();
   void drain_ticks();
-  void drain_socket();
+  // Reads what the socket holds; `k`: the step its frames count at.
+  void drain_socket(std::int64_t k);
+  // Lock-step: reads until each command frame due at tick k has arrived.
+  bool await_answer(std::int64_t k);
+  void open_gate(std::int64_t first_step);
   void send_frames(std::int64_t k, std::int64_t published_ns, const double* values);
   void check_timeouts(std::int64_t k);
-  void handle(const ReceivedFrame& f);
+  void handle(const ReceivedFrame& f, std::int64_t k);
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
   void emit(CanEventKind kind, std::int64_t k, std::int32_t r = -1, RxFault fault = RxFault::none);
 
@@ -188,6 +214,13 @@ class CanBridge final : public executive::Observer {
   std::atomic<bool> stopping_{false};
   std::thread io_;
   CanStats stats_;
+
+  // Lock-step: the first step the workers may start (kNoGate once the gate
+  // failed or the run is over), and whether and why it failed.
+  static constexpr std::int64_t kNoGate = INT64_MAX;
+  std::atomic<std::int64_t> released_{0};
+  std::atomic<bool> gate_failed_{false};
+  std::string failure_;  // written before gate_failed_ is set
 };
 
 }  // namespace hilsim::can_bridge

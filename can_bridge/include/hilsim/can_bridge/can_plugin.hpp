@@ -14,11 +14,13 @@ namespace hilsim::can_bridge {
 
 class CanPlugin final : public executive::RunPlugin {
  public:
-  // `afap`: the run is not paced, so frames go out at simulation speed.
-  CanPlugin(std::unique_ptr<CanBridge> bridge, bool afap);
+  // The run's mode: as fast as possible, frames go out at simulation speed;
+  // in lock-step the bridge gates the steps.
+  CanPlugin(std::unique_ptr<CanBridge> bridge, executive::Mode mode, double lockstep_timeout_s = 1.0);
 
   const char* name() const override { return "can"; }
   executive::Observer* observer() override { return bridge_.get(); }
+  executive::StepGate* gate() override { return lockstep_ ? bridge_.get() : nullptr; }
   const executive::EventCatalog* event_catalog() const override { return &catalog_; }
   void describe(std::ostream& out) const override;
   void start(const executive::PluginStart& start) override;
@@ -31,7 +33,8 @@ class CanPlugin final : public executive::RunPlugin {
  private:
   std::unique_ptr<CanBridge> bridge_;
   executive::EventCatalog catalog_;
-  bool afap_;
+  bool afap_, lockstep_;
+  double lockstep_timeout_s_;
 };
 
 // The `can:` section as read.
@@ -42,7 +45,8 @@ struct CanConfig {
   CanBridgeSettings bridge;
 };
 
-// can: enabled, interface, bindings, cpu, priority, queue_ticks. Building
+// can: enabled, interface, bindings, cpu, priority, queue_ticks,
+// lockstep_timeout_s. Building
 // reads the bindings (config::ConfigError) and opens the SocketCAN
 // interface (CanError, an executive::EnvironmentError).
 class CanSetup final : public config::PluginSetup {

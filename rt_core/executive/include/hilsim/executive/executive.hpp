@@ -25,8 +25,10 @@
 
 namespace hilsim::executive {
 
-enum class Mode { realtime, afap };
-// The name used in configs and reports: "realtime", "afap".
+// lockstep: as fast as possible, but a StepGate (the CAN bridge waiting for
+// the controller's answer to a tick) may hold every worker before a step.
+enum class Mode { realtime, afap, lockstep };
+// The name used in configs and reports: "realtime", "afap", "lockstep".
 const char* to_string(Mode mode);
 
 // What a worker does when a step ends after its deadline.
@@ -59,6 +61,22 @@ WorkerSetup one_worker_for_all(std::size_t num_partitions, RtRequest rt);
 
 class StepProbe;
 
+// What a lock-step run waits on before some steps: something outside the
+// run that must answer first (the controller's commands for a CAN tick).
+// Every worker asks before each step it starts, so that all partitions see
+// what the gate let in from the same step on.
+class StepGate {
+ public:
+  virtual ~StepGate() = default;
+  // Whether step k waits at all: cheap, asked before every step.
+  virtual bool gates(std::int64_t k) const = 0;
+  // Returns once step k may start (true), or when the gate cannot open
+  // (false: failure() says why) or `abort` is set. It may block: a
+  // lock-step worker has no deadline.
+  virtual bool wait_open(std::int64_t k, const std::atomic<bool>& abort) = 0;
+  virtual std::string failure() const = 0;
+};
+
 struct ExecutiveSettings {
   Mode mode = Mode::realtime;
   double realtime_factor = 1.0;  // simulated s per wall s; < 1 slows down
@@ -74,6 +92,7 @@ struct ExecutiveSettings {
   bool record_step_timing = true;    // keep each step's figures for plots
   Clock* clock = nullptr;            // not owned; null: monotonic_clock()
   std::vector<StepProbe*> probes;    // not owned; each sees every step of every worker
+  StepGate* gate = nullptr;          // not owned; lockstep only
 };
 
 // Reads values at the end of each step, on worker 0: it must not allocate,
@@ -133,7 +152,8 @@ struct RunResult {
   double wall_time_s = 0.0;
   // terminated: a partition's model asked to end the run (FMI's
   // terminateSimulation); like a stop, every partition ends before the same step.
-  enum class End { completed, stopped, terminated, overrun_limit, solver_failed } end = End::completed;
+  // gate_failed: a lock-step gate could not open (a silent controller).
+  enum class End { completed, stopped, terminated, overrun_limit, solver_failed, gate_failed } end = End::completed;
   std::string end_reason;  // what ended it, for the report
   std::vector<WorkerResult> workers;
   // Per partition: its own execution time, and its turnaround (end of its

@@ -45,6 +45,8 @@ class RunPlugin {
 
   virtual Observer* observer() { return nullptr; }
   virtual StepProbe* probe() { return nullptr; }
+  // What a lock-step run waits on (at most one plugin has it).
+  virtual StepGate* gate() { return nullptr; }
   // A producer of events describes them here; a sink records every producer's.
   virtual const EventCatalog* event_catalog() const { return nullptr; }
   virtual EventSink* event_sink() { return nullptr; }
@@ -75,6 +77,8 @@ class RunPlugins {
 
   std::vector<Observer*> observers() const;
   std::vector<StepProbe*> probes() const;
+  // The one plugin's gate, or null; two gates are a logic_error.
+  StepGate* gate() const;
   void start(const Executive& exec, const RunDescription& run);
   void stop(const RunResult& result);
 
