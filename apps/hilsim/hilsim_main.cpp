@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/state_file.hpp"
 #include "hilsim/host/host_check.hpp"
 #include "hilsim/report/run_folder.hpp"
 #include "hilsim/report/run_report.hpp"
@@ -52,11 +53,38 @@ struct BuiltRun {
   std::vector<host::Finding> host;  // the worker CPUs as the run found them
 };
 
+// run.initial_state: the run goes on from a saved one, which must be of the
+// same model, layout, coupling and communication step.
+void restore_state(const config::RunConfig& cfg, executive::CoupledSystem& system) {
+  if (cfg.initial_state.empty()) return;
+  const std::string key = cfg.initial_state_where + ": 'run.initial_state': ";
+  executive::RunState saved;
+  try {
+    saved = executive::read_state(cfg.initial_state);
+  } catch (const executive::StateFileError& e) {
+    throw config::ConfigError(key + e.what());
+  }
+  auto fail = [&](const std::string& what) { throw config::ConfigError(key + cfg.initial_state + " " + what); };
+  if (saved.model != cfg.model_name) fail("was saved from model '" + saved.model + "', this run's is '" + cfg.model_name + "'");
+  if (saved.layout != cfg.layout) fail("was saved from the " + saved.layout + " layout, this run is " + cfg.layout);
+  if (saved.coupling != executive::to_string(cfg.coupling))
+    fail("was saved under " + saved.coupling + " coupling, this run is " + executive::to_string(cfg.coupling));
+  if (saved.communication_step_s != cfg.communication_step_s)
+    fail("was saved at a " + std::to_string(saved.communication_step_s * 1e6) + " us communication step, this run's is " +
+         std::to_string(cfg.communication_step_s * 1e6) + " us");
+  try {
+    system.restore(saved.partitions, saved.steps);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("does not fit this model: ") + e.what());
+  }
+}
+
 BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<config::PluginSetup>>& setups) {
   BuiltRun b;
   b.folder = std::make_unique<report::RunFolder>(cfg.output_dir);
   b.system = std::make_unique<executive::CoupledSystem>(cfg.assembly, cfg.partitions, cfg.coupling,
                                                          cfg.communication_step_s, cfg.inputs);
+  restore_state(cfg, *b.system);
   bool cleared = false;
   for (const auto& setup : setups) {
     // Once the plugins that write nothing are set up (bindings read, bus
@@ -120,7 +148,7 @@ void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRu
 }
 
 // parse (main) -> load -> build -> run -> report.
-int run(const std::string& config_path, const config::Overrides& overrides) {
+int run(const std::string& config_path, const config::Overrides& overrides, const std::string& save_state = "") {
   const auto setups = plugin_setups();
   const config::RunConfig cfg = config::load_run_config(config_path, overrides, pointers(setups));
   BuiltRun b = build(cfg, setups);
@@ -148,6 +176,17 @@ int run(const std::string& config_path, const config::Overrides& overrides) {
     for (auto& f : p->write_files(cfg.output_dir)) written.push_back(std::move(f));
   written.push_back(cfg.output_dir + "/step_timing.csv");
   report::write_step_timing_csv(written.back(), result);
+  if (!save_state.empty()) {
+    // Only a run that ended with its outputs at its end time can be handed on.
+    if (result.outputs_step != result.steps_done)
+      std::cout << "State not saved to " << save_state << ": the run ended early\n";
+    else {
+      executive::write_state(save_state, {cfg.model_name, cfg.layout, executive::to_string(cfg.coupling),
+                                          cfg.communication_step_s, result.steps_done + b.system->first_step(),
+                                          b.system->state_after(result.steps_done)});
+      written.push_back(save_state);
+    }
+  }
   std::cout << "Report: " << config::join(written) << "\n";
   // A model that ends the run itself (FMI terminateSimulation) completed it.
   const bool clean = result.end == executive::RunResult::End::completed || result.end == executive::RunResult::End::terminated;
@@ -233,6 +272,9 @@ int main(int argc, char** argv) {
       },
       "SECONDS");
   run_cmd->add_option("--duration", duration, "simulated seconds (overrides run.duration_s)")->check(seconds);
+  std::string save_state;
+  run_cmd->add_option("--save-state", save_state,
+                      "write the run's state at its end to FILE, to go on from there (run.initial_state: FILE)");
   run_cmd->add_option("--mode", mode, "realtime, afap or lockstep (overrides run.mode)")
       ->check(CLI::IsMember({"realtime", "afap", "lockstep"}));
   run_cmd->add_option("--out", out, "output folder (overrides run.output_dir)");
@@ -320,5 +362,5 @@ int main(int argc, char** argv) {
   // After --set: the dedicated option wins, and its value is a name, not YAML.
   if (!can_interface.empty())
     overrides.settings.push_back({"can.interface=" + can_interface, "--can-interface " + can_interface, true});
-  return exit_code_of([&] { return run(config_path, overrides); });
+  return exit_code_of([&] { return run(config_path, overrides, save_state); });
 }

@@ -7,6 +7,7 @@ add_library(hilsim_executive
   src/executive.cpp
   src/rt_thread.cpp
   src/run_plugin.cpp
+  src/state_file.cpp
   src/timing_stats.cpp)
 target_include_directories(hilsim_executive PUBLIC include)
 target_link_libraries(hilsim_executive PUBLIC hilsim_solvers Threads::Threads nlohmann_json::nlohmann_json PRIVATE hilsim_warnings)

@@ -1,6 +1,6 @@
-"""Lock-step in the qemu guest, on its real vcan0: the default part-load scenario run twice in
-lock-step (`ecu-stub scenario --lockstep`) gives byte-identical scenario.csv, outputs.csv and
-verdicts; a controller written against python-can and the DBC alone (a dozen lines, below)
+"""Lock-step in the qemu guest, on its real vcan0: the default scenario (tools/main.sh's, the
+tip-in) run twice in lock-step (`ecu-stub scenario --lockstep`) passes and gives byte-identical
+scenario.csv, outputs.csv and verdicts; a controller written against python-can and the DBC alone (a dozen lines, below)
 closes the loop; a silent controller ends the run with exit 1, naming the frame and the tick.
 One guest boot runs them all; the tests read what they left. Wall times are printed as
 figures, never judged (TCG says nothing about speed)."""
@@ -18,7 +18,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
 OUT = ROOT / "build/guest_lockstep"
-SCENARIO = "configs/scenarios/part_load_2500rpm.yaml"
+SCENARIO = "configs/scenarios/tip_in_2500rpm.yaml"
 
 # Everything a third-party controller needs: python-can, the DBC, and the checksum the DBC's
 # comment defines. It answers each HIL_Tick with the four command frames.
@@ -74,7 +74,7 @@ true
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
     (ROOT / "build/guest_lockstep_controller.py").write_text(CONTROLLER)
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=900)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=1500)
     assert r.returncode == 0, r.stdout + r.stderr
     return OUT
 

@@ -25,6 +25,9 @@ const KeyTable kRun{"run", {
          "where report.json and outputs.csv go; written in the file (or with `--set`, which writes into the "
          "file's tree) it is relative to the file, like every path in it; the default and `--out` are relative "
          "to the working folder").defaults_to("`runs/<config name>`"),
+    path("initial_state", "",
+         "a state file saved by `hilsim run --save-state FILE`: the run goes on from where that one stopped "
+         "(the same model, layout, coupling and step; its clock restarts at 0)").defaults_to("the model's initial state"),
 }};
 
 std::vector<std::string> model_names() {
@@ -293,6 +296,8 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   c.output_dir = run.path("output_dir");
   if (c.output_dir.empty()) c.output_dir = "runs/" + fs::path(path).stem().string();
   if (ov.output_dir) c.output_dir = *ov.output_dir;
+  c.initial_state = run.path("initial_state");
+  c.initial_state_where = run.where("initial_state");
   run.finish();
 
   Section model = top.section(kModel);

@@ -101,7 +101,7 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
   }
 }
 
-void CoupledSystem::gather(Part& p, std::int64_t k) {
+void CoupledSystem::gather(Part& p, std::int64_t k, bool take) {
   for (std::size_t j = 0; j < p.u.size(); ++j) {
     const Source& s = p.sources[j];
     double v = 0.0;
@@ -112,7 +112,7 @@ void CoupledSystem::gather(Part& p, std::int64_t k) {
     }
     if (s.average) {
       const double rate = k < 0 ? 0.0 : (v - p.last[j]) / h_s_;
-      p.last[j] = v;
+      if (take) p.last[j] = v;
       v = rate;
     }
     p.u[j] = v;
@@ -120,17 +120,23 @@ void CoupledSystem::gather(Part& p, std::int64_t k) {
 }
 
 bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
+  return publish(i, k, abort, true);
+}
+
+void CoupledSystem::publish_end(std::size_t i, std::int64_t k) { publish(i, k, nullptr, false); }
+
+bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort, bool take) {
   Part& p = parts_[i];
   for (const Source& s : p.sources) {
     if (s.kind == Source::external) continue;
     if (!wait_for(published_[s.partition], s.kind == Source::same_step ? k : k - 1, abort)) return false;
   }
-  gather(p, k);
+  gather(p, k, take);
   gathered_[i].store(k, std::memory_order_release);
   // y[k & 1] still holds y_{k-2}, read by consumers up to their step k - 1.
   for (std::size_t c : consumers_[i])
     if (!wait_for(gathered_[c], k - 1, abort)) return false;
-  p.system->outputs(static_cast<double>(k) * h_s_, p.x, p.u, p.y[k & 1]);
+  p.system->outputs(model_time(k), p.x, p.u, p.y[k & 1]);
   published_[i].store(k, std::memory_order_release);
   return true;
 }
@@ -138,7 +144,42 @@ bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<boo
 StepOutcome CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
   if (!publish(i, k, abort)) return {true, {}};
   Part& p = parts_[i];
-  return {false, p.integrator->advance(static_cast<double>(k) * h_s_, static_cast<double>(k + 1) * h_s_, p.u, p.x)};
+  return {false, p.integrator->advance(model_time(k), model_time(k + 1), p.u, p.x)};
+}
+
+std::vector<PartitionState> CoupledSystem::state_after(std::int64_t steps_done) const {
+  std::vector<PartitionState> out;
+  for (const Part& p : parts_) {
+    const auto sides = p.integrator->indicator_sides();
+    out.push_back({p.name, p.x, p.last, p.y[(steps_done - 1) & 1], std::vector<int>(sides.begin(), sides.end())});
+  }
+  return out;
+}
+
+void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int64_t saved_steps) {
+  if (states.size() != parts_.size())
+    throw std::invalid_argument("it has " + std::to_string(states.size()) + " partitions, this run " +
+                                std::to_string(parts_.size()));
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    const PartitionState& s = states[i];
+    Part& p = parts_[i];
+    if (s.name != p.name) throw std::invalid_argument("its partition " + std::to_string(i) + " is '" + s.name +
+                                                      "', this run's is '" + p.name + "'");
+    if (s.x.size() != p.x.size() || s.last_integrals.size() != p.last.size() || s.y_last_step.size() != p.y[1].size() ||
+        s.indicator_sides.size() != p.integrator->indicator_sides().size())
+      throw std::invalid_argument("partition '" + p.name + "' has " + std::to_string(s.x.size()) + " states, " +
+                                  std::to_string(s.y_last_step.size()) + " outputs there, " + std::to_string(p.x.size()) +
+                                  " and " + std::to_string(p.y[1].size()) + " in this run");
+  }
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    Part& p = parts_[i];
+    p.x = states[i].x;
+    p.last = states[i].last_integrals;
+    p.y[1] = states[i].y_last_step;  // y_{-1}: what step 0 reads from the previous step
+    const std::vector<signed char> sides(states[i].indicator_sides.begin(), states[i].indicator_sides.end());
+    p.integrator->set_indicator_sides(sides);
+  }
+  first_step_ = saved_steps;
 }
 
 bool CoupledSystem::wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const {

@@ -245,7 +245,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   // one thread publishes y_N in run order (no worker waits any more).
   result.outputs_step = result.steps_done - 1;
   if (!abort_.load()) {
-    for (std::size_t i = 0; i < system_.num_partitions(); ++i) system_.publish(i, result.steps_done);
+    for (std::size_t i = 0; i < system_.num_partitions(); ++i) system_.publish_end(i, result.steps_done);
     result.outputs_step = result.steps_done;
   }
   result.sim_time_s = static_cast<double>(result.steps_done) * system_.communication_step_s();

@@ -23,6 +23,13 @@ Integrator::Integrator(const models::Subsystem& system, SolverSettings settings)
       g_(system.num_event_indicators()),
       step_hook_(system.needs_step_completed()) {}
 
+void Integrator::set_indicator_sides(std::span<const signed char> sides) {
+  if (sides.size() != side_.size())
+    throw std::invalid_argument(std::to_string(sides.size()) + " event indicator sides for '" +
+                                std::string(system_.name()) + "', which has " + std::to_string(side_.size()));
+  std::copy(sides.begin(), sides.end(), side_.begin());
+}
+
 void Integrator::apply_scheduled_event(double t_s, std::span<const double> u, std::span<double> x) {
   system_.discrete_update(t_s, x, u, none_);
   ++stats_.events_located;

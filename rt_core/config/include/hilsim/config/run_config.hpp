@@ -31,6 +31,8 @@ struct RunConfig {
   // run:
   double duration_s = 3.0;
   std::string output_dir;  // default: runs/<config file stem>
+  std::string initial_state;  // a saved run's state file, or "" (resolved against the config's folder)
+  std::string initial_state_where;  // "file:line:col" of the key, for errors about the file
 
   // model:
   std::string model_name;

@@ -44,6 +44,18 @@ struct InputValue {
   double value = 0.0;
 };
 
+// What a partition needs to go on from where a run stopped, as the step
+// after its last would have (saved by a run, restored into a new one): its
+// state, the integrals its averaged inputs last read, its outputs of the
+// last step (what the next step's relaxed inputs read), and its solver's
+// view of its event indicators. A fixed-step solver then continues bit for
+// bit; CVODE restarts there (its history is not handed on).
+struct PartitionState {
+  std::string name;
+  std::vector<double> x, last_integrals, y_last_step;
+  std::vector<int> indicator_sides;
+};
+
 // What one step() did: gave up waiting for another partition (nothing was
 // stepped), or stepped with the solver's result.
 struct StepOutcome {
@@ -78,6 +90,20 @@ class CoupledSystem {
   // partition, in order) gives the outputs at the run's end time t_N.
   // Returns false when `abort` is set while it waits.
   bool publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort = nullptr);
+  // publish() of the end time after a run: y_N without taking the step's
+  // integrals, so that state_after() can still hand the run on.
+  void publish_end(std::size_t i, std::int64_t k);
+
+  // After a run of N steps ended cleanly (publish_end done): each
+  // partition's continuation. restore() puts one into a system not yet
+  // stepped, so that its step 0 is the saved run's step N: the models see
+  // the time go on from t_N (so that a continuation is bit for bit the run
+  // it continues), while the run's own clock (its files, frames and log)
+  // restarts at 0. Throws std::invalid_argument naming a partition that
+  // differs in name or size.
+  std::vector<PartitionState> state_after(std::int64_t steps_done) const;
+  std::int64_t first_step() const { return first_step_; }
+  void restore(const std::vector<PartitionState>& states, std::int64_t saved_steps);
 
   // Blocks until every partition has published y_k (or `abort` is set).
   bool wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const;
@@ -114,8 +140,10 @@ class CoupledSystem {
     std::vector<double> y[2];     // y[k & 1]
   };
   // Reads the inputs of step k; `k < 0` (initialisation) only samples the
-  // integrals and gives averaged inputs a zero rate.
-  void gather(Part& p, std::int64_t k);
+  // integrals and gives averaged inputs a zero rate. `take` false leaves
+  // the integrals read last step as they are.
+  void gather(Part& p, std::int64_t k, bool take = true);
+  bool publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort, bool take);
 
   std::vector<Part> parts_;
   std::vector<std::vector<std::size_t>> consumers_;  // per producer
@@ -126,6 +154,8 @@ class CoupledSystem {
   std::vector<std::atomic<double>> external_values_;
   Coupling coupling_;
   double h_s_;
+  std::int64_t first_step_ = 0;  // the models' step number of step 0 (a continued run's)
+  double model_time(std::int64_t k) const { return static_cast<double>(k + first_step_) * h_s_; }
 };
 
 }  // namespace hilsim::executive

@@ -68,6 +68,12 @@ class Integrator {
 
   const SolverStats& stats() const { return stats_; }
   const SolverSettings& settings() const { return settings_; }
+  // The side of zero each event indicator was last seen on (+1, -1; 0: not
+  // yet), which decides what the next step counts as a crossing: part of
+  // what a run hands on to the one that continues it.
+  std::span<const signed char> indicator_sides() const { return side_; }
+  // Throws std::invalid_argument for the wrong number of indicators.
+  void set_indicator_sides(std::span<const signed char> sides);
   const models::Subsystem& system() const { return system_; }
 
  protected:

@@ -1,0 +1,69 @@
+"""`hilsim run --save-state FILE` and `run.initial_state: FILE`: a run continued from a saved one
+is, value for value, the run it continues (fixed-step solvers, both couplings); a state that does
+not fit the run is refused naming the file, the key and what differs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+ENGINE = ROOT / "configs/engine_2500rpm.yaml"
+LAGS = ROOT / "configs/two_lags.yaml"
+QUIET = ["--mode", "afap", "--set", "logging.enabled=false", "--set", "trace.every_n_steps=1"]
+
+
+def run(hilsim: Path, config: Path, out: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([hilsim, "run", config, "--out", out, *QUIET, *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def rows(path: Path) -> np.ndarray:
+    with path.open() as f:
+        return np.array([[float(x) for x in r] for r in list(csv.reader(f))[1:]])
+
+
+@pytest.mark.parametrize("config, seconds, coupling", [(ENGINE, 0.2, "relaxed"), (ENGINE, 0.2, "strict"),
+                                                       (LAGS, 2.0, "relaxed")])
+def test_a_continued_run_is_the_run_it_continues(hilsim: Path, tmp_path: Path, config: Path, seconds: float,
+                                                 coupling: str) -> None:
+    c = ["--set", f"executive.coupling={coupling}"]
+    assert run(hilsim, config, tmp_path / "whole", "--duration", str(seconds), *c).returncode == 0
+    half = str(seconds / 2)
+    r = run(hilsim, config, tmp_path / "first", "--duration", half, *c, "--save-state", tmp_path / "state.json")
+    assert r.returncode == 0 and str(tmp_path / "state.json") in r.stdout, r.stdout + r.stderr
+    state = json.loads((tmp_path / "state.json").read_text())
+    assert state["coupling"] == coupling and state["steps"] > 0
+    r = run(hilsim, config, tmp_path / "second", "--duration", half, *c, "--set",
+            f"run.initial_state={tmp_path / 'state.json'}")
+    assert r.returncode == 0, r.stdout + r.stderr
+    whole, second = rows(tmp_path / "whole/outputs.csv"), rows(tmp_path / "second/outputs.csv")
+    tail = whole[len(whole) - len(second):]
+    np.testing.assert_allclose(second[:, 0] + seconds / 2, tail[:, 0], rtol=0, atol=1e-9)  # its clock restarts at 0
+    assert np.array_equal(second[:, 1:], tail[:, 1:])  # every output, bit for bit
+
+
+def test_a_state_that_does_not_fit_the_run_is_refused_naming_what_differs(hilsim: Path, tmp_path: Path) -> None:
+    state = tmp_path / "lags.json"
+    assert run(hilsim, LAGS, tmp_path / "lags", "--duration", "0.1", "--save-state", state).returncode == 0
+    cases = {
+        (ENGINE, ()): "was saved from model 'two_lags', this run's is 'engine'",
+        (LAGS, ("--set", "executive.coupling=strict")): "was saved under relaxed coupling, this run is strict",
+        (LAGS, ("--set", "executive.communication_step_s=0.002")): "was saved at a 1000.000000 us communication step",
+        (LAGS, ("--set", "model.layout=monolithic", "--set", "executive.workers=[{partitions: [monolithic]}]")):
+            "was saved from the partitioned layout, this run is monolithic",
+    }
+    for (config, extra), want in cases.items():
+        r = run(hilsim, config, tmp_path / "x", "--duration", "0.1", "--set", f"run.initial_state={state}", *extra)
+        assert r.returncode == 2 and "'run.initial_state'" in r.stderr and want in r.stderr, (want, r.stderr)
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"hilsim_state": 1, "model": "two_lags"}')
+    r = run(hilsim, LAGS, tmp_path / "x", "--duration", "0.1", "--set", f"run.initial_state={broken}")
+    assert r.returncode == 2 and "missing or malformed entry" in r.stderr, r.stderr
+    r = run(hilsim, LAGS, tmp_path / "x", "--duration", "0.1", "--set", f"run.initial_state={tmp_path / 'none.json'}")
+    assert r.returncode == 2 and "no such state file" in r.stderr, r.stderr
