@@ -73,6 +73,21 @@ double total(const executive::RunEvent& e, const char* name) {
   return NAN;
 }
 
+// A command frame as an ECU would send it, with its counter and checksum; a
+// length or a flipped bit makes it malformed.
+can_frame command_frame(const char* frame, std::vector<double> values, std::uint8_t counter, int length = 8,
+                        int flip_bit = -1) {
+  const MessageCodec& m = *compiled_dbc().find(frame);
+  std::array<std::uint8_t, 8> data{};
+  encode_frame(m, values.data(), counter, data);
+  if (flip_bit >= 0) data[flip_bit / 8] ^= static_cast<std::uint8_t>(1u << (flip_bit % 8));
+  can_frame f{};
+  f.can_id = m.id;
+  f.len = static_cast<std::uint8_t>(length);
+  std::memcpy(f.data, data.data(), 8);
+  return f;
+}
+
 enum class Transport { memory, socketcan };
 std::string transport_name(Transport t) { return t == Transport::memory ? "Memory" : "SocketCAN"; }
 
@@ -112,18 +127,9 @@ class BridgeFixture : public ::testing::Test {
     return r;
   }
 
-  // A command frame as an ECU would send it.
   void send(const char* frame, std::vector<double> values, std::uint8_t counter, int length = 8,
             int flip_bit = -1) {
-    const MessageCodec& m = *compiled_dbc().find(frame);
-    std::array<std::uint8_t, 8> data{};
-    encode_frame(m, values.data(), counter, data);
-    if (flip_bit >= 0) data[flip_bit / 8] ^= static_cast<std::uint8_t>(1u << (flip_bit % 8));
-    can_frame f{};
-    f.can_id = m.id;
-    f.len = static_cast<std::uint8_t>(length);
-    std::memcpy(f.data, data.data(), 8);
-    ASSERT_EQ(peer_->send(f), SendResult::sent);
+    ASSERT_EQ(peer_->send(command_frame(frame, values, counter, length, flip_bit)), SendResult::sent);
   }
   void send_all_valid(std::uint8_t counter) {
     send("ECU_Airpath", airpath_, counter);
@@ -373,22 +379,12 @@ class TickController {
       for (ReceivedFrame f{}; bus_.receive(f);) {
         if ((f.frame.can_id & CAN_EFF_MASK) != tick.id || ++ticks > answered_) continue;
         const auto counter = static_cast<std::uint8_t>(ticks & 0x0F);
-        send("ECU_Airpath", {throttle(ticks), 50.0, 10.0, 5.0}, counter);
-        send("ECU_Ignition", {20.0, 21.0, 22.0, 23.0}, counter);
-        send("ECU_Fuel", {10.0, 11.0, 12.5, 13.0}, counter);
-        send("BENCH_Dyno", {2500.0, 0.0}, counter);
+        bus_.send(command_frame("ECU_Airpath", {throttle(ticks), 50.0, 10.0, 5.0}, counter));
+        bus_.send(command_frame("ECU_Ignition", {20.0, 21.0, 22.0, 23.0}, counter));
+        bus_.send(command_frame("ECU_Fuel", {10.0, 11.0, 12.5, 13.0}, counter));
+        bus_.send(command_frame("BENCH_Dyno", {2500.0, 0.0}, counter));
       }
     }
-  }
-  void send(const char* frame, std::vector<double> values, std::uint8_t counter) {
-    const MessageCodec& m = *compiled_dbc().find(frame);
-    std::array<std::uint8_t, 8> data{};
-    encode_frame(m, values.data(), counter, data);
-    can_frame f{};
-    f.can_id = m.id;
-    f.len = 8;
-    std::memcpy(f.data, data.data(), 8);
-    bus_.send(f);
   }
 
   CanTransport& bus_;

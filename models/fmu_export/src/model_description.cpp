@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "exact.hpp"
 #include "hilsim/fmu_export/package.hpp"
 
 namespace hilsim::fmu_export {
@@ -23,12 +24,6 @@ std::string escaped(const std::string& text) {
     }
   }
   return out;
-}
-
-std::string exact(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
 }
 
 const char* causality(Kind k) {

@@ -4,17 +4,12 @@
 #include <cstdio>
 #include <sstream>
 
+#include "exact.hpp"
 #include "hilsim/fmu_export/package.hpp"
 
 namespace hilsim::fmu_export {
 
 namespace {
-
-std::string exact(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
 
 }  // namespace
 
