@@ -3,8 +3,8 @@ bench engineer would use: candump captures, `cantools decode` decodes with
 the same DBC, cansend injects bad frames. One guest boot runs four
 simulator runs (as fast as possible; real time x0.05 with no ECU; real time
 x0.05 with a small ECU and bad frames; a user's FMU as the plant, in closed
-loop with a controller that speaks only CAN), the tests then read what they
-left."""
+loop in lock-step with a controller that speaks only CAN), the tests then
+read what they left."""
 
 from __future__ import annotations
 
@@ -57,9 +57,10 @@ with can.Bus(interface='socketcan', channel='vcan0') as bus:
 
 # The user's own plant: the Manifold test FMU (tests/fmus/manifold.c) as the
 # only partition, its ports bound to the DBC like the engine's, run with
-# CVODE. Its controller speaks only CAN: on each ENG_Intake frame (10 ms) an
-# integral law moves ThrottleCmd to hold MAP at TARGET_KPA and answers with
-# ECU_Airpath.
+# CVODE, in lock-step (so that what the test asserts does not hang on how
+# fast the guest answers). Its controller speaks only CAN: on each
+# ENG_Intake frame (10 ms) an integral law moves ThrottleCmd to hold MAP at
+# TARGET_KPA and answers with ECU_Airpath.
 FMU_DIR = ROOT / "build/guest_fmu"
 TARGET_KPA, KI = 60.0, 13.0  # %/(kPa s): settles in ~0.8 s through the FMU's 50 ms filling lag
 FMU_CONFIG = """
@@ -80,6 +81,7 @@ dbc: {dbc}
 transmit:
   ENG_Intake: {{MAP: manifold.map, BoostPressure: manifold.boost_pressure, MAF: manifold.maf}}
   ENG_Status: {{SimTime: bridge.sim_time, OverrunCount: bridge.overruns, FailsafeActive: bridge.failsafe_active}}
+  HIL_Tick: {{SimTime: bridge.sim_time}}
 receive:
   ECU_Airpath:
     timeout_ms: 50
@@ -130,7 +132,7 @@ run bad_frames {CONFIG} {SLOW} --duration 0.4
 kill $ecu 2>/dev/null
 {sys.executable} {FMU_DIR}/controller.py {TARGET_KPA} {KI} $out/controller.ready > $out/controller.txt 2>&1 & ctl=$!
 for i in $(seq 300); do [ -e $out/controller.ready ] && break; sleep 0.1; done
-run fmu {FMU_DIR}/manifold.yaml --realtime-factor {FACTOR}
+run fmu {FMU_DIR}/manifold.yaml --mode lockstep
 wait $ctl; echo $? > $out/controller.rc
 true
 """
@@ -279,13 +281,15 @@ def test_bad_frames_from_cansend_are_counted_and_harmless(guest_runs: Path) -> N
 
 
 def test_an_fmu_partition_closes_the_loop_with_a_controller_over_can(guest_runs: Path) -> None:
-    """The FMU's outputs go out on ENG_Intake, the controller's ECU_Airpath comes back to its inputs:
-    MAP reaches the controller's target only if the throttle command reaches the FMU in the right unit
-    (without the loop it would fall from 101 kPa to the closed-throttle 25 kPa)."""
+    """The FMU's outputs go out on ENG_Intake, the controller's ECU_Airpath comes back to its inputs
+    (in lock-step: every tick answered): MAP reaches the controller's target only if the throttle
+    command reaches the FMU in the right unit (without the loop it would fall from 101 kPa to the
+    closed-throttle 25 kPa)."""
     rep = report(guest_runs / "fmu")
     assert rep["end"] == "completed" and rep["steps_done"] == rep["steps_planned"] == 1500
+    assert rep["mode"] == "lockstep"
     rx = {r["frame"]: r for r in rep["can"]["receive"]}["ECU_Airpath"]
-    assert rx["accepted"] > 100 and rx["failsafe_entries"] == 0, rx
+    assert rx["accepted"] == 150 and rx["timeouts"] == 0 and rx["failsafe_entries"] == 0, rx
     assert [s["input"] for s in rx["signals"]][:1] == ["manifold.throttle_cmd"], rx["signals"]
     with (guest_runs / "fmu/outputs.csv").open() as f:
         rows = list(csv.reader(f))
