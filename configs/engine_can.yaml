@@ -32,15 +32,15 @@ logging:
 inputs:                            # until the ECU's first frames
   airpath.throttle_cmd: 12.0       # %
   airpath.wastegate_cmd: 1.0       # open
-  airpath.cam_in_cmd: 0.0          # deg
-  airpath.cam_ex_cmd: 0.0          # deg
+  airpath.cam_in_cmd: 3.5          # deg
+  airpath.cam_ex_cmd: 1.7          # deg
   crankshaft.speed_setpoint: 2500  # rpm
   crankshaft.load_torque: 0.0      # N m (free mode only)
   cyl1.spark_adv: 25.0             # deg BTDC
   cyl2.spark_adv: 25.0
   cyl3.spark_adv: 25.0
   cyl4.spark_adv: 25.0
-  cyl1.fuel_mass: 1.54e-5          # kg per cycle: lambda ~1
-  cyl2.fuel_mass: 1.54e-5
-  cyl3.fuel_mass: 1.54e-5
-  cyl4.fuel_mass: 1.54e-5
+  cyl1.fuel_mass: 1.50e-5          # kg per cycle: lambda ~1
+  cyl2.fuel_mass: 1.50e-5
+  cyl3.fuel_mass: 1.50e-5
+  cyl4.fuel_mass: 1.50e-5

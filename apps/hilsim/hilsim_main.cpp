@@ -54,7 +54,8 @@ struct BuiltRun {
 };
 
 // run.initial_state: the run goes on from a saved one, which must be of the
-// same model, layout, coupling and communication step.
+// same model, layout and coupling; at another communication step it is a
+// warm start (said on stdout), not the saved run's exact continuation.
 void restore_state(const config::RunConfig& cfg, executive::CoupledSystem& system) {
   if (cfg.initial_state.empty()) return;
   const std::string key = cfg.initial_state_where + ": 'run.initial_state': ";
@@ -69,14 +70,14 @@ void restore_state(const config::RunConfig& cfg, executive::CoupledSystem& syste
   if (saved.layout != cfg.layout) fail("was saved from the " + saved.layout + " layout, this run is " + cfg.layout);
   if (saved.coupling != executive::to_string(cfg.coupling))
     fail("was saved under " + saved.coupling + " coupling, this run is " + executive::to_string(cfg.coupling));
-  if (saved.communication_step_s != cfg.communication_step_s)
-    fail("was saved at a " + std::to_string(saved.communication_step_s * 1e6) + " us communication step, this run's is " +
-         std::to_string(cfg.communication_step_s * 1e6) + " us");
   try {
-    system.restore(saved.partitions, saved.steps);
+    system.restore(saved.partitions, saved.steps, saved.communication_step_s);
   } catch (const std::invalid_argument& e) {
-    fail(std::string("does not fit this model: ") + e.what());
+    fail(std::string("does not fit this run: ") + e.what());
   }
+  if (saved.communication_step_s != cfg.communication_step_s)
+    std::printf("Warm start from %s: saved at a %g us communication step, this run's is %g us (not an exact continuation)\n",
+                cfg.initial_state.c_str(), saved.communication_step_s * 1e6, cfg.communication_step_s * 1e6);
 }
 
 BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<config::PluginSetup>>& setups) {

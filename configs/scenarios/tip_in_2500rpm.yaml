@@ -5,6 +5,7 @@
 name: tip-in to full load and tip-out at 2500 rpm
 simulator: ../engine_can.yaml
 ecu: ../ecu/ecu_stub.yaml
+initial_state: ../states/engine_2500rpm_part_load.json  # settled at part load: tools/make_states.sh
 duration_s: 20.0
 profiles:                      # [simulated s, value]; two points at one time make a step
   pedal_pct: [[0, 20], [7, 20], [7, 100], [14, 100], [14, 20], [20, 20]]

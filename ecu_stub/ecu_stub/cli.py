@@ -150,7 +150,7 @@ def _ecu(args: argparse.Namespace) -> int:
     with can.Bus(interface="socketcan", channel=args.channel) as bus:
         codec = FrameCodec(args.dbc)
         node = EcuNode(bus, codec, cal, args.realtime_factor, lambda line: print(f"ecu-stub: {line}", flush=True),
-                       lockstep=args.lockstep)
+                       lockstep=args.lockstep, warm_engine=args.warm_engine)
         end = time.monotonic() + args.duration if args.duration else float("inf")
         done = lambda: stop[0] or time.monotonic() > end  # noqa: E731
         try:
@@ -248,6 +248,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="SCHED_FIFO priority (0: leave SCHED_OTHER)")
     ecu.add_argument("--lockstep", action="store_true",
                      help="run the task on each HIL_Tick (a simulator in run.mode lockstep), not on the clock")
+    ecu.add_argument("--warm-engine", action="store_true",
+                     help="the simulator starts from a saved, settled state (run.initial_state): start the "
+                          "wall-film estimate in balance, not empty")
     ecu.set_defaults(func=_ecu)
 
     sc = sub.add_parser("scenario", help="run a closed-loop scenario: simulator, bench, ECU, verdict")

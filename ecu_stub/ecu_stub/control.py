@@ -175,11 +175,17 @@ class WallWetting:
     """Inverse x-tau model (Aquino): injects so that the fuel reaching the
     cylinder, (1 - X) m_inj + film evaporation, is the desired mass."""
 
-    def __init__(self, fraction: float, tau_s: float) -> None:
+    def __init__(self, fraction: float, tau_s: float, settled: bool = False) -> None:
         self.x, self.tau_s = fraction, tau_s
-        self.film_mg = 0.0  # estimated film mass per cylinder
+        # Estimated film mass per cylinder: none on a cold engine; on a warm one (a run from a
+        # saved state) the film that the first desired fuel holds in balance, set at the first call.
+        self.film_mg = 0.0
+        self.settle = settled
 
     def injection(self, desired_mg: float, cycles_per_s: float, dt_s: float) -> float:
+        if self.settle:
+            # Balance: evaporation M / tau = X m_inj f_c with m_inj = desired.
+            self.film_mg, self.settle = self.x * desired_mg * cycles_per_s * self.tau_s, False
         evaporation_per_cycle = self.film_mg / (self.tau_s * cycles_per_s) if cycles_per_s > 0 else 0.0
         inject = max(0.0, (desired_mg - evaporation_per_cycle) / (1.0 - self.x))
         # dM/dt = X mdot_inj - M / tau, mdot_inj = m_inj * cycles per second
@@ -192,12 +198,13 @@ class WallWetting:
 class Ecu:
     cal: Calibration
     internals: Internals = field(default_factory=Internals)
+    warm_engine: bool = False  # the engine starts from a saved, settled state (its wall film there)
 
     def __post_init__(self) -> None:
         self.boost_pi = PI(self.cal.boost_kp, self.cal.boost_ki, 0.0, 100.0)
         lim = self.cal.trim_limit
         self.lambda_pi = PI(self.cal.lambda_kp, self.cal.lambda_ki, -lim, lim)
-        self.film = WallWetting(self.cal.film_fraction, self.cal.film_tau_s)
+        self.film = WallWetting(self.cal.film_fraction, self.cal.film_tau_s, settled=self.warm_engine)
         self.maf_g_s: float | None = None
         self.boost_f_kPa: float | None = None  # filtered boost pressure
         self.boost_rate = Lowpass()

@@ -68,7 +68,7 @@ class EcuNode:
     NEEDS = ("EngineSpeed", "MAP", "BoostPressure", "MAF", "Lambda", "IntakeAirTemp")
 
     def __init__(self, bus: can.BusABC, codec: FrameCodec, calibration: Calibration, realtime_factor: float,
-                 log: Callable[[str], None], lockstep: bool = False) -> None:
+                 log: Callable[[str], None], lockstep: bool = False, warm_engine: bool = False) -> None:
         self.bus, self.codec, self.cal = bus, codec, calibration
         # Only the frames it reads reach it (kernel filters): less to decode.
         bus.set_filters([{"can_id": codec.db.get_message_by_name(n).frame_id, "can_mask": 0x7FF, "extended": False}
@@ -79,7 +79,7 @@ class EcuNode:
         self.last_engine_sim_s = 0.0
         self.log = log
         self.view = BusView(codec)
-        self.ecu = Ecu(calibration)
+        self.ecu = Ecu(calibration, warm_engine=warm_engine)
         self.state = "waiting"  # waiting (no engine yet) -> running <-> safe
         self.watchdog_trips_s: list[float] = []  # simulated time of each trip, by `sim_clock`
         self.sim_clock: Callable[[], float] = lambda: 0.0

@@ -107,11 +107,12 @@ class Scenario:
     speed: Profile
     load_torque: Profile
     assertions: list[Assertion]
+    initial_state: Path | None = None  # a saved, settled engine (`hilsim run --save-state`)
 
     @staticmethod
     def load(path: str | Path, codec: FrameCodec) -> Scenario:
         n = load(path)
-        n.check_keys({"name", "simulator", "ecu", "duration_s", "profiles", "assertions"})
+        n.check_keys({"name", "simulator", "ecu", "initial_state", "duration_s", "profiles", "assertions"})
         base = Path(path).parent
         prof = n.section("profiles")
         prof.check_keys({"pedal_pct", "speed_rpm", "load_Nm"})
@@ -122,10 +123,13 @@ class Scenario:
         simulator = base / n.string("simulator")
         if not simulator.exists():
             raise n.fail("simulator", f"no simulator config '{simulator}'")
+        state = base / n.string("initial_state") if n.get("initial_state", None) is not None else None
+        if state is not None and not state.exists():
+            raise n.fail("initial_state", f"no state file '{state}' (tools/make_states.sh writes the shipped ones)")
         return Scenario(Path(path), n.string("name"), simulator, base / n.string("ecu"),
                         n.number("duration_s", lo=0.01, hi=1e5), _profile(prof, "pedal_pct"),
                         _profile(prof, "speed_rpm"), _profile(prof, "load_Nm"),
-                        [_assertion(a, engine_signals) for a in items])
+                        [_assertion(a, engine_signals) for a in items], state)
 
 
 @dataclass
@@ -244,6 +248,11 @@ class Runner:
         self.emulated = emulated
         self.lockstep = lockstep
 
+    def simulator_settings(self) -> list[str]:
+        """The scenario's own, then the user's `--sim-set` (the last of one key wins)."""
+        warm = [f"run.initial_state={self.s.initial_state.resolve()}"] if self.s.initial_state else []
+        return [*warm, *self.settings]
+
     def run(self) -> RunResult:
         self.out.mkdir(parents=True, exist_ok=True)
         log: list[str] = []
@@ -256,7 +265,7 @@ class Runner:
         bench_bus, record_bus, ecu_bus = buses
         try:
             ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note,
-                          lockstep=self.lockstep)
+                          lockstep=self.lockstep, warm_engine=self.s.initial_state is not None)
             ecu.sim_clock = lambda: clock.t_s
             raw: list[tuple[int, bytes]] = []
             ticks: list[tuple[float, int, list[float]]] = []
@@ -269,7 +278,7 @@ class Runner:
                 proc = subprocess.Popen(
                     [str(self.hilsim), "run", str(self.s.simulator_config), "--duration", repr(self.s.duration_s),
                      *pace, "--can-interface", self.channel, "--out", str(sim_out),
-                     *(a for kv in self.settings for a in ("--set", kv))],
+                     *(a for kv in self.simulator_settings() for a in ("--set", kv))],
                     stdout=stdout, stderr=subprocess.STDOUT)
                 note(f"simulator started: {self.s.simulator_config}")
                 if self.priority:

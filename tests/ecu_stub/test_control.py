@@ -32,9 +32,9 @@ def test_pi_stops_integrating_while_saturated() -> None:
     assert pi.step(-0.5, 0.01) < 1.0
 
 
-def x_tau_plant(fraction: float, tau_s: float):
+def x_tau_plant(fraction: float, tau_s: float, film_mg: float = 0.0):
     """The model's film (cylinder.cpp): dM/dt = X mdot_inj - M/tau, fuel in = (1 - X) mdot_inj + M/tau."""
-    film = [0.0]
+    film = [film_mg]
 
     def step(inject_mg: float, cycles_per_s: float, dt_s: float) -> float:
         mdot = inject_mg * cycles_per_s
@@ -55,6 +55,21 @@ def test_wall_wetting_compensation_delivers_the_desired_fuel_through_a_step() ->
         bare_errors.append(abs(bare(desired, f_c, dt) - desired) / desired)
     assert max(errors[1:]) < 0.01          # compensated: on target from the first step
     assert max(bare_errors[1001:1100]) > 0.1  # without it, the film lags for ~tau
+
+
+def test_on_a_warm_engine_the_film_estimate_starts_settled() -> None:
+    """A run from a saved state starts with the engine's film in balance (M = X m f_c tau): the
+    ECU's estimate starts there too, so the fuel delivered is the desired from the first step,
+    where a cold estimate injects 1 / (1 - X) of it for ~tau."""
+    f_c, dt, desired = 2500 / 120, 0.01, 15.0
+    balanced = 0.3 * desired * f_c * 0.2
+    warm, cold = WallWetting(0.3, 0.2, settled=True), WallWetting(0.3, 0.2)
+    plant_w, plant_c = x_tau_plant(0.3, 0.2, balanced), x_tau_plant(0.3, 0.2, balanced)
+    delivered_w = [plant_w(warm.injection(desired, f_c, dt), f_c, dt) for _ in range(50)]
+    delivered_c = [plant_c(cold.injection(desired, f_c, dt), f_c, dt) for _ in range(50)]
+    assert warm.film_mg == pytest.approx(balanced)
+    assert max(abs(d - desired) for d in delivered_w) < 1e-9 * desired
+    assert delivered_c[0] > 1.25 * desired  # 1 + X: the balanced film evaporates on top
 
 
 @pytest.fixture()

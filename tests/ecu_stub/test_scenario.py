@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from ecu_stub.frames import FrameCodec
-from ecu_stub.scenario import (Assertion, Profile, Recording, RunResult, Scenario, SimClock, judge, verdict_table,
-                               write_junit)
+from ecu_stub.scenario import (Assertion, Profile, Recording, Runner, RunResult, Scenario, SimClock, judge,
+                               verdict_table, write_junit)
 from ecu_stub.yaml_file import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,8 +22,18 @@ def test_the_shipped_scenarios_load() -> None:
     for path in (ROOT / "configs/scenarios").glob("*.yaml"):
         s = Scenario.load(path, CODEC)
         assert s.assertions and s.duration_s > 0, path
+        assert s.initial_state == ROOT / "configs/scenarios/../states/engine_2500rpm_part_load.json", path
     s = Scenario.load(DEFAULT, CODEC)
     assert s.pedal(6.99) == 20.0 and s.pedal(7.0) == 100.0 and s.pedal(14.0) == 20.0
+
+
+def test_a_scenario_starts_the_simulator_from_its_state_unless_the_user_sets_another(tmp_path: Path) -> None:
+    s = Scenario.load(DEFAULT, CODEC)
+    mine = "run.initial_state=/elsewhere.json"
+    r = Runner(s, CODEC, tmp_path, channel="vcan0", realtime_factor=1.0, hilsim=Path("hilsim"),
+               simulator_settings=(mine,))
+    warm = f"run.initial_state={(ROOT / 'configs/states/engine_2500rpm_part_load.json').resolve()}"
+    assert r.simulator_settings() == [warm, mine]  # the last --set of a key wins
 
 
 def test_a_profile_steps_and_ramps() -> None:
@@ -36,6 +46,7 @@ def test_a_profile_steps_and_ramps() -> None:
     ("  speed_rpm: [[0, 2500]]", "  speed_rpm: [[5, 2500], [1, 2000]]"),
     ("    within: [0.98, 1.02]\n    from_s: 5.0", "    within: [1.02, 0.98]\n    from_s: 5.0"),
     ("duration_s: 20.0", "duration: 20.0"),
+    ("states/engine_2500rpm_part_load.json", "states/engine_cold.json"),
 ])
 def test_scenario_errors_name_file_line_and_key(tmp_path: Path, old: str, new: str) -> None:
     text = DEFAULT.read_text().replace("../", f"{ROOT}/configs/")
@@ -44,7 +55,8 @@ def test_scenario_errors_name_file_line_and_key(tmp_path: Path, old: str, new: s
     path.write_text(text.replace(old, new, 1))
     with pytest.raises(ConfigError, match=r"s\.yaml:\d+: '") as e:
         Scenario.load(path, CODEC)
-    assert any(w in str(e.value) for w in ("no signal 'Lamda'", "must not decrease", "low < high", "'duration'"))
+    assert any(w in str(e.value) for w in ("no signal 'Lamda'", "must not decrease", "low < high", "'duration'",
+                                           "'initial_state': no state file"))
 
 
 def frame(name: str, values: dict[str, float], counter: int = 0) -> tuple[int, bytes]:

@@ -1,9 +1,9 @@
 """The closed loop in the qemu guest: the default scenario with the stub ECU
 passes; without an ECU the simulator's fail-safes engage and the scenario
 fails saying so; a killed simulator trips the ECU's watchdog; the ECU's
-frames leave on their period (candump timestamps). One guest boot runs all
-three scenarios; the tests read what they left. The guest runs at x0.1 with
-a 100 us step, as tools/main.sh does there."""
+frames leave on their period (candump timestamps); lock-step gives the
+paced run's verdicts. One guest boot runs them all; the tests read what
+they left. The guest paces the runs at x0.1 with a 100 us step."""
 
 from __future__ import annotations
 
@@ -25,9 +25,10 @@ OUT = ROOT / "build/guest_closed_loop"
 FACTOR = 0.1
 ECU_PERIOD_S = 0.010  # configs/ecu/ecu_stub.yaml period_ms, simulated
 
-# tools/main.sh's guest settings, shared by the three runs.
+# The guest's settings, shared by the runs: paced at x0.1, a 100 us step.
+STEP = "--sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4"
 RUN = (f".venv/bin/ecu-stub scenario {{scenario}} --realtime-factor {FACTOR} --priority 85 --emulated "
-       "--sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4 --out {out}")
+       f"{STEP} --out {{out}}")
 
 SCRIPT = f"""
 set -u
@@ -37,6 +38,9 @@ candump -L vcan0,200:7F0 > $out/ecu_frames.log & dump=$!
 {RUN.format(scenario="configs/scenarios/tip_in_2500rpm.yaml", out="$out/default")} > $out/default.txt 2>&1
 echo $? > $out/default.rc
 kill $dump
+.venv/bin/ecu-stub scenario configs/scenarios/tip_in_2500rpm.yaml --lockstep --emulated {STEP} --out $out/lockstep \
+  > $out/lockstep.txt 2>&1
+echo $? > $out/lockstep.rc
 {RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/no_ecu")} --no-ecu > $out/no_ecu.txt 2>&1
 echo $? > $out/no_ecu.rc
 .venv/bin/ecu-stub ecu --realtime-factor {FACTOR} --priority 85 --duration 120 > $out/ecu_alone.txt 2>&1 & ecu=$!
@@ -54,7 +58,7 @@ true
 
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=900)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=1200)
     assert r.returncode == 0, r.stdout + r.stderr
     return OUT
 
@@ -80,6 +84,24 @@ def test_the_default_scenario_passes_with_the_stub_ecu(runs: Path) -> None:
     assert len(accepted) >= 199 and accepted == sorted(accepted) and accepted[-1] > 0
     for name, ch in log.channels.items():
         assert len(ch.messages) + ch.missing == ch.offered and ch.missing == ch.dropped, name
+
+
+def verdicts(folder: Path) -> dict[str, tuple[str, str]]:
+    """Each assertion's PASS/FAIL/SKIP and its deciding value, from verdict.txt."""
+    lines = (folder / "verdict.txt").read_text().splitlines()
+    rows = (re.match(r"  (PASS|FAIL|SKIP)  (.+?)  (.*)$", line) for line in lines)
+    return {m.group(2).strip(): (m.group(1), m.group(3)) for m in rows if m}
+
+
+def test_lock_step_gives_the_real_time_verdicts(runs: Path) -> None:
+    """The default scenario paced at x0.1 and in lock-step, at one step: assertion by assertion the
+    same verdict (the deciding values differ by when the guest delivered each command; printed)."""
+    paced, locked = verdicts(runs / "default"), verdicts(runs / "lockstep")
+    assert (runs / "lockstep.rc").read_text().strip() == "0", (runs / "lockstep.txt").read_text()[-3000:]
+    assert paced.keys() == locked.keys() and len(paced) >= 5
+    for name in paced:
+        print(f"{name}: x{FACTOR} {paced[name][0]} {paced[name][1]} | lock-step {locked[name][0]} {locked[name][1]}")
+    assert {k: v[0] for k, v in paced.items()} == {k: v[0] for k, v in locked.items()}
 
 
 def test_without_an_ecu_the_failsafes_engage_and_the_scenario_fails_saying_why(runs: Path) -> None:

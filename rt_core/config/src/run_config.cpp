@@ -27,7 +27,7 @@ const KeyTable kRun{"run", {
          "to the working folder").defaults_to("`runs/<config name>`"),
     path("initial_state", "",
          "a state file saved by `hilsim run --save-state FILE`: the run goes on from where that one stopped "
-         "(the same model, layout, coupling and step; its clock restarts at 0)").defaults_to("the model's initial state"),
+         "(the same model, layout and coupling; at another communication step a warm start; its clock restarts at 0)").defaults_to("the model's initial state"),
 }};
 
 std::vector<std::string> model_names() {

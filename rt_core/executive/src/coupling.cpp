@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
 
 #include <stdexcept>
 
@@ -156,7 +157,12 @@ std::vector<PartitionState> CoupledSystem::state_after(std::int64_t steps_done) 
   return out;
 }
 
-void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int64_t saved_steps) {
+void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int64_t saved_steps, double saved_step_s) {
+  const double steps_here = static_cast<double>(saved_steps) * saved_step_s / h_s_;
+  const double whole = std::round(steps_here);
+  if (std::abs(steps_here - whole) > 1e-9 * std::max(1.0, whole))
+    throw std::invalid_argument("its end, t = " + std::to_string(static_cast<double>(saved_steps) * saved_step_s) +
+                                " s, is not a whole number of this run's " + std::to_string(h_s_ * 1e6) + " us steps");
   if (states.size() != parts_.size())
     throw std::invalid_argument("it has " + std::to_string(states.size()) + " partitions, this run " +
                                 std::to_string(parts_.size()));
@@ -179,7 +185,20 @@ void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int6
     const std::vector<signed char> sides(states[i].indicator_sides.begin(), states[i].indicator_sides.end());
     p.integrator->set_indicator_sides(sides);
   }
-  first_step_ = saved_steps;
+  // At another step, an integral's y_{-1} (saved one old step before the
+  // end) is moved to one new step before it along its last mean rate r, so
+  // that steps 0 and 1 read r and then the rate over a whole new step.
+  if (saved_step_s != h_s_)
+    for (std::size_t i = 0; i < parts_.size(); ++i)
+      for (std::size_t j = 0; j < parts_[i].sources.size(); ++j) {
+        const Source& s = parts_[i].sources[j];
+        if (!s.average || s.kind == Source::external) continue;
+        const double y_saved = states[s.partition].y_last_step[s.index];
+        const double r = (y_saved - states[i].last_integrals[j]) / saved_step_s;
+        parts_[s.partition].y[1][s.index] = y_saved + r * (saved_step_s - h_s_);
+        parts_[i].last[j] = parts_[s.partition].y[1][s.index] - r * h_s_;
+      }
+  first_step_ = static_cast<std::int64_t>(whole);
 }
 
 bool CoupledSystem::wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const {

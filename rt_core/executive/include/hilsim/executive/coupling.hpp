@@ -99,11 +99,14 @@ class CoupledSystem {
   // stepped, so that its step 0 is the saved run's step N: the models see
   // the time go on from t_N (so that a continuation is bit for bit the run
   // it continues), while the run's own clock (its files, frames and log)
-  // restarts at 0. Throws std::invalid_argument naming a partition that
-  // differs in name or size.
+  // restarts at 0. A state saved at another communication step is a warm
+  // start, not an exact continuation: its end must be a whole number of this
+  // run's steps, and the averaged inputs' first mean rate is the saved run's
+  // last. Throws std::invalid_argument naming a partition that differs in
+  // name or size, or an end that is not a whole number of steps.
   std::vector<PartitionState> state_after(std::int64_t steps_done) const;
   std::int64_t first_step() const { return first_step_; }
-  void restore(const std::vector<PartitionState>& states, std::int64_t saved_steps);
+  void restore(const std::vector<PartitionState>& states, std::int64_t saved_steps, double saved_step_s);
 
   // Blocks until every partition has published y_k (or `abort` is set).
   bool wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const;
