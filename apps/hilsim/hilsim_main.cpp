@@ -149,9 +149,14 @@ void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRu
 }
 
 // parse (main) -> load -> build -> run -> report.
-int run(const std::string& config_path, const config::Overrides& overrides, const std::string& save_state = "") {
+int run(const std::string& config_path, const config::Overrides& overrides, const std::string& save_state = "",
+        bool check_only = false) {
   const auto setups = plugin_setups();
   const config::RunConfig cfg = config::load_run_config(config_path, overrides, pointers(setups));
+  if (check_only) {
+    std::cout << "configuration OK: " << cfg.file << "\n";
+    return 0;
+  }
   BuiltRun b = build(cfg, setups);
   print_header(std::cout, cfg, b);
 
@@ -284,6 +289,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-3, 1e3));
   run_cmd->add_option("--can-interface", can_interface, "CAN interface (overrides can.interface)");
   run_cmd->add_option("--set", settings, "KEY=VALUE: any configuration key, dotted (executive.coupling=strict)");
+  bool check_only = false;
+  run_cmd->add_flag("--check", check_only, "read and check the configuration (its keys, parameters, bindings and faults), then exit");
 
   std::string check_cpus;
   CLI::App* check_cmd = app.add_subcommand(
@@ -363,5 +370,5 @@ int main(int argc, char** argv) {
   // After --set: the dedicated option wins, and its value is a name, not YAML.
   if (!can_interface.empty())
     overrides.settings.push_back({"can.interface=" + can_interface, "--can-interface " + can_interface, true});
-  return exit_code_of([&] { return run(config_path, overrides, save_state); });
+  return exit_code_of([&] { return run(config_path, overrides, save_state, check_only); });
 }

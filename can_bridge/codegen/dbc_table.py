@@ -52,6 +52,12 @@ def check_conventions(dbc: Path, message: cantools.database.can.Message) -> None
             fail(dbc, f"{where}: signal {s.name} has no [min|max] range")
 
 
+def raw_limit(s: cantools.database.can.Signal) -> float:
+    """The physical value of the largest raw value the signal's bits hold."""
+    raw = (1 << (s.length - 1)) - 1 if s.is_signed else (1 << s.length) - 1
+    return float(raw * s.scale + s.offset)
+
+
 def c_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -80,7 +86,7 @@ def generate(dbc: Path, database: str, dbc_bytes: bytes) -> str:
         fields = [(s, camel_to_snake_case(s.name)) for s in payload]
         signal_rows = ",\n".join(
             f"    {{{c_string(s.name)}, {c_string(s.unit or '')}, {float(s.scale)!r}, {float(s.offset)!r}, "
-            f"{float(s.minimum)!r}, {float(s.maximum)!r}}}"
+            f"{float(s.minimum)!r}, {float(s.maximum)!r}, {raw_limit(s)!r}}}"
             for s, _ in fields
         )
         out.append(f"const SignalInfo {msg}_signals[] = {{\n{signal_rows}\n}};")

@@ -43,7 +43,8 @@ TxSource find_output(const std::string& ref, const executive::CoupledSystem& sys
   // The bridge's own status values.
   for (auto [name, kind, u] : {std::tuple{"bridge.sim_time", TxSource::sim_time, "s"},
                                std::tuple{"bridge.overruns", TxSource::overruns, ""},
-                               std::tuple{"bridge.failsafe_active", TxSource::failsafe_active, ""}})
+                               std::tuple{"bridge.failsafe_active", TxSource::failsafe_active, ""},
+                               std::tuple{"bridge.fault_active", TxSource::fault_active, ""}})
     if (ref == name) {
       unit = u;
       return TxSource{kind, 0, 0, {}, ref};
@@ -66,7 +67,7 @@ TxSource find_output(const std::string& ref, const executive::CoupledSystem& sys
   if (found.empty())
     where.fail(key, "no model output " + quote(ref) + config::did_you_mean(port, all) +
                         "; expected an output port ('sensors.map', 'airpath/sensors.map') or bridge.sim_time, "
-                        "bridge.overruns, bridge.failsafe_active");
+                        "bridge.overruns, bridge.failsafe_active, bridge.fault_active");
   if (found.size() > 1) where.fail(key, "output " + quote(port) + " is in several partitions; write 'partition/" + port + "'");
   return found.front();
 }

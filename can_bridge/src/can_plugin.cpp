@@ -1,6 +1,7 @@
 #include "hilsim/can_bridge/can_plugin.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -43,10 +44,16 @@ json can_json(const CanStats& c) {
                   {"out_of_range", f.out_of_range}, {"failsafe_entries", f.failsafe_entries},
                   {"first_failsafe_s", f.first_failsafe_s}, {"first_fault", to_string(f.first_fault)},
                   {"in_failsafe_at_end", f.in_failsafe_at_end}, {"interval", executive::to_json(f.interval)}});
+  json faults = json::array();
+  for (const auto& f : c.faults)
+    faults.push_back({{"fault", f.description}, {"target", f.target}, {"kind", f.kind}, {"name", f.name},
+                      {"at_s", f.at_s}, {"until_s", std::isinf(f.until_s) ? json(nullptr) : json(f.until_s)},
+                      {"applied", f.applied}, {"first_s", f.first_s}, {"last_s", f.last_s}});
   return {{"interface", c.interface_name},
           {"bindings", c.bindings_file},
           {"transmit", tx},
           {"receive", rx},
+          {"faults", faults},
           {"bus",
            {{"error_frames", c.bus.error_frames},
             {"bus_off", c.bus.bus_off},
@@ -88,6 +95,11 @@ void print_can(std::ostream& out, const CanStats& c) {
   out << "  bus: " << c.bus.error_frames << " error frames (" << c.bus.bus_off << " bus-off), "
       << c.bus.unexpected_frames << " unexpected frames, " << c.bus.kernel_drops << " dropped by the kernel, "
       << c.bus.ticks_dropped << " ticks dropped (I/O thread behind), " << c.bus.receive_errors << " receive errors\n";
+  for (const auto& f : c.faults) {
+    out << "  fault inserted: " << f.description << ": ";
+    if (f.applied == 0) out << "never acted (the run ended first?)\n";
+    else out << f.applied << " times, first at t = " << std::setprecision(3) << f.first_s << " s, last at " << f.last_s << " s\n";
+  }
   for (const auto& warn : c.io_thread.warnings) out << "  warning: " << warn << "\n";
 }
 
@@ -105,6 +117,11 @@ const config::KeyTable kCan{"can", {
     config::number("lockstep_timeout_s", 1.0, 1e-3, 3600.0,
                    "lock-step: how long (wall clock) a tick waits for the controller's command frames before the "
                    "run ends with exit 1"),
+    config::other("faults", "list", "none",
+                  "faults to insert at simulated times: `{at_s: 5, until_s: 6, signal: Lambda, kind: stuck, value: "
+                  "0.85}` (README, \"Failure testing\")"),
+    config::path("faults_file", "", "a YAML file whose `faults:` list is inserted too (a scenario's)")
+        .defaults_to("none"),
 }};
 
 }  // namespace
@@ -120,6 +137,7 @@ void CanPlugin::describe(std::ostream& out) const {
   const CanStats& c = bridge_->stats();
   out << "  CAN on " << c.interface_name << ": " << c.transmit.size() << " frames out, " << c.receive.size()
       << " command frames in (" << c.bindings_file << ")\n";
+  for (const FaultStats& f : c.faults) out << "  fault to insert: " << f.description << "\n";
   if (afap_) out << "  note: as fast as possible, frames go out at simulation speed, not on their wall-clock cycle\n";
   if (lockstep_)
     out << "  lock-step: after each " << kTickFrame << " the run waits for the command frames due at that tick (at most "
@@ -146,6 +164,14 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   settings_.bridge.queue_ticks = static_cast<std::size_t>(s.integer("queue_ticks"));
   settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
   settings_.bridge.lockstep_timeout_s = s.number("lockstep_timeout_s");
+  settings_.bridge.faults = read_faults(s.raw("faults"), s.file(), s.key_path("faults"), compiled_dbc(), s.origins());
+  if (const std::string file = s.path("faults_file"); !file.empty()) {
+    const YAML::Node doc = config::load_yaml_file(file);
+    if (!doc.IsMap() || !doc["faults"])
+      s.fail("faults_file", file + " has no 'faults:' list");
+    for (Fault& f : read_faults(doc["faults"], file, "faults", compiled_dbc()))
+      settings_.bridge.faults.push_back(std::move(f));
+  }
   if (settings_.bridge.lockstep && !settings_.enabled)
     s.fail("enabled", "run.mode lockstep waits at each CAN tick for a controller's command frames: it needs the CAN "
                       "bridge (can.enabled: true); a run without a controller is --mode afap");

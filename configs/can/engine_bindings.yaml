@@ -33,6 +33,7 @@ transmit:                       # engine -> ECU, each on its GenMsgCycleTime
     SimTime: bridge.sim_time
     OverrunCount: bridge.overruns
     FailsafeActive: bridge.failsafe_active
+    FaultActive: bridge.fault_active
   HIL_Tick:                     # always last in its tick: lock-step controllers answer it
     SimTime: bridge.sim_time
 

@@ -47,3 +47,7 @@ assertions:
     overruns_below: 0.01
   - name: no command fail-safe
     no_failsafe: true
+  - name: no diagnostic trouble code
+    dtc_not_set: any
+    from_s: 0.0
+    to_s: 20.0

@@ -2,7 +2,8 @@
 PI controllers, fuel (feed-forward from air mass, PI trim on lambda, x-tau
 wall-wetting compensation), boost (PI on the wastegate), spark and cam maps.
 One call of `Ecu.step` is one 10 ms task; every rate uses the simulated time
-step `dt_s`, so the laws behave the same at any real-time factor."""
+step `dt_s`, so the laws behave the same at any real-time factor. The
+diagnostics (diagnostics.py) switch parts of them to their fallbacks."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .diagnostics import DiagnosticsCalibration, Fallbacks
 from .yaml_file import Node, load
 
 
@@ -52,15 +54,18 @@ class PI:
     lo: float
     hi: float
     integral: float = 0.0
+    at_limit: bool = False  # the last step wanted past a limit (its integral held there)
 
     def step(self, error: float, dt_s: float, feedforward: float = 0.0) -> float:
         unsat = feedforward + self.kp * error + self.ki * (self.integral + error * dt_s)
-        if self.lo < unsat < self.hi or (unsat >= self.hi and error < 0) or (unsat <= self.lo and error > 0):
+        self.at_limit = not self.lo < unsat < self.hi
+        if not self.at_limit or (unsat >= self.hi and error < 0) or (unsat <= self.lo and error > 0):
             self.integral += error * dt_s
         return min(max(feedforward + self.kp * error + self.ki * self.integral, self.lo), self.hi)
 
     def reset(self) -> None:
         self.integral = 0.0
+        self.at_limit = False
 
 
 @dataclass(frozen=True)
@@ -88,15 +93,18 @@ class Calibration:
     cam_intake: Map1D          # MAP kPa -> deg
     cam_exhaust: Map1D
     safe: dict[str, float]
+    diagnostics: DiagnosticsCalibration
 
     @staticmethod
     def load(path: str | Path) -> Calibration:
         n = load(path)
-        n.check_keys({"period_ms", "engine", "watchdog_ms", "throttle", "boost", "lambda", "spark", "cams", "safe_state"})
+        n.check_keys({"period_ms", "engine", "watchdog_ms", "throttle", "boost", "lambda", "spark", "cams", "safe_state",
+                      "diagnostics"})
         eng, boost, lam, safe = n.section("engine"), n.section("boost"), n.section("lambda"), n.section("safe_state")
+        cylinders = int(eng.number("cylinders", lo=1, hi=16))
         return Calibration(
             period_s=n.number("period_ms", lo=1, hi=1000) * 1e-3,
-            cylinders=int(eng.number("cylinders", lo=1, hi=16)),
+            cylinders=cylinders,
             afr_stoich=eng.number("afr_stoich", lo=1, hi=30),
             film_fraction=eng.number("film_fraction", lo=0, hi=0.95),
             film_tau_s=eng.number("film_tau_s", lo=1e-3, hi=10),
@@ -118,6 +126,7 @@ class Calibration:
             cam_intake=_map(n, "cams", "map_kPa", "intake_deg"),
             cam_exhaust=_map(n, "cams", "map_kPa", "exhaust_deg"),
             safe={k: safe.number(k) for k in ("throttle_pct", "wastegate_pct", "spark_deg", "fuel_mg")},
+            diagnostics=DiagnosticsCalibration.load(n.section("diagnostics"), cylinders),
         )
 
 
@@ -151,6 +160,7 @@ class Internals:
     air_mg: float = 0.0
     fuel_desired_mg: float = 0.0
     lambda_trim: float = 0.0
+    lambda_trim_at_limit: bool = False  # its PI held at +-trim_limit
     film_mg: float = 0.0
 
 
@@ -209,11 +219,11 @@ class Ecu:
         self.boost_f_kPa: float | None = None  # filtered boost pressure
         self.boost_rate = Lowpass()
 
-    def step(self, engine: EngineData, pedal_pct: float, dt_s: float) -> Commands:
+    def step(self, engine: EngineData, pedal_pct: float, dt_s: float, fallbacks: Fallbacks = Fallbacks()) -> Commands:
         c, i = self.cal, self.internals
         throttle = c.throttle(pedal_pct)
 
-        target = c.boost_target(pedal_pct)
+        target = 0.0 if fallbacks.boost_limp_home else c.boost_target(pedal_pct)
         i.boost_target_kPa = target
         if target <= 0.0:
             self.boost_pi.reset()
@@ -236,15 +246,25 @@ class Ecu:
         filling_g_s = c.boost_volume_m3 / (c.R_air * T_K) * self.boost_rate.step(dp_dt * 1e3, dt_s, c.pressure_filter_s) * 1e3
         cycles_per_s = engine.speed_rpm / 120.0
         air_mg = max(0.0, maf - filling_g_s) * 1e3 / (c.cylinders * cycles_per_s) if cycles_per_s > 1.0 else 0.0
+        # The air of cylinders cut off passes unburned: the exhaust then reads n / firing times
+        # the firing cylinders' lambda, which is what the trim holds at target.
+        cut = [bool(fallbacks.fuel_cut_cylinders >> k & 1) for k in range(c.cylinders)]
+        firing = c.cylinders - sum(cut)
+        lambda_exhaust_target = c.lambda_target * c.cylinders / firing if firing else c.lambda_target
+        if fallbacks.open_loop_fuel:
+            self.lambda_pi.reset()
         # Lean (lambda above target) -> positive error -> more fuel.
-        trim = self.lambda_pi.step(engine.lambda_ - c.lambda_target, dt_s) if air_mg > 0 else 0.0
+        closed_loop = air_mg > 0 and not fallbacks.open_loop_fuel
+        trim = self.lambda_pi.step(engine.lambda_ - lambda_exhaust_target, dt_s) if closed_loop else 0.0
         desired = air_mg / (c.afr_stoich * c.lambda_target) * (1.0 + trim)
         fuel = self.film.injection(desired, cycles_per_s, dt_s)
         i.air_mg, i.fuel_desired_mg, i.lambda_trim, i.film_mg = air_mg, desired, trim, self.film.film_mg
+        i.lambda_trim_at_limit = closed_loop and self.lambda_pi.at_limit
 
-        spark = c.spark(engine.map_kPa)
-        return Commands(throttle, wastegate, c.cam_intake(engine.map_kPa), c.cam_exhaust(engine.map_kPa),
-                        [spark] * c.cylinders, [fuel] * c.cylinders)
+        map_kPa = fallbacks.map_substitute_kPa if fallbacks.map_substitute_kPa is not None else engine.map_kPa
+        spark = c.spark(map_kPa)
+        return Commands(throttle, wastegate, c.cam_intake(map_kPa), c.cam_exhaust(map_kPa),
+                        [spark] * c.cylinders, [0.0 if off else fuel for off in cut])
 
     def safe_commands(self) -> Commands:
         s = self.cal.safe

@@ -8,7 +8,9 @@ that traffic and on the simulator's report."""
 from __future__ import annotations
 
 import bisect
+import difflib
 import json
+import math
 import subprocess
 import time
 from dataclasses import dataclass, field
@@ -17,6 +19,7 @@ from pathlib import Path
 import can
 
 from .control import Calibration
+from .diagnostics import CODES, cylinders_text, signal_name
 from .ecu import TICK_FRAME, BusView, EcuNode, TickClock, is_data_frame, raise_to_fifo, run_on_ticks, run_periodic
 from .frames import FrameCodec
 from .yaml_file import ConfigError, Node, load
@@ -56,7 +59,7 @@ def _profile(node: Node, key: str) -> Profile:
 @dataclass(frozen=True)
 class Assertion:
     name: str
-    kind: str                    # within, reaches, overruns_below, no_failsafe
+    kind: str                    # within, reaches, overruns_below, no_failsafe, dtc, dtc_not_set
     signal: str = ""
     low: float = 0.0
     high: float = 0.0
@@ -64,22 +67,42 @@ class Assertion:
     to_s: float = 0.0
     value: float = 0.0
     max_fraction: float = 0.0
+    codes: tuple[str, ...] = ()  # dtc (one), dtc_not_set
+
+
+KINDS = ("within", "reaches", "overruns_below", "no_failsafe", "dtc", "dtc_not_set")
+
+
+def _no_such(what: str, name: object, choices: list[str], where: str = "") -> str:
+    close = difflib.get_close_matches(str(name), choices, n=1)
+    return f"no {what} '{name}'{where}" + (f"; did you mean '{close[0]}'?" if close else "")
+
+
+def _code(n: Node, key: str, name: object) -> str:
+    if name not in CODES:
+        raise n.fail(key, _no_such("DTC", name, list(CODES)) + f" (the codes: {', '.join(CODES)})")
+    return str(name)
+
+
+def _window(n: Node) -> tuple[float, float]:
+    window = (n.number("from_s", lo=0), n.number("to_s", lo=0))
+    if window[1] <= window[0]:
+        raise n.fail("to_s", "must be after from_s")
+    return window
 
 
 def _assertion(n: Node, signals: set[str]) -> Assertion:
     name = n.string("name")
-    kinds = [k for k in ("within", "reaches", "overruns_below", "no_failsafe") if k in n.values]
+    kinds = [k for k in KINDS if k in n.values]
     if len(kinds) != 1:
-        raise n.fail(None, "expected exactly one of: within, reaches, overruns_below, no_failsafe")
+        raise n.fail(None, f"expected exactly one of: {', '.join(KINDS)}")
     kind = kinds[0]
     if kind in ("within", "reaches"):
         n.check_keys({"name", kind, "signal", "from_s", "to_s"})
         signal = n.string("signal")
         if signal not in signals:
-            raise n.fail("signal", f"no signal '{signal}' in the DBC's engine frames")
-        window = (n.number("from_s", lo=0), n.number("to_s", lo=0))
-        if window[1] <= window[0]:
-            raise n.fail("to_s", "must be after from_s")
+            raise n.fail("signal", _no_such("signal", signal, sorted(signals), " in the DBC's engine frames"))
+        window = _window(n)
         if kind == "within":
             band = n.get("within")
             if not (isinstance(band, list) and len(band) == 2 and all(isinstance(x, (int, float)) for x in band)
@@ -90,6 +113,22 @@ def _assertion(n: Node, signals: set[str]) -> Assertion:
     if kind == "overruns_below":
         n.check_keys({"name", kind})
         return Assertion(name, kind, max_fraction=n.number("overruns_below", lo=0, hi=1))
+    if kind == "dtc":
+        n.check_keys({"name", kind, "from_s", "set_within_s"})
+        code = _code(n, "dtc", n.get("dtc"))
+        from_s = n.number("from_s", lo=0)
+        return Assertion(name, kind, codes=(code,), from_s=from_s, to_s=from_s + n.number("set_within_s", lo=0))
+    if kind == "dtc_not_set":
+        n.check_keys({"name", kind, "from_s", "to_s"})
+        which = n.get("dtc_not_set")
+        if which == "any":
+            codes = CODES
+        elif isinstance(which, list) and which:
+            codes = tuple(_code(n, "dtc_not_set", c) for c in which)
+        else:
+            raise n.fail("dtc_not_set", f"expected any or a list of DTCs, got {which!r}")
+        window = _window(n)
+        return Assertion(name, kind, codes=codes, from_s=window[0], to_s=window[1])
     n.check_keys({"name", kind})
     if n.get("no_failsafe") is not True:
         raise n.fail("no_failsafe", "expected true")
@@ -108,11 +147,12 @@ class Scenario:
     load_torque: Profile
     assertions: list[Assertion]
     initial_state: Path | None = None  # a saved, settled engine (`hilsim run --save-state`)
+    has_faults: bool = False  # a `faults:` list, which the simulator reads and checks (can.faults_file)
 
     @staticmethod
     def load(path: str | Path, codec: FrameCodec) -> Scenario:
         n = load(path)
-        n.check_keys({"name", "simulator", "ecu", "initial_state", "duration_s", "profiles", "assertions"})
+        n.check_keys({"name", "simulator", "ecu", "initial_state", "duration_s", "profiles", "faults", "assertions"})
         base = Path(path).parent
         prof = n.section("profiles")
         prof.check_keys({"pedal_pct", "speed_rpm", "load_Nm"})
@@ -129,7 +169,7 @@ class Scenario:
         return Scenario(Path(path), n.string("name"), simulator, base / n.string("ecu"),
                         n.number("duration_s", lo=0.01, hi=1e5), _profile(prof, "pedal_pct"),
                         _profile(prof, "speed_rpm"), _profile(prof, "load_Nm"),
-                        [_assertion(a, engine_signals) for a in items], state)
+                        [_assertion(a, engine_signals) for a in items], state, n.get("faults", None) is not None)
 
 
 @dataclass
@@ -152,13 +192,14 @@ class Recording:
 
 # The stub ECU's variables recorded beside the bus, with their units.
 INTERNALS = {"ecu.boost_target": "kPa", "ecu.air": "mg", "ecu.fuel_desired": "mg", "ecu.lambda_trim": "1",
-             "ecu.film": "mg", "ecu.safe_state": "1"}
+             "ecu.film": "mg", "ecu.safe_state": "1", "ecu.map_model": "kPa"}
 
 
 def internal_values(ecu: EcuNode) -> list[float]:
     """The ECU's INTERNALS now, in that order."""
-    i = ecu.ecu.internals
-    return [i.boost_target_kPa, i.air_mg, i.fuel_desired_mg, i.lambda_trim, i.film_mg, float(ecu.state == "safe")]
+    i, model = ecu.ecu.internals, ecu.diagnostics.map_model_kPa
+    return [i.boost_target_kPa, i.air_mg, i.fuel_desired_mg, i.lambda_trim, i.film_mg, float(ecu.state == "safe"),
+            model if model is not None else float("nan")]
 
 
 def decode_recording(codec: FrameCodec, raw: list[tuple[int, bytes]], ticks: list[tuple[float, int, list[float]]]) -> Recording:
@@ -250,10 +291,22 @@ class Runner:
 
     def simulator_settings(self) -> list[str]:
         """The scenario's own, then the user's `--sim-set` (the last of one key wins)."""
-        warm = [f"run.initial_state={self.s.initial_state.resolve()}"] if self.s.initial_state else []
-        return [*warm, *self.settings]
+        own = [f"run.initial_state={self.s.initial_state.resolve()}"] if self.s.initial_state else []
+        if self.s.has_faults:
+            own.append(f"can.faults_file={self.s.file.resolve()}")
+        return [*own, *self.settings]
+
+    def check_simulator(self) -> None:
+        """The simulator reads its config, the scenario's faults included, and says what is wrong
+        (file, line, key) before any bus is opened: raises ConfigError with its words."""
+        r = subprocess.run([str(self.hilsim), "run", str(self.s.simulator_config), "--check",
+                            *(a for kv in self.simulator_settings() for a in ("--set", kv))],
+                           capture_output=True, text=True, timeout=120)
+        if r.returncode != 0:
+            raise ConfigError((r.stderr or r.stdout).strip().removeprefix("hilsim: configuration error: "))
 
     def run(self) -> RunResult:
+        self.check_simulator()
         self.out.mkdir(parents=True, exist_ok=True)
         log: list[str] = []
         clock = SimClock(self.codec)
@@ -384,6 +437,8 @@ def _judge_one(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
                for rx in rep["can"]["receive"] if rx["failsafe_entries"] > 0]
         return Outcome(a.name, not bad, "no command went to its fail-safe" if not bad
                        else "fail-safe engaged: " + "; ".join(bad))
+    if a.kind in ("dtc", "dtc_not_set"):
+        return _judge_dtc(a, r, t)
     if a.signal not in r.recording.columns:
         return Outcome(a.name, False, f"no {a.signal} on the bus (no engine frames recorded)")
     values = r.recording.column(a.signal)
@@ -406,6 +461,41 @@ def _judge_one(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
     best = max(window, key=lambda p: p[1])
     return Outcome(a.name, False, f"{a.signal} did not reach {a.value:g} by {a.to_s:g} s (highest {best[1]:.4g} "
                                   f"at {best[0]:.3f} s)")
+
+
+def _judge_dtc(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
+    """On ECU_Diag as recorded: a code is set from the first row with its bit (latched)."""
+    rec = r.recording
+    seen = [ti for ti, v in zip(t, rec.column("DtcCount")) if not math.isnan(v)] if rec.rows else []
+    if not seen:
+        return Outcome(a.name, False, "no ECU_Diag frame recorded (the stub ECU, or a controller that sends it)")
+
+    def set_at(code: str) -> tuple[float, float] | None:
+        """(time, MisfireCylinders) of the first row with the code's bit."""
+        return next(((ti, m) for ti, v, m in zip(t, rec.column(signal_name(code)), rec.column("MisfireCylinders"))
+                     if v >= 0.5), None)
+
+    def said(code: str, at: tuple[float, float]) -> str:
+        cyl = f" (cylinders {cylinders_text(int(at[1]))})" if code == "MISFIRE" else ""
+        return f"{code} set at t = {at[0]:.3f} s{cyl}"
+
+    if a.kind == "dtc":
+        code, within = a.codes[0], a.to_s - a.from_s
+        at = set_at(code)
+        if at is None:
+            return Outcome(a.name, False, f"{code} not set (ECU_Diag recorded to t = {seen[-1]:.3f} s)")
+        if at[0] < a.from_s:
+            return Outcome(a.name, False, f"{said(code, at)}, before {a.from_s:g} s")
+        return Outcome(a.name, at[0] <= a.to_s, f"{said(code, at)}, {at[0] - a.from_s:.3f} s after {a.from_s:g} s "
+                                                f"(limit {within:g} s)")
+    if not any(a.from_s <= ti <= a.to_s for ti in seen):
+        return Outcome(a.name, False, f"no ECU_Diag frame recorded between {a.from_s:g} s and {a.to_s:g} s")
+    found = sorted(((code, at) for code in a.codes if (at := set_at(code)) is not None and at[0] <= a.to_s),
+                   key=lambda found: found[1][0])
+    which = "any DTC" if a.codes == CODES else ", ".join(a.codes)
+    if not found:
+        return Outcome(a.name, True, f"not set from {a.from_s:g} to {a.to_s:g} s: {which}")
+    return Outcome(a.name, False, "; ".join(said(code, at) for code, at in found))
 
 
 def verdict_table(r: RunResult) -> str:

@@ -15,8 +15,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <random>
+#include <sstream>
 #include <thread>
 #include <tuple>
+
+#include <yaml-cpp/yaml.h>
 
 #include "hilsim/config/run_config.hpp"
 #include "source_tree.hpp"
@@ -200,6 +204,7 @@ TEST_P(BridgeRun, EachFrameCarriesTheOutputsOfItsStepOnItsCycle) {
           case TxSource::sim_time: want = static_cast<double>(k) * cfg_.communication_step_s; break;
           case TxSource::overruns: want = 0.0; break;  // as fast as possible: no deadlines
           case TxSource::failsafe_active: want = k >= 1200 ? 1.0 : 0.0; break;  // silent ECU, 50 ms timeout
+          case TxSource::fault_active: want = 0.0; break;  // none inserted
         }
         want = std::clamp(want, m.signals[i].minimum, m.signals[i].maximum);
         EXPECT_NEAR(v[i], want, m.signals[i].scale / 2 * (1 + 1e-6)) << m.name << "." << m.signals[i].name << " frame " << j;
@@ -443,6 +448,301 @@ TEST_P(BridgeRun, ASilentControllerEndsALockStepRunNamingTheFrameAndTheTick) {
   EXPECT_NE(r.end_reason.find("no ECU_Airpath (0x200) within 0.2 s of the tick at t = 0.030 s (step 600)"),
             std::string::npos) << r.end_reason;
   EXPECT_LE(r.steps_done, 601);
+}
+
+// Fault insertion (faults.hpp): what the ECU reads, the frames it gets and
+// what its commands do, from each fault's start to its end.
+CanBridgeSettings with_faults(const char* yaml, CanBridgeSettings s = {}) {
+  s.faults = read_faults(YAML::Load(yaml), "faults.yaml", "faults", compiled_dbc());
+  return s;
+}
+
+std::map<std::uint32_t, std::vector<can_frame>> received(CanTransport& peer) {
+  std::map<std::uint32_t, std::vector<can_frame>> got;
+  for (ReceivedFrame f{}; peer.receive(f);) got[f.frame.can_id].push_back(f.frame);
+  return got;
+}
+
+struct Decoded {
+  FrameCheck check;
+  std::uint8_t counter;
+  std::vector<double> values;
+};
+Decoded decode(const char* name, const can_frame& f) {
+  const MessageCodec& m = *compiled_dbc().find(name);
+  Decoded d{FrameCheck::ok, 0, std::vector<double>(m.signals.size())};
+  const DecodedFrame r = decode_frame(m, f.data, f.len, d.values.data());
+  d.check = r.check;
+  d.counter = r.counter;
+  return d;
+}
+
+const FaultStats& fault_stats(const CanBridge& b, std::size_t i) { return b.stats().faults.at(i); }
+
+TEST_P(BridgeRun, SignalFaultsChangeWhatTheEcuReadsFromTheirStartToTheirEnd) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.05, until_s: 0.1, signal: MAP, kind: stuck, value: 123.45},
+      {at_s: 0.05, signal: Lambda, kind: out_of_range},
+      {at_s: 0.1, signal: EngineSpeed, kind: offset, offset: 100},
+      {at_s: 0.02, until_s: 0.06, signal: TurboSpeed, kind: stuck}])"));
+  ASSERT_EQ(run(0.2).steps_done, 4000);
+  auto got = received(*peer_);
+  const TxFrame& speed = bindings_.transmit[0];
+  ASSERT_EQ(speed.message->name, "ENG_Speed");
+  auto dbc_of = [&](const char* frame, std::size_t signal, std::size_t j) {
+    for (const TxFrame& tx : bindings_.transmit)
+      if (tx.message->name == frame) {
+        const TxSource& src = tx.signals[signal];
+        return src.to_dbc(log_.steps[j * static_cast<std::size_t>(tx.period_steps)][src.partition][src.output]);
+      }
+    return std::nan("");
+  };
+  const auto& intake = got[compiled_dbc().find("ENG_Intake")->id];
+  const auto& lambda = got[compiled_dbc().find("ENG_Lambda")->id];
+  const auto& engine = got[compiled_dbc().find("ENG_Speed")->id];
+  ASSERT_EQ(intake.size(), 20u);
+  for (std::size_t j = 0; j < 20; ++j) {
+    const double map = decode("ENG_Intake", intake[j]).values[0];
+    EXPECT_NEAR(map, j >= 5 && j < 10 ? 123.45 : dbc_of("ENG_Intake", 0, j), 0.005 + 1e-9) << "frame " << j;
+    const Decoded l = decode("ENG_Lambda", lambda[j]);
+    EXPECT_EQ(l.check, j >= 5 ? FrameCheck::out_of_range : FrameCheck::ok) << "frame " << j;
+    if (j >= 5) {
+      EXPECT_NEAR(l.values[0], 6.5535, 1e-9);  // every bit of the raw value set
+    }
+    const double turbo = decode("ENG_Lambda", lambda[j]).values[2];
+    EXPECT_EQ(turbo, j >= 2 && j < 6 ? decode("ENG_Lambda", lambda[1]).values[2] : std::round(dbc_of("ENG_Lambda", 2, j) / 5) * 5)
+        << "frame " << j;
+    EXPECT_NEAR(decode("ENG_Speed", engine[j]).values[0], dbc_of("ENG_Speed", 0, j) + (j >= 10 ? 100.0 : 0.0), 0.125 + 1e-9);
+  }
+  // ENG_Status says when the bench lies: none active at 0, some at 100 ms.
+  const auto& status = got[compiled_dbc().find("ENG_Status")->id];
+  ASSERT_EQ(status.size(), 2u);
+  EXPECT_EQ(decode("ENG_Status", status[0]).values[3], 0.0);
+  EXPECT_EQ(decode("ENG_Status", status[1]).values[3], 1.0);
+  EXPECT_EQ(fault_stats(*bridge_, 0).applied, 5u);
+  EXPECT_NEAR(fault_stats(*bridge_, 0).first_s, 0.05, 1e-12);
+  EXPECT_NEAR(fault_stats(*bridge_, 0).last_s, 0.09, 1e-12);
+  EXPECT_EQ(fault_stats(*bridge_, 1).applied, 15u);
+  EXPECT_EQ(fault_stats(*bridge_, 0).description, "MAP stuck at 123.45 from 0.05 s to 0.1 s");
+  // In the event log: each start and end, the fault named in the catalog.
+  const executive::EventCatalog catalog = bridge_->event_catalog();
+  const auto inserted = events_.of(CanEventKind::fault_inserted), removed = events_.of(CanEventKind::fault_removed);
+  ASSERT_EQ(inserted.size(), 4u);
+  ASSERT_EQ(removed.size(), 2u);
+  EXPECT_EQ(catalog.subjects.at(static_cast<std::size_t>(inserted[0].subject)),
+            "fault 3: TurboSpeed stuck at its last value from 0.02 s to 0.06 s");
+  EXPECT_EQ(inserted[0].step, 400);
+  EXPECT_EQ(removed[0].step, 1200);
+}
+
+TEST_P(BridgeRun, FrameFaultsDropDelayAndBreakFramesFromTheirStartToTheirEnd) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.02, until_s: 0.05, frame: ENG_Intake, kind: drop},
+      {at_s: 0.02, until_s: 0.05, frame: ENG_Lambda, kind: bad_checksum},
+      {at_s: 0.02, until_s: 0.05, frame: ENG_Exhaust, kind: frozen_counter},
+      {at_s: 0.02, until_s: 0.05, frame: ENG_Torque, kind: skipping_counter},
+      {at_s: 0.02, until_s: 0.05, frame: ENG_Actuators, kind: wrong_length},
+      {at_s: 0.02, until_s: 0.05, frame: ENG_Speed, kind: duplicate},
+      {at_s: 0.02, until_s: 0.05, frame: HIL_Tick, kind: delay, cycles: 2}])"));
+  ASSERT_EQ(run(0.1).steps_done, 2000);
+  auto got = received(*peer_);
+  auto frames = [&](const char* name) { return got[compiled_dbc().find(name)->id]; };
+  EXPECT_EQ(frames("ENG_Intake").size(), 7u);  // 10 less the three at 20, 30 and 40 ms
+  const auto lambda = frames("ENG_Lambda");
+  ASSERT_EQ(lambda.size(), 10u);
+  for (std::size_t j = 0; j < 10; ++j)
+    EXPECT_EQ(decode("ENG_Lambda", lambda[j]).check, j >= 2 && j < 5 ? FrameCheck::bad_checksum : FrameCheck::ok) << j;
+  std::vector<int> exhaust, torque;
+  for (const can_frame& f : frames("ENG_Exhaust")) exhaust.push_back(decode("ENG_Exhaust", f).counter);
+  for (const can_frame& f : frames("ENG_Torque")) torque.push_back(decode("ENG_Torque", f).counter);
+  EXPECT_EQ(exhaust, (std::vector<int>{0, 0, 0, 1, 2}));  // 20 ms frames: those at 20 and 40 ms repeat the last
+  EXPECT_EQ(torque, (std::vector<int>{0, 1, 3, 5, 7, 8, 9, 10, 11, 12}));
+  const auto actuators = frames("ENG_Actuators");
+  ASSERT_EQ(actuators.size(), 5u);
+  for (std::size_t j = 0; j < 5; ++j) EXPECT_EQ(actuators[j].len, j == 1 || j == 2 ? 7 : 8) << j;
+  EXPECT_EQ(frames("ENG_Speed").size(), 13u);
+  std::vector<double> tick_times;
+  for (const can_frame& f : frames("HIL_Tick")) tick_times.push_back(std::round(decode("HIL_Tick", f).values[0] * 1e3));
+  EXPECT_EQ(tick_times, (std::vector<double>{0, 10, 0, 10, 20, 50, 60, 70, 80, 90}));  // 2 cycles late, then on time
+  for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(fault_stats(*bridge_, i).applied, i == 2 || i == 4 ? 2u : 3u) << i;
+}
+
+TEST_P(BridgeRun, AStuckActuatorIgnoresItsCommandsAndAFaultyOneScalesThem) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.05, until_s: 0.1, command: ThrottleCmd, kind: stuck},
+      {at_s: 0.0, command: FuelMassCyl3, kind: gain, gain: 0.5}])", lockstep(10.0)));
+  const executive::RunResult r = [&] {
+    TickController ecu(*peer_, 1000);
+    return run(0.2, executive::Mode::lockstep);
+  }();
+  ASSERT_EQ(r.end, executive::RunResult::End::completed) << r.end_reason;
+  const std::int64_t tick = bridge_->tick_steps();
+  for (std::size_t k = 1; k < inputs_.throttle.size(); ++k) {
+    const int answered = static_cast<int>((static_cast<std::int64_t>(k) - 1) / tick) + 1;
+    const std::int64_t at = (answered - 1) * tick;  // the tick whose answer this step runs with
+    const bool jammed = at >= 1000 && at < 2000;
+    ASSERT_EQ(inputs_.throttle[k], TickController::throttle(jammed ? 5 : answered)) << "step " << k;
+  }
+  EXPECT_NEAR(input("cyl3.fuel_mass"), 0.5 * 12.5e-6, 1e-15);
+  EXPECT_NEAR(input("cyl4.fuel_mass"), 13.0e-6, 1e-15);
+  EXPECT_EQ(fault_stats(*bridge_, 0).applied, 5u);  // the answers to the ticks at 50 .. 90 ms
+}
+
+TEST_P(BridgeRun, AJammedActuatorStaysPutThroughTheFailSafe) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.0, command: ThrottleCmd, kind: stuck},
+      {at_s: 0.0, command: WastegateCmd, kind: stuck, value: 0.0}])"));
+  run(0.1);  // no ECU: the fail-safes after 50 ms
+  EXPECT_EQ(rx("ECU_Airpath").failsafe_entries, 1u);
+  EXPECT_DOUBLE_EQ(input("airpath.throttle_cmd"), 12.0);  // where the run started it, not the fail-safe's 0
+  EXPECT_DOUBLE_EQ(input("airpath.wastegate_cmd"), 0.0);  // stuck shut, not the fail-safe's open
+  EXPECT_DOUBLE_EQ(input("cyl3.fuel_mass"), 0.0);         // the others go to theirs
+}
+
+TEST(FaultList, ErrorsNameTheEntryTheKeyAndWhatWasExpected) {
+  auto error = [](const char* yaml) {
+    try {
+      read_faults(YAML::Load(yaml), "s.yaml", "faults", compiled_dbc());
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto has = [](const std::string& text, const char* part) { return text.find(part) != std::string::npos; };
+  std::string e = error("[{at_s: 1, signal: Lamda, kind: stuck}]");
+  EXPECT_TRUE(has(e, "s.yaml:1:") && has(e, "'faults[0].signal'") && has(e, "did you mean 'Lambda'")) << e;
+  e = error("[{at_s: 1, signal: ThrottleCmd, kind: stuck}]");
+  EXPECT_TRUE(has(e, "it is one it receives (use 'command:')")) << e;
+  e = error("[{at_s: 1, command: ThrottleCmd, kind: noise, sigma: 1}]");
+  EXPECT_TRUE(has(e, "'faults[0].kind'") && has(e, "stuck, offset, gain")) << e;
+  e = error("[{at_s: 2, until_s: 1, frame: ENG_Speed, kind: drop}]");
+  EXPECT_TRUE(has(e, "'faults[0].until_s'") && has(e, "expected after at_s (2 s)")) << e;
+  e = error("[{at_s: 1, signal: MAP, kind: offset}]");
+  EXPECT_TRUE(has(e, "'faults[0].offset'") && has(e, "missing")) << e;
+  e = error("[{at_s: 1, frame: ENG_Speed, kind: drop, value: 3}]");
+  EXPECT_TRUE(has(e, "value")) << e;
+  e = error("[{at_s: 1, frame: ECU_Fuel, kind: drop}]");
+  EXPECT_TRUE(has(e, "not a frame the simulator sends")) << e;
+  e = error("[{at_s: 1, signal: MAP, frame: ENG_Intake, kind: drop}]");
+  EXPECT_TRUE(has(e, "exactly one of 'signal'")) << e;
+  e = error("{at_s: 1}");
+  EXPECT_TRUE(has(e, "expected a list of faults")) << e;
+}
+
+TEST(FaultValue, NoiseIsSeededPerStepAndHasItsSigma) {
+  Fault f;
+  f.kind = FaultKind::noise;
+  f.sigma = 2.0;
+  f.seed = 7;
+  double unused = 0.0;
+  double sum = 0.0, sum2 = 0.0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const double v = faulted_value(f, 10.0, 0.0, 0.0, 0.01, k, 0.0, unused);
+    EXPECT_EQ(v, faulted_value(f, 10.0, 0.0, 0.0, 0.01, k, 0.0, unused));  // the same draw for the same step
+    sum += v - 10.0, sum2 += (v - 10.0) * (v - 10.0);
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.05);
+  EXPECT_NEAR(std::sqrt(sum2 / n), 2.0, 0.05);
+  const double seven = faulted_value(f, 10.0, 0.0, 0.0, 0.01, 3, 0.0, unused);
+  f.seed = 8;
+  EXPECT_NE(faulted_value(f, 10.0, 0.0, 0.0, 0.01, 3, 0.0, unused), seven);
+}
+
+TEST(FaultValue, ADriftGrowsFromTheStartAndALagFollowsWithItsTimeConstant) {
+  Fault drift;
+  drift.kind = FaultKind::drift;
+  drift.rate = -2.0;  // kPa per s
+  double unused = 0.0;
+  EXPECT_DOUBLE_EQ(faulted_value(drift, 50.0, 6.5, 5.0, 0.01, 0, 0.0, unused), 47.0);
+  Fault lag;
+  lag.kind = FaultKind::lag;
+  lag.tau_s = 0.5;
+  double state = 1.0;  // the value at the start
+  double v = 0.0;
+  for (int i = 0; i < 50; ++i) v = faulted_value(lag, 2.0, 0.0, 0.0, 0.01, i, 0.0, state);  // 0.5 s of a step to 2
+  EXPECT_NEAR(v, 2.0 - std::exp(-1.0), 1e-12);
+}
+
+// Random fault lists (seeded, so a failure names its list and repeats):
+// every run completes or ends on the solver-failure path with the
+// partition, time and flag, never a crash or a NaN frame left unsaid.
+TEST_F(BridgeFixture, RandomFaultListsEndEveryRunCleanly) {
+  std::mt19937 rng(20261216);
+  const Dbc& dbc = compiled_dbc();
+  std::vector<std::string> tx_signals, rx_signals, tx_frames;
+  for (const MessageCodec& m : dbc.messages) {
+    for (const SignalInfo& si : m.signals) (m.direction == Direction::transmit ? tx_signals : rx_signals).emplace_back(si.name);
+    if (m.direction == Direction::transmit) tx_frames.emplace_back(m.name);
+  }
+  auto pick = [&](const std::vector<std::string>& v) { return v[rng() % v.size()]; };
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  for (int trial = 0; trial < 12; ++trial) {
+    std::ostringstream yaml;
+    yaml << "[";
+    for (int n = 1 + static_cast<int>(rng() % 4), i = 0; i < n; ++i) {
+      yaml << (i ? ", " : "") << "{at_s: " << uniform(0.0, 1.0);
+      if (rng() % 2) yaml << ", until_s: " << uniform(1.01, 2.0);
+      switch (rng() % 3) {
+        case 0: {
+          static const char* const kinds[] = {"stuck", "offset", "gain", "noise", "out_of_range", "drift", "lag"};
+          const std::string kind = kinds[rng() % 7];
+          yaml << ", signal: " << pick(tx_signals) << ", kind: " << kind;
+          if (kind == "stuck") yaml << ", value: " << uniform(-1e4, 1e4);
+          if (kind == "offset") yaml << ", offset: " << uniform(-1e3, 1e3);
+          if (kind == "gain") yaml << ", gain: " << uniform(-10, 10);
+          if (kind == "noise") yaml << ", sigma: " << uniform(0, 100) << ", seed: " << rng();
+          if (kind == "drift") yaml << ", rate: " << uniform(-1e3, 1e3);
+          if (kind == "lag") yaml << ", tau_s: " << uniform(0.001, 2);
+          break;
+        }
+        case 1: {
+          static const char* const kinds[] = {"drop", "delay", "bad_checksum", "frozen_counter", "skipping_counter",
+                                              "wrong_length", "duplicate"};
+          const std::string kind = kinds[rng() % 7];
+          yaml << ", frame: " << pick(tx_frames) << ", kind: " << kind;
+          if (kind == "delay") yaml << ", cycles: " << 1 + rng() % 64;
+          break;
+        }
+        default: {
+          // The plant's extremes: throttle wide open, no fuel, spark far off, all at once.
+          static const char* const kinds[] = {"stuck", "offset", "gain"};
+          const std::string kind = kinds[rng() % 3];
+          yaml << ", command: " << pick(rx_signals) << ", kind: " << kind;
+          if (kind == "stuck" && rng() % 2) yaml << ", value: " << uniform(-50, 300);
+          if (kind == "offset") yaml << ", offset: " << uniform(-100, 100);
+          if (kind == "gain") yaml << ", gain: " << uniform(0, 5);
+        }
+      }
+      yaml << "}";
+    }
+    yaml << "]";
+    SCOPED_TRACE("trial " + std::to_string(trial) + ": " + yaml.str());
+    peer_.reset();
+    bridge_.reset();
+    log_ = {};
+    events_ = {};
+    try {
+      open(Transport::memory, with_faults(yaml.str().c_str(), lockstep(10.0)));
+    } catch (const config::ConfigError& e) {
+      // A wrong_length that is the frame's own, a signal with no raw value past its range: refused, named.
+      EXPECT_NE(std::string(e.what()).find("faults.yaml:1:"), std::string::npos) << e.what();
+      continue;
+    }
+    TickController ecu(*peer_, 1000);
+    const executive::RunResult r = run(2.0, executive::Mode::lockstep);
+    if (r.end == executive::RunResult::End::solver_failed) {
+      EXPECT_FALSE(r.end_reason.empty());
+    } else {
+      EXPECT_EQ(r.end, executive::RunResult::End::completed) << r.end_reason;
+    }
+    for (const FaultStats& f : bridge_->stats().faults) {
+      if (f.applied) {
+        EXPECT_LE(f.first_s, f.last_s) << f.description;
+      }
+    }
+    for (ReceivedFrame f{}; peer_->receive(f);) EXPECT_LE(f.frame.len, 8) << f.frame.can_id;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, BridgeRun, ::testing::Values(Transport::memory, Transport::socketcan),

@@ -45,7 +45,8 @@ TEST(FrameCodec, EveryFrameRoundTripsItsSignalsAndCounter) {
     std::vector<double> in, out(m.signals.size());
     for (std::size_t i = 0; i < m.signals.size(); ++i) {
       const SignalInfo& s = m.signals[i];
-      in.push_back(s.minimum + (s.maximum - s.minimum) * (0.3 + 0.1 * static_cast<double>(i)));
+      // Spread over [0.3, 0.9) of the range, however many signals the frame has.
+      in.push_back(s.minimum + (s.maximum - s.minimum) * (0.3 + 0.6 * static_cast<double>(i) / static_cast<double>(m.signals.size())));
     }
     for (std::uint8_t counter : {0, 7, 15}) {
       std::array<std::uint8_t, 8> data{};

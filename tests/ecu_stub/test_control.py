@@ -1,5 +1,6 @@
 """The ECU's control laws alone (no bus): maps, PI, wall-wetting inverse, the
-fuel, boost and spark paths, and the calibration file's errors."""
+fuel, boost and spark paths, and the calibration file's errors; the ECU node
+on a virtual bus: its frames, its DTCs in its log."""
 
 from __future__ import annotations
 
@@ -129,7 +130,7 @@ def test_calibration_errors_name_file_line_and_key(tmp_path: Path) -> None:
         Calibration.load(bad)
 
 
-def test_the_ecu_node_waits_for_every_signal_it_reads_then_sends_its_three_frames() -> None:
+def test_the_ecu_node_waits_for_every_signal_it_reads_then_sends_its_commands_and_diagnostics() -> None:
     """On python-can's in-process virtual bus (beside the guest's real vcan0 tests)."""
     import can
 
@@ -157,10 +158,58 @@ def test_the_ecu_node_waits_for_every_signal_it_reads_then_sends_its_three_frame
         node.step(0.0)
         got = {codec.decode(m.arbitration_id, bytes(m.data)).name: codec.decode(m.arbitration_id, bytes(m.data))
                for m in iter(lambda: engine_bus.recv(timeout=0.05), None)}
-        assert set(got) == {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel"}
+        assert set(got) == {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "ECU_Diag"}
         assert all(d.checksum_ok for d in got.values())
         assert got["ECU_Airpath"].values["ThrottleCmd"] == 12.0
+        assert got["ECU_Diag"].values["DtcCount"] == 0.0
         assert node.state == "running" and log == ["engine frames seen: running"]
+    finally:
+        engine_bus.shutdown()
+        ecu_bus.shutdown()
+
+
+def test_the_ecu_node_sets_a_dtc_logs_it_with_its_fallback_and_sends_it() -> None:
+    """Lock-step on a virtual bus: the engine's frames each tick, MAP reading 5 kPa (a broken
+    sensor): MAP_OUT_OF_RANGE after its 0.1 s debounce, in the log and in ECU_Diag."""
+    import can
+
+    from ecu_stub.ecu import EcuNode
+    from ecu_stub.frames import FrameCodec
+
+    codec = FrameCodec(ROOT / "configs/engine.dbc")
+    engine_bus = can.Bus(interface="virtual", channel="ecu-dtc-test", receive_own_messages=False)
+    ecu_bus = can.Bus(interface="virtual", channel="ecu-dtc-test", receive_own_messages=False)
+    log: list[str] = []
+    node = EcuNode(ecu_bus, codec, Calibration.load(CAL), 1.0, log.append, lockstep=True)
+    clock = [0.0]
+    node.sim_clock = lambda: clock[0]
+
+    def send(name: str, values: dict[str, float], counter: int) -> None:
+        m = codec.db.get_message_by_name(name)
+        engine_bus.send(can.Message(arbitration_id=m.frame_id, data=codec.encode(name, values, counter), is_extended_id=False))
+
+    try:
+        diag = None
+        for tick in range(15):
+            clock[0] = tick * 0.01
+            send("ENG_Speed", {"EngineSpeed": 2500, "CrankAngle": (150 * tick) % 720}, tick)
+            send("ENG_Torque", {"TorqueBrake": 50, "TorqueIndicated": 70, "TorqueBrakeInst": 40}, tick)
+            send("ENG_Intake", {"MAP": 5, "BoostPressure": 101, "MAF": 20}, tick)
+            send("ENG_Lambda", {"Lambda": 1.0, "AFR": 14.6, "TurboSpeed": 50000}, tick)
+            if tick % 2 == 0:
+                send("ENG_Exhaust", {"ExhaustPressure": 105, "ExhaustTemp": 700, "IntakeAirTemp": 53}, tick // 2)
+            send("BENCH_Pedal", {"PedalPos": 20}, tick)
+            node.step(0.0)
+            for m in iter(lambda: engine_bus.recv(timeout=0), None):
+                if m.arbitration_id == 0x210:
+                    diag = codec.decode(m.arbitration_id, bytes(m.data))
+        assert log == ["engine frames seen: running", "DTC MAP_OUT_OF_RANGE set at t = 0.100 s, fallback: "
+                       "MAP from the MAF (speed density) for the spark and cam maps"]
+        assert diag is not None and diag.checksum_ok and diag.counter == 14
+        assert diag.values["DtcMapOutOfRange"] == 1.0 and diag.values["DtcCount"] == 1.0
+        assert node.diagnostics.first_set_s == {"MAP_OUT_OF_RANGE": pytest.approx(0.1)}
+        assert node.view.faults == {}  # every counter stepped by one
+        assert len(node.diagnostics.crank) == 15  # one crank sample a tick, ENG_Speed and ENG_Torque paired
     finally:
         engine_bus.shutdown()
         ecu_bus.shutdown()

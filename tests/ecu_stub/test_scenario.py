@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from ecu_stub.diagnostics import CODES as CODES_ALL
 from ecu_stub.frames import FrameCodec
 from ecu_stub.scenario import (Assertion, Profile, Recording, Runner, RunResult, Scenario, SimClock, judge,
                                verdict_table, write_junit)
@@ -36,6 +37,30 @@ def test_a_scenario_starts_the_simulator_from_its_state_unless_the_user_sets_ano
     assert r.simulator_settings() == [warm, mine]  # the last --set of a key wins
 
 
+FAULTS = sorted((ROOT / "configs/scenarios/faults").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", FAULTS, ids=[p.stem for p in FAULTS])
+def test_the_shipped_fault_scenarios_load_and_the_simulator_accepts_their_faults(hilsim: Path, path: Path,
+                                                                                 tmp_path: Path) -> None:
+    s = Scenario.load(path, CODEC)
+    assert s.has_faults and s.initial_state is not None
+    r = Runner(s, CODEC, tmp_path, channel="vcan0", realtime_factor=1.0, hilsim=hilsim)
+    assert f"can.faults_file={path.resolve()}" in r.simulator_settings()
+    r.check_simulator()
+
+
+def test_a_bad_fault_is_named_by_the_simulator_before_any_bus_opens(hilsim: Path, tmp_path: Path) -> None:
+    text = (ROOT / "configs/scenarios/faults/lambda_stuck_lean.yaml").read_text().replace("../../", f"{ROOT}/configs/")
+    path = tmp_path / "s.yaml"
+    path.write_text(text.replace("signal: Lambda, kind: stuck", "signal: Lamda, kind: stuck"))
+    assert "Lamda" in path.read_text()
+    r = Runner(Scenario.load(path, CODEC), CODEC, tmp_path / "out", channel="vcan0", realtime_factor=1.0, hilsim=hilsim)
+    with pytest.raises(ConfigError, match=r"s\.yaml:\d+:\d+: 'faults\[0\]\.signal': 'Lamda' .*did you mean 'Lambda'"):
+        r.run()
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_profile_steps_and_ramps() -> None:
     p = Profile((0.0, 1.0, 1.0, 3.0), (0.0, 0.0, 10.0, 30.0))
     assert p(-1) == 0.0 and p(0.5) == 0.0 and p(1.0) == 10.0 and p(2.0) == 20.0 and p(9.0) == 30.0
@@ -55,8 +80,41 @@ def test_scenario_errors_name_file_line_and_key(tmp_path: Path, old: str, new: s
     path.write_text(text.replace(old, new, 1))
     with pytest.raises(ConfigError, match=r"s\.yaml:\d+: '") as e:
         Scenario.load(path, CODEC)
-    assert any(w in str(e.value) for w in ("no signal 'Lamda'", "must not decrease", "low < high", "'duration'",
+    assert any(w in str(e.value) for w in ("no signal 'Lamda' in the DBC's engine frames; did you mean 'Lambda'?",
+                                           "must not decrease", "low < high", "'duration'",
                                            "'initial_state': no state file"))
+
+
+@pytest.mark.parametrize("assertion, error", [
+    ("{name: stuck, dtc: LAMBDA_STUK, from_s: 5.0, set_within_s: 0.5}",
+     r"'assertions\[7\]\.dtc': no DTC 'LAMBDA_STUK'; did you mean 'LAMBDA_STUCK'\? \(the codes: LAMBDA_IMPLAUSIBLE, "),
+    ("{name: none, dtc_not_set: [MISFIRE, BOOST_DEVIATON], from_s: 0.0, to_s: 20.0}",
+     r"'assertions\[7\]\.dtc_not_set': no DTC 'BOOST_DEVIATON'; did you mean 'BOOST_DEVIATION'\?"),
+    ("{name: none, dtc_not_set: all, from_s: 0.0, to_s: 20.0}",
+     r"'assertions\[7\]\.dtc_not_set': expected any or a list of DTCs, got 'all'"),
+    ("{name: stuck, dtc: LAMBDA_STUCK, from_s: 5.0}", r"'assertions\[7\]': missing key 'set_within_s'"),
+    ("{name: stuck, dtc: LAMBDA_STUCK, from_s: 5.0, set_within_s: 0.5, to_s: 6.0}",
+     r"'assertions\[7\]\.to_s': unknown key"),
+    ("{name: none, dtc_not_set: any, from_s: 3.0, to_s: 2.0}", r"'assertions\[7\]\.to_s': must be after from_s"),
+])
+def test_dtc_assertion_errors_name_file_line_and_key(tmp_path: Path, assertion: str, error: str) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text(DEFAULT.read_text().replace("../", f"{ROOT}/configs/") + f"  - {assertion}\n")
+    appended = len(Scenario.load(DEFAULT, CODEC).assertions)  # the index of the one added
+    with pytest.raises(ConfigError, match=r"s\.yaml:\d+: " + error.replace(r"\[7\]", rf"\[{appended}\]")):
+        Scenario.load(path, CODEC)
+
+
+def test_dtc_assertions_load_with_their_codes(tmp_path: Path) -> None:
+    items = ["{name: stuck, dtc: LAMBDA_STUCK, from_s: 5.0, set_within_s: 0.5}",
+             "{name: clean, dtc_not_set: any, from_s: 0.0, to_s: 20.0}",
+             "{name: no misfire, dtc_not_set: [MISFIRE, BOOST_DEVIATION], from_s: 1.0, to_s: 2.0}"]
+    path = tmp_path / "s.yaml"
+    path.write_text(DEFAULT.read_text().replace("../", f"{ROOT}/configs/") + "".join(f"  - {i}\n" for i in items))
+    a = Scenario.load(path, CODEC).assertions[-3:]
+    assert (a[0].kind, a[0].codes, a[0].from_s, a[0].to_s) == ("dtc", ("LAMBDA_STUCK",), 5.0, 5.5)
+    assert (a[1].kind, a[1].codes) == ("dtc_not_set", CODES_ALL)
+    assert (a[2].codes, a[2].from_s, a[2].to_s) == (("MISFIRE", "BOOST_DEVIATION"), 1.0, 2.0)
 
 
 def frame(name: str, values: dict[str, float], counter: int = 0) -> tuple[int, bytes]:
@@ -73,7 +131,7 @@ def test_the_clock_counts_engine_frames_and_resyncs_on_the_status_frame() -> Non
         clock.raw_frame(*speed)
     assert clock.t_s == pytest.approx(0.05)
     # A status frame says 0.1 s (frames were lost): the clock follows it.
-    clock.raw_frame(*frame("ENG_Status", {"SimTime": 0.1, "OverrunCount": 0, "FailsafeActive": 0}))
+    clock.raw_frame(*frame("ENG_Status", {"SimTime": 0.1, "OverrunCount": 0, "FailsafeActive": 0, "FaultActive": 0}))
     clock.raw_frame(*speed)
     assert clock.t_s == pytest.approx(0.11)
 
@@ -142,11 +200,68 @@ def test_the_recording_decodes_the_raw_frames_up_to_each_tick() -> None:
            frame("ENG_Lambda", {"Lambda": 1.05, **lam}),
            (0x103, b"\x00" * 8),  # bad checksum: ignored
            frame("ENG_Lambda", {"Lambda": 0.98, **lam}, 1)]
-    rec = decode_recording(CODEC, raw, [(0.0, 2, [160.0, 300.0, 20.0, 0.01, 5.0, 0.0]),
-                                        (0.01, 4, [160.0, 310.0, 21.0, 0.02, 5.0, 1.0])])
+    rec = decode_recording(CODEC, raw, [(0.0, 2, [160.0, 300.0, 20.0, 0.01, 5.0, 0.0, 45.0]),
+                                        (0.01, 4, [160.0, 310.0, 21.0, 0.02, 5.0, 1.0, 46.0])])
     assert rec.column("t") == [0.0, 0.01]
     assert rec.column("EngineSpeed") == [2500.0, 2500.0]
     assert rec.column("Lambda") == pytest.approx([1.05, 0.98])
     assert rec.column("ecu.air") == [300.0, 310.0] and rec.column("ecu.safe_state") == [0.0, 1.0]
+    assert rec.column("ecu.map_model") == [45.0, 46.0]
     assert rec.columns[-len(INTERNALS):] == list(INTERNALS)
     assert units(CODEC)["Lambda"] == "1" and units(CODEC)["ecu.boost_target"] == "kPa"
+
+
+def diag_result(assertions: list[Assertion], set_at: dict[str, float], misfire_mask: int = 0, rows: int = 1000,
+                first_row: int = 0) -> RunResult:
+    """A run whose recording holds ECU_Diag from `first_row` on (10 ms rows), each code's bit from its time."""
+    from ecu_stub.diagnostics import CODES, signal_name
+
+    r = result(assertions, [])
+    cols = ["t", *(signal_name(c) for c in CODES), "MisfireCylinders", "DtcCount"]
+    nan = float("nan")
+    r.recording = Recording(cols, [[k * 0.01, *((float(k * 0.01 >= set_at[c] - 1e-9) if c in set_at else 0.0)
+                                                 if k >= first_row else nan for c in CODES),
+                                    float(misfire_mask) if k >= first_row else nan,
+                                    float(sum(k * 0.01 >= t - 1e-9 for t in set_at.values())) if k >= first_row else nan]
+                                   for k in range(rows)])
+    return r
+
+
+def test_a_dtc_assertion_passes_when_the_code_sets_in_its_window_and_says_when() -> None:
+    stuck = Assertion("stuck", "dtc", from_s=5.0, to_s=5.5, codes=("LAMBDA_STUCK",))
+    misfire = Assertion("misfire", "dtc", from_s=2.0, to_s=3.0, codes=("MISFIRE",))
+    o = {x.name: x for x in judge(diag_result([stuck, misfire], {"LAMBDA_STUCK": 5.32, "MISFIRE": 2.55}, 0b0100),
+                                  with_ecu=True)}
+    assert o["stuck"].passed and o["stuck"].detail == "LAMBDA_STUCK set at t = 5.320 s, 0.320 s after 5 s (limit 0.5 s)"
+    assert o["misfire"].passed and "MISFIRE set at t = 2.550 s (cylinders 3)" in o["misfire"].detail
+
+    late = judge(diag_result([stuck], {"LAMBDA_STUCK": 5.61}), True)[-1]
+    early = judge(diag_result([stuck], {"LAMBDA_STUCK": 4.0}), True)[-1]
+    assert not late.passed and late.detail == "LAMBDA_STUCK set at t = 5.610 s, 0.610 s after 5 s (limit 0.5 s)"
+    assert not early.passed and early.detail == "LAMBDA_STUCK set at t = 4.000 s, before 5 s"
+    never = judge(diag_result([stuck], {}), True)[-1]
+    assert not never.passed and never.detail == "LAMBDA_STUCK not set (ECU_Diag recorded to t = 9.990 s)"
+
+
+def test_a_dtc_not_set_assertion_names_each_code_set_in_its_window() -> None:
+    clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=5.0, codes=CODES_ALL)
+    two = Assertion("two", "dtc_not_set", from_s=0.0, to_s=9.0, codes=("MISFIRE", "BOOST_DEVIATION"))
+    r = diag_result([clean, two], {"BOOST_DEVIATION": 6.2, "ENGINE_FRAME_LOST": 8.0})
+    o = {x.name: x for x in judge(r, with_ecu=True)}
+    assert o["clean"].passed and o["clean"].detail == "not set from 0 to 5 s: any DTC"
+    assert not o["two"].passed and o["two"].detail == "BOOST_DEVIATION set at t = 6.200 s"
+    # A code set before the window is still set in it (latched): it fails, saying when it was set.
+    later = Assertion("later", "dtc_not_set", from_s=8.5, to_s=9.0, codes=CODES_ALL)
+    assert judge(diag_result([later], {"BOOST_DEVIATION": 6.2, "ENGINE_FRAME_LOST": 8.0}), True)[-1].detail == \
+        "BOOST_DEVIATION set at t = 6.200 s; ENGINE_FRAME_LOST set at t = 8.000 s"
+
+
+def test_dtc_assertions_fail_without_ecu_diag_frames() -> None:
+    """A controller of one's own need not send ECU_Diag: then there is nothing to judge."""
+    clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=5.0, codes=CODES_ALL)
+    stuck = Assertion("stuck", "dtc", from_s=5.0, to_s=5.5, codes=("LAMBDA_STUCK",))
+    for a in (clean, stuck):
+        o = judge(diag_result([a], {}, first_row=1000), True)[-1]
+        assert not o.passed and o.detail == "no ECU_Diag frame recorded (the stub ECU, or a controller that sends it)"
+    o = judge(diag_result([clean], {}, first_row=600), True)[-1]
+    assert not o.passed and o.detail == "no ECU_Diag frame recorded between 0 s and 5 s"

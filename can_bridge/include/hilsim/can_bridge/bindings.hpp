@@ -23,7 +23,7 @@ struct Conversion {
 
 // Where a transmitted signal's value comes from.
 struct TxSource {
-  enum Kind : std::uint8_t { port, sim_time, overruns, failsafe_active } kind = port;
+  enum Kind : std::uint8_t { port, sim_time, overruns, failsafe_active, fault_active } kind = port;
   std::size_t partition = 0, output = 0;  // kind == port
   Conversion to_dbc;                      // model unit -> DBC unit
   std::string name;                       // "airpath/sensors.map", "bridge.sim_time"

@@ -26,6 +26,7 @@
 // the run, naming the frame and the tick.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -34,6 +35,7 @@
 #include <vector>
 
 #include "hilsim/can_bridge/bindings.hpp"
+#include "hilsim/can_bridge/faults.hpp"
 #include "hilsim/can_bridge/socketcan.hpp"
 #include "hilsim/executive/executive.hpp"
 #include "hilsim/executive/rt_thread.hpp"
@@ -92,6 +94,7 @@ struct CanStats {
   std::string interface_name, bindings_file;
   std::vector<TxFrameStats> transmit;
   std::vector<RxFrameStats> receive;
+  std::vector<FaultStats> faults;  // the inserted faults, in their list's order
   BusStats bus;
   executive::RtObtained io_thread;
 };
@@ -99,10 +102,11 @@ struct CanStats {
 // What the bridge reports as run events (executive::RunEvent, kinds in
 // this order in its catalog): a command frame's fault (each one, whether
 // or not it entered the fail-safe; subject: the frame, detail: the fault),
-// a valid frame ending a fail-safe, a bus error frame, and once per cycle
-// of the slowest transmitted frame the totals. Every event carries the
-// running totals (kEventValues).
-enum class CanEventKind : std::uint16_t { fault, failsafe_left, bus_error, status };
+// a valid frame ending a fail-safe, a bus error frame, once per cycle of
+// the slowest transmitted frame the totals, and an inserted fault starting
+// and ending (subject: the command frames, then the faults in their list's
+// order). Every event carries the running totals (kEventValues).
+enum class CanEventKind : std::uint16_t { fault, failsafe_left, bus_error, status, fault_inserted, fault_removed };
 const char* to_string(CanEventKind kind);
 inline constexpr const char* kEventValues[] = {"frames_sent", "frames_accepted", "command_faults", "error_frames",
                                                "frames_dropped"};  // dropped: queue full, ticks, kernel
@@ -112,6 +116,7 @@ struct CanBridgeSettings {
   executive::RtRequest io_thread{-1, 0, false};
   bool lockstep = false;
   double lockstep_timeout_s = 1.0;  // wall clock, per tick
+  std::vector<Fault> faults;        // inserted at their simulated times (faults.hpp)
 };
 
 // The frame that ends each tick (configs/engine.dbc), what a lock-step
@@ -122,7 +127,8 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
  public:
   // Over `transport` (a CanSocket, or a MemoryBus endpoint in tests).
   // Throws CanError if the eventfd cannot be made, config::ConfigError for
-  // lock-step bindings that do not send HIL_Tick.
+  // lock-step bindings that do not send HIL_Tick and for a fault on a frame
+  // or signal the bindings do not carry.
   CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings, executive::CoupledSystem& system,
             CanBridgeSettings settings);
   ~CanBridge() override;
@@ -159,6 +165,7 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
     std::size_t port_values;  // its values in a ring slot (after the previous frame's)
     std::uint8_t counter = 0;
     std::int64_t last_send_ns = 0;
+    std::vector<double> last_dbc{};  // each signal's value at the last send, before any fault
   };
   // Per received (command) frame, likewise.
   struct RxState {
@@ -171,6 +178,18 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
     std::int64_t last_arrival_ns = 0;
     std::int64_t period_steps = 1;  // its cycle
     bool arrived = false;           // lock-step: since its tick went out
+    std::vector<double> last_dbc{};   // each command as last received (NaN: none yet), before any fault
+  };
+  // Per inserted fault: where it acts and what it keeps while it does.
+  struct FaultState {
+    const Fault* fault;
+    FaultStats* stats;
+    std::int64_t from_step, until_step;  // active in [from, until)
+    std::size_t frame = 0, signal = 0;   // tx_ (signal, frame) or rx_ (command) index
+    bool active = false;
+    double held = 0.0, lag = 0.0;        // the value before it; a lag's state
+    std::vector<std::array<std::uint8_t, 8>> sent{};  // delay: the frame's last payloads, a ring
+    std::uint64_t sends = 0;
   };
 
   void io_loop();
@@ -184,6 +203,14 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
   void check_timeouts(std::int64_t k);
   void handle(const ReceivedFrame& f, std::int64_t k);
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
+  void resolve_faults();
+  void update_faults(std::int64_t k);
+  // Value `dbc` of transmitted signal i of tx_[f] (or received command i of
+  // rx_[f]) at step k, as the active faults make it; `beyond`: out of range.
+  double faulted_tx(std::size_t f, std::size_t i, double dbc, std::int64_t k, bool& beyond);
+  // false: an actuator stuck where it is ignores the command.
+  bool faulted_rx(std::size_t f, std::size_t i, double& dbc, std::int64_t k);
+  void count(FaultState& s, std::int64_t k);
   void emit(CanEventKind kind, std::int64_t k, std::int32_t r = -1, RxFault fault = RxFault::none);
 
   std::unique_ptr<CanTransport> transport_;
@@ -209,6 +236,8 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
   // stats_, whose frame lists are sized once, in the constructor.
   std::vector<TxState> tx_;
   std::vector<RxState> rx_;
+  std::vector<FaultState> faults_;
+  bool any_fault_active_ = false;
   std::vector<double> decoded_;         // scratch, kMaxSignals
   std::vector<double> tx_values_;       // scratch, kMaxSignals
   std::atomic<bool> stopping_{false};

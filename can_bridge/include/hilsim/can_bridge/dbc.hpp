@@ -22,6 +22,7 @@ struct SignalInfo {
   std::string_view name, unit;
   double scale, offset;      // physical = raw * scale + offset
   double minimum, maximum;   // physical range from the DBC
+  double raw_limit;          // the raw value with every (value) bit set, physical: past `maximum` if room is left
 };
 
 enum class Direction { transmit, receive };  // seen from the simulator
