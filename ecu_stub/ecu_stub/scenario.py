@@ -464,8 +464,12 @@ def _judge_one(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
 
 
 def _judge_dtc(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
-    """On ECU_Diag as recorded: a code is set from the first row with its bit (latched)."""
+    """On ECU_Diag as recorded: a code is set from the first row with its bit (latched). Rows after
+    the first at the run's last time were recorded after the engine frames stopped (a paced ECU runs
+    on its clock a while after the simulator's end): what the ECU saw then is the end, not a fault."""
     rec = r.recording
+    if t:
+        t = t[:t.index(t[-1]) + 1]
     seen = [ti for ti, v in zip(t, rec.column("DtcCount")) if not math.isnan(v)] if rec.rows else []
     if not seen:
         return Outcome(a.name, False, "no ECU_Diag frame recorded (the stub ECU, or a controller that sends it)")

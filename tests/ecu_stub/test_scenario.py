@@ -256,6 +256,20 @@ def test_a_dtc_not_set_assertion_names_each_code_set_in_its_window() -> None:
         "BOOST_DEVIATION set at t = 6.200 s; ENGINE_FRAME_LOST set at t = 8.000 s"
 
 
+def test_a_code_set_after_the_engine_frames_stopped_is_the_runs_end_not_a_fault() -> None:
+    """A paced ECU goes on after the simulator's last tick: its rows keep the last time, and the
+    engine frames' silence sets ENGINE_FRAME_LOST there."""
+    clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=20.0, codes=CODES_ALL)
+    r = diag_result([clean], {"ENGINE_FRAME_LOST": 9.99}, rows=1000)
+    r.recording.rows += [[9.99, *r.recording.rows[-1][1:]] for _ in range(5)]  # the same time: after the end
+    for row in r.recording.rows[-5:]:
+        row[1 + CODES_ALL.index("ENGINE_FRAME_LOST")] = 1.0
+    r.recording.rows[-6][1 + CODES_ALL.index("ENGINE_FRAME_LOST")] = 0.0  # the last tick's own row: not set yet
+    assert judge(r, True)[-1].passed
+    r.recording.rows[-6][1 + CODES_ALL.index("ENGINE_FRAME_LOST")] = 1.0  # set at the last tick: judged
+    assert judge(r, True)[-1].detail == "ENGINE_FRAME_LOST set at t = 9.990 s"
+
+
 def test_dtc_assertions_fail_without_ecu_diag_frames() -> None:
     """A controller of one's own need not send ECU_Diag: then there is nothing to judge."""
     clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=5.0, codes=CODES_ALL)

@@ -80,7 +80,8 @@ FMU_BINDINGS = """
 dbc: {dbc}
 transmit:
   ENG_Intake: {{MAP: manifold.map, BoostPressure: manifold.boost_pressure, MAF: manifold.maf}}
-  ENG_Status: {{SimTime: bridge.sim_time, OverrunCount: bridge.overruns, FailsafeActive: bridge.failsafe_active}}
+  ENG_Status: {{SimTime: bridge.sim_time, OverrunCount: bridge.overruns, FailsafeActive: bridge.failsafe_active,
+              FaultActive: bridge.fault_active}}
   HIL_Tick: {{SimTime: bridge.sim_time}}
 receive:
   ECU_Airpath:
