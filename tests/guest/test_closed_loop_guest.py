@@ -1,5 +1,5 @@
-"""The closed loop in the qemu guest: the default scenario with the stub ECU
-passes; without an ECU the simulator's fail-safes engage and the scenario
+"""The closed loop in the qemu guest: the part-load scenario paced with the stub ECU
+runs; without an ECU the simulator's fail-safes engage and the scenario
 fails saying so; a killed simulator trips the ECU's watchdog; the ECU's
 frames leave on their period (candump timestamps); lock-step gives the
 paced run's verdicts. One guest boot runs them all; the tests read what
@@ -25,6 +25,10 @@ OUT = ROOT / "build/guest_closed_loop"
 FACTOR = 0.1
 ECU_PERIOD_S = 0.010  # configs/ecu/ecu_stub.yaml period_ms, simulated
 
+# Paced, the short scenario: the default one (20 s) is judged in lock-step (test_lockstep_guest.py),
+# and at x0.1 it would take 200 s of the test command's time for a verdict that the guest's pace
+# decides.
+PACED = "configs/scenarios/part_load_2500rpm.yaml"
 # The guest's settings, shared by the runs: paced at x0.1, a 100 us step.
 STEP = "--sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4"
 RUN = (f".venv/bin/ecu-stub scenario {{scenario}} --realtime-factor {FACTOR} --priority 85 --emulated "
@@ -35,10 +39,10 @@ set -u
 out={OUT}
 rm -rf $out && mkdir -p $out
 candump -L vcan0,200:7F0 > $out/ecu_frames.log & dump=$!
-{RUN.format(scenario="configs/scenarios/tip_in_2500rpm.yaml", out="$out/default")} > $out/default.txt 2>&1
+{RUN.format(scenario=PACED, out="$out/default")} > $out/default.txt 2>&1
 echo $? > $out/default.rc
 kill $dump
-.venv/bin/ecu-stub scenario configs/scenarios/tip_in_2500rpm.yaml --lockstep --emulated {STEP} --out $out/lockstep \
+.venv/bin/ecu-stub scenario {PACED} --lockstep --emulated {STEP} --out $out/lockstep \
   > $out/lockstep.txt 2>&1
 echo $? > $out/lockstep.rc
 {RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/no_ecu")} --no-ecu > $out/no_ecu.txt 2>&1
@@ -67,7 +71,7 @@ def output(runs: Path, name: str) -> tuple[int, str]:
     return int((runs / f"{name}.rc").read_text()), (runs / f"{name}.txt").read_text()
 
 
-def test_the_default_scenario_runs_paced_with_the_stub_ecu(runs: Path) -> None:
+def test_a_scenario_runs_paced_with_the_stub_ecu(runs: Path) -> None:
     """Paced at x0.1 under TCG the guest misses most deadlines (and by how much depends on the host's
     load), so what the control achieves there is a figure, printed; the verdict that counts is the
     lock-step run's (test_lockstep_guest.py). Judged here: the run completes, every command frame
@@ -86,7 +90,7 @@ def test_the_default_scenario_runs_paced_with_the_stub_ecu(runs: Path) -> None:
     can = [m for m in log.channels["HILSIM_EVENTS"].messages if m.producer == "can_bridge"]
     assert [m.kind for m in can if m.kind != "status"] == []
     accepted = [event_values(m)["frames_accepted"] for m in can]
-    assert len(accepted) >= 199 and accepted == sorted(accepted) and accepted[-1] > 0
+    assert len(accepted) >= 29 and accepted == sorted(accepted) and accepted[-1] > 0  # 3 s, one each 100 ms
     for name, ch in log.channels.items():
         assert len(ch.messages) + ch.missing == ch.offered and ch.missing == ch.dropped, name
 
@@ -99,7 +103,7 @@ def verdicts(folder: Path) -> dict[str, tuple[str, str]]:
 
 
 def test_lock_step_gives_the_verdicts_of_a_real_time_run_that_kept_its_deadlines(runs: Path) -> None:
-    """The default scenario paced at x0.1 and in lock-step, at one step. A real-time run with no
+    """The part-load scenario paced at x0.1 and in lock-step, at one step. A real-time run with no
     overrun and no late command gives the lock-step run's verdicts, assertion by assertion; under
     TCG the paced run misses deadlines, so there the comparison is printed, not judged."""
     paced, locked = verdicts(runs / "default"), verdicts(runs / "lockstep")
