@@ -114,3 +114,14 @@ inputs:
   cyl2.fuel_mass: 1.54e-5
   cyl3.fuel_mass: 1.54e-5
   cyl4.fuel_mass: 1.54e-5
+  # The plant's fault inputs at their healthy values: an FMU's input is given
+  # here like any other (README, Failure testing; a fault list can drive them).
+  airpath.airpath.boost_leak_area: 0.0     # m2
+  cyl1.misfire: 0.0                        # share of the charge not burning
+  cyl2.misfire: 0.0
+  cyl3.misfire: 0.0
+  cyl4.misfire: 0.0
+  cyl1.injector_flow_fraction: 1.0         # of the injector's rated flow
+  cyl2.injector_flow_fraction: 1.0
+  cyl3.injector_flow_fraction: 1.0
+  cyl4.injector_flow_fraction: 1.0

@@ -378,7 +378,18 @@ void CanBridge::resolve_faults() {
     auto unbound = [&](const std::string& what) {
       throw config::ConfigError(f.where + ": fault on " + f.name + ": " + what + " in " + bindings_.file);
     };
-    if (f.target == FaultTarget::command) {
+    if (f.target == FaultTarget::input) {
+      const auto& ext = system_.externals();
+      while (s.input < ext.size() && ext[s.input].name != f.name) ++s.input;
+      if (s.input == ext.size()) throw config::ConfigError(f.where + ": fault on " + f.name + ": not an external input");
+      for (const RxState& r : rx_)
+        for (std::size_t i = 0; i < r.frame->signals.size(); ++i)
+          if (r.frame->signals[i].external == s.input) {
+            const std::string command(r.frame->message->signals[i].name);
+            unbound("it is driven by the command " + command + " (use 'command: " + command + "')");
+          }
+      s.held = system_.input_value(s.input);  // the run's value: what the faults act on
+    } else if (f.target == FaultTarget::command) {
       bool found = false;
       for (std::size_t r = 0; r < rx_.size() && !found; ++r)
         for (std::size_t i = 0; i < rx_[r].frame->message->signals.size() && !found; ++i)
@@ -395,6 +406,9 @@ void CanBridge::resolve_faults() {
       }
       if (!found) unbound(std::string(f.target == FaultTarget::frame ? "it is" : "its frame is") +
                           " not sent (not under 'transmit:')");
+      if (f.target == FaultTarget::frame && settings_.lockstep && f.name == kTickFrame)
+        throw config::ConfigError(f.where + ": fault on " + f.name + ": in lock-step it is the bench's handshake, "
+                                  "not the engine's I/O: a broken one stops the run, it tests no ECU reaction");
       const SignalInfo* info = f.target == FaultTarget::signal ? &tx_[s.frame].frame->message->signals[s.signal] : nullptr;
       if (f.kind == FaultKind::out_of_range && !(info->raw_limit > info->maximum))
         unbound("its bits hold no raw value past its DBC range (" + config::exact(info->maximum) + ")");
@@ -407,13 +421,14 @@ void CanBridge::resolve_faults() {
 }
 
 void CanBridge::update_faults(std::int64_t k) {
-  bool any = false;
+  bool any = false, inputs_moved = false;
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     FaultState& s = faults_[i];
     const bool now = k >= s.from_step && k < s.until_step;
     any |= now;
     if (now == s.active) continue;
     s.active = now;
+    inputs_moved |= s.fault->target == FaultTarget::input;
     const auto subject = static_cast<std::int32_t>(rx_.size() + i);
     if (!now) {
       emit(CanEventKind::fault_removed, k, subject);
@@ -433,6 +448,20 @@ void CanBridge::update_faults(std::int64_t k) {
     emit(CanEventKind::fault_inserted, k, subject);
   }
   any_fault_active_ = any;
+  // A model input: the run's value through its active faults in list
+  // order, set at every tick one is active (a drift moves) and once more
+  // when the last ends.
+  const double t = static_cast<double>(k) * h_s_;
+  for (FaultState& s : faults_) {
+    if (s.fault->target != FaultTarget::input || !(s.active || inputs_moved)) continue;
+    double v = s.held;
+    for (FaultState& o : faults_)
+      if (o.fault->target == FaultTarget::input && o.input == s.input && o.active) {
+        v = faulted_value(*o.fault, v, t, static_cast<double>(o.from_step) * h_s_, h_s_, k, o.held, o.lag);
+        if (&o == &s) count(s, k);
+      }
+    system_.set_input(s.input, v);
+  }
 }
 
 double CanBridge::faulted_tx(std::size_t f, std::size_t i, double dbc, std::int64_t k, bool& beyond) {

@@ -164,12 +164,15 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   settings_.bridge.queue_ticks = static_cast<std::size_t>(s.integer("queue_ticks"));
   settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
   settings_.bridge.lockstep_timeout_s = s.number("lockstep_timeout_s");
-  settings_.bridge.faults = read_faults(s.raw("faults"), s.file(), s.key_path("faults"), compiled_dbc(), s.origins());
+  std::vector<std::string> inputs;
+  for (const models::ExternalInput& e : run.assembly.externals) inputs.push_back(e.name);
+  settings_.bridge.faults =
+      read_faults(s.raw("faults"), s.file(), s.key_path("faults"), compiled_dbc(), inputs, s.origins());
   if (const std::string file = s.path("faults_file"); !file.empty()) {
     const YAML::Node doc = config::load_yaml_file(file);
     if (!doc.IsMap() || !doc["faults"])
       s.fail("faults_file", file + " has no 'faults:' list");
-    for (Fault& f : read_faults(doc["faults"], file, "faults", compiled_dbc()))
+    for (Fault& f : read_faults(doc["faults"], file, "faults", compiled_dbc(), inputs))
       settings_.bridge.faults.push_back(std::move(f));
   }
   if (settings_.bridge.lockstep && !settings_.enabled)

@@ -1,5 +1,6 @@
 #include "hilsim/can_bridge/faults.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -11,28 +12,34 @@ namespace {
 struct KindInfo {
   FaultKind kind;
   const char* name;
-  bool signal, command, frame;  // which targets take it
+  bool signal, command, frame, input;  // which targets take it
 };
 
 constexpr KindInfo kKinds[] = {
-    {FaultKind::stuck, "stuck", true, true, false},
-    {FaultKind::offset, "offset", true, true, false},
-    {FaultKind::gain, "gain", true, true, false},
-    {FaultKind::noise, "noise", true, false, false},
-    {FaultKind::out_of_range, "out_of_range", true, false, false},
-    {FaultKind::drift, "drift", true, false, false},
-    {FaultKind::lag, "lag", true, false, false},
-    {FaultKind::drop, "drop", false, false, true},
-    {FaultKind::delay, "delay", false, false, true},
-    {FaultKind::bad_checksum, "bad_checksum", false, false, true},
-    {FaultKind::frozen_counter, "frozen_counter", false, false, true},
-    {FaultKind::skipping_counter, "skipping_counter", false, false, true},
-    {FaultKind::wrong_length, "wrong_length", false, false, true},
-    {FaultKind::duplicate, "duplicate", false, false, true},
+    {FaultKind::stuck, "stuck", true, true, false, true},
+    {FaultKind::offset, "offset", true, true, false, true},
+    {FaultKind::gain, "gain", true, true, false, true},
+    {FaultKind::drift, "drift", true, false, false, true},
+    {FaultKind::noise, "noise", true, false, false, false},
+    {FaultKind::out_of_range, "out_of_range", true, false, false, false},
+    {FaultKind::lag, "lag", true, false, false, false},
+    {FaultKind::drop, "drop", false, false, true, false},
+    {FaultKind::delay, "delay", false, false, true, false},
+    {FaultKind::bad_checksum, "bad_checksum", false, false, true, false},
+    {FaultKind::frozen_counter, "frozen_counter", false, false, true, false},
+    {FaultKind::skipping_counter, "skipping_counter", false, false, true, false},
+    {FaultKind::wrong_length, "wrong_length", false, false, true, false},
+    {FaultKind::duplicate, "duplicate", false, false, true, false},
 };
 
 bool takes(const KindInfo& k, FaultTarget t) {
-  return t == FaultTarget::signal ? k.signal : t == FaultTarget::command ? k.command : k.frame;
+  switch (t) {
+    case FaultTarget::signal: return k.signal;
+    case FaultTarget::command: return k.command;
+    case FaultTarget::frame: return k.frame;
+    case FaultTarget::input: return k.input;
+  }
+  return false;
 }
 
 // The most frames one delay fault holds back.
@@ -76,18 +83,24 @@ const MessageCodec* carrier(const Dbc& dbc, const std::string& name, Direction d
   return nullptr;
 }
 
-Fault read_one(config::Section& s, const Dbc& dbc) {
+Fault read_one(config::Section& s, const Dbc& dbc, const std::vector<std::string>& inputs) {
   Fault f;
   f.where = s.where();
   int targets = 0;
   for (auto [key, target] : {std::pair{"signal", FaultTarget::signal}, std::pair{"frame", FaultTarget::frame},
-                             std::pair{"command", FaultTarget::command}})
+                             std::pair{"command", FaultTarget::command}, std::pair{"input", FaultTarget::input}})
     if (s.has(key)) ++targets, f.target = target, f.name = s.string(key, std::nullopt);
   if (targets != 1)
-    s.fail(nullptr, "expected exactly one of 'signal' (a value the simulator sends), 'frame' (a frame it sends) or "
-                    "'command' (a value it receives)");
+    s.fail(nullptr, "expected exactly one of 'signal' (a value the simulator sends), 'frame' (a frame it sends), "
+                    "'command' (a value it receives) or 'input' (a model input: cyl2.misfire)");
   const char* target_key = to_string(f.target);
-  if (f.target == FaultTarget::frame) {
+  if (f.target == FaultTarget::input) {
+    if (std::find(inputs.begin(), inputs.end(), f.name) == inputs.end())
+      s.fail(target_key, "'" + f.name + "' is not an external input of the model" +
+                             config::did_you_mean(f.name, inputs) +
+                             " (the plant's fault inputs: cylN.misfire, cylN.injector_flow_fraction, "
+                             "airpath.boost_leak_area)");
+  } else if (f.target == FaultTarget::frame) {
     const MessageCodec* m = dbc.find(f.name);
     if (!m || m->direction != Direction::transmit)
       s.fail(target_key, "'" + f.name + "' is not a frame the simulator sends in " + std::string(dbc.file_name) +
@@ -156,6 +169,7 @@ const char* to_string(FaultTarget target) {
     case FaultTarget::signal: return "signal";
     case FaultTarget::frame: return "frame";
     case FaultTarget::command: return "command";
+    case FaultTarget::input: return "input";
   }
   return "?";
 }
@@ -185,7 +199,8 @@ std::string Fault::describe() const {
 }
 
 std::vector<Fault> read_faults(const YAML::Node& list, const std::string& file, const std::string& path,
-                               const Dbc& dbc, std::shared_ptr<const config::Origins> origins) {
+                               const Dbc& dbc, const std::vector<std::string>& inputs,
+                               std::shared_ptr<const config::Origins> origins) {
   std::vector<Fault> out;
   if (!list.IsDefined() || list.IsNull()) return out;
   if (!list.IsSequence()) {
@@ -196,7 +211,7 @@ std::vector<Fault> read_faults(const YAML::Node& list, const std::string& file, 
   }
   for (std::size_t i = 0; i < list.size(); ++i) {
     config::Section s(list[i], file, path + "[" + std::to_string(i) + "]", origins);
-    out.push_back(read_one(s, dbc));
+    out.push_back(read_one(s, dbc, inputs));
   }
   return out;
 }

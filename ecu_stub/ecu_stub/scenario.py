@@ -101,13 +101,13 @@ def _assertion(n: Node, signals: set[str]) -> Assertion:
         n.check_keys({"name", kind, "signal", "from_s", "to_s"})
         signal = n.string("signal")
         if signal not in signals:
-            raise n.fail("signal", _no_such("signal", signal, sorted(signals), " in the DBC's engine frames"))
+            raise n.fail("signal", _no_such("signal", signal, sorted(signals), " in the DBC's frames"))
         window = _window(n)
         if kind == "within":
             band = n.get("within")
             if not (isinstance(band, list) and len(band) == 2 and all(isinstance(x, (int, float)) for x in band)
-                    and band[0] < band[1]):
-                raise n.fail("within", "expected [low, high] with low < high")
+                    and band[0] <= band[1]):
+                raise n.fail("within", "expected [low, high] with low <= high (equal: an exact value)")
             return Assertion(name, kind, signal, float(band[0]), float(band[1]), *window)
         return Assertion(name, kind, signal, from_s=window[0], to_s=window[1], value=n.number("reaches"))
     if kind == "overruns_below":
@@ -156,7 +156,8 @@ class Scenario:
         base = Path(path).parent
         prof = n.section("profiles")
         prof.check_keys({"pedal_pct", "speed_rpm", "load_Nm"})
-        engine_signals = {s.name for m in codec.db.messages if m.senders == ["HILSIM"] for s in m.signals}
+        # Any signal on the bus: the engine's, and the ECU's own commands and codes (its reaction).
+        bus_signals = {s for m in codec.db.messages for s in codec.payload_signals(m.name)}
         items = n.get("assertions")
         if not isinstance(items, list) or not all(isinstance(a, Node) for a in items):
             raise n.fail("assertions", "expected a list of assertions (maps)")
@@ -169,7 +170,7 @@ class Scenario:
         return Scenario(Path(path), n.string("name"), simulator, base / n.string("ecu"),
                         n.number("duration_s", lo=0.01, hi=1e5), _profile(prof, "pedal_pct"),
                         _profile(prof, "speed_rpm"), _profile(prof, "load_Nm"),
-                        [_assertion(a, engine_signals) for a in items], state, n.get("faults", None) is not None)
+                        [_assertion(a, bus_signals) for a in items], state, n.get("faults", None) is not None)
 
 
 @dataclass

@@ -132,7 +132,7 @@ Assembly assemble(const Model& model, const Grouping& grouping) {
     for (std::size_t j = 0; j < s.num_inputs(); ++j) {
       bool linked = false;
       for (const Link& l : a.links) linked |= (l.to == i && l.to_input == j);
-      if (!linked) a.externals.push_back({s.inputs()[j].name, s.inputs()[j].unit, i, j});
+      if (!linked) a.externals.push_back({s.inputs()[j].name, s.inputs()[j].unit, i, j, s.inputs()[j].start});
     }
   }
   return a;

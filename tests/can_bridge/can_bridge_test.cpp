@@ -48,10 +48,14 @@ class OutputLog final : public executive::Observer {
 class InputLog final : public executive::Observer {
  public:
   void on_step_end(std::int64_t, const executive::CoupledSystem& system) override {
-    for (std::size_t e = 0; e < system.externals().size(); ++e)
-      if (system.externals()[e].name == "airpath.throttle_cmd") throttle.push_back(system.input_value(e));
+    for (std::size_t e = 0; e < system.externals().size(); ++e) {
+      const std::string& name = system.externals()[e].name;
+      if (name == "airpath.throttle_cmd") throttle.push_back(system.input_value(e));
+      if (name == "cyl2.misfire") misfire.push_back(system.input_value(e));
+      if (name == "airpath.boost_leak_area") leak.push_back(system.input_value(e));
+    }
   }
-  std::vector<double> throttle;
+  std::vector<double> throttle, misfire, leak;
 };
 
 // Every event the bridge reports (on its I/O thread; read after stop()).
@@ -452,8 +456,20 @@ TEST_P(BridgeRun, ASilentControllerEndsALockStepRunNamingTheFrameAndTheTick) {
 
 // Fault insertion (faults.hpp): what the ECU reads, the frames it gets and
 // what its commands do, from each fault's start to its end.
+// The engine's external inputs, which an `input:` fault may name.
+const std::vector<std::string>& engine_inputs() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const models::ExternalInput& e :
+         config::load_core_config(testing::source_path("configs/engine_can.yaml")).assembly.externals)
+      v.push_back(e.name);
+    return v;
+  }();
+  return names;
+}
+
 CanBridgeSettings with_faults(const char* yaml, CanBridgeSettings s = {}) {
-  s.faults = read_faults(YAML::Load(yaml), "faults.yaml", "faults", compiled_dbc());
+  s.faults = read_faults(YAML::Load(yaml), "faults.yaml", "faults", compiled_dbc(), engine_inputs());
   return s;
 }
 
@@ -588,6 +604,41 @@ TEST_P(BridgeRun, AStuckActuatorIgnoresItsCommandsAndAFaultyOneScalesThem) {
   EXPECT_EQ(fault_stats(*bridge_, 0).applied, 5u);  // the answers to the ticks at 50 .. 90 ms
 }
 
+// The plant's faults act on model inputs from the tick of their start to
+// that of their end, in the same lock-step ticks as the commands.
+TEST_P(BridgeRun, APlantFaultDrivesItsModelInputFromItsStartToItsEnd) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.05, until_s: 0.1, input: cyl2.misfire, kind: stuck, value: 1},
+      {at_s: 0.05, input: airpath.boost_leak_area, kind: drift, rate: 1.0e-3}])", lockstep(10.0)));
+  EXPECT_EQ(input("cyl2.misfire"), 0.0);  // healthy: the port's start, no config gives it
+  const executive::RunResult r = [&] {
+    TickController ecu(*peer_, 1000);
+    return run(0.2, executive::Mode::lockstep);
+  }();
+  ASSERT_EQ(r.end, executive::RunResult::End::completed) << r.end_reason;
+  const std::int64_t tick = bridge_->tick_steps();
+  ASSERT_EQ(inputs_.misfire.size(), 4000u);
+  for (std::size_t k = 1; k < inputs_.misfire.size(); ++k) {
+    const std::int64_t at = (static_cast<std::int64_t>(k) - 1) / tick * tick;  // the tick this step runs after
+    ASSERT_EQ(inputs_.misfire[k], at >= 1000 && at < 2000 ? 1.0 : 0.0) << "step " << k;
+    ASSERT_NEAR(inputs_.leak[k], at >= 1000 ? 1.0e-3 * (static_cast<double>(at) * 50e-6 - 0.05) : 0.0, 1e-15)
+        << "step " << k;
+  }
+  EXPECT_EQ(fault_stats(*bridge_, 0).applied, 5u);  // the ticks at 50 .. 90 ms
+  EXPECT_DOUBLE_EQ(fault_stats(*bridge_, 0).first_s, 0.05);
+  EXPECT_DOUBLE_EQ(fault_stats(*bridge_, 0).last_s, 0.09);
+}
+
+TEST_F(BridgeFixture, APlantFaultOnACommandedInputIsRefusedNamingTheCommand) {
+  try {
+    open(Transport::memory, with_faults("[{at_s: 0, input: airpath.throttle_cmd, kind: stuck, value: 50}]"));
+    ADD_FAILURE() << "no error";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("faults.yaml:1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("use 'command: ThrottleCmd'"), std::string::npos) << e.what();
+  }
+}
+
 TEST_P(BridgeRun, AJammedActuatorStaysPutThroughTheFailSafe) {
   open(GetParam(), with_faults(R"([
       {at_s: 0.0, command: ThrottleCmd, kind: stuck},
@@ -602,7 +653,7 @@ TEST_P(BridgeRun, AJammedActuatorStaysPutThroughTheFailSafe) {
 TEST(FaultList, ErrorsNameTheEntryTheKeyAndWhatWasExpected) {
   auto error = [](const char* yaml) {
     try {
-      read_faults(YAML::Load(yaml), "s.yaml", "faults", compiled_dbc());
+      read_faults(YAML::Load(yaml), "s.yaml", "faults", compiled_dbc(), engine_inputs());
     } catch (const config::ConfigError& e) {
       return std::string(e.what());
     }
@@ -627,6 +678,11 @@ TEST(FaultList, ErrorsNameTheEntryTheKeyAndWhatWasExpected) {
   EXPECT_TRUE(has(e, "exactly one of 'signal'")) << e;
   e = error("{at_s: 1}");
   EXPECT_TRUE(has(e, "expected a list of faults")) << e;
+  e = error("[{at_s: 1, input: cyl2.misfir, kind: stuck, value: 1}]");
+  EXPECT_TRUE(has(e, "'faults[0].input'") && has(e, "not an external input") && has(e, "did you mean 'cyl2.misfire'"))
+      << e;
+  e = error("[{at_s: 1, input: cyl2.misfire, kind: noise, sigma: 1}]");
+  EXPECT_TRUE(has(e, "'faults[0].kind'") && has(e, "stuck, offset, gain, drift")) << e;
 }
 
 TEST(FaultValue, NoiseIsSeededPerStepAndHasItsSigma) {
@@ -683,7 +739,7 @@ TEST_F(BridgeFixture, RandomFaultListsEndEveryRunCleanly) {
     for (int n = 1 + static_cast<int>(rng() % 4), i = 0; i < n; ++i) {
       yaml << (i ? ", " : "") << "{at_s: " << uniform(0.0, 1.0);
       if (rng() % 2) yaml << ", until_s: " << uniform(1.01, 2.0);
-      switch (rng() % 3) {
+      switch (rng() % 4) {
         case 0: {
           static const char* const kinds[] = {"stuck", "offset", "gain", "noise", "out_of_range", "drift", "lag"};
           const std::string kind = kinds[rng() % 7];
@@ -702,6 +758,14 @@ TEST_F(BridgeFixture, RandomFaultListsEndEveryRunCleanly) {
           const std::string kind = kinds[rng() % 7];
           yaml << ", frame: " << pick(tx_frames) << ", kind: " << kind;
           if (kind == "delay") yaml << ", cycles: " << 1 + rng() % 64;
+          break;
+        }
+        case 2: {
+          // The plant's own: misfires, injectors from clogged to far over, leaks up to a lost hose.
+          static const char* const inputs[] = {"cyl1.misfire", "cyl3.injector_flow_fraction", "airpath.boost_leak_area"};
+          static const double highs[] = {1.0, 3.0, 2e-3};
+          const std::size_t which = rng() % 3;
+          yaml << ", input: " << inputs[which] << ", kind: stuck, value: " << uniform(0.0, highs[which]);
           break;
         }
         default: {

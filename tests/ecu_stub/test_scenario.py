@@ -80,8 +80,8 @@ def test_scenario_errors_name_file_line_and_key(tmp_path: Path, old: str, new: s
     path.write_text(text.replace(old, new, 1))
     with pytest.raises(ConfigError, match=r"s\.yaml:\d+: '") as e:
         Scenario.load(path, CODEC)
-    assert any(w in str(e.value) for w in ("no signal 'Lamda' in the DBC's engine frames; did you mean 'Lambda'?",
-                                           "must not decrease", "low < high", "'duration'",
+    assert any(w in str(e.value) for w in ("no signal 'Lamda' in the DBC's frames; did you mean 'Lambda'?",
+                                           "must not decrease", "low <= high", "'duration'",
                                            "'initial_state': no state file"))
 
 

@@ -118,6 +118,38 @@ TEST(EngineModel, MotoredCompressionIsPolytropicWithNBetween130And135) {
   EXPECT_LE(polytropic_n, 1.35);
 }
 
+// The plant's fault inputs (README, Failure testing), each against a
+// healthy twin run: a misfiring cylinder burns nothing and does no gross
+// work, a clogged injector delivers its share of the commanded fuel, a
+// boost leak moves gas between the charge-air cooler and ambient the way
+// the pressure difference says, and mass is conserved through all three.
+TEST(EngineModel, ThePlantsFaultInputsMisfireCloggedInjectorAndBoostLeakActAsTheirPhysicsSays) {
+  EngineTestCell healthy({.config = kPartLoad, .monolithic = true});
+  EngineTestCell faulty({.config = kPartLoad, .monolithic = true});
+  healthy.run(0.2);
+  faulty.run(0.2);
+  faulty.set_input("cyl2.misfire", 1.0);
+  faulty.set_input("cyl3.injector_flow_fraction", 0.5);
+  faulty.set_input("airpath.boost_leak_area", 1e-4);  // a 11 mm hole
+  auto injected = [](const EngineTestCell& c, int cyl) { return c.value("cyl" + std::to_string(cyl) + ".m_injected"); };
+  const double inj3 = injected(faulty, 3), inj4 = injected(faulty, 4);
+  const double healthy_out = healthy.value("airpath.m_to_ambient"), faulty_out = faulty.value("airpath.m_to_ambient");
+  const double before = mass_balance_kg(faulty), throughput0 = faulty.value("airpath.m_from_ambient");
+  const double dp_leak = faulty.value("airpath.p_boost") - 101325.0;  // engine.yaml ambient.p_Pa
+  healthy.run(0.096);
+  faulty.run(0.096);  // two cycles: each cylinder's stroke sampled at BDC after a whole faulty one
+  EXPECT_LT(faulty.value("cyl2.imep_gross"), 0.2 * healthy.value("cyl2.imep_gross"));
+  EXPECT_GT(healthy.value("cyl2.imep_gross"), 3e5);
+  EXPECT_NEAR(faulty.value("cyl1.imep_gross"), healthy.value("cyl1.imep_gross"), 0.1 * healthy.value("cyl1.imep_gross"));
+  EXPECT_NEAR((injected(faulty, 3) - inj3) / (injected(faulty, 4) - inj4), 0.5, 1e-3);
+  const double leaked = (faulty.value("airpath.m_to_ambient") - faulty_out) - (healthy.value("airpath.m_to_ambient") - healthy_out);
+  std::printf("boost leak at %.0f Pa across it: %.3g kg in two cycles\n", dp_leak, leaked);
+  EXPECT_GT(std::abs(leaked), 1e-6);
+  EXPECT_EQ(leaked > 0.0, dp_leak > 0.0);  // out above ambient, in below
+  const double throughput = faulty.value("airpath.m_from_ambient") - throughput0;
+  EXPECT_NEAR(mass_balance_kg(faulty), before, 1e-9 * throughput);
+}
+
 TEST(EngineModel, PartLoadLandsInTheReferenceTable) {
   EngineTestCell cell({.config = kPartLoad, .lambda_target = 1.0});
   cell.run(2.0);
@@ -421,7 +453,7 @@ TEST(EngineComponents, KeepTheirPortNamesUnitsIntegralsAndOrder) {
   using L = std::vector<std::string>;
   EXPECT_EQ(port_list(component(m, "cyl2")->inputs()),
             (L{"p_im [Pa]", "T_im [K]", "p_em [Pa]", "T_em [K]", "F_em [1]", "omega [rad/s]", "cam_in [deg]",
-               "cam_ex [deg]", "spark_adv [deg]", "fuel_mass [kg]"}));
+               "cam_ex [deg]", "spark_adv [deg]", "fuel_mass [kg]", "misfire [1]", "injector_flow_fraction [1]"}));
   EXPECT_EQ(port_list(component(m, "cyl2")->outputs()),
             (L{"p [Pa]", "T [K]", "V [m3]", "theta_deg [deg]", "x_burned [1]", "mdot_iv [kg/s] -> m_iv",
                "m_iv [kg]", "Hdot_iv [W] -> H_iv", "H_iv [J]", "mdot_ev [kg/s] -> m_ev", "m_ev [kg]",
@@ -430,10 +462,17 @@ TEST(EngineComponents, KeepTheirPortNamesUnitsIntegralsAndOrder) {
                "m_trapped [kg]", "p_peak [Pa]", "m_total [kg]", "m_injected [kg]"}));
   // The per-cylinder inputs follow the fixed ones, one group per cylinder.
   const L airpath_in = port_list(component(m, "airpath")->inputs());
-  ASSERT_EQ(airpath_in.size(), 4u + 5u * models::engine::kCylinders);
-  EXPECT_EQ(L(airpath_in.begin(), airpath_in.begin() + 10),
-            (L{"throttle_cmd [%]", "wastegate_cmd [1]", "cam_in_cmd [deg]", "cam_ex_cmd [deg]", "mdot_iv_1 [kg/s]",
-               "Hdot_iv_1 [W]", "mdot_ev_1 [kg/s]", "Hdot_ev_1 [W]", "Fdot_ev_1 [kg/s]", "mdot_iv_2 [kg/s]"}));
+  ASSERT_EQ(airpath_in.size(), 5u + 5u * models::engine::kCylinders);
+  EXPECT_EQ(L(airpath_in.begin(), airpath_in.begin() + 11),
+            (L{"throttle_cmd [%]", "wastegate_cmd [1]", "cam_in_cmd [deg]", "cam_ex_cmd [deg]", "boost_leak_area [m2]",
+               "mdot_iv_1 [kg/s]", "Hdot_iv_1 [W]", "mdot_ev_1 [kg/s]", "Hdot_ev_1 [W]", "Fdot_ev_1 [kg/s]",
+               "mdot_iv_2 [kg/s]"}));
+  // Only the fault inputs have a start: every other input must be given.
+  for (const models::Port& p : component(m, "cyl2")->inputs())
+    EXPECT_EQ(p.start.has_value(), p.name == "misfire" || p.name == "injector_flow_fraction") << p.name;
+  EXPECT_EQ(component(m, "cyl2")->inputs()[10].start, 0.0);
+  EXPECT_EQ(component(m, "cyl2")->inputs()[11].start, 1.0);
+  EXPECT_EQ(component(m, "airpath")->inputs()[4].start, 0.0);
   EXPECT_EQ(airpath_in.back(), "Fdot_ev_4 [kg/s]");
   // Sensors: three states named apart from the index the code uses.
   EXPECT_EQ(port_list(component(m, "sensors")->states()),

@@ -77,7 +77,8 @@ Airpath::Airpath(std::string name, const AirpathParameters& params, std::size_t 
       p_(params),
       cylinders_(cylinders),
       throttle_orifice_(params.throttle_gamma, params.psi_linear_above),
-      wastegate_orifice_(params.exhaust.gamma, params.psi_linear_above) {}
+      wastegate_orifice_(params.exhaust.gamma, params.psi_linear_above),
+      leak_orifice_(params.air.gamma, params.psi_linear_above) {}
 
 struct Airpath::Flows {
   double p_af, p_c, p_ic, p_im, p_em, p_t;
@@ -221,10 +222,16 @@ void Airpath::rates(const Flows& f, std::span<const double> x, std::span<const d
   dx[m_c] = f.mdot_c - f.mdot_ic;
   dx[T_c] = volume_dT(x[m_c], x[T_c], dx[m_c],
                       cp * f.mdot_c * f.T_c_out - h_flow(f.mdot_ic, cp, x[T_c], x[T_ic]), cv);
-  // Cooler volume: inflow at the cooled temperature.
-  dx[m_ic] = f.mdot_ic - f.mdot_th;
+  // Cooler volume: inflow at the cooled temperature. A boost leak (a fault
+  // input, so here and not in the state-only flows): a sharp-edged hole to
+  // ambient, out at the volume's temperature, in at ambient's.
+  const double mdot_leak = leak_orifice_.mass_flow(std::max(0.0, u[boost_leak_area]), f.p_ic, x[T_ic],
+                                                   p_.p_ambient_Pa, p_.T_ambient_K, p_.air.R_J_kgK);
+  dx[m_ic] = f.mdot_ic - f.mdot_th - mdot_leak;
   dx[T_ic] = volume_dT(x[m_ic], x[T_ic], dx[m_ic],
-                       h_flow(f.mdot_ic, cp, f.T_cooled, x[T_ic]) - h_flow(f.mdot_th, cp, x[T_ic], x[T_im]), cv);
+                       h_flow(f.mdot_ic, cp, f.T_cooled, x[T_ic]) - h_flow(f.mdot_th, cp, x[T_ic], x[T_im]) -
+                           h_flow(mdot_leak, cp, x[T_ic], p_.T_ambient_K),
+                       cv);
   // Intake manifold: throttle in, cylinders out (their enthalpy flows).
   dx[m_im] = f.mdot_th - iv;
   dx[T_im] = volume_dT(x[m_im], x[T_im], dx[m_im], h_flow(f.mdot_th, cp, x[T_ic], x[T_im]) - Hiv, cv);
@@ -250,7 +257,7 @@ void Airpath::rates(const Flows& f, std::span<const double> x, std::span<const d
   dx[cam_ex] = actuator_rate(x[cam_ex], u[cam_ex_cmd], 0.0, p_.cam_ex_max_deg, p_.cam_tau_s);
 
   dx[m_from_ambient] = f.mdot_af;
-  dx[m_to_ambient] = f.mdot_exh;
+  dx[m_to_ambient] = f.mdot_exh + mdot_leak;
   dx[m_iv_absorbed] = iv;
   dx[m_ev_absorbed] = ev;
 }

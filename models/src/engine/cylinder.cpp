@@ -251,7 +251,7 @@ void Cylinder::rates(const Flows& f, std::span<const double> x, std::span<const 
   if (phi > 0.0 && phi < 1.0) {
     const double burnable = std::min(x[m_fuel], x[m_air] / p_.afr_stoich);  // oxygen-limited
     mdot_burn = w * p_.wiebe_a * (p_.wiebe_m + 1.0) / burn_rad * std::pow(phi, p_.wiebe_m) *
-                std::max(0.0, burnable);
+                std::max(0.0, burnable) * (1.0 - std::clamp(u[misfire], 0.0, 1.0));
   }
   const double Q_comb = p_.combustion_efficiency * p_.lhv_J_kg * mdot_burn;
 
@@ -276,7 +276,7 @@ void Cylinder::rates(const Flows& f, std::span<const double> x, std::span<const 
   // Port injection, x-tau wall film (Aquino; engine-model.md).
   double mdot_inj = 0.0;
   const double since_soi = cycle_angle(f.theta_mod - p_.soi_deg * kDeg);
-  if (since_soi < injection_duration_rad(u)) mdot_inj = p_.injector_flow_kg_s;
+  if (since_soi < injection_duration_rad(u)) mdot_inj = p_.injector_flow_kg_s * std::max(0.0, u[injector_flow_fraction]);
   const double evaporation = x[m_film] / p_.film_tau_s;
   dx[m_film] = p_.film_fraction * mdot_inj - evaporation;
   dx[m_vapour] = (1.0 - p_.film_fraction) * mdot_inj + evaporation - f.vapour_in + f.fuel_backflow;

@@ -120,8 +120,9 @@ const KeyTable kPartitions{"partitions", {
 }};
 
 const KeyTable kInputs{"inputs", {
-    other("<component>.<input>", "number", "required for each",
-          "constant value of every external input (e.g. `lag1.u`)"),
+    other("<component>.<input>", "number", "required for each, but fault inputs",
+          "constant value of every external input (e.g. `lag1.u`); the plant's fault inputs "
+          "(`cyl2.misfire`, `airpath.boost_leak_area`) default to healthy"),
 }};
 
 std::int64_t RunConfig::steps() const { return executive.steps; }
@@ -379,7 +380,7 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
 
   Section inputs = top.section(kInputs);
   for (const auto& ext : c.assembly.externals) {
-    double v = inputs.number(ext.name.c_str(), std::nullopt, -1e12, 1e12);
+    double v = inputs.number(ext.name.c_str(), ext.start, -1e12, 1e12);
     c.inputs.push_back({ext.name, v});
   }
   inputs.finish();

@@ -87,7 +87,8 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     given[e] = true;
   }
   for (std::size_t e = 0; e < externals_.size(); ++e) {
-    if (!given[e]) throw std::invalid_argument("external input '" + externals_[e].name + "' has no value");
+    if (!given[e] && externals_[e].start) external_values_[e].store(*externals_[e].start);
+    else if (!given[e]) throw std::invalid_argument("external input '" + externals_[e].name + "' has no value");
     parts_[pos[externals_[e].partition]].sources[externals_[e].input] =
         Source{Source::external, e, 0};
   }
@@ -173,9 +174,13 @@ void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int6
                                                       "', this run's is '" + p.name + "'");
     if (s.x.size() != p.x.size() || s.last_integrals.size() != p.last.size() || s.y_last_step.size() != p.y[1].size() ||
         s.indicator_sides.size() != p.integrator->indicator_sides().size())
-      throw std::invalid_argument("partition '" + p.name + "' has " + std::to_string(s.x.size()) + " states, " +
-                                  std::to_string(s.y_last_step.size()) + " outputs there, " + std::to_string(p.x.size()) +
-                                  " and " + std::to_string(p.y[1].size()) + " in this run");
+      throw std::invalid_argument(
+          "partition '" + p.name + "' has " + std::to_string(s.x.size()) + " states, " +
+          std::to_string(s.last_integrals.size()) + " inputs, " + std::to_string(s.y_last_step.size()) + " outputs and " +
+          std::to_string(s.indicator_sides.size()) + " event indicators there, " + std::to_string(p.x.size()) + ", " +
+          std::to_string(p.last.size()) + ", " + std::to_string(p.y[1].size()) + " and " +
+          std::to_string(p.integrator->indicator_sides().size()) + " in this run (saved before a model change? "
+          "tools/make_states.sh remakes the shipped states)");
   }
   for (std::size_t i = 0; i < parts_.size(); ++i) {
     Part& p = parts_[i];

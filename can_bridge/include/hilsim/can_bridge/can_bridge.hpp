@@ -186,6 +186,7 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
     FaultStats* stats;
     std::int64_t from_step, until_step;  // active in [from, until)
     std::size_t frame = 0, signal = 0;   // tx_ (signal, frame) or rx_ (command) index
+    std::size_t input = 0;               // an input fault's external input
     bool active = false;
     double held = 0.0, lag = 0.0;        // the value before it; a lag's state
     std::vector<std::array<std::uint8_t, 8>> sent{};  // delay: the frame's last payloads, a ring

@@ -9,10 +9,13 @@
 //   {at_s: 5, until_s: 6, signal: Lambda, kind: stuck, value: 0.85}
 //   {at_s: 5, frame: ENG_Intake, kind: delay, cycles: 3}
 //   {at_s: 5, command: ThrottleCmd, kind: stuck}          # jammed where it is
+//   {at_s: 5, input: cyl2.misfire, kind: stuck, value: 1}  # the plant: no combustion
 //
 // Signals are the DBC's, in its units; a transmitted signal's fault acts
 // on the value before the range clamp, so `out_of_range` is the one way
-// past it.
+// past it. An `input:` is any external input of the model the ECU does not
+// command, in the model's units: the plant's fault inputs (a misfire, a
+// clogged injector, a boost leak) or a constant of the run config.
 #pragma once
 
 #include <cstdint>
@@ -26,17 +29,18 @@
 
 namespace hilsim::can_bridge {
 
-enum class FaultTarget : std::uint8_t { signal, frame, command };
+enum class FaultTarget : std::uint8_t { signal, frame, command, input };
 
 enum class FaultKind : std::uint8_t {
-  // transmitted signals (what the ECU reads) and received commands
+  // transmitted signals (what the ECU reads), received commands, model inputs
   stuck,         // at `value`; without one, at the last value before the fault
   offset,        // + `offset`
   gain,          // * `gain`
+  // transmitted signals and model inputs
+  drift,         // + `rate` per second since the fault's start (a sensor drifting, a growing leak)
   // transmitted signals only
   noise,         // + N(0, `sigma`), seeded: the same draws every run
   out_of_range,  // the raw value with every bit set (beyond the DBC range)
-  drift,         // + `rate` per second since the fault's start (a sensor drifting)
   lag,           // first-order lag of `tau_s` (a slow sensor: an aged lambda probe)
   // transmitted frames
   drop,          // not sent
@@ -53,7 +57,7 @@ const char* to_string(FaultKind kind);
 struct Fault {
   FaultTarget target = FaultTarget::signal;
   FaultKind kind = FaultKind::stuck;
-  std::string name;  // the DBC signal or frame
+  std::string name;  // the DBC signal or frame, or the model input
   double at_s = 0.0, until_s = std::numeric_limits<double>::infinity();
   bool has_value = false;
   double value = 0.0, offset = 0.0, gain = 1.0, sigma = 0.0, rate = 0.0, tau_s = 0.0;
@@ -67,11 +71,13 @@ struct Fault {
 // Reads a `faults:` list (`list` may be null: none), each entry checked
 // against the DBC: signal and frame names (with a did-you-mean), which way
 // they go (a `signal:` is one the simulator sends, a `command:` one it
-// receives), the kind's parameters. Throws config::ConfigError naming the
-// file, line, key and what was expected (or the `--set` option in
-// `origins` that gave the list).
+// receives), the kind's parameters; an `input:` against `inputs`, the
+// model's external inputs. Throws config::ConfigError naming the file,
+// line, key and what was expected (or the `--set` option in `origins` that
+// gave the list).
 std::vector<Fault> read_faults(const YAML::Node& list, const std::string& file, const std::string& path,
-                               const Dbc& dbc, std::shared_ptr<const config::Origins> origins = nullptr);
+                               const Dbc& dbc, const std::vector<std::string>& inputs,
+                               std::shared_ptr<const config::Origins> origins = nullptr);
 
 // What one fault did in a run, for the report.
 struct FaultStats {
@@ -81,7 +87,7 @@ struct FaultStats {
   double first_s = -1.0, last_s = -1.0;     // simulated time of the first and last, -1: never
 };
 
-// The fault's value on a transmitted signal or a received command `v` at
+// The fault's value on a transmitted signal, a received command or an input `v` at
 // time `t_s` (`t0_s`: its start); `held` is the last value before the fault
 // (stuck without a value), `state` the lag's. Counter-based noise: the draw
 // depends on the seed and the step only.

@@ -8,6 +8,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,6 +59,7 @@ struct ExternalInput {
   std::string name;  // "component.input"
   std::string unit;
   std::size_t partition = 0, input = 0;
+  std::optional<double> start = {};  // the port's: its value when a run gives none
 };
 
 struct Partition {

@@ -2,8 +2,9 @@
 // Subsystem overrides that only hand out that declaration.
 //
 // A component lists each kind of port (inputs, states, outputs) once, as an
-// X-macro of rows `X(index, name, unit[, integral[, nominal]])`, the fields
-// of a Port in order after the index the code uses:
+// X-macro of rows `X(index, name, unit[, integral[, nominal[, start]]])`, the fields
+// of a Port in order after the index the code uses (an input's sixth field is
+// its start, the value it has when a run gives it none):
 //
 //   #define HILSIM_FRICTION_OUTPUTS(X) X(y_tau_friction, "tau_friction", "N m") X(y_fmep, "fmep", "Pa")
 //   class Friction final : public Component {
@@ -15,6 +16,7 @@
 
 #include <cstddef>
 #include <iterator>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -30,6 +32,7 @@ struct PortSpec {
   std::string_view unit;
   std::string_view integral = {};
   double nominal = 1.0;
+  std::optional<double> start = {};
 };
 
 #define HILSIM_PORT_INDEX(index, ...) index,

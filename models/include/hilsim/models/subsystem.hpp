@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -30,6 +31,10 @@ struct Port {
   // For a state: its typical magnitude (FMI 2.0's `nominal`), which scales
   // a solver's absolute tolerance and finite-difference increments.
   double nominal = 1.0;
+  // For an input: its value when a run gives it none (FMI's `start`). Only
+  // the inputs a fault drives have one, at their healthy value; every other
+  // external input must be given a value.
+  std::optional<double> start = {};
 };
 
 inline constexpr double kNoEvent = std::numeric_limits<double>::infinity();

@@ -41,10 +41,12 @@ struct AirpathParameters {
   static AirpathParameters read(const ParameterSet& p);
 };
 
-// Ports, in order: X(index, name, unit[, integral[, nominal]]).
+// Ports, in order: X(index, name, unit[, integral[, nominal[, start]]]).
 #define HILSIM_AIRPATH_INPUTS(X)                                                                  \
   X(throttle_cmd, "throttle_cmd", "%") X(wastegate_cmd, "wastegate_cmd", "1")                     \
-  X(cam_in_cmd, "cam_in_cmd", "deg") X(cam_ex_cmd, "cam_ex_cmd", "deg")
+  X(cam_in_cmd, "cam_in_cmd", "deg") X(cam_ex_cmd, "cam_ex_cmd", "deg")                           \
+  /* a fault input (README, Failure testing): a leak from the charge-air cooler to ambient */     \
+  X(boost_leak_area, "boost_leak_area", "m2", "", 1.0, 0.0)
 #define HILSIM_AIRPATH_CYLINDER_INPUTS(X)                                                         \
   X(mdot_iv, "mdot_iv", "kg/s") X(Hdot_iv, "Hdot_iv", "W") X(mdot_ev, "mdot_ev", "kg/s")          \
   X(Hdot_ev, "Hdot_ev", "W") X(Fdot_ev, "Fdot_ev", "kg/s")
@@ -112,7 +114,7 @@ class Airpath final : public Component {
 
   AirpathParameters p_;
   std::size_t cylinders_;
-  Orifice throttle_orifice_, wastegate_orifice_;
+  Orifice throttle_orifice_, wastegate_orifice_, leak_orifice_;
 };
 
 }  // namespace hilsim::models::engine

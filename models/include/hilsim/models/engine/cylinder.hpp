@@ -43,11 +43,14 @@ struct CylinderParameters {
   double displacement_m3() const;
 };
 
-// Ports, in order: X(index, name, unit[, integral[, nominal]]).
+// Ports, in order: X(index, name, unit[, integral[, nominal[, start]]]).
 #define HILSIM_CYLINDER_INPUTS(X)                                                                 \
   X(p_im, "p_im", "Pa") X(T_im, "T_im", "K") X(p_em, "p_em", "Pa") X(T_em, "T_em", "K")           \
   X(F_em, "F_em", "1") X(omega, "omega", "rad/s") X(cam_in, "cam_in", "deg")                      \
-  X(cam_ex, "cam_ex", "deg") X(spark_adv, "spark_adv", "deg") X(fuel_mass, "fuel_mass", "kg")
+  X(cam_ex, "cam_ex", "deg") X(spark_adv, "spark_adv", "deg") X(fuel_mass, "fuel_mass", "kg")       \
+  /* fault inputs (README, Failure testing), healthy by default: the share of the charge that */ \
+  /* does not burn (1: a misfire), the injector's flow against its rating (a clogged one) */     \
+  X(misfire, "misfire", "1", "", 1.0, 0.0) X(injector_flow_fraction, "injector_flow_fraction", "1", "", 1.0, 1.0)
 #define HILSIM_CYLINDER_STATES(X)                                                                 \
   X(theta, "theta", "rad", "", 10.0) X(m_air, "m_air", "kg", "", 5e-4)                            \
   X(m_fuel, "m_fuel", "kg", "", 3e-5) X(m_burned, "m_burned", "kg", "", 5e-4)                     \

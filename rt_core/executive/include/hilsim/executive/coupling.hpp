@@ -66,7 +66,8 @@ struct StepOutcome {
 class CoupledSystem {
  public:
   // `order` lists every partition once: the strict order, and the order one
-  // worker runs them in. `inputs` must give every external input a value.
+  // worker runs them in. `inputs` must give every external input a value
+  // but those whose port has a start (a fault input: healthy unless driven).
   // Throws std::invalid_argument naming what is wrong.
   CoupledSystem(models::Assembly assembly, std::vector<PartitionSetup> order,
                 Coupling coupling, double communication_step_s,
