@@ -361,8 +361,7 @@ def experiment_4(tmp: Path, repeats: int) -> Section:  # noqa: C901
     relaxed2_best = best["monolithic, 1 core"] / best["partitioned relaxed, 2 cores"]
     s.add(f"Found: {relaxed2:.2f} (median; best runs {relaxed2_best:.2f}) on 2 cores relaxed against the "
           f"monolithic model on one core; goal at least 1.85, paper 1.77: {'met' if relaxed2 >= 1.85 else 'not met'}. "
-          f"Part of it is splitting alone ({base / base_part:.2f} on one core: inside one diagram the airpath is "
-          "evaluated twice per RHS, once for its outputs before the cylinders' flows are known). The two-core "
+          f"Part of it is splitting alone ({base / base_part:.2f} on one core). The two-core "
           "figure varies by up to 20 % between runs on this shared VM, whose CPU 0 also carries the rest of the "
           f"system. {multicore_note(os.cpu_count() or 1)}", "")
     fig, ax = plt.subplots(figsize=(6, 4))

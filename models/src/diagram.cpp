@@ -55,17 +55,20 @@ Diagram::Diagram(std::string name,
     }
     fed_by[in] = parts_[w.from].y0 + w.from_output;
   }
-  sources_.resize(nu);
-  for (const Part& p : parts_) {
-    for (std::size_t j = 0; j < p.system->num_inputs(); ++j) {
-      std::size_t in = p.u0 + j;
+  for (Part& p : parts_) {
+    p.wired_begin = wired_.size();
+    p.fed_begin = fed_.size();
+    for (std::size_t j = 0; j < p.nu; ++j) {
+      const auto in = static_cast<std::uint32_t>(p.u0 + j);
       if (fed_by[in] != unset) {
-        sources_[in] = Source{true, fed_by[in]};
+        wired_.push_back({in, static_cast<std::uint32_t>(fed_by[in])});
       } else {
-        sources_[in] = Source{false, inputs_.size()};
+        fed_.push_back({in, static_cast<std::uint32_t>(inputs_.size())});
         inputs_.push_back(qualified_port(*p.system, p.system->inputs()[j]));
       }
     }
+    p.wired_end = wired_.size();
+    p.fed_end = fed_.size();
   }
 
   // Order the parts so that a part with direct feedthrough comes after the
@@ -98,11 +101,8 @@ Diagram::Diagram(std::string name,
   // The diagram feeds through if any of its inputs reaches an output
   // without passing a state; conservatively: any part with feedthrough
   // that reads a diagram input.
-  for (const Part& p : parts_) {
-    if (!p.system->has_direct_feedthrough()) continue;
-    for (std::size_t j = 0; j < p.nu; ++j)
-      if (!sources_[p.u0 + j].internal) feedthrough_ = true;
-  }
+  for (const Part& p : parts_)
+    if (p.system->has_direct_feedthrough() && p.fed_end > p.fed_begin) feedthrough_ = true;
   for (const Wire& w : wires) parts_[w.from].feeds_wire = true;
   std::vector<std::size_t> rank(parts_.size());
   for (std::size_t r = 0; r < order_.size(); ++r) rank[order_[r]] = r;
@@ -123,10 +123,8 @@ std::span<const double> Diagram::part_u(const Part& p) const {
 }
 
 void Diagram::gather_inputs(const Part& p, std::span<const double> u) const {
-  for (std::size_t j = 0; j < p.nu; ++j) {
-    const Source& s = sources_[p.u0 + j];
-    u_scratch_[p.u0 + j] = s.internal ? y_scratch_[s.index] : u[s.index];
-  }
+  for (std::size_t i = p.wired_begin; i < p.wired_end; ++i) u_scratch_[wired_[i].to] = y_scratch_[wired_[i].from];
+  for (std::size_t i = p.fed_begin; i < p.fed_end; ++i) u_scratch_[fed_[i].to] = u[fed_[i].from];
 }
 
 void Diagram::evaluate_signals(double t_s, std::span<const double> x, std::span<const double> u,
@@ -144,7 +142,9 @@ void Diagram::evaluate_signals(double t_s, std::span<const double> x, std::span<
       p.system->outputs(t_s, part_x(p, x), part_u(p), y);
     }
   }
-  for (const Part& p : parts_) gather_inputs(p, u);
+  // A one_call part's inputs were all final when it was gathered above.
+  for (const Part& p : parts_)
+    if (!p.one_call) gather_inputs(p, u);
 }
 
 void Diagram::initial_state(std::span<double> x) const {

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace hilsim::models::engine {
@@ -47,18 +49,47 @@ TEST(Restriction, ContinuousAtTheLinearBandAndSigned) {
                    -restriction_flow(H, dp, 1.05e5, 300.0, 1e5, 300.0));
 }
 
+// The indicator as the direct formula defines it, cos((theta - centre)/2) - cos(half_width/2).
+double direct_window(double theta, double open, double close) {
+  return std::cos(0.5 * (theta - 0.5 * (open + close))) - std::cos(0.25 * (close - open));
+}
+
 TEST(WindowIndicator, PositiveExactlyInsideTheWindowIncludingAcross720) {
   constexpr double deg = std::numbers::pi / 180.0;
-  EXPECT_GT(window_indicator(400 * deg, 350 * deg, 590 * deg), 0.0);
-  EXPECT_LT(window_indicator(300 * deg, 350 * deg, 590 * deg), 0.0);
-  EXPECT_LT(window_indicator(600 * deg, 350 * deg, 590 * deg), 0.0);
-  EXPECT_NEAR(window_indicator(350 * deg, 350 * deg, 590 * deg), 0.0, 1e-12);
-  EXPECT_NEAR(window_indicator(590 * deg, 350 * deg, 590 * deg), 0.0, 1e-12);
+  CycleWindow w;
+  auto g = [&](double theta, double open, double close) { return w.indicator(HalfAngle(theta), open, close); };
+  EXPECT_GT(g(400 * deg, 350 * deg, 590 * deg), 0.0);
+  EXPECT_LT(g(300 * deg, 350 * deg, 590 * deg), 0.0);
+  EXPECT_LT(g(600 * deg, 350 * deg, 590 * deg), 0.0);
+  EXPECT_NEAR(g(350 * deg, 350 * deg, 590 * deg), 0.0, 1e-12);
+  EXPECT_NEAR(g(590 * deg, 350 * deg, 590 * deg), 0.0, 1e-12);
   // Combustion from -13 to 37 CAD: inside at 715 and at 10, outside at 60.
-  EXPECT_GT(window_indicator(715 * deg, -13 * deg, 37 * deg), 0.0);
-  EXPECT_GT(window_indicator((720 + 10) * deg, -13 * deg, 37 * deg), 0.0);
-  EXPECT_LT(window_indicator(60 * deg, -13 * deg, 37 * deg), 0.0);
-  EXPECT_LT(window_indicator(0.0, 10 * deg, 10 * deg), 0.0);  // empty window
+  EXPECT_GT(g(715 * deg, -13 * deg, 37 * deg), 0.0);
+  EXPECT_GT(g((720 + 10) * deg, -13 * deg, 37 * deg), 0.0);
+  EXPECT_LT(g(60 * deg, -13 * deg, 37 * deg), 0.0);
+  EXPECT_LT(g(0.0, 10 * deg, 10 * deg), 0.0);  // empty window
+}
+
+// Over the angles a run reaches (theta grows without wrapping: 20 s at
+// 6000 rpm is 12 600 rad) and windows moving as the cams, the spark and the
+// injection do, the cached form is the direct one to rounding: the direct
+// form rounds theta - centre (half an ulp of theta), the cached one only
+// its products (a few 1e-16).
+TEST(WindowIndicator, TheCachedFormIsTheDirectOneToRounding) {
+  constexpr double deg = std::numbers::pi / 180.0;
+  CycleWindow w;
+  double worst = 0.0, worst_bound = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double theta = 12600.0 * i / 200000.0;
+    const double open = (340.0 + 30.0 * std::sin(0.001 * i)) * deg, close = open + (10.0 + 230.0 * (i % 7) / 6.0) * deg;
+    const double diff = std::abs(w.indicator(HalfAngle(theta), open, close) - direct_window(theta, open, close));
+    const double bound = 0.5 * (std::nextafter(theta, 1e9) - theta) + 1e-15;
+    worst = std::max(worst, diff);
+    worst_bound = std::max(worst_bound, diff / bound);
+    EXPECT_LE(diff, bound) << "theta " << theta;
+  }
+  std::printf("window indicator, cached against direct: largest difference %.3g (%.2f of the bound)\n", worst,
+              worst_bound);
 }
 
 }  // namespace

@@ -46,6 +46,27 @@ TEST_P(EverySolver, LocatesACrossingAndAppliesTheUpdateOnce) {
   EXPECT_NEAR(x[CrossingCounter::t_rising], std::numbers::pi / 6.0, tolerance());
 }
 
+// A falling crossing a hair after a step's start, of an indicator that is
+// exactly zero around it (its rounding; zero counts as the positive side),
+// is located like any other: to 1e-3 of a fixed step, not applied a whole
+// step late.
+TEST_P(EverySolver, LocatesACrossingJustAfterAStepStarts) {
+  using testing::CrossingCounter;
+  CrossingCounter counter;
+  counter.quantum = 1e-12;
+  SolverSettings s{method(), 0.1};
+  s.rtol = 1e-8;
+  s.atol = 1e-10;
+  auto integ = make_integrator(counter, s);
+  const double t_cross = 5.0 * std::numbers::pi / 6.0, t0 = t_cross - 1e-9;  // s = sin(t) falls through 0.5
+  std::vector<double> x(counter.num_states(), 0.0), u;
+  x[CrossingCounter::s] = std::sin(t0);
+  ASSERT_TRUE(integ->advance(t0, t0 + 1.0, u, x).ok);
+  EXPECT_EQ(x[CrossingCounter::falling], 1.0);
+  EXPECT_GE(x[CrossingCounter::t_falling], t_cross - 1e-9);
+  EXPECT_LE(x[CrossingCounter::t_falling], t_cross + 1e-4);
+}
+
 TEST_P(EverySolver, AgreesWithTheExactTwoLags) {
   // U -> lag1 -> lag2, unit step, tau = 0.5 s, one diagram, to t = 2 s.
   models::Model m = testing::two_lags_model(0.5);

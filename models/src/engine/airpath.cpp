@@ -80,15 +80,13 @@ Airpath::Airpath(std::string name, const AirpathParameters& params, std::size_t 
       wastegate_orifice_(params.exhaust.gamma, params.psi_linear_above),
       leak_orifice_(params.air.gamma, params.psi_linear_above) {}
 
-struct Airpath::Flows {
-  double p_af, p_c, p_ic, p_im, p_em, p_t;
-  double mdot_af, mdot_c, T_c_out, eta_c, pi_c, P_c;
-  double mdot_ic, T_cooled, mdot_th, mdot_t, T_t_out, P_t, mdot_wg, mdot_exh;
-};
-
 // p = m R T / V of the volume holding mass state m at temperature state T.
 double Airpath::pressure(std::span<const double> x, X m, X T, double V_m3) const {
   return x[m] * p_.air.R_J_kgK * x[T] / V_m3;
+}
+
+const Airpath::Flows& Airpath::flows(std::span<const double> x) const {
+  return flows_.get(x, {}, [&] { return evaluate(x); });
 }
 
 Airpath::Flows Airpath::evaluate(std::span<const double> x) const {
@@ -182,17 +180,17 @@ void Airpath::initial_state(std::span<double> x) const {
 
 void Airpath::derivatives(double, std::span<const double> x, std::span<const double> u,
                           std::span<double> dx) const {
-  rates(evaluate(x), x, u, dx);
+  rates(flows(x), x, u, dx);
 }
 
 void Airpath::outputs(double, std::span<const double> x, std::span<const double>,
                       std::span<double> y) const {
-  signals(evaluate(x), x, y);
+  signals(flows(x), x, y);
 }
 
 void Airpath::outputs_and_derivatives(double, std::span<const double> x, std::span<const double> u,
                                       std::span<double> y, std::span<double> dx) const {
-  const Flows f = evaluate(x);
+  const Flows& f = flows(x);
   signals(f, x, y);
   rates(f, x, u, dx);
 }

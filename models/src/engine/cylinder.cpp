@@ -78,16 +78,21 @@ Cylinder::Cylinder(std::string name, const CylinderParameters& params, double ph
       crank_radius_m_(params.stroke_m / 2.0),
       V_clearance_m3_(params.displacement_m3() / (params.compression_ratio - 1.0)),
       V_displaced_m3_(params.displacement_m3()),
+      woschni_h_scale_(params.woschni_scale * 3.26 * std::pow(params.bore_m, -0.2)),
       intake_orifice_(params.fresh.gamma, params.psi_linear_above),
       exhaust_orifice_(params.burned.gamma, params.psi_linear_above) {}
 
 // V = V_c + A_p (r + l - s),  s = r cos(theta) + sqrt(l^2 - r^2 sin^2(theta))
-// (Heywood eq. 2.4-2.5).
-double Cylinder::volume_m3(double theta_rad) const {
-  const double r = crank_radius_m_, l = p_.rod_m, sn = std::sin(theta_rad);
-  const double s = r * std::cos(theta_rad) + std::sqrt(l * l - r * r * sn * sn);
-  return V_clearance_m3_ + piston_area_m2_ * (r + l - s);
+// (Heywood eq. 2.4-2.5), and
+// dV/dtheta = A_p r sin(theta) (1 + r cos(theta) / sqrt(l^2 - r^2 sin^2(theta))).
+Cylinder::Kinematics Cylinder::kinematics(double theta_rad) const {
+  const double r = crank_radius_m_, l = p_.rod_m, sn = std::sin(theta_rad), cs = std::cos(theta_rad);
+  const double root = std::sqrt(l * l - r * r * sn * sn);
+  return {V_clearance_m3_ + piston_area_m2_ * (r + l - (r * cs + root)),
+          piston_area_m2_ * r * sn * (1.0 + r * cs / root)};
 }
+
+double Cylinder::volume_m3(double theta_rad) const { return kinematics(theta_rad).V_m3; }
 
 // Cosine bump between opening and closing, shifted by the cam phaser.
 double Cylinder::valve_lift_m(const CylinderParameters::Valve& v, double theta_mod_rad,
@@ -108,16 +113,6 @@ double Cylinder::injection_duration_rad(std::span<const double> u) const {
   return std::min(duration, 0.9 * kCycle_rad);
 }
 
-struct Cylinder::Flows {
-  double m, cv, T, p, V, dV_dtheta, theta_mod;
-  double y_air, y_fuel, y_burned;          // mass fractions of the charge
-  double mdot_iv, Hdot_iv;                 // intake manifold side: + into the cylinder
-  double mdot_ev, Hdot_ev, Fdot_ev;        // exhaust manifold side: + out of the cylinder
-  double dm_air, dm_fuel, dm_burned, dH;   // what the valves do to the charge
-  double vapour_in, fuel_backflow;         // port vapour carried in / fuel pushed back
-  double tau_ind;
-};
-
 Cylinder::Flows Cylinder::evaluate(std::span<const double> x, std::span<const double> u) const {
   Flows f{};
   const double R = p_.fresh.R_J_kgK;
@@ -129,11 +124,10 @@ Cylinder::Flows Cylinder::evaluate(std::span<const double> x, std::span<const do
   f.cv = (f.y_air + f.y_fuel) * p_.fresh.cv_J_kgK() + f.y_burned * p_.burned.cv_J_kgK();
   const double cp = f.cv + R;
   f.T = x[U] / (f.m * f.cv);
-  f.V = volume_m3(x[theta]);
+  const Kinematics k = kinematics(x[theta]);
+  f.V = k.V_m3;
   f.p = f.m * R * f.T / f.V;
-  // dV/dtheta = A_p r sin(theta) (1 + r cos(theta) / sqrt(l^2 - r^2 sin^2(theta)))
-  const double r = crank_radius_m_, l = p_.rod_m, sn = std::sin(x[theta]), cs = std::cos(x[theta]);
-  f.dV_dtheta = piston_area_m2_ * r * sn * (1.0 + r * cs / std::sqrt(l * l - r * r * sn * sn));
+  f.dV_dtheta = k.dV_dtheta_m3;
   // Piston-pin torque (p - p_crankcase) dV/dtheta (engine-model.md, Kinematics).
   f.tau_ind = (f.p - p_.p_crankcase_Pa) * f.dV_dtheta;
 
@@ -196,6 +190,10 @@ Cylinder::Flows Cylinder::evaluate(std::span<const double> x, std::span<const do
   return f;
 }
 
+const Cylinder::Flows& Cylinder::flows(std::span<const double> x, std::span<const double> u) const {
+  return flows_.get(x, u, [&] { return evaluate(x, u); });
+}
+
 void Cylinder::initial_state(std::span<double> x) const {
   std::fill(x.begin(), x.end(), 0.0);
   const double R = p_.fresh.R_J_kgK;
@@ -219,17 +217,17 @@ void Cylinder::initial_state(std::span<double> x) const {
 
 void Cylinder::derivatives(double, std::span<const double> x, std::span<const double> u,
                           std::span<double> dx) const {
-  rates(evaluate(x, u), x, u, dx);
+  rates(flows(x, u), x, u, dx);
 }
 
 void Cylinder::outputs(double, std::span<const double> x, std::span<const double> u,
                       std::span<double> y) const {
-  signals(evaluate(x, u), x, y);
+  signals(flows(x, u), x, y);
 }
 
 void Cylinder::outputs_and_derivatives(double, std::span<const double> x, std::span<const double> u,
                                       std::span<double> y, std::span<double> dx) const {
-  const Flows f = evaluate(x, u);
+  const Flows& f = flows(x, u);
   signals(f, x, y);
   rates(f, x, u, dx);
 }
@@ -267,7 +265,7 @@ void Cylinder::rates(const Flows& f, std::span<const double> x, std::span<const 
     w_gas += p_.woschni_c2_m_sK * V_displaced_m3_ * x[T_ivc] / (x[p_ivc] * x[V_ivc]) *
              std::max(0.0, f.p - p_motored);
   }
-  const double h = p_.woschni_scale * 3.26 * std::pow(p_.bore_m, -0.2) *
+  const double h = woschni_h_scale_ *
                    std::exp(0.8 * std::log(f.p * 1e-3 * std::max(w_gas, 1e-3)) - 0.55 * std::log(f.T));
   const double A_liner = kPi * p_.bore_m * f.V / piston_area_m2_;
   const double Q_wall = h * (piston_area_m2_ * (f.T - p_.T_head_K) + piston_area_m2_ * (f.T - p_.T_piston_K) +
@@ -328,17 +326,17 @@ void Cylinder::signals(const Flows& f, std::span<const double> x, std::span<doub
 
 void Cylinder::event_indicators(double, std::span<const double> x, std::span<const double> u,
                                 std::span<double> g) const {
-  const double th = x[theta];
-  auto window = [&](double open_deg, double close_deg) {
-    return window_indicator(th, open_deg * kDeg, close_deg * kDeg);
+  const HalfAngle half(x[theta]);
+  auto window = [&](G which, double open_deg, double close_deg) {
+    g[which] = windows_[which].indicator(half, open_deg * kDeg, close_deg * kDeg);
   };
-  g[intake_open] = window(p_.intake.open_deg - u[cam_in], p_.intake.close_deg - u[cam_in]);
-  g[exhaust_open] = window(p_.exhaust.open_deg + u[cam_ex], p_.exhaust.close_deg + u[cam_ex]);
-  g[combustion] = window(soc_deg(u), soc_deg(u) + p_.burn_duration_deg);
-  g[injection] = window_indicator(th, p_.soi_deg * kDeg, p_.soi_deg * kDeg + injection_duration_rad(u));
-  g[power_stroke] = window(0.0, 180.0);
-  g[compression_stroke] = window(540.0, 720.0);
-  g[after_peak] = window(p_.peak_pressure_sample_deg, p_.exhaust.open_deg + u[cam_ex]);
+  window(intake_open, p_.intake.open_deg - u[cam_in], p_.intake.close_deg - u[cam_in]);
+  window(exhaust_open, p_.exhaust.open_deg + u[cam_ex], p_.exhaust.close_deg + u[cam_ex]);
+  window(combustion, soc_deg(u), soc_deg(u) + p_.burn_duration_deg);
+  g[injection] = windows_[injection].indicator(half, p_.soi_deg * kDeg, p_.soi_deg * kDeg + injection_duration_rad(u));
+  window(power_stroke, 0.0, 180.0);
+  window(compression_stroke, 540.0, 720.0);
+  window(after_peak, p_.peak_pressure_sample_deg, p_.exhaust.open_deg + u[cam_ex]);
 }
 
 void Cylinder::discrete_update(double, std::span<double> x, std::span<const double> u,
@@ -348,7 +346,7 @@ void Cylinder::discrete_update(double, std::span<double> x, std::span<const doub
   const bool at_bdc_expansion = crossed[power_stroke] == Crossing::falling;
   const bool at_bdc_compression = crossed[compression_stroke] == Crossing::rising;
   if (!(at_ivc || at_peak || at_bdc_expansion || at_bdc_compression)) return;
-  const Flows f = evaluate(x, u);
+  const Flows f = flows(x, u);  // a copy: x changes below
   if (at_ivc) {
     x[p_ivc] = f.p;
     x[V_ivc] = f.V;

@@ -78,7 +78,7 @@ void Sensors::outputs(double, std::span<const double> x, std::span<const double>
 
 void Sensors::event_indicators(double, std::span<const double>, std::span<const double> u,
                                std::span<double> g) const {
-  g[first_half_cycle] = window_indicator(u[theta], 0.0, 2.0 * std::numbers::pi);
+  g[first_half_cycle] = cycle_window_.indicator(HalfAngle(u[theta]), 0.0, 2.0 * std::numbers::pi);
 }
 
 void Sensors::discrete_update(double, std::span<double> x, std::span<const double>,

@@ -64,18 +64,17 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     s.initial_state(p.x);
   }
   consumers_.resize(parts_.size());
-  published_ = std::vector<std::atomic<std::int64_t>>(parts_.size());
-  gathered_ = std::vector<std::atomic<std::int64_t>>(parts_.size());
-  for (std::size_t i = 0; i < parts_.size(); ++i) {
-    published_[i].store(-1);
-    gathered_[i].store(-1);
-  }
+  published_ = std::vector<StepCounter>(parts_.size());
+  gathered_ = std::vector<StepCounter>(parts_.size());
   for (const models::Link& l : assembly.links) {
     auto& c = consumers_[pos[l.from]];
     if (std::find(c.begin(), c.end(), pos[l.to]) == c.end()) c.push_back(pos[l.to]);
     bool same = coupling_ == Coupling::strict && pos[l.from] < pos[l.to];
     parts_[pos[l.to]].sources[l.to_input] =
         Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output, l.average};
+    auto& waits = parts_[pos[l.to]].producers;
+    const std::pair<std::size_t, int> wait{pos[l.from], same ? 0 : 1};
+    if (std::find(waits.begin(), waits.end(), wait) == waits.end()) waits.push_back(wait);
   }
   external_values_ = std::vector<std::atomic<double>>(externals_.size());
   std::vector<bool> given(externals_.size(), false);
@@ -129,17 +128,15 @@ void CoupledSystem::publish_end(std::size_t i, std::int64_t k) { publish(i, k, n
 
 bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort, bool take) {
   Part& p = parts_[i];
-  for (const Source& s : p.sources) {
-    if (s.kind == Source::external) continue;
-    if (!wait_for(published_[s.partition], s.kind == Source::same_step ? k : k - 1, abort)) return false;
-  }
+  for (const auto& [producer, lag] : p.producers)
+    if (!wait_for(published_[producer].step, k - lag, abort)) return false;
   gather(p, k, take);
-  gathered_[i].store(k, std::memory_order_release);
+  gathered_[i].step.store(k, std::memory_order_release);
   // y[k & 1] still holds y_{k-2}, read by consumers up to their step k - 1.
   for (std::size_t c : consumers_[i])
-    if (!wait_for(gathered_[c], k - 1, abort)) return false;
+    if (!wait_for(gathered_[c].step, k - 1, abort)) return false;
   p.system->outputs(model_time(k), p.x, p.u, p.y[k & 1]);
-  published_[i].store(k, std::memory_order_release);
+  published_[i].step.store(k, std::memory_order_release);
   return true;
 }
 
@@ -208,13 +205,13 @@ void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int6
 
 bool CoupledSystem::wait_all_published(std::int64_t k, const std::atomic<bool>* abort) const {
   for (const auto& p : published_)
-    if (!wait_for(p, k, abort)) return false;
+    if (!wait_for(p.step, k, abort)) return false;
   return true;
 }
 
 std::int64_t CoupledSystem::published_step() const {
   std::int64_t k = INT64_MAX;
-  for (const auto& p : published_) k = std::min(k, p.load(std::memory_order_acquire));
+  for (const auto& p : published_) k = std::min(k, p.step.load(std::memory_order_acquire));
   return k;
 }
 

@@ -59,9 +59,15 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         // the step), each try a redone step from the step's start, until the
         // bracket is 1e-3 of the step or after four tries. The update is then
         // applied at hi, past the crossing, so an event is never seen twice.
+        // Each try stays half the tolerance inside the bracket: regula falsi
+        // alone creeps towards a crossing that hugs an end (one just after
+        // the step's start, g_start within rounding of zero) and left it
+        // applied up to a quarter step late after four tries.
+        constexpr double tolerance = 1e-3;
         double lo = 0.0, g_lo = g_start_[first], hi = 1.0, g_hi = g_end_[first];
         int kept = 0;  // which end the last try replaced: -1 lo, +1 hi
-        for (int tries = 0; tries < 4 && hi - lo > 1e-3; ++tries) {
+        frac = std::clamp(frac, lo + 0.5 * tolerance, hi - 0.5 * tolerance);
+        for (int tries = 0; tries < 4 && hi - lo > tolerance; ++tries) {
           std::copy(x_start_.begin(), x_start_.end(), x.begin());
           do_step(t, frac * h, u, x);
           system_.event_indicators(t + frac * h, x, u, g_end_);
@@ -75,7 +81,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
             if (kept == -1) g_hi *= 0.5;
             kept = -1;
           }
-          frac = lo + (hi - lo) * g_lo / (g_lo - g_hi);
+          frac = std::clamp(lo + (hi - lo) * g_lo / (g_lo - g_hi), lo + 0.5 * tolerance, hi - 0.5 * tolerance);
         }
         if (kept != 1 || hi == 1.0) {  // x is not at hi: step there again
           std::copy(x_start_.begin(), x_start_.end(), x.begin());

@@ -5,6 +5,7 @@
 // component inputs that no internal connection feeds.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -62,12 +63,13 @@ class Diagram final : public Subsystem {
     // derivatives can come from one outputs_and_derivatives() call.
     bool one_call = false;
     bool needs_step_completed = false;
+    // Its inputs' copies in wired_ and fed_ ([begin, end) of each).
+    std::size_t wired_begin = 0, wired_end = 0, fed_begin = 0, fed_end = 0;
   };
-  // Where one component input comes from: an internal output (index into
-  // the output vector) or a diagram input.
-  struct Source {
-    bool internal;
-    std::size_t index;
+  // One input copied into the input scratch: from an internal output (y
+  // scratch index) or from a diagram input, resolved once at construction.
+  struct Copy {
+    std::uint32_t to, from;
   };
 
   // Evaluates component outputs in feedthrough order into y_scratch_ (all
@@ -83,7 +85,7 @@ class Diagram final : public Subsystem {
   std::string name_;
   std::vector<Part> parts_;
   std::vector<std::size_t> order_;    // evaluation order of parts_
-  std::vector<Source> sources_;       // one per component input, flat
+  std::vector<Copy> wired_, fed_;      // every component input: from a wire, from a diagram input
   std::vector<Port> states_, inputs_, outputs_;
   std::size_t num_g_ = 0;
   bool feedthrough_ = false;

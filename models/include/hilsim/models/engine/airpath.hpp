@@ -15,6 +15,7 @@
 
 #include "hilsim/models/component.hpp"
 #include "hilsim/models/engine/gas_dynamics.hpp"
+#include "hilsim/models/memo.hpp"
 #include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
@@ -105,16 +106,26 @@ class Airpath final : public Component {
                         std::span<double> g) const override;
 
  private:
-  struct Flows;
+  // What the state alone gives: pressures, the component flows and powers.
+  struct Flows {
+    double p_af, p_c, p_ic, p_im, p_em, p_t;
+    double mdot_af, mdot_c, T_c_out, eta_c, pi_c, P_c;
+    double mdot_ic, T_cooled, mdot_th, mdot_t, T_t_out, P_t, mdot_wg, mdot_exh;
+  };
   // The two halves of the model, from one evaluation of the flows.
   void rates(const Flows& f, std::span<const double> x, std::span<const double> u, std::span<double> dx) const;
   void signals(const Flows& f, std::span<const double> x, std::span<double> y) const;
+  // The flows at x, evaluated once per state (memo.hpp): in a diagram the
+  // cylinders need the outputs before the airpath's derivatives can have
+  // their flows, so both are asked for at the same x.
+  const Flows& flows(std::span<const double> x) const;
   Flows evaluate(std::span<const double> x) const;
   double pressure(std::span<const double> x, X m, X T, double V_m3) const;
 
   AirpathParameters p_;
   std::size_t cylinders_;
   Orifice throttle_orifice_, wastegate_orifice_, leak_orifice_;
+  mutable Memo<Flows, n_x> flows_;
 };
 
 }  // namespace hilsim::models::engine

@@ -12,10 +12,12 @@
 // exactly what left the cylinder.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "hilsim/models/component.hpp"
 #include "hilsim/models/engine/gas_dynamics.hpp"
+#include "hilsim/models/memo.hpp"
 #include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
@@ -124,11 +126,28 @@ class Cylinder final : public Component {
   double volume_m3(double theta_rad) const;
 
  private:
+  struct Kinematics {
+    double V_m3, dV_dtheta_m3;
+  };
+  // The volume and its slope at theta from one sine, cosine and root.
+  Kinematics kinematics(double theta_rad) const;
   // Everything derivatives() and outputs() both need, from one evaluation.
-  struct Flows;
+  struct Flows {
+    double m, cv, T, p, V, dV_dtheta, theta_mod;
+    double y_air, y_fuel, y_burned;          // mass fractions of the charge
+    double mdot_iv, Hdot_iv;                 // intake manifold side: + into the cylinder
+    double mdot_ev, Hdot_ev, Fdot_ev;        // exhaust manifold side: + out of the cylinder
+    double dm_air, dm_fuel, dm_burned, dH;   // what the valves do to the charge
+    double vapour_in, fuel_backflow;         // port vapour carried in / fuel pushed back
+    double tau_ind;
+  };
   // The two halves of the model, from one evaluation of the flows.
   void rates(const Flows& f, std::span<const double> x, std::span<const double> u, std::span<double> dx) const;
   void signals(const Flows& f, std::span<const double> x, std::span<double> y) const;
+  // The flows at (x, u), evaluated once per point (memo.hpp): a solver asks
+  // for the event indicators' inputs at the end of a step (the outputs
+  // through a Diagram), then for the next stage's derivatives there.
+  const Flows& flows(std::span<const double> x, std::span<const double> u) const;
   Flows evaluate(std::span<const double> x, std::span<const double> u) const;
   double valve_lift_m(const CylinderParameters::Valve& v, double theta_mod_rad, double shift_deg) const;
   double soc_deg(std::span<const double> u) const;
@@ -137,7 +156,10 @@ class Cylinder final : public Component {
   CylinderParameters p_;
   double theta0_rad_;
   double piston_area_m2_, crank_radius_m_, V_clearance_m3_, V_displaced_m3_;
+  double woschni_h_scale_;  // scale 3.26 B^-0.2 of Woschni's correlation: constant
   Orifice intake_orifice_, exhaust_orifice_;
+  mutable Memo<Flows, std::size_t{n_x} + std::size_t{n_in}> flows_;
+  mutable std::array<CycleWindow, n_g> windows_;  // one per event indicator
 };
 
 }  // namespace hilsim::models::engine

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "hilsim/models/parameters.hpp"
@@ -107,16 +108,39 @@ inline double cycle_angle(double theta_rad) {
   return a < 0.0 ? a + kCycle_rad : a;
 }
 
+// A crank angle's half angle, its cosine and sine taken once for every
+// window that tests it.
+struct HalfAngle {
+  explicit HalfAngle(double theta_rad) : cos(std::cos(0.5 * theta_rad)), sin(std::sin(0.5 * theta_rad)) {}
+  double cos, sin;
+};
+
 // An event indicator for a window [open, close] of the 4*pi (720 CAD)
 // cycle: cos((theta - centre)/2) - cos(half_width/2) is positive exactly
 // inside the window, so it rises through zero at `open` and falls at
 // `close`, once each per cycle, smooth and with no wrap-around jump. (Any
 // periodic indicator crosses zero twice per cycle; pairing the two crossings
-// with two real events leaves no spurious ones.)
-inline double window_indicator(double theta_rad, double open_rad, double close_rad) {
-  if (!(close_rad > open_rad)) return -1.0;  // an empty window never opens
-  const double centre = 0.5 * (open_rad + close_rad), half_width = 0.5 * (close_rad - open_rad);
-  return std::cos(0.5 * (theta_rad - centre)) - std::cos(0.5 * half_width);
-}
+// with two real events leaves no spurious ones.) As
+// cos(theta/2) cos(centre/2) + sin(theta/2) sin(centre/2) - cos(half_width/2),
+// the window's own cosines are taken again only when it moves (with a cam,
+// the spark, the injection's length); it differs from the direct form by
+// rounding only (tests/models/gas_dynamics_test.cpp: below 1e-15).
+class CycleWindow {
+ public:
+  double indicator(const HalfAngle& a, double open_rad, double close_rad) {
+    if (!(close_rad > open_rad)) return -1.0;  // an empty window never opens
+    if (open_rad != open_ || close_rad != close_) {
+      const double half_centre = 0.25 * (open_rad + close_rad);
+      open_ = open_rad, close_ = close_rad;
+      cos_c_ = std::cos(half_centre), sin_c_ = std::sin(half_centre);
+      cos_hw_ = std::cos(0.25 * (close_rad - open_rad));
+    }
+    return a.cos * cos_c_ + a.sin * sin_c_ - cos_hw_;
+  }
+
+ private:
+  double open_ = std::numeric_limits<double>::quiet_NaN(), close_ = open_;
+  double cos_c_ = 0.0, sin_c_ = 0.0, cos_hw_ = 0.0;
+};
 
 }  // namespace hilsim::models::engine

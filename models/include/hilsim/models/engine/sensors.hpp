@@ -9,6 +9,7 @@
 #include <string>
 
 #include "hilsim/models/component.hpp"
+#include "hilsim/models/engine/gas_dynamics.hpp"
 #include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
@@ -70,6 +71,7 @@ class Sensors final : public Component {
 
   SensorParameters p_;
   std::size_t cylinders_;
+  mutable CycleWindow cycle_window_;
 };
 
 }  // namespace hilsim::models::engine

@@ -139,6 +139,9 @@ class CoupledSystem {
     std::shared_ptr<const models::Subsystem> system;
     std::unique_ptr<solvers::Integrator> integrator;
     std::vector<Source> sources;  // one per input
+    // The producers to wait for before gathering, each once, with the step
+    // it must have published: k (same_step) or k - 1.
+    std::vector<std::pair<std::size_t, int>> producers;
     std::vector<double> x, u;
     std::vector<double> last;     // per input: the integral read last step
     std::vector<double> y[2];     // y[k & 1]
@@ -152,8 +155,13 @@ class CoupledSystem {
   std::vector<Part> parts_;
   std::vector<std::vector<std::size_t>> consumers_;  // per producer
   // Last step each partition has published its outputs for / gathered its
-  // inputs for; written by its own thread, read by the others.
-  std::vector<std::atomic<std::int64_t>> published_, gathered_;
+  // inputs for; written by its own thread, read by the others. One cache
+  // line each: a worker's store must not take the line another is polling
+  // for its own producer (false sharing).
+  struct alignas(64) StepCounter {
+    std::atomic<std::int64_t> step{-1};
+  };
+  std::vector<StepCounter> published_, gathered_;
   std::vector<models::ExternalInput> externals_;
   std::vector<std::atomic<double>> external_values_;
   Coupling coupling_;
