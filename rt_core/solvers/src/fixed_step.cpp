@@ -60,9 +60,9 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         // bracket is 1e-3 of the step or after four tries. The update is then
         // applied at hi, past the crossing, so an event is never seen twice.
         // Each try stays half the tolerance inside the bracket: regula falsi
-        // alone creeps towards a crossing that hugs an end (one just after
-        // the step's start, g_start within rounding of zero) and left it
-        // applied up to a quarter step late after four tries.
+        // alone keeps landing on an indicator that is exactly zero around the
+        // root (zero counts as the positive side, so a falling crossing is
+        // never seen there) and applied it a whole step late after four tries.
         constexpr double tolerance = 1e-3;
         double lo = 0.0, g_lo = g_start_[first], hi = 1.0, g_hi = g_end_[first];
         int kept = 0;  // which end the last try replaced: -1 lo, +1 hi
