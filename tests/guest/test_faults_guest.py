@@ -1,8 +1,8 @@
 """Failure testing in the qemu guest, on its real vcan0: every shipped fault scenario
 (configs/scenarios/faults/) passes in lock-step, the stub ECU setting the code it asserts within
 the asserted time; a run with faults is byte-identical twice; each fault is in the report, the
-LCM log and ENG_Status's FaultActive bit. One guest boot runs them all; the tests read what they
-left. Wall times are printed, never judged."""
+LCM log and ENG_Status's FaultActive bit. One guest boot runs them all, two at a time; the tests
+read what they left. Wall times are printed, never judged."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+import yaml
 
 from ecu_stub.lcm_log import read_log
 
@@ -21,25 +22,50 @@ InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conf
 OUT = ROOT / "build/guest_faults"
 SCENARIOS = sorted((ROOT / "configs/scenarios/faults").glob("*.yaml"))
 TWICE = "lambda_stuck_lean"
+# Two queues at once, each on a bus and a CPU of its own (the simulator one
+# worker there, the ECU and the bench free to run on either): a lock-step
+# run alternates between the simulator and the ECU, so one queue leaves a
+# guest CPU idle most of the time. Balanced by simulated time; the run made
+# twice stays in one queue, with the same worker layout both times.
+QUEUES = (("vcan0", 0), ("vcan1", 1))
+ONE_WORKER = "executive.workers=[{{cpu: {cpu}, partitions: [airpath, cyl1, cyl2, cyl3, cyl4]}}]"
 
-SCRIPT = f"""
-set -u
-out={OUT}
-rm -rf $out && mkdir -p $out
-for s in {' '.join(str(p.relative_to(ROOT)) for p in SCENARIOS)} configs/scenarios/faults/{TWICE}.yaml; do
-  name=$(basename $s .yaml); [ -e $out/$name.rc ] && name=$name.again
-  start=$(date +%s.%N)
-  .venv/bin/ecu-stub scenario $s --lockstep --emulated --out $out/$name > $out/$name.txt 2>&1
-  echo $? > $out/$name.rc
-  echo $start $(date +%s.%N) > $out/$name.wall
-done
-true
-"""
+
+def queues() -> list[list[str]]:
+    """The scenarios over QUEUES, longest first to the least loaded; TWICE again after itself."""
+    lists: list[list[str]] = [[] for _ in QUEUES]
+    load = [0.0] * len(QUEUES)
+    for duration, name in sorted(((float(yaml.safe_load(p.read_text())["duration_s"]), p.stem) for p in SCENARIOS),
+                                 reverse=True):
+        q = load.index(min(load))
+        lists[q] += [name, name] if name == TWICE else [name]
+        load[q] += duration * (2 if name == TWICE else 1)
+    return lists
+
+
+def script() -> str:
+    lines = [f"set -u\nout={OUT}\nrm -rf $out && mkdir -p $out\nip link add dev vcan1 type vcan && ip link set up vcan1"]
+    lines.append("""run() {  # CHANNEL CPU SCENARIO...
+  channel=$1 cpu=$2; shift 2
+  for name in "$@"; do
+    s=configs/scenarios/faults/$name.yaml; [ -e $out/$name.rc ] && name=$name.again
+    start=$(date +%s.%N)
+    .venv/bin/ecu-stub scenario $s --lockstep --emulated --channel $channel \\
+      --sim-set "$(printf '%s' "$ONE_WORKER" | sed "s/{cpu}/$cpu/")" --out $out/$name > $out/$name.txt 2>&1
+    echo $? > $out/$name.rc
+    echo $start $(date +%s.%N) > $out/$name.wall
+  done
+}""")
+    lines.append(f"ONE_WORKER='{ONE_WORKER.format(cpu='{cpu}')}'")
+    for (channel, cpu), names in zip(QUEUES, queues()):
+        lines.append(f"run {channel} {cpu} {' '.join(names)} &")
+    lines.append("wait\ntrue")
+    return "\n".join(lines) + "\n"
 
 
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=1200)
+    r = in_guest("bash", "-c", script(), timeout_s=1200)
     assert r.returncode == 0, r.stdout + r.stderr
     return OUT
 
