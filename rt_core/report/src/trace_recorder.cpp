@@ -3,10 +3,12 @@
 #include "hilsim/config/run_config.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <vector>
 
 namespace hilsim::report {
 
@@ -36,10 +38,20 @@ void TraceRecorder::write_csv(const std::string& path) const {
   std::fprintf(f, "t [s]");
   for (const auto& c : columns_) std::fprintf(f, ",%s", c.c_str());
   std::fprintf(f, "\n");
+  // The text of printf's %.9g (time) and %.17g (values: round trip), by
+  // std::to_chars: glibc's printf takes a multi-precision path per number,
+  // which made writing a 2 s trace at every other 50 us step most of a run.
+  std::vector<char> line(32 * (columns_.size() + 1) + 2);
   for (std::size_t r = 0; r < rows_; ++r) {
-    std::fprintf(f, "%.9g", time_s_[r]);
-    for (std::size_t c = 0; c < columns_.size(); ++c) std::fprintf(f, ",%.17g", value(r, c));
-    std::fprintf(f, "\n");
+    char* p = line.data();
+    char* const end = line.data() + line.size();
+    p = std::to_chars(p, end, time_s_[r], std::chars_format::general, 9).ptr;
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      *p++ = ',';
+      p = std::to_chars(p, end, value(r, c), std::chars_format::general, 17).ptr;
+    }
+    *p++ = '\n';
+    std::fwrite(line.data(), 1, static_cast<std::size_t>(p - line.data()), f);
   }
   if (std::fclose(f) != 0) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
 }
