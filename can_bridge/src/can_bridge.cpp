@@ -454,12 +454,11 @@ void CanBridge::update_faults(std::int64_t k) {
   const double t = static_cast<double>(k) * h_s_;
   for (FaultState& s : faults_) {
     if (s.fault->target != FaultTarget::input || !(s.active || inputs_moved)) continue;
+    if (s.active) count(s, k);
     double v = s.held;
     for (FaultState& o : faults_)
-      if (o.fault->target == FaultTarget::input && o.input == s.input && o.active) {
+      if (o.fault->target == FaultTarget::input && o.input == s.input && o.active)
         v = faulted_value(*o.fault, v, t, static_cast<double>(o.from_step) * h_s_, h_s_, k, o.held, o.lag);
-        if (&o == &s) count(s, k);
-      }
     system_.set_input(s.input, v);
   }
 }

@@ -82,6 +82,8 @@ def test_the_model_description_carries_units_starts_and_the_state_structure(fmus
     # Inputs start at the run config's values, or at what feeds them in the whole engine at t = 0.
     assert float(variables["spark_adv"].start) == 25.0 and float(variables["fuel_mass"].start) == 1.54e-5
     assert 0.2e5 < float(variables["p_im"].start) < 1.2e5 and variables["p_im"].unit == "Pa"
+    # The fault inputs start healthy: a tool that leaves them at their start fires every cylinder.
+    assert float(variables["misfire"].start) == 0.0 and float(variables["injector_flow_fraction"].start) == 1.0
     assert md.numberOfContinuousStates == len(md.derivatives) > 0
     assert all(d.variable.derivative is not None and d.variable.derivative.causality == "local" for d in md.derivatives)
     assert md.numberOfEventIndicators > 0

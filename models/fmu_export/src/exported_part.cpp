@@ -32,8 +32,12 @@ ExportedPart::ExportedPart(const PartSpec& spec) : model_(models::make_model(spe
   const models::Subsystem& mono = *whole.partitions.front().system;
   std::vector<double> x0(mono.num_states()), u0(mono.num_inputs()), y0(mono.num_outputs());
   mono.initial_state(x0);
-  for (std::size_t j = 0; j < u0.size(); ++j)
-    if (auto it = spec.input_starts.find(mono.inputs()[j].name); it != spec.input_starts.end()) u0[j] = it->second;
+  // An input's given start, else its port's (a fault input's healthy value), else 0.
+  auto given = [&](const models::Port& p) {
+    const auto it = spec.input_starts.find(p.name);
+    return it != spec.input_starts.end() ? std::optional<double>(it->second) : p.start;
+  };
+  for (std::size_t j = 0; j < u0.size(); ++j) u0[j] = given(mono.inputs()[j]).value_or(0.0);
   mono.outputs(0.0, x0, u0, y0);
   auto fed = [&](const std::string& input) -> std::optional<double> {
     for (const models::Connection& c : model_.connections)
@@ -85,7 +89,7 @@ ExportedPart::ExportedPart(const PartSpec& spec) : model_(models::make_model(spe
   for (std::size_t i = 0; i < s.num_inputs(); ++i) {
     const models::Port& p = s.inputs()[i];
     double start = 0.0;
-    if (auto it = spec.input_starts.find(p.name); it != spec.input_starts.end()) start = it->second;
+    if (auto v = given(p)) start = *v;
     else if (auto v = fed(p.name)) start = *v;
     variables_.push_back({variable_name(p.name), p.unit, "", Kind::input, vr++, i, start});
   }
