@@ -228,36 +228,58 @@ def experiment_2(tmp: Path, repeats: int) -> Section:
     wall_rk4, _, ref = timed(engine_config(layout="monolithic", workers=mono, duration=duration, trace_start=t0),
                              tmp, "exp2_rk4", repeats)
     rows, traces = [], {}
-    for method, tol, paper_ratio in (("cvode_bdf", 1e-4, "4x slower"), ("cvode_bdf", 1e-5, "6x slower"),
-                                     ("cvode_adams", 1e-5, "-")):
-        solver = {"method": method, "step_s": 500e-6, "rtol": tol, "atol": tol}
+    # BDF at 1e-5 with the costs taken away one at a time (issue 20): as before (a restart at every
+    # crossing, CVODE's dense LU on a Jacobian differenced per state afresh at every restart), then
+    # restarts only where the RHS jumps, the Jacobian reused across restarts, differenced by groups of
+    # columns, factored sparse by KLU (the defaults).
+    every = {"restart_events": "all"}
+    dense = {"jacobian": "dense", "linear_solver": "dense"}
+    variants = (("cvode_bdf", 1e-4, "", {}, "4x slower"),
+                ("cvode_bdf", 1e-5, "as before", {**every, **dense, "jacobian_max_age": 0}, "6x slower"),
+                ("cvode_bdf", 1e-5, "+ restarts at jumps only", {**dense, "jacobian_max_age": 0}, "6x slower"),
+                ("cvode_bdf", 1e-5, "+ Jacobian reused at restarts", dense, "6x slower"),
+                ("cvode_bdf", 1e-5, "+ grouped columns", {"linear_solver": "dense"}, "6x slower"),
+                ("cvode_bdf", 1e-5, "+ KLU (defaults)", {}, "6x slower"),
+                ("cvode_adams", 1e-5, "restarts at every crossing", every, "-"),
+                ("cvode_adams", 1e-5, "(defaults)", {}, "-"))
+    for method, tol, variant, extra, paper_ratio in variants:
+        solver = {"method": method, "step_s": 500e-6, "rtol": tol, "atol": tol, **extra}
         cfg = engine_config(layout="monolithic", h=500e-6, solver=solver, workers=mono, duration=duration,
                             trace_start=t0)
-        wall, _, r = timed(cfg, tmp, f"exp2_{method}_{tol}", repeats)
+        wall, _, r = timed(cfg, tmp, f"exp2_{method}_{tol}_{len(rows)}", repeats)
         e_map = rel_error(on_grid(r, "sensors.map", t0, duration, 500e-6), on_grid(ref, "sensors.map", t0, duration, 500e-6))
         e_tq = rel_error(on_grid(r, "sensors.torque_brake", t0, duration, 500e-6),
                          on_grid(ref, "sensors.torque_brake", t0, duration, 500e-6))
         st = r.solver("monolithic")
         ratio = wall / wall_rk4
-        rows.append([f"{method} {tol:g}", f"{e_map:.3f}", f"{e_tq:.3f}", f"{ratio:.2f}", paper_ratio,
-                     str(st["steps"]), f"{st['mean_step_s'] * 1e6:.1f}", str(st["events_located"])])
+        rows.append([f"{method} {tol:g}" + (f", {variant}" if variant else ""), f"{e_map:.3f}", f"{e_tq:.3f}",
+                     f"{ratio:.2f}", paper_ratio, str(st["steps"]), f"{st['mean_step_s'] * 1e6:.1f}",
+                     str(st["events_located"]), str(st["restarts"]), str(st["rhs_evaluations"]),
+                     f"{st['jacobian_evaluations']} / {st['jacobians_reused']}"])
         traces[(method, tol)] = r
     s.add(f"2500 rpm part load, {duration} s as fast as possible on one pinned core; errors over the last two "
           "cycles on a 500 us grid against RK4 at 50 us, mean |difference| / mean |reference|. Execution-time "
           f"ratio: median wall time of {repeats} runs, CVODE over RK4 (RK4: {wall_rk4 * 1e3:.0f} ms). Paper: "
-          "errors < 0.3 % (MAP) and < 0.5 % (torque); LSODAR 4x (1e-4) and 6x (1e-5) slower than RK4.", "")
+          "errors < 0.3 % (MAP) and < 0.5 % (torque); LSODAR 4x (1e-4) and 6x (1e-5) slower than RK4. The BDF "
+          "1e-5 rows take the costs away one at a time: as before (a restart at every crossing, SUNDIALS' dense "
+          "LU, every state's column differenced afresh at every restart); restarts only where the right-hand "
+          "side jumps (`restart_events: jumps`); the Jacobian reused at a restart while younger than "
+          "`jacobian_max_age`; differenced by groups of columns that share no row; factored by KLU on its "
+          "pattern (the defaults).", "")
     s.table(["solver, rtol = atol", "MAP error [%]", "torque error [%]", "time / RK4", "paper", "steps",
-             "mean step [us]", "events"], rows)
-    bdf5, adams5 = rows[1], rows[2]
-    best = min((bdf5, adams5), key=lambda r: float(r[3]))
-    s.add(f"Found: at 1e-5 both CVODE methods are well inside the paper's accuracy (MAP {bdf5[1]} % BDF, "
-          f"{adams5[1]} % Adams; torque {bdf5[2]} %, {adams5[2]} %). BDF takes {bdf5[3]}x RK4's time (paper's "
-          f"LSODAR: 6x): its Newton iterations need a dense finite-difference Jacobian of all "
-          f"{ref.report['partitions'][0]['states']} states, rebuilt after every restart. Adams, with no Jacobian, "
-          f"takes {adams5[3]}x. The goal, CVODE at 1e-5 faster than RK4, is "
-          f"{'met by ' + best[0] if float(best[3]) < 1 else 'not met (best: ' + best[0] + ', ' + best[3] + 'x)'}. "
-          "CVODE stops at every valve, combustion and injection event of the four cylinders and restarts at "
-          "order 1 each time, so its mean step stays well below the 500 us it is allowed.", "")
+             "mean step [us]", "events", "restarts", "RHS", "Jacobians fresh / reused"], rows)
+    before, bdf5, adams_before, adams5 = rows[1], rows[5], rows[6], rows[7]
+    s.add(f"Found: every CVODE run is well inside the paper's accuracy (at 1e-5: MAP {bdf5[1]} % BDF, "
+          f"{adams5[1]} % Adams; torque {bdf5[2]} %, {adams5[2]} %). BDF at 1e-5 took {before[3]}x RK4's time "
+          f"as before, {bdf5[3]}x with the defaults (target at most 3x: "
+          f"{'met' if float(bdf5[3]) <= 3 else 'not met'}); its RHS calls fell from {before[9]} to {bdf5[9]}. "
+          f"Adams takes {adams5[3]}x, {adams_before[3]}x restarting at every crossing (target at most 1x: "
+          f"{'met' if float(adams5[3]) <= 1 else 'not met'}). "
+          f"CVODE restarts (at order 1, from a small first step) only at the crossings that make the right-hand "
+          f"side jump (EVO, IVC, injection start and end, end of combustion: `EventKind::restart`): {bdf5[8]} "
+          f"restarts for {bdf5[7]} events; the others (TDC, BDC, the peak sample, IVO, EVC, start of combustion) "
+          "are located and updated with its history kept. Its mean step stays below the 500 us it is allowed "
+          "because each of the restarts of the four cylinders restarts the whole monolithic system.", "")
     fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     for label, r, dt in (("RK4 50 us", ref, 50e-6), ("CVODE BDF 1e-5", traces[("cvode_bdf", 1e-5)], 500e-6)):
         t = np.arange(t0, duration - dt / 2, dt)
@@ -282,6 +304,12 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     parts = ["airpath", "cyl1", "cyl2", "cyl3", "cyl4"]
     wall_split, _, split = timed(engine_config(h=500e-6, solver=solver, duration=0.3, workers=one_core(parts)),
                                  tmp, "exp3_split", repeats)
+    # The target of issue 20: the split engine with CVODE on two workers against monolithic RK4 on one core.
+    two = [{"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}]
+    wall_two, _, _ = timed(engine_config(h=500e-6, solver=solver, duration=0.3, workers=two), tmp, "exp3_two",
+                           repeats)
+    wall_rk4, _, _ = timed(engine_config(layout="monolithic", duration=0.3, workers=one_core(["monolithic"])), tmp,
+                           "exp3_rk4", repeats)
     paper = {"monolithic": ("851", "148", "422"), "airpath": ("119", "229", "500"), "cylinder": ("203", "215", "500")}
     rows = []
     st = mono.solver("monolithic")
@@ -297,7 +325,10 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     speedup = wall_mono / wall_split
     s.add("CVODE BDF, rtol = atol = 1e-5, communication step 500 us, 0.3 s at 2500 rpm, everything on one "
           f"pinned core; split = the five partitions, relaxed. Median wall time of {repeats} runs: monolithic "
-          f"{wall_mono * 1e3:.0f} ms, split {wall_split * 1e3:.0f} ms.", "")
+          f"{wall_mono * 1e3:.0f} ms, split {wall_split * 1e3:.0f} ms; split on two workers (airpath and cyl1 on "
+          f"CPU 0, the other cylinders on CPU 1) {wall_two * 1e3:.0f} ms, against the monolithic engine with "
+          f"RK4 at 50 us on one core {wall_rk4 * 1e3:.0f} ms (target: faster: "
+          f"{'met' if wall_two < wall_rk4 else f'not met, {wall_two / wall_rk4:.2f}x its time'}).", "")
     s.table(["partition", "events", "paper", "mean step [us]", "paper", "max step [us]", "paper", "steps"], rows)
     s.add(f"Speedup of splitting alone: {speedup:.2f} (paper 1.98, goal at least that: "
           f"{'met' if speedup >= 1.98 else 'not met'}).", "")
@@ -311,11 +342,17 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           f"({mean_cyl * 1e6:.0f} us) is {'longer' if mean_cyl > mean_mono else 'shorter'} than the monolithic "
           f"model's ({mean_mono * 1e6:.0f} us): under relaxed coupling a partition's held inputs change at every "
           "500 us boundary and CVODE must restart there (the zero-order hold makes the right-hand side jump). "
-          f"The speedup comes instead from the size of each system: BDF's dense Jacobian of n states costs n "
-          f"RHS calls of that system and an n^3 factorisation, so the split model's {rhs_split} RHS calls "
-          f"({rhs_split / rhs_mono:.1f}x the monolithic {rhs_mono}) are each of a system of at most "
-          f"{max(split.states(p) for p in parts)} states instead of {mono.states('monolithic')}, and cost less "
-          "in all.", "")
+          + (f"The speedup comes instead from the size of each system: a system of n states costs BDF's Newton "
+             f"iteration a factorisation and solves that grow faster than n, so the split model's {rhs_split} RHS "
+             f"calls ({rhs_split / rhs_mono:.1f}x the monolithic {rhs_mono}) are each of a system of at most "
+             f"{max(split.states(p) for p in parts)} states instead of {mono.states('monolithic')}, and cost less "
+             "in all." if speedup >= 1 else
+             f"With the Jacobian differenced by groups and factored by KLU, the monolithic system of "
+             f"{mono.states('monolithic')} states is no longer dear to factor, so what the split model saves on "
+             f"smaller systems no longer pays for its {rhs_split} RHS calls ({rhs_split / rhs_mono:.1f}x the "
+             f"monolithic {rhs_mono}) and its restarts at every boundary. The lever left is the inputs: a "
+             "first-order hold of the exchanged signals, or a restart only where a held input moved by more than "
+             "its tolerance, so that a partition strides across boundaries."), "")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.bar(list(events), list(events.values()))
     ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")

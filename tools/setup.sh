@@ -10,7 +10,7 @@ cd "$root"
 # (../shared/docs/test-environment.md lists why each is here).
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libsundials-dev libeigen3-dev liblcm-dev liblcm-bin libglib2.0-dev
+  libsundials-dev libsuitesparse-dev libeigen3-dev liblcm-dev liblcm-bin libglib2.0-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libzip-dev libpugixml-dev
   can-utils rt-tests iproute2 cpio qemu-system-x86 linux-image-amd64 busybox-static
   python3 python3-venv

@@ -4,7 +4,7 @@ namespace hilsim::models {
 
 namespace {
 Port make_port(const PortSpec& s, std::string_view suffix = {}) {
-  return {std::string(s.name).append(suffix), std::string(s.unit), std::string(s.integral), s.nominal, s.start};
+  return {std::string(s.name).append(suffix), std::string(s.unit), std::string(s.integral), s.nominal, s.start, s.held};
 }
 }  // namespace
 

@@ -192,6 +192,12 @@ void Diagram::discrete_update(double t_s, std::span<double> x,
   }
 }
 
+EventKind Diagram::event_kind(std::size_t indicator, Crossing direction) const {
+  for (const Part& p : parts_)
+    if (indicator < p.g0 + p.ng) return p.system->event_kind(indicator - p.g0, direction);
+  throw std::out_of_range(name_ + ": no event indicator " + std::to_string(indicator));
+}
+
 double Diagram::next_time_event_s() const {
   double t = kNoEvent;
   for (const Part& p : parts_) t = std::min(t, p.system->next_time_event_s());

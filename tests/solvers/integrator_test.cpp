@@ -161,6 +161,12 @@ TEST(Solvers, BadSettingsAreRejectedNamingTheSetting) {
   s.rtol = 1e-4;
   s.atol = -1.0;
   EXPECT_NE(message(s).find("atol"), std::string::npos);
+  s.atol = 1e-4;
+  s.linear_solver = "lapack";
+  EXPECT_NE(message(s).find("linear_solver must be dense or klu, not 'lapack'"), std::string::npos);
+  s.linear_solver = "klu";
+  s.jacobian_max_age = -1;
+  EXPECT_NE(message(s).find("jacobian_max_age"), std::string::npos);
 }
 
 }  // namespace

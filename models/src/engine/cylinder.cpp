@@ -369,4 +369,21 @@ void Cylinder::discrete_update(double, std::span<double> x, std::span<const doub
   }
 }
 
+EventKind Cylinder::event_kind(std::size_t indicator, Crossing direction) const {
+  const bool rising = direction == Crossing::rising;
+  switch (indicator) {
+    // IVC and EVO: Woschni's c1 switches between gas exchange and closed
+    // valves, and IVC sets the motored-pressure reference the RHS reads.
+    // IVO and EVC: the lift rises from (falls to) zero with zero slope.
+    case intake_open: return rising ? EventKind::smooth : EventKind::restart;
+    case exhaust_open: return rising ? EventKind::restart : EventKind::smooth;
+    // SOC: the burn rate a (m+1)/dtheta phi^m starts from zero for m > 0;
+    // EOC: it drops to zero from what is left unburned.
+    case combustion: return rising && p_.wiebe_m > 0.0 ? EventKind::smooth : EventKind::restart;
+    case injection: return EventKind::restart;  // the fuel flow is a rectangle
+    // BDC and the peak angle: cycle figures and the peak into held states.
+    default: return EventKind::sample;
+  }
+}
+
 }  // namespace hilsim::models::engine

@@ -111,6 +111,25 @@ const KeyTable kSolver{"solver", {
             "CVODE: internal steps allowed in one communication step; more ends the run (CV_TOO_MUCH_WORK)"),
     integer("jacobian_refresh", solvers::SolverSettings{}.jacobian_refresh, 1, 1'000'000'000,
             "linearly implicit Euler: steps between finite-difference Jacobians (also refreshed after each event)"),
+    choice("jacobian", "grouped", {"grouped", "dense"},
+           "CVODE BDF and linearly implicit Euler: finite differences of df/dx, one right-hand side per group of "
+           "columns that share no row (the pattern learned from the first dense ones, then checked), or one per state"),
+    integer("jacobian_learn", solvers::JacobianSettings{}.learn, 1, 1'000'000'000,
+            "grouped: dense Jacobians that learn the pattern before grouping (enough to see every phase of a cycle)"),
+    integer("jacobian_check_every", solvers::JacobianSettings{}.check_every, 0, 1'000'000'000,
+            "grouped: every N-th Jacobian after them dense again, widening the pattern with what it finds; 0 = never"),
+    choice("linear_solver", solvers::SolverSettings{}.linear_solver, {"klu", "dense"},
+           "CVODE BDF: the Newton iteration's linear solver, sparse LU (KLU) on the Jacobian's pattern or SUNDIALS' "
+           "dense LU"),
+    choice("restart_events", "jumps", {"jumps", "all"},
+           "CVODE: restart only at the crossings where the model says the right-hand side jumps (the others are "
+           "located and updated with its history kept), or at every crossing"),
+    number("input_restart_threshold", solvers::SolverSettings{}.input_restart_threshold, 0.0, 1.0,
+           "CVODE: at a communication boundary, restart only if a held input moved by more than this share of "
+           "its size; 0 = at any change"),
+    integer("jacobian_max_age", solvers::SolverSettings{}.jacobian_max_age, 0, 1'000'000'000,
+            "CVODE BDF: a restart (event, new inputs) reuses the last Jacobian if it was differenced at most this "
+            "many steps before; 0 = never (CVODE takes a fresh one every 51 steps and after a Newton failure)"),
 }};
 
 const KeyTable kPartitions{"partitions", {
@@ -169,6 +188,13 @@ solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& de
   if (out.method == "cvode_bdf" && out.max_order > 5) s.fail("max_order", "is above 5, CVODE's highest BDF order");
   out.max_steps = s.integer("max_steps", defaults.max_steps);
   out.jacobian_refresh = s.integer("jacobian_refresh", defaults.jacobian_refresh);
+  out.jacobian.grouped = s.choice("jacobian", defaults.jacobian.grouped ? "grouped" : "dense") == "grouped";
+  out.jacobian.learn = s.integer("jacobian_learn", defaults.jacobian.learn);
+  out.jacobian.check_every = s.integer("jacobian_check_every", defaults.jacobian.check_every);
+  out.jacobian_max_age = s.integer("jacobian_max_age", defaults.jacobian_max_age);
+  out.linear_solver = s.choice("linear_solver", defaults.linear_solver);
+  out.input_restart_threshold = s.number("input_restart_threshold", defaults.input_restart_threshold);
+  out.restart_every_event = s.choice("restart_events", defaults.restart_every_event ? "all" : "jumps") == "all";
   s.finish();
   return out;
 }

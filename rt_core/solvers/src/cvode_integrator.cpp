@@ -4,11 +4,15 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <array>
+#include <optional>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -26,24 +30,108 @@ struct CvodeIntegrator::Sundials {
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr;
   std::span<const double> u;         // the inputs held over this advance
+  std::span<double> x;               // the partition's whole state over this advance
+  // What CVODE integrates: every state but the held ones (Port::held), in
+  // y. Held states stay in x, where an event that only samples sets them
+  // without touching CVODE's history.
+  std::vector<std::size_t> integrated;
+  std::vector<double> dx;            // the whole state's derivatives
   std::vector<double> u_last, g;     // inputs of the last advance; indicator scratch
   std::vector<int> roots;
+  // BDF: df/dx differenced by us (grouped columns), and the last one kept
+  // so that a restart need not difference it again.
+  std::optional<FiniteDifferenceJacobian> differences;
+  std::vector<double> last_jacobian;  // n x n, column-major
+  bool sparse = false;                // A is CSC on the pattern, solved by KLU
+  long klu_pattern = -1;              // the pattern version KLU last analysed
+  long jacobian_age = -1;       // steps since the last one was differenced; -1: none yet
+  bool reuse_at_restart = false;  // the next call after a restart takes last_jacobian
   bool initialised = false;
   double t_last = 0.0;               // where the last advance ended
-  long seen_jac = 0, seen_etf = 0, seen_ncf = 0;  // CVODE counters since the last (re)init
+  long seen_etf = 0, seen_ncf = 0, seen_steps = 0;  // CVODE counters since the last (re)init
   std::array<char, 256> error{};     // CVODE's last error message
 
+  void to_x(const double* y_values) {
+    for (std::size_t k = 0; k < integrated.size(); ++k) x[integrated[k]] = y_values[k];
+  }
+  void from_x(double* y_values) const {
+    for (std::size_t k = 0; k < integrated.size(); ++k) y_values[k] = x[integrated[k]];
+  }
+  bool inputs_moved(std::span<const double> u_now) const {
+    const double r = owner->settings_.input_restart_threshold;
+    for (std::size_t i = 0; i < u_now.size(); ++i)
+      if (std::abs(u_now[i] - u_last[i]) > r * std::abs(u_last[i])) return true;
+    return false;
+  }
+  bool y_is_x() const {
+    const double* y_values = N_VGetArrayPointer(y);
+    for (std::size_t k = 0; k < integrated.size(); ++k)
+      if (y_values[k] != x[integrated[k]]) return false;
+    return true;
+  }
+  // f at (t, y): the whole state's derivatives, those CVODE integrates kept.
+  void f(double t, const double* y_values, double* f_values) {
+    to_x(y_values);
+    owner->rhs(t, x, u, dx);  // counted there
+    for (std::size_t k = 0; k < integrated.size(); ++k) f_values[k] = dx[integrated[k]];
+  }
+
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) {
-    auto* s = static_cast<Sundials*>(self);
-    const std::size_t n = s->owner->system_.num_states();
-    s->owner->rhs(t, {N_VGetArrayPointer(y), n}, s->u, {N_VGetArrayPointer(ydot), n});  // counted there
+    static_cast<Sundials*>(self)->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     return 0;
   }
   static int roots_fn(sunrealtype t, N_Vector y, sunrealtype* g, void* self) {
     auto* s = static_cast<Sundials*>(self);
     const models::Subsystem& system = s->owner->system_;
-    system.event_indicators(t, {N_VGetArrayPointer(y), system.num_states()}, s->u,
-                            {g, system.num_event_indicators()});
+    s->to_x(N_VGetArrayPointer(y));
+    system.event_indicators(t, s->x, s->u, {g, system.num_event_indicators()});
+    return 0;
+  }
+  // CVODE asks at its first step after a restart, every jacobian_max_age
+  // steps, and after a convergence failure; only the first of these reuses.
+  static int jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* self, N_Vector, N_Vector, N_Vector) {
+    auto* s = static_cast<Sundials*>(self);
+    const std::size_t n = s->integrated.size();
+    SolverStats& stats = s->owner->stats_;
+    if (s->reuse_at_restart) {
+      s->reuse_at_restart = false;
+      ++stats.jacobians_reused;
+    } else {
+      s->differences->evaluate({N_VGetArrayPointer(y), n}, {N_VGetArrayPointer(fy), n}, s->last_jacobian.data(),
+                               [&](std::span<const double> y_plus, std::span<double> f_plus) {
+                                 s->f(t, y_plus.data(), f_plus.data());
+                               });
+      s->jacobian_age = 0;
+      ++stats.jacobian_evaluations;
+      stats.jacobian_pattern_growths = static_cast<std::uint64_t>(s->differences->pattern_growths());
+    }
+    if (s->sparse) return s->to_sparse(J);
+    std::copy(s->last_jacobian.begin(), s->last_jacobian.end(), SUNDenseMatrix_Data(J));
+    return 0;
+  }
+  // last_jacobian into J as CSC on the current pattern. J holds no more
+  // than the pattern (CVODE zeroes all J holds at every set-up); a pattern
+  // grown while learning makes it grow, and KLU analyse it afresh at its
+  // next set-up: their only allocations.
+  int to_sparse(SUNMatrix J) {
+    const std::size_t n = integrated.size();
+    const auto begin = differences->column_begin();
+    const auto rows = differences->rows();
+    const auto nnz = static_cast<sunindextype>(rows.size());
+    if (SUNSparseMatrix_NNZ(J) < nnz && SUNSparseMatrix_Reallocate(J, nnz) != 0) return -1;
+    sunindextype* ptrs = SUNSparseMatrix_IndexPointers(J);
+    sunindextype* idx = SUNSparseMatrix_IndexValues(J);
+    double* data = SUNSparseMatrix_Data(J);
+    for (std::size_t j = 0; j <= n; ++j) ptrs[j] = static_cast<sunindextype>(begin[j]);
+    for (std::size_t j = 0; j < n; ++j)
+      for (std::uint32_t k = begin[j]; k < begin[j + 1]; ++k) {
+        idx[k] = static_cast<sunindextype>(rows[k]);
+        data[k] = last_jacobian[j * n + rows[k]];
+      }
+    if (differences->pattern_version() != klu_pattern) {
+      klu_pattern = differences->pattern_version();
+      if (SUNLinSol_KLUReInit(LS, J, nnz, SUNKLU_REINIT_PARTIAL) != SUNLS_SUCCESS) return -1;
+    }
     return 0;
   }
   static void on_error(int, const char*, const char*, char* msg, void* self) {
@@ -53,21 +141,22 @@ struct CvodeIntegrator::Sundials {
 
   // Adds what CVODE counted since the last (re)init to the statistics.
   void harvest() {
-    long jac = 0, etf = 0, ncf = 0;
-    CVodeGetNumJacEvals(mem, &jac);
+    long etf = 0, ncf = 0;
     CVodeGetNumErrTestFails(mem, &etf);
     CVodeGetNumNonlinSolvConvFails(mem, &ncf);
     SolverStats& stats = owner->stats_;
-    stats.jacobian_evaluations += static_cast<std::uint64_t>(jac - seen_jac);
     stats.error_test_failures += static_cast<std::uint64_t>(etf - seen_etf);
     stats.convergence_failures += static_cast<std::uint64_t>(ncf - seen_ncf);
-    seen_jac = jac, seen_etf = etf, seen_ncf = ncf;
+    seen_etf = etf, seen_ncf = ncf;
   }
   // Restarts at t from y. (Seeding the first step with the last one taken
   // was tried: on the engine it raised error-test failures by 80 %.)
   int reinit(double t) {
     harvest();
-    seen_jac = seen_etf = seen_ncf = 0;
+    seen_etf = seen_ncf = seen_steps = 0;
+    if (initialised) ++owner->stats_.restarts;
+    from_x(N_VGetArrayPointer(y));
+    reuse_at_restart = jacobian_age >= 0 && jacobian_age < owner->settings_.jacobian_max_age;
     return CVodeReInit(mem, t, y);
   }
 
@@ -109,36 +198,48 @@ const char* flag_text(int flag) {
 CvodeIntegrator::CvodeIntegrator(const models::Subsystem& system, SolverSettings settings, Method method)
     : Integrator(system, std::move(settings)), s_(std::make_unique<Sundials>()) {
   Sundials& s = *s_;
-  const auto n = static_cast<sunindextype>(system.num_states());
-  if (n == 0) throw std::invalid_argument("CVODE needs a partition with states");
+  std::vector<models::Port> integrated;  // their ports: tolerances and differencing increments
+  for (std::size_t i = 0; i < system.num_states(); ++i)
+    if (!system.states()[i].held) {
+      s.integrated.push_back(i);
+      integrated.push_back(system.states()[i]);
+    }
+  const auto n = static_cast<sunindextype>(s.integrated.size());
+  if (n == 0) throw std::invalid_argument("CVODE needs a partition with states that are not all held");
   s.owner = this;
+  s.dx.assign(system.num_states(), 0.0);
   s.u_last.assign(system.num_inputs(), 0.0);
   s.g.assign(system.num_event_indicators(), 0.0);
   s.roots.assign(system.num_event_indicators(), 0);
   check(SUNContext_Create(nullptr, &s.ctx), "SUNContext_Create");
-  s.y = N_VNewEmpty_Serial(n, s.ctx);
+  s.y = N_VNew_Serial(n, s.ctx);
   s.abstol = N_VNew_Serial(n, s.ctx);
   s.mem = CVodeCreate(method == Method::bdf ? CV_BDF : CV_ADAMS, s.ctx);
   if (!s.y || !s.abstol || !s.mem) throw std::runtime_error("CVODE set-up: out of memory");
   // Absolute tolerance per state: atol times the state's nominal magnitude.
-  for (sunindextype i = 0; i < n; ++i)
-    NV_Ith_S(s.abstol, i) = settings_.atol * system.states()[static_cast<std::size_t>(i)].nominal;
+  for (sunindextype k = 0; k < n; ++k) NV_Ith_S(s.abstol, k) = settings_.atol * integrated[static_cast<std::size_t>(k)].nominal;
   // CVodeInit needs an initial vector; the real one arrives with the first
   // advance, which re-initialises.
   std::vector<double> x0(system.num_states());
   system.initial_state(x0);
-  N_VSetArrayPointer(x0.data(), s.y);
+  s.x = x0;
+  s.from_x(N_VGetArrayPointer(s.y));
+  s.x = {};
   check(CVodeInit(s.mem, Sundials::rhs, 0.0, s.y), "CVodeInit");
-  N_VSetArrayPointer(nullptr, s.y);
   check(CVodeSetUserData(s.mem, &s), "CVodeSetUserData");
   check(CVodeSetErrHandlerFn(s.mem, Sundials::on_error, &s), "CVodeSetErrHandlerFn");
   check(CVodeSVtolerances(s.mem, settings_.rtol, s.abstol), "CVodeSVtolerances");
   check(CVodeSetMaxStep(s.mem, settings_.step_s), "CVodeSetMaxStep");
   if (settings_.max_order > 0) check(CVodeSetMaxOrd(s.mem, settings_.max_order), "CVodeSetMaxOrd");
   if (method == Method::bdf) {
-    s.A = SUNDenseMatrix(n, n, s.ctx);
-    s.LS = SUNLinSol_Dense(s.abstol, s.A, s.ctx);
+    s.sparse = settings_.linear_solver == "klu";
+    s.A = s.sparse ? SUNSparseMatrix(n, n, n, CSC_MAT, s.ctx) : SUNDenseMatrix(n, n, s.ctx);  // the diagonal, to start
+    s.LS = s.sparse ? SUNLinSol_KLU(s.abstol, s.A, s.ctx) : SUNLinSol_Dense(s.abstol, s.A, s.ctx);
+    if (!s.A || !s.LS) throw std::runtime_error("CVODE set-up: out of memory");
     check(CVodeSetLinearSolver(s.mem, s.LS, s.A), "CVodeSetLinearSolver");
+    s.differences.emplace(integrated, settings_.jacobian);
+    s.last_jacobian.assign(s.integrated.size() * s.integrated.size(), 0.0);
+    check(CVodeSetJacFn(s.mem, Sundials::jacobian), "CVodeSetJacFn");
   } else {
     s.NLS = SUNNonlinSol_FixedPoint(s.abstol, 0, s.ctx);
     check(CVodeSetNonlinearSolver(s.mem, s.NLS), "CVodeSetNonlinearSolver");
@@ -151,9 +252,11 @@ CvodeIntegrator::~CvodeIntegrator() = default;
 StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<const double> u,
                                        std::span<double> x) {
   Sundials& s = *s_;
-  N_VSetArrayPointer(x.data(), s.y);
+  s.x = x;
   s.u = u;
-  bool restart = !s.initialised || reinit_pending_ || t_s != s.t_last || !std::equal(u.begin(), u.end(), s.u_last.begin());
+  // A restart where the inputs jump (the zero-order hold) or x is not what
+  // CVODE left (an event applied between advances, a restored state).
+  bool restart = !s.initialised || reinit_pending_ || t_s != s.t_last || s.inputs_moved(u) || !s.y_is_x();
   if (!s.g.empty()) {
     system_.event_indicators(t_s, x, u, s.g);
     if (apply_crossings(t_s, u, x, s.g)) restart = true;
@@ -180,21 +283,42 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
       result = {false, flag, s.error[0] ? s.error.data() : flag_text(flag)};
       break;
     }
-    ++steps;
-    sunrealtype h = 0.0;
-    CVodeGetLastStep(s.mem, &h);
-    record_step(h);
+    // After a root, CVODE hands back the rest of the step it had taken.
+    long taken = 0;
+    CVodeGetNumSteps(s.mem, &taken);
+    if (taken > s.seen_steps) {
+      s.seen_steps = taken;
+      ++steps;
+      if (s.jacobian_age >= 0) ++s.jacobian_age;
+      sunrealtype h = 0.0;
+      CVodeGetLastStep(s.mem, &h);
+      record_step(h);
+    }
     t = t_ret;
+    s.to_x(N_VGetArrayPointer(s.y));
     bool event = completed_step(t, u, x);
     if (flag == CV_ROOT_RETURN) {
       // CVODE returns just past the root; its root information decides
       // which indicators crossed even where g is still ~0.
       CVodeGetRootInfo(s.mem, s.roots.data());
       system_.event_indicators(t, x, u, s.g);
-      for (std::size_t i = 0; i < s.g.size(); ++i)
-        if (s.roots[i] != 0) s.g[i] = s.roots[i] > 0 ? std::max(s.g[i], 0.0) : std::min(s.g[i], -1e-300);
-      apply_crossings(t, u, x, s.g);
-      event = true;
+      bool jump = false;
+      for (std::size_t i = 0; i < s.g.size(); ++i) {
+        if (s.roots[i] == 0) continue;
+        s.g[i] = s.roots[i] > 0 ? std::max(s.g[i], 0.0) : std::min(s.g[i], -1e-300);
+        jump |= settings_.restart_every_event ||
+                system_.event_kind(i, s.roots[i] > 0 ? models::Crossing::rising : models::Crossing::falling) ==
+                    models::EventKind::restart;
+      }
+      const bool updated = apply_crossings(t, u, x, s.g);
+      // A sample or smooth crossing keeps CVODE's history, unless its
+      // update moved a state CVODE integrates after all.
+      if (jump || !s.y_is_x()) {
+        event = true;
+      } else if (!event) {
+        reinit_pending_ = false;
+        if (updated) ++stats_.events_without_restart;
+      }
     }
     if (event) {
       if (int f = s.reinit(t); f < 0) {
@@ -207,7 +331,6 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
   }
   s.harvest();
   s.t_last = t;
-  N_VSetArrayPointer(nullptr, s.y);
   return result;
 }
 

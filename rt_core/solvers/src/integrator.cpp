@@ -120,14 +120,21 @@ std::unique_ptr<Integrator> make_integrator(const models::Subsystem& system,
   if (settings.max_order < 0) throw std::invalid_argument("max_order must be >= 0");
   if (settings.max_steps < 1) throw std::invalid_argument("max_steps must be >= 1");
   if (settings.jacobian_refresh < 1) throw std::invalid_argument("jacobian_refresh must be >= 1");
+  if (settings.jacobian.learn < 1) throw std::invalid_argument("jacobian_learn must be >= 1");
+  if (settings.jacobian.check_every < 0) throw std::invalid_argument("jacobian_check_every must be >= 0");
+  if (settings.linear_solver != "dense" && settings.linear_solver != "klu")
+    throw std::invalid_argument("linear_solver must be dense or klu, not '" + settings.linear_solver + "'");
+  if (settings.jacobian_max_age < 0) throw std::invalid_argument("jacobian_max_age must be >= 0");
   if (settings.method == "euler") return std::make_unique<ExplicitEuler>(system, settings);
   if (settings.method == "rk4") return std::make_unique<RungeKutta4>(system, settings);
   if (settings.method == "linearly_implicit_euler")
     return std::make_unique<LinearlyImplicitEuler>(system, settings);
-  // CVODE needs states; a partition without (an FMU of discrete outputs and
-  // time events) is stepped at step_s for its indicators and step events.
+  // CVODE needs states to integrate; a partition without (an FMU of discrete
+  // outputs and time events, held states only) is stepped at step_s for its
+  // indicators and step events.
   const bool cvode = settings.method == "cvode_bdf" || settings.method == "cvode_adams";
-  if (cvode && system.num_states() == 0) return std::make_unique<ExplicitEuler>(system, settings);
+  const auto held = std::count_if(system.states().begin(), system.states().end(), [](const models::Port& p) { return p.held; });
+  if (cvode && system.num_states() == static_cast<std::size_t>(held)) return std::make_unique<ExplicitEuler>(system, settings);
   if (settings.method == "cvode_bdf") return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::bdf);
   if (settings.method == "cvode_adams")
     return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::adams);

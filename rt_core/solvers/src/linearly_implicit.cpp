@@ -1,8 +1,5 @@
 #include "hilsim/solvers/linearly_implicit.hpp"
 
-#include <cmath>
-#include <limits>
-
 namespace hilsim::solvers {
 
 LinearlyImplicitEuler::LinearlyImplicitEuler(const models::Subsystem& system, SolverSettings settings)
@@ -10,27 +7,17 @@ LinearlyImplicitEuler::LinearlyImplicitEuler(const models::Subsystem& system, So
       J_(system.num_states(), system.num_states()),
       W_(system.num_states(), system.num_states()),
       lu_(static_cast<Eigen::Index>(system.num_states())),
-      f_(system.num_states()), f_plus_(system.num_states()), k_(system.num_states()),
-      x_plus_(system.num_states()), nominal_(system.num_states()),
-      steps_since_jacobian_(settings_.jacobian_refresh) {
-  for (std::size_t i = 0; i < system.num_states(); ++i) nominal_[static_cast<Eigen::Index>(i)] = system.states()[i].nominal;
-}
+      differences_(system.states(), settings_.jacobian),
+      f_(system.num_states()), k_(system.num_states()),
+      steps_since_jacobian_(settings_.jacobian_refresh) {}
 
 void LinearlyImplicitEuler::jacobian(double t_s, std::span<const double> x, std::span<const double> u) {
-  const auto n = static_cast<Eigen::Index>(x.size());
-  const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
-  rhs(t_s, x, u, {f_.data(), x.size()});
-  x_plus_ = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    // Increment scaled by the state's own size, never below its nominal's.
-    const double dx = sqrt_eps * std::max(std::abs(x_plus_[j]), nominal_[j]);
-    const double saved = x_plus_[j];
-    x_plus_[j] = saved + dx;
-    rhs(t_s, {x_plus_.data(), x.size()}, u, {f_plus_.data(), x.size()});
-    J_.col(j) = (f_plus_ - f_) / (x_plus_[j] - saved);
-    x_plus_[j] = saved;
-  }
+  const std::span<double> f{f_.data(), x.size()};
+  rhs(t_s, x, u, f);
+  differences_.evaluate(x, f, J_.data(),
+                        [&](std::span<const double> x_plus, std::span<double> f_plus) { rhs(t_s, x_plus, u, f_plus); });
   ++stats_.jacobian_evaluations;
+  stats_.jacobian_pattern_growths = static_cast<std::uint64_t>(differences_.pattern_growths());
   steps_since_jacobian_ = 0;
   h_factored_ = -1.0;
 }

@@ -2,9 +2,10 @@
 // Subsystem overrides that only hand out that declaration.
 //
 // A component lists each kind of port (inputs, states, outputs) once, as an
-// X-macro of rows `X(index, name, unit[, integral[, nominal[, start]]])`, the fields
-// of a Port in order after the index the code uses (an input's sixth field is
-// its start, the value it has when a run gives it none):
+// X-macro of rows `X(index, name, unit[, integral[, nominal[, start[, held]]]])`, the
+// fields of a Port in order after the index the code uses (an input's sixth
+// field is its start, the value it has when a run gives it none; a state's
+// seventh, kHeld, marks it held):
 //
 //   #define HILSIM_FRICTION_OUTPUTS(X) X(y_tau_friction, "tau_friction", "N m") X(y_fmep, "fmep", "Pa")
 //   class Friction final : public Component {
@@ -33,7 +34,10 @@ struct PortSpec {
   std::string_view integral = {};
   double nominal = 1.0;
   std::optional<double> start = {};
+  bool held = false;
 };
+
+inline constexpr bool kHeld = true;  // a state row's seventh field: see Port::held
 
 #define HILSIM_PORT_INDEX(index, ...) index,
 #define HILSIM_PORT_SPEC(index, ...) ::hilsim::models::PortSpec{__VA_ARGS__},

@@ -46,6 +46,7 @@ class Diagram final : public Subsystem {
   void discrete_update(double t_s, std::span<double> x,
                        std::span<const double> u,
                        std::span<const Crossing> crossed) const override;
+  EventKind event_kind(std::size_t indicator, Crossing direction) const override;
   double next_time_event_s() const override;
   bool needs_step_completed() const override { return needs_step_completed_; }
   bool step_completed(double t_s, std::span<const double> x, std::span<const double> u) const override;

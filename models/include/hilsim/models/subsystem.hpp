@@ -35,12 +35,29 @@ struct Port {
   // the inputs a fault drives have one, at their healthy value; every other
   // external input must be given a value.
   std::optional<double> start = {};
+  // For a state: held, i.e. constant between events (its derivative is
+  // always zero) and set only by discrete_update (a sampled value, a
+  // cycle's result). A variable-step solver keeps it out of what it
+  // integrates, so that an event that only samples leaves its history
+  // intact.
+  bool held = false;
 };
 
 inline constexpr double kNoEvent = std::numeric_limits<double>::infinity();
 
 // Direction of an event indicator's zero crossing, as seen by a solver.
 enum class Crossing : signed char { none = 0, rising = 1, falling = -1 };
+
+// What a crossing is to a variable-step solver, which keeps a history of
+// the right-hand side (CVODE's Nordsieck array) that a jump invalidates:
+// - restart: the right-hand side jumps there, or the update resets a state
+//   it reads (injection start and end, a correlation that switches);
+// - sample: the update only sets held states that no derivative reads (a
+//   peak sampled, a cycle's work closed);
+// - smooth: nothing to update, the right-hand side stays continuous (a
+//   window whose lift curve starts with zero slope).
+// A sample or smooth crossing is located and updated without a restart.
+enum class EventKind : signed char { restart, sample, smooth };
 
 class Subsystem {
  public:
@@ -75,6 +92,9 @@ class Subsystem {
   virtual void event_indicators(double /*t_s*/, std::span<const double> /*x*/,
                                 std::span<const double> /*u*/,
                                 std::span<double> /*g*/) const {}
+  // The kind of a crossing of indicator i in `direction` (never none);
+  // restart unless the subsystem knows better.
+  virtual EventKind event_kind(std::size_t /*indicator*/, Crossing /*direction*/) const { return EventKind::restart; }
   // Called once per located crossing; `crossed[i]` says which indicators
   // crossed and how. May change x (a reset); must not change sizes.
   virtual void discrete_update(double /*t_s*/, std::span<double> /*x*/,

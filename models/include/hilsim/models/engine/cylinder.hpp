@@ -63,17 +63,17 @@ struct CylinderParameters {
   X(m_ev, "m_ev", "kg", "", 5e-4) X(H_ev, "H_ev", "J", "", 500.0)                                 \
   X(F_ev, "F_ev", "kg", "", 3e-5) X(J_ind, "J_ind", "N m s", "", 1.0)                             \
   X(m_inj, "m_inj", "kg", "", 3e-5)                                                               \
-  /* work and burned fuel, with their samples at BDC and the cycle figures */                     \
-  X(W, "W", "J", "", 200.0) X(W_bdc, "W_bdc", "J", "", 200.0)                                     \
-  X(m_fb, "m_fb", "kg", "", 3e-5) X(m_fb_bdc, "m_fb_bdc", "kg", "", 3e-5)                         \
-  X(imep_net, "imep_net", "Pa", "", 1e6) X(imep_gross, "imep_gross", "Pa", "", 1e6)               \
-  X(eta_ig, "eta_ig", "1", "", 0.4)                                                               \
+  /* work and burned fuel, with their samples at BDC and the cycle figures (held) */              \
+  X(W, "W", "J", "", 200.0) X(W_bdc, "W_bdc", "J", "", 200.0, {}, kHeld)                           \
+  X(m_fb, "m_fb", "kg", "", 3e-5) X(m_fb_bdc, "m_fb_bdc", "kg", "", 3e-5, {}, kHeld)               \
+  X(imep_net, "imep_net", "Pa", "", 1e6, {}, kHeld) X(imep_gross, "imep_gross", "Pa", "", 1e6, {}, kHeld) \
+  X(eta_ig, "eta_ig", "1", "", 0.4, {}, kHeld)                                                     \
   /* held at IVC */                                                                               \
-  X(p_ivc, "p_ivc", "Pa", "", 1e5) X(V_ivc, "V_ivc", "m3", "", 5e-4)                              \
-  X(T_ivc, "T_ivc", "K", "", 300.0) X(lambda_trapped, "lambda_trapped", "1", "", 1.0)             \
-  X(m_trapped, "m_trapped", "kg", "", 5e-4)                                                       \
+  X(p_ivc, "p_ivc", "Pa", "", 1e5, {}, kHeld) X(V_ivc, "V_ivc", "m3", "", 5e-4, {}, kHeld)         \
+  X(T_ivc, "T_ivc", "K", "", 300.0, {}, kHeld) X(lambda_trapped, "lambda_trapped", "1", "", 1.0, {}, kHeld) \
+  X(m_trapped, "m_trapped", "kg", "", 5e-4, {}, kHeld)                                             \
   /* held at the peak-pressure angle */                                                           \
-  X(p_peak, "p_peak", "Pa", "", 5e6)
+  X(p_peak, "p_peak", "Pa", "", 5e6, {}, kHeld)
 #define HILSIM_CYLINDER_OUTPUTS(X)                                                                \
   X(y_p, "p", "Pa") X(y_T, "T", "K") X(y_V, "V", "m3") X(y_theta_deg, "theta_deg", "deg")         \
   X(y_x_burned, "x_burned", "1")                                                                  \
@@ -122,6 +122,7 @@ class Cylinder final : public Component {
                         std::span<double> g) const override;
   void discrete_update(double t_s, std::span<double> x, std::span<const double> u,
                        std::span<const Crossing> crossed) const override;
+  EventKind event_kind(std::size_t indicator, Crossing direction) const override;
 
   double volume_m3(double theta_rad) const;
 

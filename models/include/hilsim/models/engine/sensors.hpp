@@ -30,10 +30,10 @@ struct SensorParameters {
   X(lambda_d1, "lambda_d1", "1", "", 1.0) X(lambda_d2, "lambda_d2", "1", "", 1.0)                 \
   X(lambda_d3, "lambda_d3", "1", "", 1.0) X(lambda_s, "lambda", "1", "", 1.0)                     \
   X(T_em_s, "T_em", "K", "", 1000.0) X(E_brake, "E_brake", "J", "", 1000.0)                       \
-  X(E_brake_cycle_start, "E_brake_cycle_start", "J", "", 1000.0)                                  \
-  X(torque_avg, "torque_brake_avg", "N m", "", 100.0) X(E_ind, "E_ind", "J", "", 1000.0)          \
-  X(E_ind_cycle_start, "E_ind_cycle_start", "J", "", 1000.0)                                      \
-  X(torque_ind_avg, "torque_ind_avg", "N m", "", 100.0)
+  X(E_brake_cycle_start, "E_brake_cycle_start", "J", "", 1000.0, {}, kHeld)                        \
+  X(torque_avg, "torque_brake_avg", "N m", "", 100.0, {}, kHeld) X(E_ind, "E_ind", "J", "", 1000.0) \
+  X(E_ind_cycle_start, "E_ind_cycle_start", "J", "", 1000.0, {}, kHeld)                            \
+  X(torque_ind_avg, "torque_ind_avg", "N m", "", 100.0, {}, kHeld)
 #define HILSIM_SENSORS_OUTPUTS(X)                                                                 \
   X(y_map, "map", "Pa") X(y_T_im, "T_im", "K") X(y_boost, "boost", "Pa") X(y_p_em, "p_em", "Pa")  \
   X(y_T_em, "T_em", "K") X(y_maf, "maf", "kg/s") X(y_turbo_rpm, "turbo_speed", "rpm")             \
@@ -65,6 +65,8 @@ class Sensors final : public Component {
                         std::span<double> g) const override;
   void discrete_update(double t_s, std::span<double> x, std::span<const double> u,
                        std::span<const Crossing> crossed) const override;
+  // The cycle's mean torques are sampled into held states.
+  EventKind event_kind(std::size_t, Crossing) const override { return EventKind::sample; }
 
  private:
   double indicated_torque(std::span<const double> u) const;

@@ -1,18 +1,28 @@
 // SUNDIALS CVODE (6.4) as a partition's integrator: variable step and
-// order, BDF with Newton iteration and a dense direct linear solver for
-// stiff partitions, Adams with fixed-point iteration for non-stiff ones.
+// order, BDF with Newton iteration for stiff partitions (its linear solver
+// KLU on the Jacobian's pattern, or SUNDIALS' dense LU), Adams with
+// fixed-point iteration for non-stiff ones.
 //
-// - The N_Vector wraps the partition's own state array; nothing is copied.
+// - CVODE integrates the states that are not held (Port::held) in its own
+//   vector; the held ones stay in the partition's state, where an update
+//   that only samples sets them without touching CVODE's history.
 // - Root finding (CVodeRootInit) on the subsystem's event indicators: at a
-//   root the discrete update is applied and CVODE is re-initialised there;
-//   so it is after a time or step event the subsystem scheduled.
+//   root the discrete update is applied, and CVODE re-initialised there if
+//   the crossing is a restart one (models::EventKind) or the update moved
+//   an integrated state; so it is after a time or step event the subsystem
+//   scheduled.
 // - Each communication step ends exactly at its boundary (CVodeSetStopTime);
-//   a step whose held inputs differ from the last re-initialises too (the
-//   zero-order hold makes the right-hand side jump there).
+//   a step whose held inputs differ from the last (beyond
+//   input_restart_threshold) re-initialises too (the zero-order hold makes
+//   the right-hand side jump there).
+// - BDF's Jacobian is differenced by FiniteDifferenceJacobian (grouped
+//   columns) and the last one taken again at a restart while younger than
+//   jacobian_max_age steps.
 // - One internal step per CVode call (CV_ONE_STEP), so every step size is
 //   recorded and settings.max_steps bounds the work per communication step.
-// - All SUNDIALS memory is created at construction; CVODE's own error
-//   messages are kept in a fixed buffer, never printed.
+// - All SUNDIALS memory is created at construction, but for KLU's analysis
+//   and the sparse matrix, sized again when the Jacobian's pattern grows;
+//   CVODE's own error messages are kept in a fixed buffer, never printed.
 #pragma once
 
 #include <memory>

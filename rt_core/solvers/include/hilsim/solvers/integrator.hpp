@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hilsim/models/subsystem.hpp"
+#include "hilsim/solvers/finite_difference_jacobian.hpp"
 
 namespace hilsim::solvers {
 
@@ -24,6 +25,21 @@ struct SolverSettings {
   int max_order = 0;           // CVODE: highest order, 0 = the method's (BDF 5, Adams 12)
   long max_steps = 500;        // CVODE: internal steps allowed in one communication step
   long jacobian_refresh = 20;  // linearly implicit: steps between Jacobians (and after each event)
+  JacobianSettings jacobian = {};  // CVODE BDF and linearly implicit: how df/dx is differenced
+  // CVODE BDF: a restart (an event, new inputs) reuses the last Jacobian
+  // if it was differenced at most this many steps before (0: never). CVODE
+  // itself takes a fresh one every 51 steps and after a Newton failure.
+  long jacobian_max_age = 50;
+  // CVODE BDF: the Newton iteration's linear solver, "dense" (SUNDIALS'
+  // dense LU) or "klu" (sparse LU on the Jacobian's pattern).
+  std::string linear_solver = "klu";
+  // CVODE: restart at every crossing, or only where the subsystem says the
+  // right-hand side jumps (models::EventKind::restart).
+  bool restart_every_event = false;
+  // CVODE: at a communication boundary, restart only if a held input moved
+  // by more than this share of its size (0: at any change). Below it CVODE
+  // takes the jump into its next step's error test instead.
+  double input_restart_threshold = 0.0;
 };
 
 std::vector<std::string> known_methods();
@@ -31,8 +47,12 @@ std::vector<std::string> known_methods();
 struct SolverStats {
   std::uint64_t steps = 0;
   std::uint64_t rhs_evaluations = 0;
-  std::uint64_t jacobian_evaluations = 0;
+  std::uint64_t jacobian_evaluations = 0;  // differenced afresh
+  std::uint64_t jacobians_reused = 0;      // CVODE BDF: the last one taken again at a restart
+  std::uint64_t jacobian_pattern_growths = 0;  // grouped: checks that found entries the pattern lacked
   std::uint64_t events_located = 0;
+  std::uint64_t restarts = 0;                // CVODE: re-initialisations after the first
+  std::uint64_t events_without_restart = 0;  // CVODE: sample and smooth crossings (EventKind)
   std::uint64_t error_test_failures = 0;
   std::uint64_t convergence_failures = 0;
   double min_step_s = 0.0;

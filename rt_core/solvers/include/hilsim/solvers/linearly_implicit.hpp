@@ -2,7 +2,8 @@
 // must keep a bounded cost per step in real time:
 //   (I - h J) k = f(t, x),  x1 = x + h k,
 // one linear solve per step and no Newton iteration. J is a forward-
-// difference Jacobian kept for `jacobian_refresh` steps and dropped after
+// difference Jacobian (FiniteDifferenceJacobian: grouped columns unless
+// settings say dense) kept for `jacobian_refresh` steps and dropped after
 // every discrete update; W = I - h J is LU-factored (Eigen, partial
 // pivoting) when J or h changes. All storage is sized at construction.
 #pragma once
@@ -25,7 +26,8 @@ class LinearlyImplicitEuler final : public FixedStepIntegrator {
 
   Eigen::MatrixXd J_, W_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
-  Eigen::VectorXd f_, f_plus_, k_, x_plus_, nominal_;
+  FiniteDifferenceJacobian differences_;
+  Eigen::VectorXd f_, k_;
   long steps_since_jacobian_;
   double h_factored_ = -1.0;
 };
