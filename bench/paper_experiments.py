@@ -276,9 +276,9 @@ def experiment_2(tmp: Path, repeats: int) -> Section:
           f"Adams takes {adams5[3]}x, {adams_before[3]}x restarting at every crossing (target at most 1x: "
           f"{'met' if float(adams5[3]) <= 1 else 'not met'}). "
           f"CVODE restarts (at order 1, from a small first step) only at the crossings that make the right-hand "
-          f"side jump (EVO, IVC, injection start and end, end of combustion: `EventKind::restart`): {bdf5[8]} "
-          f"restarts for {bdf5[7]} events; the others (TDC, BDC, the peak sample, IVO, EVC, start of combustion) "
-          "are located and updated with its history kept. Its mean step stays below the 500 us it is allowed "
+          f"side jump (EVO, IVC, start and end of combustion and of injection, the peak sample the friction "
+          f"model reads: `EventKind::restart`): {bdf5[8]} restarts for {bdf5[7]} events; the others (TDC, BDC, "
+          "IVO, EVC, the sensors' cycle) are located and updated with its history kept. Its mean step stays below the 500 us it is allowed "
           "because each of the restarts of the four cylinders restarts the whole monolithic system.", "")
     fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     for label, r, dt in (("RK4 50 us", ref, 50e-6), ("CVODE BDF 1e-5", traces[("cvode_bdf", 1e-5)], 500e-6)):

@@ -514,50 +514,60 @@ TEST(EngineComponents, WriteEveryOutputDerivativeAndIndicatorTheyDeclare) {
   }
 }
 
-// The contract of EventKind on every engine component, at a few points of
-// the cycle: a sample crossing's update sets held states only, and none of
-// them is read by a derivative; a smooth crossing's update sets nothing; a
+// The contract of EventKind on every engine component and on the engine's
+// diagrams (monolithic and the paper's partitions: a held state an output
+// wires into another component's derivative counts there), at a few
+// points of the cycle: a sample crossing's update sets held states only,
+// and no derivative reads them; a smooth crossing's update sets nothing; a
 // held state's derivative is zero. (A solver keeps its history across the
 // crossings that are not restart: it must lose nothing by it.)
-TEST(EngineComponents, SampleAndSmoothCrossingsSetOnlyHeldStatesThatNoDerivativeReads) {
-  const models::Model m = engine();
-  for (const auto& c : m.components) {
-    std::vector<double> x0(c->num_states()), u(c->num_inputs(), 1.0);
-    c->initial_state(x0);
-    for (double dtheta : {0.0, 1.0, 2.5, 4.0}) {  // rad: other phases of the cycle
-      std::vector<double> x = x0;
-      for (std::size_t j = 0; j < x.size(); ++j)
-        if (c->states()[j].name == "theta") x[j] += dtheta;
-      std::vector<double> dx(x.size()), dx_moved(x.size());
-      c->derivatives(0.0, x, u, dx);
-      for (std::size_t j = 0; j < x.size(); ++j) {
-        if (c->states()[j].held) {
-          EXPECT_EQ(dx[j], 0.0) << c->name() << "." << c->states()[j].name;
+void expect_event_kinds_kept(const models::Subsystem& c) {
+  std::vector<double> x0(c.num_states()), u(c.num_inputs(), 1.0);
+  c.initial_state(x0);
+  auto is_angle = [&](std::size_t j) {
+    const std::string& n = c.states()[j].name;
+    return n == "theta" || n.ends_with(".theta");
+  };
+  for (double dtheta : {0.0, 1.0, 2.5, 4.0}) {  // rad: other phases of the cycle
+    std::vector<double> x = x0;
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (is_angle(j)) x[j] += dtheta;
+    std::vector<double> dx(x.size()), dx_moved(x.size());
+    c.derivatives(0.0, x, u, dx);
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      if (c.states()[j].held) {
+        EXPECT_EQ(dx[j], 0.0) << c.name() << "." << c.states()[j].name;
+      }
+    }
+    for (std::size_t i = 0; i < c.num_event_indicators(); ++i)
+      for (models::Crossing d : {models::Crossing::rising, models::Crossing::falling}) {
+        const models::EventKind kind = c.event_kind(i, d);
+        if (kind == models::EventKind::restart) continue;
+        std::vector<models::Crossing> crossed(c.num_event_indicators(), models::Crossing::none);
+        crossed[i] = d;
+        std::vector<double> after = x;
+        c.discrete_update(0.0, after, u, crossed);
+        for (std::size_t j = 0; j < x.size(); ++j) {
+          if (after[j] == x[j]) continue;
+          const std::string what = std::string(c.name()) + " indicator " + std::to_string(i) +
+                                   (d == models::Crossing::rising ? " rising" : " falling") + " sets " +
+                                   c.states()[j].name;
+          EXPECT_EQ(kind, models::EventKind::sample) << what << " but is smooth";
+          EXPECT_TRUE(c.states()[j].held) << what << ", which is not held";
+          std::vector<double> moved = x;
+          moved[j] = after[j] != 0.0 ? 2.0 * after[j] : 1.0;
+          c.derivatives(0.0, moved, u, dx_moved);
+          EXPECT_EQ(dx_moved, dx) << what << ", which a derivative reads";
         }
       }
-      for (std::size_t i = 0; i < c->num_event_indicators(); ++i)
-        for (models::Crossing d : {models::Crossing::rising, models::Crossing::falling}) {
-          const models::EventKind kind = c->event_kind(i, d);
-          if (kind == models::EventKind::restart) continue;
-          std::vector<models::Crossing> crossed(c->num_event_indicators(), models::Crossing::none);
-          crossed[i] = d;
-          std::vector<double> after = x;
-          c->discrete_update(0.0, after, u, crossed);
-          for (std::size_t j = 0; j < x.size(); ++j) {
-            if (after[j] == x[j]) continue;
-            const std::string what = std::string(c->name()) + " indicator " + std::to_string(i) +
-                                     (d == models::Crossing::rising ? " rising" : " falling") + " sets " +
-                                     c->states()[j].name;
-            EXPECT_EQ(kind, models::EventKind::sample) << what << " but is smooth";
-            EXPECT_TRUE(c->states()[j].held) << what << ", which is not held";
-            std::vector<double> moved = x;
-            moved[j] = after[j] != 0.0 ? 2.0 * after[j] : 1.0;
-            c->derivatives(0.0, moved, u, dx_moved);
-            EXPECT_EQ(dx_moved, dx) << what << ", which a derivative reads";
-          }
-        }
-    }
   }
+}
+
+TEST(EngineComponents, SampleAndSmoothCrossingsSetOnlyHeldStatesThatNoDerivativeReads) {
+  const models::Model m = engine();
+  for (const auto& c : m.components) expect_event_kinds_kept(*c);
+  for (const models::Grouping& g : {models::single_partition(m, "monolithic"), models::partitioned(m)})
+    for (const auto& p : models::assemble(m, g).partitions) expect_event_kinds_kept(*p.system);
 }
 
 }  // namespace

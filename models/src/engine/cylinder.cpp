@@ -377,11 +377,15 @@ EventKind Cylinder::event_kind(std::size_t indicator, Crossing direction) const 
     // IVO and EVC: the lift rises from (falls to) zero with zero slope.
     case intake_open: return rising ? EventKind::smooth : EventKind::restart;
     case exhaust_open: return rising ? EventKind::restart : EventKind::smooth;
-    // SOC: the burn rate a (m+1)/dtheta phi^m starts from zero for m > 0;
-    // EOC: it drops to zero from what is left unburned.
-    case combustion: return rising && p_.wiebe_m > 0.0 ? EventKind::smooth : EventKind::restart;
+    // SOC: the burn rate a (m+1)/dtheta phi^m starts from zero for m > 0,
+    // but Woschni's combustion term switches on there with whatever
+    // p - p_motored is; EOC: the rate drops to zero from what is unburned.
+    case combustion: return EventKind::restart;
     case injection: return EventKind::restart;  // the fuel flow is a rectangle
-    // BDC and the peak angle: cycle figures and the peak into held states.
+    // The peak sample feeds the friction model's fmep, whose torque the
+    // crankshaft integrates; the window's end (at EVO) updates nothing.
+    case after_peak: return rising ? EventKind::restart : EventKind::smooth;
+    // BDC: the cycle figures into held states (TDC updates nothing).
     default: return EventKind::sample;
   }
 }

@@ -87,8 +87,8 @@ struct CvodeIntegrator::Sundials {
     system.event_indicators(t, s->x, s->u, {g, system.num_event_indicators()});
     return 0;
   }
-  // CVODE asks at its first step after a restart, every jacobian_max_age
-  // steps, and after a convergence failure; only the first of these reuses.
+  // CVODE asks at its first step after a restart, every 51 steps (its
+  // msbj) and after a Newton failure; only the first of these reuses.
   static int jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* self, N_Vector, N_Vector, N_Vector) {
     auto* s = static_cast<Sundials*>(self);
     const std::size_t n = s->integrated.size();
@@ -156,7 +156,7 @@ struct CvodeIntegrator::Sundials {
     seen_etf = seen_ncf = seen_steps = 0;
     if (initialised) ++owner->stats_.restarts;
     from_x(N_VGetArrayPointer(y));
-    reuse_at_restart = jacobian_age >= 0 && jacobian_age < owner->settings_.jacobian_max_age;
+    reuse_at_restart = jacobian_age >= 0 && jacobian_age <= owner->settings_.jacobian_max_age;
     return CVodeReInit(mem, t, y);
   }
 
@@ -236,6 +236,11 @@ CvodeIntegrator::CvodeIntegrator(const models::Subsystem& system, SolverSettings
     s.A = s.sparse ? SUNSparseMatrix(n, n, n, CSC_MAT, s.ctx) : SUNDenseMatrix(n, n, s.ctx);  // the diagonal, to start
     s.LS = s.sparse ? SUNLinSol_KLU(s.abstol, s.A, s.ctx) : SUNLinSol_Dense(s.abstol, s.A, s.ctx);
     if (!s.A || !s.LS) throw std::runtime_error("CVODE set-up: out of memory");
+    // CVODE initialises its linear solver at the first step after every
+    // restart, and KLU's initialise throws its analysis away: KLU would
+    // analyse (and allocate) at every restart. The pattern does not change
+    // there; to_sparse() has it analysed afresh when it does.
+    if (s.sparse) s.LS->ops->initialize = [](SUNLinearSolver) { return int{SUNLS_SUCCESS}; };
     check(CVodeSetLinearSolver(s.mem, s.LS, s.A), "CVodeSetLinearSolver");
     s.differences.emplace(integrated, settings_.jacobian);
     s.last_jacobian.assign(s.integrated.size() * s.integrated.size(), 0.0);
@@ -280,6 +285,8 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
     sunrealtype t_ret = t;
     const int flag = CVode(s.mem, t_end_s, s.y, &t_ret, CV_ONE_STEP);
     if (flag < 0) {
+      // x held CVODE's trial points; its last accepted state is in y.
+      s.to_x(N_VGetArrayPointer(s.y));
       result = {false, flag, s.error[0] ? s.error.data() : flag_text(flag)};
       break;
     }
