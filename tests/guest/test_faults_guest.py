@@ -45,20 +45,19 @@ def queues() -> list[list[str]]:
 
 def script() -> str:
     lines = [f"set -u\nout={OUT}\nrm -rf $out && mkdir -p $out\nip link add dev vcan1 type vcan && ip link set up vcan1"]
-    lines.append("""run() {  # CHANNEL CPU SCENARIO...
-  channel=$1 cpu=$2; shift 2
+    lines.append("""run() {  # CHANNEL WORKERS SCENARIO...
+  channel=$1 workers=$2; shift 2
   for name in "$@"; do
     s=configs/scenarios/faults/$name.yaml; [ -e $out/$name.rc ] && name=$name.again
     start=$(date +%s.%N)
     .venv/bin/ecu-stub scenario $s --lockstep --emulated --channel $channel \\
-      --sim-set "$(printf '%s' "$ONE_WORKER" | sed "s/{cpu}/$cpu/")" --out $out/$name > $out/$name.txt 2>&1
+      --sim-set "$workers" --out $out/$name > $out/$name.txt 2>&1
     echo $? > $out/$name.rc
     echo $start $(date +%s.%N) > $out/$name.wall
   done
 }""")
-    lines.append(f"ONE_WORKER='{ONE_WORKER.format(cpu='{cpu}')}'")
     for (channel, cpu), names in zip(QUEUES, queues()):
-        lines.append(f"run {channel} {cpu} {' '.join(names)} &")
+        lines.append(f"run {channel} '{ONE_WORKER.format(cpu=cpu)}' {' '.join(names)} &")
     lines.append("wait\ntrue")
     return "\n".join(lines) + "\n"
 

@@ -133,8 +133,9 @@ std::unique_ptr<Integrator> make_integrator(const models::Subsystem& system,
   // outputs and time events, held states only) is stepped at step_s for its
   // indicators and step events.
   const bool cvode = settings.method == "cvode_bdf" || settings.method == "cvode_adams";
-  const auto held = std::count_if(system.states().begin(), system.states().end(), [](const models::Port& p) { return p.held; });
-  if (cvode && system.num_states() == static_cast<std::size_t>(held)) return std::make_unique<ExplicitEuler>(system, settings);
+  const bool nothing_to_integrate =
+      std::all_of(system.states().begin(), system.states().end(), [](const models::Port& p) { return p.held; });
+  if (cvode && nothing_to_integrate) return std::make_unique<ExplicitEuler>(system, settings);
   if (settings.method == "cvode_bdf") return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::bdf);
   if (settings.method == "cvode_adams")
     return std::make_unique<CvodeIntegrator>(system, settings, CvodeIntegrator::Method::adams);

@@ -85,7 +85,6 @@ class FiniteDifferenceJacobian {
     rhs_calls_ += groups_;
   }
 
-  long evaluations() const { return evaluations_; }
   std::uint64_t rhs_calls() const { return rhs_calls_; }
   long pattern_growths() const { return pattern_growths_; }
   // 0 until the pattern is learned (every evaluation dense so far).
