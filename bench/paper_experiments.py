@@ -75,11 +75,12 @@ def run(config: dict, tmp: Path, name: str) -> Run:
 
 def engine_config(*, layout: str = "partitioned", h: float = 50e-6, coupling: str = "relaxed",
                   solver: dict | None = None, workers: list | None = None, order: list | None = None,
-                  duration: float = 0.5, trace_start: float | None = None, mode: str = "afap") -> dict:
+                  duration: float = 0.5, trace_start: float | None = None, mode: str = "afap",
+                  hold: str = "zero") -> dict:
     """A run of the engine at the part-load point; the trace holds only t >= trace_start (none by default:
     timed runs should not spend their time recording)."""
     base = yaml.safe_load(ENGINE_POINT.read_text())
-    executive: dict = {"communication_step_s": h, "coupling": coupling}
+    executive: dict = {"communication_step_s": h, "coupling": coupling, "input_hold": hold}
     if order:
         executive["order"] = order
     if workers:
@@ -304,10 +305,51 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     parts = ["airpath", "cyl1", "cyl2", "cyl3", "cyl4"]
     wall_split, _, split = timed(engine_config(h=500e-6, solver=solver, duration=0.3, workers=one_core(parts)),
                                  tmp, "exp3_split", repeats)
-    # The target of issue 20: the split engine with CVODE on two workers against monolithic RK4 on one core.
+    # The target of issue 20: the split engine with CVODE on two workers against monolithic RK4 on one core,
+    # BDF and Adams, under the zero-order hold and under the first-order hold with a 5 % restart threshold;
+    # their errors over the last two cycles against the monolithic engine with RK4 at 50 us.
     two = [{"cpu": 0, "partitions": ["airpath", "cyl1"]}, {"cpu": 1, "partitions": ["cyl2", "cyl3", "cyl4"]}]
-    wall_two, _, _ = timed(engine_config(h=500e-6, solver=solver, duration=0.3, workers=two), tmp, "exp3_two",
-                           repeats)
+    t0 = 0.3 - 2 * CYCLE_S
+    ref = run(engine_config(layout="monolithic", duration=0.3, trace_start=t0), tmp, "exp3_ref")
+    # CVODE's error test takes the weighted RMS over a partition's states: the same rtol asks more of a
+    # cylinder's 27 states than of the whole engine's 142, where one cylinder's error is averaged with the
+    # others'. The last variant scales the tolerances by sqrt(142 / 27) to ask of a cylinder what the
+    # monolithic run asks of it.
+    loose = (mono.states("monolithic") / split.states("cyl1")) ** 0.5
+    threshold = {**solver, "input_restart_threshold": 0.05}
+    adams = {**solver, "method": "cvode_adams"}
+    holds = {"BDF, zero-order hold": ("zero", solver),
+             "BDF, zero-order hold, threshold 5 %": ("zero", threshold),
+             "BDF, first-order hold, threshold 5 %": ("first", threshold),
+             f"BDF, first-order hold, threshold 5 %, tolerances x{loose:.1f}":
+                 ("first", {**threshold, "rtol": solver["rtol"] * loose, "atol": solver["atol"] * loose}),
+             "Adams, zero-order hold": ("zero", adams),
+             "Adams, first-order hold, threshold 5 %": ("first", {**adams, "input_restart_threshold": 0.05})}
+    # And the accuracy a shorter communication step buys back, at 100 us relaxed and strict (cylinders first,
+    # on two workers as in experiment 4).
+    adams_100 = {**adams, "input_restart_threshold": 0.05, "step_s": 100e-6}
+    at_100us = {"Adams, first-order hold, threshold 5 %, 100 us": {},
+                "Adams, first-order hold, threshold 5 %, 100 us strict": {
+                    "coupling": "strict", "order": CYLINDERS_FIRST,
+                    "workers": [{"cpu": 0, "partitions": ["cyl1", "cyl2", "airpath"]},
+                                {"cpu": 1, "partitions": ["cyl3", "cyl4"]}]}}
+    configs = {label: engine_config(h=500e-6, solver=hold_solver, duration=0.3, workers=two, hold=hold)
+               for label, (hold, hold_solver) in holds.items()}
+    for label, overrides in at_100us.items():
+        configs[label] = engine_config(**{"h": 100e-6, "solver": adams_100, "duration": 0.3, "workers": two,
+                                          "hold": "first", **overrides})
+    two_rows, walls = [], {}
+    for n, (label, cfg) in enumerate(configs.items()):
+        wall, best, _ = timed(cfg, tmp, f"exp3_two_{n}", repeats)
+        traced = run({**cfg, "trace": {"start_s": t0}}, tmp, f"exp3_two_traced_{n}")
+        errors = [rel_error(on_grid(traced, port, t0, 0.3, 500e-6), on_grid(ref, port, t0, 0.3, 500e-6))
+                  for port in ("sensors.map", "sensors.torque_brake")]
+        cyl1 = traced.solver("cyl1")
+        two_rows.append([label, f"{wall * 1e3:.0f}", f"{best * 1e3:.0f}", str(cyl1["restarts"]),
+                         f"{cyl1['mean_step_s'] * 1e6:.1f}", str(traced.solver("airpath")["restarts"]),
+                         f"{errors[0]:.2f}", f"{errors[1]:.2f}"])
+        walls[label] = wall
+    wall_two = walls["BDF, zero-order hold"]
     wall_rk4, _, _ = timed(engine_config(layout="monolithic", duration=0.3, workers=one_core(["monolithic"])), tmp,
                            "exp3_rk4", repeats)
     paper = {"monolithic": ("851", "148", "422"), "airpath": ("119", "229", "500"), "cylinder": ("203", "215", "500")}
@@ -330,6 +372,15 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           f"RK4 at 50 us on one core {wall_rk4 * 1e3:.0f} ms (target: faster: "
           f"{'met' if wall_two < wall_rk4 else f'not met, {wall_two / wall_rk4:.2f}x its time'}).", "")
     s.table(["partition", "events", "paper", "mean step [us]", "paper", "max step [us]", "paper", "steps"], rows)
+    s.add("The split engine on two workers, by hold of the exchanged signals (medians and best of "
+          f"{repeats}; restarts and mean step of cyl1 and the airpath's restarts from one run with its trace; "
+          "errors over the last two cycles against the monolithic engine with RK4 at 50 us, as in experiment 5):",
+          "")
+    s.table(["two workers, 500 us unless stated", "median [ms]", "best [ms]", "cyl1 restarts", "cyl1 mean step [us]",
+             "airpath restarts", "MAP error [%]", "torque error [%]"], two_rows)
+    s.add(f"Against monolithic RK4 on one core ({wall_rk4 * 1e3:.0f} ms), medians: "
+          + "; ".join(f"{label} {walls[label] / wall_rk4:.2f}x" for label in configs)
+          + f" (target: below 1x: {'met by ' + ', '.join(l for l in configs if walls[l] < wall_rk4) if min(walls.values()) < wall_rk4 else 'not met'}).", "")
     s.add(f"Speedup of splitting alone: {speedup:.2f} (paper 1.98, goal at least that: "
           f"{'met' if speedup >= 1.98 else 'not met'}).", "")
     mean_mono = mono.solver("monolithic")["mean_step_s"]
@@ -340,8 +391,10 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           f"{events['cyl1']} against {events['monolithic']} for the whole engine, where coincident events of "
           f"different cylinders count once). Unlike the paper's LSODAR, the split cylinders' mean step "
           f"({mean_cyl * 1e6:.0f} us) is {'longer' if mean_cyl > mean_mono else 'shorter'} than the monolithic "
-          f"model's ({mean_mono * 1e6:.0f} us): under relaxed coupling a partition's held inputs change at every "
-          "500 us boundary and CVODE must restart there (the zero-order hold makes the right-hand side jump). "
+          f"model's ({mean_mono * 1e6:.0f} us): at the same tolerances CVODE's error norm asks more of a small "
+          "system, and under relaxed coupling a partition's held inputs change at every 500 us boundary, where "
+          "CVODE restarts (the zero-order hold makes the right-hand side jump; the two-worker table below takes "
+          "each away). "
           + (f"The speedup comes instead from the size of each system: a system of n states costs BDF's Newton "
              f"iteration a factorisation and solves that grow faster than n, so the split model's {rhs_split} RHS "
              f"calls ({rhs_split / rhs_mono:.1f}x the monolithic {rhs_mono}) are each of a system of at most "
@@ -350,9 +403,24 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
              f"With the Jacobian differenced by groups and factored by KLU, the monolithic system of "
              f"{mono.states('monolithic')} states is no longer dear to factor, so what the split model saves on "
              f"smaller systems no longer pays for its {rhs_split} RHS calls ({rhs_split / rhs_mono:.1f}x the "
-             f"monolithic {rhs_mono}) and its restarts at every boundary. The lever left is the inputs: a "
-             "first-order hold of the exchanged signals, or a restart only where a held input moved by more than "
-             "its tolerance, so that a partition strides across boundaries."), "")
+             f"monolithic {rhs_mono}) and its restarts at every boundary."), "")
+    s.add(f"The restart threshold takes the restarts at the boundaries away (cyl1: {two_rows[0][3]} -> "
+          f"{two_rows[1][3]}) under either hold, and the speed it buys comes from that, not from the hold; the "
+          f"first-order hold buys accuracy (MAP {two_rows[1][6]} -> {two_rows[2][6]} %, torque {two_rows[1][7]} "
+          f"-> {two_rows[2][7]} % against the zero-order hold at the same threshold). What holds the cylinders' "
+          f"mean step ({two_rows[2][4]} us) below the monolithic model's ({mean_mono * 1e6:.1f} us) is the error "
+          f"norm: with the tolerances scaled by {loose:.1f} it is {two_rows[3][4]} us, the monolithic step, and "
+          "the errors against RK4 barely move, because at a 500 us relaxed step the coupling, not the solver, "
+          "sets them (both far above the paper's bounds, which experiment 2's monolithic CVODE meets). Adams, "
+          "without a Newton iteration, pays less per step, and there the first-order hold lengthens the "
+          f"cylinders' step too ({two_rows[4][4]} -> {two_rows[5][4]} us): {walls[list(holds)[5]] * 1e3:.0f} ms "
+          f"against RK4's {wall_rk4 * 1e3:.0f} ms. At 100 us the coupling error comes down to MAP "
+          f"{two_rows[6][6]} / {two_rows[7][6]} % and torque {two_rows[6][7]} / {two_rows[7][7]} % (relaxed / "
+          f"strict; the paper's bounds are 0.3 and 0.5 %) for {walls[list(configs)[6]] / wall_rk4:.2f}x / "
+          f"{walls[list(configs)[7]] / wall_rk4:.2f}x RK4's time. On this shared 2-vCPU VM the same RK4 run's "
+          "median moves by 15 % between invocations: compare within one table. Next levers: a hold that is smooth across boundaries too (a slope-continuous cubic over the last three "
+          "samples: the lines still kink at each boundary), and analytic Jacobian blocks of the cylinders' gas "
+          "exchange for BDF.", "")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.bar(list(events), list(events.values()))
     ax.set(ylabel="events located in 0.3 s", title="events per model (figure 6)")
@@ -423,28 +491,39 @@ def experiment_5(tmp: Path) -> Section:
         "case 1: relaxed, 50 us": engine_config(duration=duration, trace_start=t0),
         "case 2: strict, 100 us": engine_config(h=100e-6, coupling="strict", order=CYLINDERS_FIRST,
                                                 duration=duration, trace_start=t0),
+        "case 1, first-order hold": engine_config(duration=duration, trace_start=t0, hold="first"),
+        "case 2, first-order hold": engine_config(h=100e-6, coupling="strict", order=CYLINDERS_FIRST,
+                                                  duration=duration, trace_start=t0, hold="first"),
     }
     signals = [("air-fuel equivalence ratio", "sensors.lambda", 1.02, 0.53), ("intake pressure", "sensors.map", 0.47, 0.42),
                ("compressor speed", "sensors.turbo_speed", 0.65, 0.50), ("exhaust pressure", "sensors.p_em", 0.93, 0.94),
                ("torque", "sensors.torque_brake", 7.32, 0.55)]
     errors = {}
     for name, cfg in cases.items():
-        r = run(cfg, tmp, "exp5_" + name.split(":")[0].replace(" ", ""))
+        r = run(cfg, tmp, "exp5_" + name.replace(":", "").replace(",", "").replace(" ", "_"))
         errors[name] = [rel_error(on_grid(r, port, t0, duration, 100e-6), on_grid(ref, port, t0, duration, 100e-6))
                         for _, port, _, _ in signals]
-    names = list(cases)
-    rows = [[label, f"{errors[names[0]][i]:.3f}", f"{p1:.2f}", f"{errors[names[1]][i]:.3f}", f"{p2:.2f}"]
+    names = list(cases)[:2]  # the paper's cases, under the zero-order hold
+    foh = list(cases)[2:]
+    rows = [[label, f"{errors[names[0]][i]:.3f}", f"{p1:.2f}", f"{errors[names[1]][i]:.3f}", f"{p2:.2f}",
+             f"{errors[foh[0]][i]:.3f}", f"{errors[foh[1]][i]:.3f}"]
             for i, (label, _, p1, p2) in enumerate(signals)]
     s.add("RK4 at 50 us in every partition, 2500 rpm part load, errors over the last two of 0.5 s on a 100 us "
           "grid against the monolithic model (RK4 at 50 us), mean |difference| / mean |reference|. Strict "
           "runs the cylinders first. The paper's cases are on its CFM model.", "")
-    s.table(["output", "case 1 [%]", "paper case 1", "case 2 [%]", "paper case 2"], rows)
+    s.table(["output", "case 1 [%]", "paper case 1", "case 2 [%]", "paper case 2", "case 1, first-order hold [%]",
+             "case 2, first-order hold [%]"], rows)
     over = [f"{label} in {case.split(':')[0]} ({errors[case][i]:.2f} % against the paper's case 2, {p2:.2f} %; "
             f"its case 1: {p1:.2f} %)"
             for i, (label, _, p1, p2) in enumerate(signals) for case in names if errors[case][i] > p2]
     s.add("Found: " + ("every error of both cases is at or below the paper's case 2, the goal." if not over else
                        "every error is at or below the paper's case 2 (the goal) except " + "; ".join(over) +
                        ". Relaxed coupling delays the pulsating torque by one step."), "")
+    torque = len(signals) - 1
+    s.add(f"The first-order hold (`executive.input_hold: first`) extrapolates the exchanged values along their "
+          f"last two samples: relaxed torque {errors[names[0]][torque]:.2f} -> {errors[foh[0]][torque]:.2f} %, "
+          f"MAP {errors[names[0]][1]:.3f} -> {errors[foh[0]][1]:.3f} %; strict torque "
+          f"{errors[names[1]][torque]:.3f} -> {errors[foh[1]][torque]:.3f} %.", "")
     return s
 
 

@@ -84,7 +84,7 @@ BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<c
   BuiltRun b;
   b.folder = std::make_unique<report::RunFolder>(cfg.output_dir);
   b.system = std::make_unique<executive::CoupledSystem>(cfg.assembly, cfg.partitions, cfg.coupling,
-                                                         cfg.communication_step_s, cfg.inputs);
+                                                         cfg.communication_step_s, cfg.inputs, cfg.input_hold);
   restore_state(cfg, *b.system);
   bool cleared = false;
   for (const auto& setup : setups) {
@@ -133,7 +133,9 @@ void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRu
   out << "hilsim " << HILSIM_VERSION << ": " << cfg.file << "\n"
       << "  model " << cfg.model_name << " (" << cfg.layout << "): " << states << " states, " << indicators
       << " event indicators, " << b.system->num_partitions() << " partition(s), coupling "
-      << executive::to_string(cfg.coupling) << ", communication step " << cfg.communication_step_s * 1e6 << " us\n"
+      << executive::to_string(cfg.coupling)
+      << (cfg.input_hold == executive::InputHold::first ? " (first-order hold)" : "") << ", communication step "
+      << cfg.communication_step_s * 1e6 << " us\n"
       << "  mode "
       << (realtime ? "realtime"
           : cfg.executive.mode == executive::Mode::lockstep ? "lock-step (as fast as the controller answers)"

@@ -1,5 +1,5 @@
 """`hilsim run --save-state FILE` and `run.initial_state: FILE`: a run continued from a saved one
-is, value for value, the run it continues (fixed-step solvers, both couplings); at another
+is, value for value, the run it continues (fixed-step solvers, both couplings, both holds); at another
 communication step it is a warm start from where the saved run ended; a state that does not fit
 the run is refused naming the file, the key and what differs."""
 
@@ -29,11 +29,13 @@ def rows(path: Path) -> np.ndarray:
         return np.array([[float(x) for x in r] for r in list(csv.reader(f))[1:]])
 
 
-@pytest.mark.parametrize("config, seconds, coupling", [(ENGINE, 0.2, "relaxed"), (ENGINE, 0.2, "strict"),
-                                                       (LAGS, 2.0, "relaxed")])
+# Under the first-order hold the state carries the inputs' last samples, where the line starts.
+@pytest.mark.parametrize("config, seconds, coupling, hold", [
+    (ENGINE, 0.2, "relaxed", "zero"), (ENGINE, 0.2, "strict", "zero"), (LAGS, 2.0, "relaxed", "zero"),
+    (ENGINE, 0.2, "relaxed", "first"), (LAGS, 2.0, "strict", "first")])
 def test_a_continued_run_is_the_run_it_continues(hilsim: Path, tmp_path: Path, config: Path, seconds: float,
-                                                 coupling: str) -> None:
-    c = ["--set", f"executive.coupling={coupling}"]
+                                                 coupling: str, hold: str) -> None:
+    c = ["--set", f"executive.coupling={coupling}", "--set", f"executive.input_hold={hold}"]
     assert run(hilsim, config, tmp_path / "whole", "--duration", str(seconds), *c).returncode == 0
     half = str(seconds / 2)
     r = run(hilsim, config, tmp_path / "first", "--duration", half, *c, "--save-state", tmp_path / "state.json")

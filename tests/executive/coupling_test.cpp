@@ -13,13 +13,13 @@ namespace {
 constexpr double kTau = 0.5;
 
 CoupledSystem two_lags(Coupling coupling, double h, const std::string& method = "euler",
-                       bool monolithic = false) {
+                       bool monolithic = false, InputHold hold = InputHold::zero) {
   models::Model m = testing::two_lags_model(kTau);
   auto grouping = monolithic ? models::single_partition(m, "mono") : models::one_partition_per_component(m);
   std::vector<PartitionSetup> order;
   if (monolithic) order.push_back({"mono", {method, h}});
   else order = {{"lag1", {method, h}}, {"lag2", {method, h}}};
-  return CoupledSystem(models::assemble(m, grouping), order, coupling, h, {{"lag1.u", 1.0}});
+  return CoupledSystem(models::assemble(m, grouping), order, coupling, h, {{"lag1.u", 1.0}}, hold);
 }
 
 // Runs n steps and returns y1, y2 at t = n*h (the outputs of step n).
@@ -86,6 +86,45 @@ TEST(Coupling, PaperInequalityAtTwiceTheStep) {
   }
 }
 
+// The first-order hold hands lag2 the line through lag1's last two
+// outputs at the instant each was taken: under relaxed coupling y1_{k-1}
+// extrapolated one step to t_k, under strict y1_k itself; the external
+// input stays held. It removes most of the relaxed coupling's error.
+class FirstOrderHold : public ::testing::TestWithParam<Coupling> {};
+
+TEST_P(FirstOrderHold, ExtrapolatesAValueAlongItsLastTwoSamples) {
+  const double h = 0.05;
+  auto s = two_lags(GetParam(), h, "rk4", false, InputHold::first);
+  const int lead = GetParam() == Coupling::relaxed ? 1 : 0;
+  std::vector<double> y1;  // y1_k
+  for (std::int64_t k = 0; k < 20; ++k) {
+    s.step(0, k);
+    s.step(1, k);
+    y1.push_back(s.outputs(0, k)[0]);
+    if (k < 3) continue;
+    const double v = y1[k - lead], v_before = y1[k - lead - 1];
+    EXPECT_DOUBLE_EQ(s.input_rates(1)[0], (v - v_before) / h) << k;
+    EXPECT_DOUBLE_EQ(s.inputs(1)[0], v + lead * (v - v_before)) << k;
+    EXPECT_EQ(s.input_rates(0)[0], 0.0);  // lag1.u, external
+  }
+}
+
+TEST_P(FirstOrderHold, IsCloserToTheExactAnswerThanTheZeroOrderHold) {
+  const double h = 0.05;
+  auto error = [&](InputHold hold) {
+    auto s = two_lags(GetParam(), h, "rk4", false, hold);
+    double e = 0.0;
+    for (std::int64_t k = 0; k <= 40; ++k) {
+      s.step(0, k);
+      s.step(1, k);
+      e += std::abs(s.outputs(1, k)[0] - testing::lag2_exact(static_cast<double>(k) * h, kTau));
+    }
+    return e;
+  };
+  EXPECT_LT(error(InputHold::first), 0.2 * error(InputHold::zero));
+}
+INSTANTIATE_TEST_SUITE_P(Couplings, FirstOrderHold, ::testing::Values(Coupling::strict, Coupling::relaxed));
+
 TEST(Coupling, RejectsBadOrderAndMissingInputs) {
   models::Model m = testing::two_lags_model(kTau);
   auto a = models::assemble(m, models::one_partition_per_component(m));
@@ -104,7 +143,9 @@ TEST(Coupling, RejectsBadOrderAndMissingInputs) {
 // A rate output with an integral crosses partitions as the integral's mean
 // rate over the step: the sink receives exactly what the source sent, one
 // step later under strict coupling and two under relaxed.
-class AveragedLink : public ::testing::TestWithParam<Coupling> {};
+// Under the first-order hold too: each step's line is centred on the mean
+// rate it read.
+class AveragedLink : public ::testing::TestWithParam<std::tuple<Coupling, InputHold>> {};
 
 TEST_P(AveragedLink, DeliversExactlyWhatWasSent) {
   models::Model m;
@@ -114,19 +155,22 @@ TEST_P(AveragedLink, DeliversExactlyWhatWasSent) {
   ASSERT_EQ(a.links.size(), 1u);
   EXPECT_TRUE(a.links[0].average);
   const double h = 0.01;
-  CoupledSystem sys(std::move(a), {{"source", {"rk4", h}}, {"sink", {"rk4", h}}}, GetParam(), h, {});
+  const auto [coupling, hold] = GetParam();
+  CoupledSystem sys(std::move(a), {{"source", {"rk4", h}}, {"sink", {"rk4", h}}}, coupling, h, {}, hold);
   const int n = 200;
   std::vector<double> sent_by_step;  // X(t_k), the source's integral
   for (std::int64_t k = 0; k <= n; ++k) {
     for (std::size_t i = 0; i < 2; ++i) sys.step(i, k);
     sent_by_step.push_back(sys.outputs(0, k)[1]);
   }
-  const int lag = GetParam() == Coupling::strict ? 1 : 2;
+  const int lag = coupling == Coupling::strict ? 1 : 2;
   const double sent = sent_by_step[n - lag], received = sys.outputs(1, n)[0];
   EXPECT_GT(sent, 1.0);
   EXPECT_NEAR(received, sent, 1e-12);
 }
-INSTANTIATE_TEST_SUITE_P(Couplings, AveragedLink, ::testing::Values(Coupling::strict, Coupling::relaxed));
+INSTANTIATE_TEST_SUITE_P(Couplings, AveragedLink,
+                         ::testing::Combine(::testing::Values(Coupling::strict, Coupling::relaxed),
+                                            ::testing::Values(InputHold::zero, InputHold::first)));
 
 TEST(AveragedLink, ASampledConnectionPassesTheRateItself) {
   models::Model m;

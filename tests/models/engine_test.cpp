@@ -367,6 +367,17 @@ TEST(EngineModel, PartitionedRelaxedAgreesWithMonolithicAt50us) {
   EXPECT_LT(e.torque, 0.0732);
 }
 
+// The first-order hold extrapolates the exchanged values over the step:
+// most of the relaxed delay's torque error goes (3.1 % -> 0.13 % on the
+// development VM), and MAP and lambda stay as close.
+TEST(EngineModel, AFirstOrderHoldTakesMostOfTheRelaxedDelayOutOfTheTorque) {
+  const Errors zero = against_monolithic({.config = kPartLoad});
+  const Errors first = against_monolithic({.config = kPartLoad, .input_hold = executive::InputHold::first});
+  EXPECT_LT(first.torque, 0.25 * zero.torque);
+  EXPECT_LT(first.map, 0.01);
+  EXPECT_LT(first.lambda, 0.01);
+}
+
 // MAP over the second 0.1 s (after the start transient), sampled every
 // `sample_s` of simulated time.
 std::vector<double> map_trace(const TestCellOptions& o, double sample_s) {

@@ -140,6 +140,51 @@ TEST(Cvode, AnInputThatMovesLessThanTheRestartThresholdDoesNotRestart) {
   EXPECT_NEAR(error_stride, 0.0, 1e-4);  // what striding over the input's steps costs, here
 }
 
+TEST(Cvode, AFirstOrderHoldStridesOverTheBoundariesWhereAZeroOrderHoldRestarts) {
+  // The lag's input rises along a line. Held constant over each advance it
+  // jumps at every boundary and CVODE restarts there; handed on as lines
+  // that meet (to rounding) it is continuous and CVODE goes on.
+  auto run = [](bool first_order) {
+    models::FirstOrderLag lag("lag", 0.5, 0.0);
+    SolverSettings s{"cvode_bdf", 0.1};
+    s.rtol = 1e-8;
+    s.atol = 1e-10;
+    s.input_restart_threshold = 1e-9;
+    auto integ = make_integrator(lag, s);
+    std::vector<double> x{0.0}, u{0.0}, du{2.0};
+    for (int k = 0; k < 20; ++k) {
+      u[0] = 1.0 + 0.2 * k;
+      EXPECT_TRUE(integ->advance(0.1 * k, 0.1 * (k + 1), u, x, first_order ? du : std::vector<double>{}).ok);
+    }
+    return integ->stats();
+  };
+  const SolverStats line = run(true), held = run(false);
+  EXPECT_EQ(line.restarts, 0u);
+  EXPECT_EQ(held.restarts, 19u);
+  EXPECT_LT(line.steps, held.steps);
+}
+
+TEST(Cvode, TheRestartThresholdMeasuresAnInputAgainstTheLargestItHasBeen) {
+  // A pulse train: 0 on even steps, 1 on odd ones, then a creep of 0.1 %
+  // near zero. Against its own size (0) every creep would restart; against
+  // the largest it has been (1) none does under a 1 % threshold.
+  models::FirstOrderLag lag("lag", 0.5, 0.0);
+  SolverSettings s{"cvode_bdf", 0.1};
+  s.input_restart_threshold = 0.01;
+  auto integ = make_integrator(lag, s);
+  std::vector<double> x{0.0}, u{1.0};
+  ASSERT_TRUE(integ->advance(0.0, 0.1, u, x).ok);
+  u[0] = 0.0;
+  ASSERT_TRUE(integ->advance(0.1, 0.2, u, x).ok);
+  const auto restarts = integ->stats().restarts;  // the drop from 1 to 0
+  EXPECT_EQ(restarts, 1u);
+  for (int k = 2; k < 10; ++k) {
+    u[0] += 1e-3;
+    ASSERT_TRUE(integ->advance(0.1 * k, 0.1 * (k + 1), u, x).ok);
+  }
+  EXPECT_EQ(integ->stats().restarts, restarts);
+}
+
 TEST(Cvode, AdamsSolvesANonStiffProblemWithoutAJacobian) {
   models::FirstOrderLag lag("lag", 0.5, 0.0);
   SolverSettings s{"cvode_adams", 1.0};

@@ -46,6 +46,31 @@ TEST_P(EverySolver, LocatesACrossingAndAppliesTheUpdateOnce) {
   EXPECT_NEAR(x[CrossingCounter::t_rising], std::numbers::pi / 6.0, tolerance());
 }
 
+// Inputs on a line, u(t) = a + b t, handed to each advance as its value at
+// the advance's start and its slope (a first-order hold): every method
+// follows the lag's exact answer to that input, and the zero-order hold of
+// the same samples falls behind it.
+TEST_P(EverySolver, FollowsAFirstOrderHoldOfItsInputs) {
+  constexpr double tau = 0.5, a = 1.0, b = 2.0;
+  auto error_at_1s = [&](bool first_order) {
+    models::FirstOrderLag lag("lag", tau, 0.0);
+    SolverSettings s{method(), 0.01};  // steps inside each advance: they see the line move
+    s.rtol = 1e-8;
+    s.atol = 1e-10;
+    auto integ = make_integrator(lag, s);
+    std::vector<double> x{0.0}, u{0.0}, du{b};
+    for (int k = 0; k < 10; ++k) {
+      u[0] = a + b * 0.1 * k;
+      EXPECT_TRUE(integ->advance(0.1 * k, 0.1 * (k + 1), u, x, first_order ? du : std::vector<double>{}).ok);
+    }
+    const double exact = a + b * (1.0 - tau) + (b * tau - a) * std::exp(-1.0 / tau);
+    return std::abs(x[0] - exact);
+  };
+  const double first = error_at_1s(true), zero = error_at_1s(false);
+  EXPECT_LT(first, tolerance());
+  EXPECT_GT(zero, 0.05);  // the held input is up to 0.2 behind the line
+}
+
 // A falling crossing a hair after a step's start, of an indicator that is
 // exactly zero around it (its rounding; zero counts as the positive side),
 // is located like any other: to 1e-3 of a fixed step, not applied a whole

@@ -61,6 +61,13 @@ const KeyTable kExecutive{"executive", {
     choice("coupling", "relaxed", {"strict", "relaxed"},
            "strict: inputs from partitions earlier in the order are of the same step (Gauss-Seidel); relaxed: "
            "all inputs are one step old (Jacobi, the paper's U2(t) = Y1(t-h))"),
+    choice("input_hold", "zero", {"zero", "first"},
+           "how an input from another partition is held over a communication step: constant (zero-order hold), "
+           "or along a line with the slope of its last two samples (first-order hold: a value extrapolated from "
+           "the instant it was taken, which removes the relaxed delay to first order; a flow's mean rate on a line "
+           "centred on its step, so that it stays conserved). The inputs are then nearly continuous and CVODE "
+           "can stride across boundaries (`solver.input_restart_threshold`); measured in bench/results.md, "
+           "experiments 3 and 5. External inputs are always held"),
     other("order", "list", "assembly order", "the strict order; lists every partition once"),
     other("workers", "list", "one unpinned worker with all partitions",
           "the core map: `- {cpu: N, partitions: [a, b]}` per worker thread; every partition in exactly one "
@@ -125,8 +132,9 @@ const KeyTable kSolver{"solver", {
            "CVODE: restart only at the crossings where the model says the right-hand side jumps (the others are "
            "located and updated with its history kept), or at every crossing"),
     number("input_restart_threshold", solvers::SolverSettings{}.input_restart_threshold, 0.0, 1.0,
-           "CVODE: at a communication boundary, restart only if a held input moved by more than this share of "
-           "its size; 0 = at any change"),
+           "CVODE: at a communication boundary, restart only if an input jumped (a held value changed; under "
+           "`executive.input_hold: first`, the new line starts off the last one's end) by more than this share of "
+           "the largest magnitude it has had in the run; 0 = at any change"),
     integer("jacobian_max_age", solvers::SolverSettings{}.jacobian_max_age, 0, 1'000'000'000,
             "CVODE BDF: a restart (event, new inputs) reuses the last Jacobian if it was differenced at most this "
             "many steps before; 0 = never (CVODE takes a fresh one every 51 steps and after a Newton failure)"),
@@ -342,6 +350,7 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   Section ex = top.section(kExecutive);
   c.communication_step_s = ex.number("communication_step_s");
   c.coupling = ex.choice("coupling") == "strict" ? executive::Coupling::strict : executive::Coupling::relaxed;
+  c.input_hold = ex.choice("input_hold") == "first" ? executive::InputHold::first : executive::InputHold::zero;
   c.priority = static_cast<int>(ex.integer("priority"));
   const bool lock_memory = ex.boolean("lock_memory");
   const std::string pacing = ex.choice("pacing");

@@ -26,12 +26,13 @@ bool wait_for(const std::atomic<std::int64_t>& value, std::int64_t target,
 }  // namespace
 
 const char* to_string(Coupling coupling) { return coupling == Coupling::strict ? "strict" : "relaxed"; }
+const char* to_string(InputHold hold) { return hold == InputHold::first ? "first" : "zero"; }
 
 CoupledSystem::CoupledSystem(models::Assembly assembly,
                              std::vector<PartitionSetup> order, Coupling coupling,
                              double communication_step_s,
-                             const std::vector<InputValue>& inputs)
-    : externals_(assembly.externals), coupling_(coupling), h_s_(communication_step_s) {
+                             const std::vector<InputValue>& inputs, InputHold hold)
+    : externals_(assembly.externals), coupling_(coupling), hold_(hold), h_s_(communication_step_s) {
   if (!(h_s_ > 0.0)) throw std::invalid_argument("communication step must be > 0");
   // position of each assembly partition in `order`
   std::vector<std::size_t> pos(assembly.partitions.size(), models::npos);
@@ -57,7 +58,9 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     p.integrator = solvers::make_integrator(s, setup.solver);
     p.x.assign(s.num_states(), 0.0);
     p.u.assign(s.num_inputs(), 0.0);
+    p.du.assign(s.num_inputs(), 0.0);
     p.last.assign(s.num_inputs(), 0.0);
+    p.sample.assign(s.num_inputs(), 0.0);
     p.y[0].assign(s.num_outputs(), 0.0);
     p.y[1].assign(s.num_outputs(), 0.0);
     p.sources.assign(s.num_inputs(), Source{Source::external, models::npos, 0});
@@ -70,8 +73,11 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     auto& c = consumers_[pos[l.from]];
     if (std::find(c.begin(), c.end(), pos[l.to]) == c.end()) c.push_back(pos[l.to]);
     bool same = coupling_ == Coupling::strict && pos[l.from] < pos[l.to];
-    parts_[pos[l.to]].sources[l.to_input] =
-        Source{same ? Source::same_step : Source::previous_step, pos[l.from], l.from_output, l.average};
+    // A value's line is extrapolated from the instant it was taken; a mean
+    // rate's is centred on the step that uses it (see the header).
+    const double lead = l.average ? -0.5 : same ? 0.0 : 1.0;
+    parts_[pos[l.to]].sources[l.to_input] = Source{same ? Source::same_step : Source::previous_step, pos[l.from],
+                                                   l.from_output, l.average, hold_ == InputHold::first, lead};
     auto& waits = parts_[pos[l.to]].producers;
     const std::pair<std::size_t, int> wait{pos[l.from], same ? 0 : 1};
     if (std::find(waits.begin(), waits.end(), wait) == waits.end()) waits.push_back(wait);
@@ -103,6 +109,7 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
 }
 
 void CoupledSystem::gather(Part& p, std::int64_t k, bool take) {
+  const bool line = k >= 0 && p.sampled;  // a first-order hold has two samples
   for (std::size_t j = 0; j < p.u.size(); ++j) {
     const Source& s = p.sources[j];
     double v = 0.0;
@@ -116,8 +123,14 @@ void CoupledSystem::gather(Part& p, std::int64_t k, bool take) {
       if (take) p.last[j] = v;
       v = rate;
     }
+    if (s.line) {
+      p.du[j] = line ? (v - p.sample[j]) / h_s_ : 0.0;
+      if (take) p.sample[j] = v;
+      v += s.lead_steps * h_s_ * p.du[j];  // the line at t_k
+    }
     p.u[j] = v;
   }
+  if (take) p.sampled = true;
 }
 
 bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
@@ -143,14 +156,16 @@ bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<boo
 StepOutcome CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
   if (!publish(i, k, abort)) return {true, {}};
   Part& p = parts_[i];
-  return {false, p.integrator->advance(model_time(k), model_time(k + 1), p.u, p.x)};
+  const std::span<const double> rates = hold_ == InputHold::first ? std::span<const double>(p.du) : std::span<const double>();
+  return {false, p.integrator->advance(model_time(k), model_time(k + 1), p.u, p.x, rates)};
 }
 
 std::vector<PartitionState> CoupledSystem::state_after(std::int64_t steps_done) const {
   std::vector<PartitionState> out;
   for (const Part& p : parts_) {
     const auto sides = p.integrator->indicator_sides();
-    out.push_back({p.name, p.x, p.last, p.y[(steps_done - 1) & 1], std::vector<int>(sides.begin(), sides.end())});
+    out.push_back({p.name, p.x, p.last, p.y[(steps_done - 1) & 1], std::vector<int>(sides.begin(), sides.end()),
+                   p.sample});
   }
   return out;
 }
@@ -178,6 +193,9 @@ void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int6
           std::to_string(p.last.size()) + ", " + std::to_string(p.y[1].size()) + " and " +
           std::to_string(p.integrator->indicator_sides().size()) + " in this run (saved before a model change? "
           "tools/make_states.sh remakes the shipped states)");
+    if (!s.input_samples.empty() && s.input_samples.size() != p.u.size())
+      throw std::invalid_argument("partition '" + p.name + "' has " + std::to_string(s.input_samples.size()) +
+                                  " input samples there, " + std::to_string(p.u.size()) + " inputs in this run");
   }
   for (std::size_t i = 0; i < parts_.size(); ++i) {
     Part& p = parts_[i];
@@ -186,6 +204,9 @@ void CoupledSystem::restore(const std::vector<PartitionState>& states, std::int6
     p.y[1] = states[i].y_last_step;  // y_{-1}: what step 0 reads from the previous step
     const std::vector<signed char> sides(states[i].indicator_sides.begin(), states[i].indicator_sides.end());
     p.integrator->set_indicator_sides(sides);
+    // Samples of another step would give the first line a wrong slope.
+    p.sampled = !states[i].input_samples.empty() && saved_step_s == h_s_;
+    if (p.sampled) p.sample = states[i].input_samples;
   }
   // At another step, an integral's y_{-1} (saved one old step before the
   // end) is moved to one new step before it along its last mean rate r, so

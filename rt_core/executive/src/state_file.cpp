@@ -16,7 +16,8 @@ void write_state(const std::string& path, const RunState& s) {
                      {"x", p.x},
                      {"last_integrals", p.last_integrals},
                      {"y_last_step", p.y_last_step},
-                     {"indicator_sides", p.indicator_sides}});
+                     {"indicator_sides", p.indicator_sides},
+                     {"input_samples", p.input_samples}});
   const json doc = {{"hilsim_state", 1},
                     {"model", s.model},
                     {"layout", s.layout},
@@ -52,7 +53,9 @@ RunState read_state(const std::string& path) {
       s.partitions.push_back({p.at("name").get<std::string>(), p.at("x").get<std::vector<double>>(),
                               p.at("last_integrals").get<std::vector<double>>(),
                               p.at("y_last_step").get<std::vector<double>>(),
-                              p.at("indicator_sides").get<std::vector<int>>()});
+                              p.at("indicator_sides").get<std::vector<int>>(),
+                              // absent from files of before the first-order hold
+                              p.value("input_samples", std::vector<double>{})});
     return s;
   } catch (const json::exception& e) {
     throw StateFileError(path + ": a hilsim state file with a missing or malformed entry (" + e.what() + ")");

@@ -151,6 +151,7 @@ json to_json(const RunRecord& r) {
       {"realtime_factor", c.executive.realtime_factor},
       {"communication_step_s", c.communication_step_s},
       {"coupling", executive::to_string(c.coupling)},
+      {"input_hold", executive::to_string(c.input_hold)},
       {"end", end_name(res.end)},
       {"end_reason", res.end_reason},
       {"steps_planned", c.steps()},

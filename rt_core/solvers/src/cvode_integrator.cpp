@@ -29,14 +29,14 @@ struct CvodeIntegrator::Sundials {
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr;
-  std::span<const double> u;         // the inputs held over this advance
   std::span<double> x;               // the partition's whole state over this advance
   // What CVODE integrates: every state but the held ones (Port::held), in
   // y. Held states stay in x, where an event that only samples sets them
   // without touching CVODE's history.
   std::vector<std::size_t> integrated;
   std::vector<double> dx;            // the whole state's derivatives
-  std::vector<double> u_last, g;     // inputs of the last advance; indicator scratch
+  std::vector<double> u_last, g;     // the inputs where the last advance ended; indicator scratch
+  std::vector<double> u_size;        // per input: the largest |u| so far
   std::vector<int> roots;
   // BDF: df/dx differenced by us (grouped columns), and the last one kept
   // so that a restart need not difference it again.
@@ -57,11 +57,20 @@ struct CvodeIntegrator::Sundials {
   void from_x(double* y_values) const {
     for (std::size_t k = 0; k < integrated.size(); ++k) y_values[k] = x[integrated[k]];
   }
-  bool inputs_moved(std::span<const double> u_now) const {
+  // Whether the inputs jump at the start of this advance: under a
+  // zero-order hold by the change of the held value, under a first-order
+  // hold by the gap between the last line's end and this one's start.
+  // An input's size is the largest magnitude it has had: a pulsating flow
+  // that starts from zero at each valve opening is measured against its
+  // peak, not against the zero.
+  bool inputs_moved(std::span<const double> u_now) {
     const double r = owner->settings_.input_restart_threshold;
-    for (std::size_t i = 0; i < u_now.size(); ++i)
-      if (std::abs(u_now[i] - u_last[i]) > r * std::abs(u_last[i])) return true;
-    return false;
+    bool moved = false;
+    for (std::size_t i = 0; i < u_now.size(); ++i) {
+      u_size[i] = std::max(u_size[i], std::abs(u_now[i]));
+      moved |= std::abs(u_now[i] - u_last[i]) > r * u_size[i];
+    }
+    return moved;
   }
   bool y_is_x() const {
     const double* y_values = N_VGetArrayPointer(y);
@@ -72,7 +81,7 @@ struct CvodeIntegrator::Sundials {
   // f at (t, y): the whole state's derivatives, those CVODE integrates kept.
   void f(double t, const double* y_values, double* f_values) {
     to_x(y_values);
-    owner->rhs(t, x, u, dx);  // counted there
+    owner->rhs(t, x, dx);  // counted there
     for (std::size_t k = 0; k < integrated.size(); ++k) f_values[k] = dx[integrated[k]];
   }
 
@@ -84,7 +93,7 @@ struct CvodeIntegrator::Sundials {
     auto* s = static_cast<Sundials*>(self);
     const models::Subsystem& system = s->owner->system_;
     s->to_x(N_VGetArrayPointer(y));
-    system.event_indicators(t, s->x, s->u, {g, system.num_event_indicators()});
+    system.event_indicators(t, s->x, s->owner->inputs_at(t), {g, system.num_event_indicators()});
     return 0;
   }
   // CVODE asks at its first step after a restart, every 51 steps (its
@@ -209,6 +218,7 @@ CvodeIntegrator::CvodeIntegrator(const models::Subsystem& system, SolverSettings
   s.owner = this;
   s.dx.assign(system.num_states(), 0.0);
   s.u_last.assign(system.num_inputs(), 0.0);
+  s.u_size.assign(system.num_inputs(), 0.0);
   s.g.assign(system.num_event_indicators(), 0.0);
   s.roots.assign(system.num_event_indicators(), 0);
   check(SUNContext_Create(nullptr, &s.ctx), "SUNContext_Create");
@@ -254,24 +264,22 @@ CvodeIntegrator::CvodeIntegrator(const models::Subsystem& system, SolverSettings
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
-StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<const double> u,
-                                       std::span<double> x) {
+StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<double> x) {
   Sundials& s = *s_;
   s.x = x;
-  s.u = u;
-  // A restart where the inputs jump (the zero-order hold) or x is not what
-  // CVODE left (an event applied between advances, a restored state).
-  bool restart = !s.initialised || reinit_pending_ || t_s != s.t_last || s.inputs_moved(u) || !s.y_is_x();
+  // A restart where the inputs jump or x is not what CVODE left (an event
+  // applied between advances, a restored state).
+  const bool inputs_jump = s.inputs_moved(inputs_at(t_s));  // first: it also keeps each input's size
+  bool restart = inputs_jump || !s.initialised || reinit_pending_ || t_s != s.t_last || !s.y_is_x();
   if (!s.g.empty()) {
-    system_.event_indicators(t_s, x, u, s.g);
-    if (apply_crossings(t_s, u, x, s.g)) restart = true;
+    system_.event_indicators(t_s, x, inputs_at(t_s), s.g);
+    if (apply_crossings(t_s, x, s.g)) restart = true;
   }
   if (restart) {
     if (int flag = s.reinit(t_s); flag < 0) return {false, flag, "CVodeReInit failed"};
     s.initialised = true;
     reinit_pending_ = false;
   }
-  std::copy(u.begin(), u.end(), s.u_last.begin());
   CVodeSetStopTime(s.mem, t_end_s);
 
   StepResult result;
@@ -303,12 +311,12 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
     }
     t = t_ret;
     s.to_x(N_VGetArrayPointer(s.y));
-    bool event = completed_step(t, u, x);
+    bool event = completed_step(t, x);
     if (flag == CV_ROOT_RETURN) {
       // CVODE returns just past the root; its root information decides
       // which indicators crossed even where g is still ~0.
       CVodeGetRootInfo(s.mem, s.roots.data());
-      system_.event_indicators(t, x, u, s.g);
+      system_.event_indicators(t, x, inputs_at(t), s.g);
       bool jump = false;
       for (std::size_t i = 0; i < s.g.size(); ++i) {
         if (s.roots[i] == 0) continue;
@@ -317,7 +325,7 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
                 system_.event_kind(i, s.roots[i] > 0 ? models::Crossing::rising : models::Crossing::falling) ==
                     models::EventKind::restart;
       }
-      const bool updated = apply_crossings(t, u, x, s.g);
+      const bool updated = apply_crossings(t, x, s.g);
       // A sample or smooth crossing keeps CVODE's history, unless its
       // update moved a state CVODE integrates after all.
       if (jump || !s.y_is_x()) {
@@ -338,6 +346,8 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<con
   }
   s.harvest();
   s.t_last = t;
+  const auto u_end = inputs_at(t);
+  std::copy(u_end.begin(), u_end.end(), s.u_last.begin());
   return result;
 }
 

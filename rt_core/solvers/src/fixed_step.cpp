@@ -11,9 +11,7 @@ FixedStepIntegrator::FixedStepIntegrator(const models::Subsystem& system,
       g_start_(system.num_event_indicators()), g_end_(system.num_event_indicators()),
       x_start_(system.num_states()) {}
 
-StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
-                                           std::span<const double> u,
-                                           std::span<double> x) {
+StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s, std::span<double> x) {
   // Equal steps no longer than step_s; the 1e-9 keeps a step that divides
   // the interval exactly from being split in two by rounding.
   const double span_s = t_end_s - t_s;
@@ -23,8 +21,8 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
   // g_start_ holds the indicators where each step starts: evaluated once
   // here, then handed on from the end of the step before.
   if (events) {
-    system_.event_indicators(t_s, x, u, g_start_);
-    if (apply_crossings(t_s, u, x, g_start_)) system_.event_indicators(t_s, x, u, g_start_);
+    system_.event_indicators(t_s, x, inputs_at(t_s), g_start_);
+    if (apply_crossings(t_s, x, g_start_)) system_.event_indicators(t_s, x, inputs_at(t_s), g_start_);
   }
   for (long i = 0; i < n; ++i) {
     double t = t_s + static_cast<double>(i) * h_s;
@@ -33,13 +31,13 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
     while (t < t_step_end) {
       const double h = t_step_end - t;
       std::copy(x.begin(), x.end(), x_start_.begin());
-      do_step(t, h, u, x);
+      do_step(t, h, x);
       if (!events) {
         record_step(h);
-        completed_step(t_step_end, u, x);
+        completed_step(t_step_end, x);
         break;
       }
-      system_.event_indicators(t + h, x, u, g_end_);
+      system_.event_indicators(t + h, x, inputs_at(t + h), g_end_);
       // The earliest indicator to change side, by linear interpolation.
       std::size_t first = models::npos;
       double frac = 1.0;
@@ -53,7 +51,7 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         record_step(h);
         t = t_step_end;
         std::swap(g_start_, g_end_);
-        if (completed_step(t, u, x)) system_.event_indicators(t, x, u, g_start_);
+        if (completed_step(t, x)) system_.event_indicators(t, x, inputs_at(t), g_start_);
       } else {
         // Illinois regula falsi on g_first inside [lo, hi] (fractions of
         // the step), each try a redone step from the step's start, until the
@@ -69,8 +67,8 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         frac = std::clamp(frac, lo + 0.5 * tolerance, hi - 0.5 * tolerance);
         for (int tries = 0; tries < 4 && hi - lo > tolerance; ++tries) {
           std::copy(x_start_.begin(), x_start_.end(), x.begin());
-          do_step(t, frac * h, u, x);
-          system_.event_indicators(t + frac * h, x, u, g_end_);
+          do_step(t, frac * h, x);
+          system_.event_indicators(t + frac * h, x, inputs_at(t + frac * h), g_end_);
           const double g = g_end_[first];
           if (changed_side(first, g)) {
             hi = frac, g_hi = g;
@@ -85,14 +83,14 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
         }
         if (kept != 1 || hi == 1.0) {  // x is not at hi: step there again
           std::copy(x_start_.begin(), x_start_.end(), x.begin());
-          do_step(t, hi * h, u, x);
-          system_.event_indicators(t + hi * h, x, u, g_end_);
+          do_step(t, hi * h, x);
+          system_.event_indicators(t + hi * h, x, inputs_at(t + hi * h), g_end_);
         }
         record_step(hi * h);
         t = hi == 1.0 ? t_step_end : t + hi * h;
-        if (apply_crossings(t, u, x, g_end_)) system_.event_indicators(t, x, u, g_end_);
+        if (apply_crossings(t, x, g_end_)) system_.event_indicators(t, x, inputs_at(t), g_end_);
         std::swap(g_start_, g_end_);
-        if (completed_step(t, u, x)) system_.event_indicators(t, x, u, g_start_);
+        if (completed_step(t, x)) system_.event_indicators(t, x, inputs_at(t), g_start_);
       }
     }
   }
@@ -102,9 +100,8 @@ StepResult FixedStepIntegrator::do_advance(double t_s, double t_end_s,
 ExplicitEuler::ExplicitEuler(const models::Subsystem& system, SolverSettings settings)
     : FixedStepIntegrator(system, std::move(settings)), k_(system.num_states()) {}
 
-void ExplicitEuler::do_step(double t_s, double h_s, std::span<const double> u,
-                            std::span<double> x) {
-  rhs(t_s, x, u, k_);
+void ExplicitEuler::do_step(double t_s, double h_s, std::span<double> x) {
+  rhs(t_s, x, k_);
   for (std::size_t i = 0; i < x.size(); ++i) x[i] += h_s * k_[i];
 }
 
@@ -113,16 +110,15 @@ RungeKutta4::RungeKutta4(const models::Subsystem& system, SolverSettings setting
       k1_(system.num_states()), k2_(system.num_states()), k3_(system.num_states()),
       k4_(system.num_states()), xs_(system.num_states()) {}
 
-void RungeKutta4::do_step(double t_s, double h_s, std::span<const double> u,
-                          std::span<double> x) {
+void RungeKutta4::do_step(double t_s, double h_s, std::span<double> x) {
   const std::size_t n = x.size();
-  rhs(t_s, x, u, k1_);
+  rhs(t_s, x, k1_);
   for (std::size_t i = 0; i < n; ++i) xs_[i] = x[i] + 0.5 * h_s * k1_[i];
-  rhs(t_s + 0.5 * h_s, xs_, u, k2_);
+  rhs(t_s + 0.5 * h_s, xs_, k2_);
   for (std::size_t i = 0; i < n; ++i) xs_[i] = x[i] + 0.5 * h_s * k2_[i];
-  rhs(t_s + 0.5 * h_s, xs_, u, k3_);
+  rhs(t_s + 0.5 * h_s, xs_, k3_);
   for (std::size_t i = 0; i < n; ++i) xs_[i] = x[i] + h_s * k3_[i];
-  rhs(t_s + h_s, xs_, u, k4_);
+  rhs(t_s + h_s, xs_, k4_);
   for (std::size_t i = 0; i < n; ++i)
     x[i] += h_s / 6.0 * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
 }

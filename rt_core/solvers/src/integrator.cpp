@@ -21,6 +21,7 @@ Integrator::Integrator(const models::Subsystem& system, SolverSettings settings)
       crossed_(system.num_event_indicators(), models::Crossing::none),
       none_(system.num_event_indicators(), models::Crossing::none),
       g_(system.num_event_indicators()),
+      u_t_(system.num_inputs()),
       step_hook_(system.needs_step_completed()) {}
 
 void Integrator::set_indicator_sides(std::span<const signed char> sides) {
@@ -30,23 +31,22 @@ void Integrator::set_indicator_sides(std::span<const signed char> sides) {
   std::copy(sides.begin(), sides.end(), side_.begin());
 }
 
-void Integrator::apply_scheduled_event(double t_s, std::span<const double> u, std::span<double> x) {
-  system_.discrete_update(t_s, x, u, none_);
+void Integrator::apply_scheduled_event(double t_s, std::span<double> x) {
+  system_.discrete_update(t_s, x, inputs_at(t_s), none_);
   ++stats_.events_located;
   on_discrete_update();
   if (g_.empty()) return;
-  system_.event_indicators(t_s, x, u, g_);
+  system_.event_indicators(t_s, x, inputs_at(t_s), g_);
   for (std::size_t i = 0; i < g_.size(); ++i) side_[i] = side_of(g_[i]);
 }
 
-bool Integrator::completed_step(double t_s, std::span<const double> u, std::span<double> x) {
-  if (!step_hook_ || !system_.step_completed(t_s, x, u)) return false;
-  apply_scheduled_event(t_s, u, x);
+bool Integrator::completed_step(double t_s, std::span<double> x) {
+  if (!step_hook_ || !system_.step_completed(t_s, x, inputs_at(t_s))) return false;
+  apply_scheduled_event(t_s, x);
   return true;
 }
 
-bool Integrator::apply_crossings(double t_s, std::span<const double> u, std::span<double> x,
-                                 std::span<const double> g) {
+bool Integrator::apply_crossings(double t_s, std::span<double> x, std::span<const double> g) {
   bool any = false;
   for (std::size_t i = 0; i < side_.size(); ++i) {
     const signed char now = side_of(g[i]);
@@ -58,19 +58,21 @@ bool Integrator::apply_crossings(double t_s, std::span<const double> u, std::spa
     side_[i] = now;
   }
   if (any) {
-    system_.discrete_update(t_s, x, u, crossed_);
+    system_.discrete_update(t_s, x, inputs_at(t_s), crossed_);
     ++stats_.events_located;
     on_discrete_update();
   }
   return any;
 }
 
-StepResult Integrator::advance(double t_s, double t_end_s,
-                               std::span<const double> u, std::span<double> x) {
-  if (x.size() != system_.num_states() || u.size() != system_.num_inputs()) {
+StepResult Integrator::advance(double t_s, double t_end_s, std::span<const double> u,
+                               std::span<double> x, std::span<const double> du_per_s) {
+  if (x.size() != system_.num_states() || u.size() != system_.num_inputs() ||
+      (!du_per_s.empty() && du_per_s.size() != u.size())) {
     throw std::invalid_argument("Integrator::advance: state or input size mismatch for '" +
                                 std::string(system_.name()) + "'");
   }
+  u0_ = u, du_ = du_per_s, t_hold_s_ = t_s;
   if (!(t_end_s > t_s)) return {};
   // A time event this close is due now: an interval shorter than rounding
   // cannot be integrated (and an FMU's 1.0 s meets a grid's 0.99999... s).
@@ -82,7 +84,7 @@ StepResult Integrator::advance(double t_s, double t_end_s,
       // At the event's own time, which may be a rounding past t: the
       // subsystem compares the two.
       t = std::max(t, t_event);
-      apply_scheduled_event(t, u, x);
+      apply_scheduled_event(t, x);
       if (const char* why = system_.failure()) return {false, -1, why};
       t_event = system_.next_time_event_s();
       if (due(t_event, t)) return {false, -2, "the subsystem's next time event did not move past its last"};
@@ -90,7 +92,7 @@ StepResult Integrator::advance(double t_s, double t_end_s,
     }
     if (t >= t_end_s || due(t_end_s, t)) return {};
     const double t_to = std::min(t_event, t_end_s);
-    const StepResult r = do_advance(t, t_to, u, x);
+    const StepResult r = do_advance(t, t_to, x);
     if (const char* why = system_.failure()) return {false, -1, why};
     if (!r.ok) return r;
     if (system_.terminate_requested()) return {true, 0, "", true};
@@ -99,10 +101,9 @@ StepResult Integrator::advance(double t_s, double t_end_s,
   }
 }
 
-void Integrator::rhs(double t_s, std::span<const double> x,
-                     std::span<const double> u, std::span<double> dx) {
+void Integrator::rhs(double t_s, std::span<const double> x, std::span<double> dx) {
   ++stats_.rhs_evaluations;
-  system_.derivatives(t_s, x, u, dx);
+  system_.derivatives(t_s, x, inputs_at(t_s), dx);
 }
 
 void Integrator::record_step(double h_s) {

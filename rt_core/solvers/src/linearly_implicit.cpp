@@ -11,22 +11,22 @@ LinearlyImplicitEuler::LinearlyImplicitEuler(const models::Subsystem& system, So
       f_(system.num_states()), k_(system.num_states()),
       steps_since_jacobian_(settings_.jacobian_refresh) {}
 
-void LinearlyImplicitEuler::jacobian(double t_s, std::span<const double> x, std::span<const double> u) {
+void LinearlyImplicitEuler::jacobian(double t_s, std::span<const double> x) {
   const std::span<double> f{f_.data(), x.size()};
-  rhs(t_s, x, u, f);
+  rhs(t_s, x, f);
   differences_.evaluate(x, f, J_.data(),
-                        [&](std::span<const double> x_plus, std::span<double> f_plus) { rhs(t_s, x_plus, u, f_plus); });
+                        [&](std::span<const double> x_plus, std::span<double> f_plus) { rhs(t_s, x_plus, f_plus); });
   ++stats_.jacobian_evaluations;
   stats_.jacobian_pattern_growths = static_cast<std::uint64_t>(differences_.pattern_growths());
   steps_since_jacobian_ = 0;
   h_factored_ = -1.0;
 }
 
-void LinearlyImplicitEuler::do_step(double t_s, double h_s, std::span<const double> u, std::span<double> x) {
+void LinearlyImplicitEuler::do_step(double t_s, double h_s, std::span<double> x) {
   if (steps_since_jacobian_ >= settings_.jacobian_refresh) {
-    jacobian(t_s, x, u);  // also evaluates f(t, x)
+    jacobian(t_s, x);  // also evaluates f(t, x)
   } else {
-    rhs(t_s, x, u, {f_.data(), x.size()});
+    rhs(t_s, x, {f_.data(), x.size()});
   }
   if (h_s != h_factored_) {
     W_.noalias() = -h_s * J_;

@@ -44,6 +44,7 @@ struct RunConfig {
   // the duration).
   double communication_step_s = 1e-3;
   executive::Coupling coupling = executive::Coupling::relaxed;
+  executive::InputHold input_hold = executive::InputHold::zero;
   int priority = 80;  // every worker's; the plugins' threads default below it
   executive::ExecutiveSettings executive;
 

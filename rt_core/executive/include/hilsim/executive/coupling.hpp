@@ -11,6 +11,19 @@
 // A link marked `average` carries the integral of a rate; the consumer
 // receives (Y_j - Y_{j-1}) / h for the sample Y_j it reads, so everything
 // the producer sends arrives, one step late under relaxed coupling.
+// Under the first-order hold (InputHold::first) an input from another
+// partition is not held constant over the step but follows a line with the
+// slope of its last two samples, (v_k - v_{k-1}) / h. A value's line passes
+// through v_k at the instant it was taken (t_{k-1} for a relaxed y_{k-1}),
+// so the relaxed delay is extrapolated away to first order. A mean rate's
+// line is centred on the step that uses it, so the step still receives
+// exactly the mean rate it read (everything sent arrives, as under the
+// zero-order hold): extrapolating the engine's pulsating flows 2.5 steps
+// ahead diverged at 500 us. Either line meets the next one within a second
+// difference of the signal, where the zero-order hold jumps by a first
+// difference, so a variable-step solver need not restart at each boundary
+// (see solver.input_restart_threshold). External inputs (a scenario, CAN)
+// are always held: they change when a manipulator sets them.
 // Outputs live in per-partition double buffers indexed by k mod 2, so the
 // result depends only on k, never on thread timing. Partitions may step on
 // different threads: step() waits (spinning, lock-free) until its inputs
@@ -32,6 +45,10 @@ namespace hilsim::executive {
 enum class Coupling { strict, relaxed };
 // The name used in configs and reports: "strict", "relaxed".
 const char* to_string(Coupling coupling);
+// How an exchanged signal is held over a communication step (see above).
+enum class InputHold { zero, first };
+// "zero", "first".
+const char* to_string(InputHold hold);
 
 struct PartitionSetup {
   std::string name;
@@ -47,13 +64,16 @@ struct InputValue {
 // What a partition needs to go on from where a run stopped, as the step
 // after its last would have (saved by a run, restored into a new one): its
 // state, the integrals its averaged inputs last read, its outputs of the
-// last step (what the next step's relaxed inputs read), and its solver's
-// view of its event indicators. A fixed-step solver then continues bit for
-// bit; CVODE restarts there (its history is not handed on).
+// last step (what the next step's relaxed inputs read), its solver's view
+// of its event indicators, and the inputs' last samples (the first-order
+// hold's line starts from them; empty: the first step's line is flat). A
+// fixed-step solver then continues bit for bit; CVODE restarts there (its
+// history is not handed on).
 struct PartitionState {
   std::string name;
   std::vector<double> x, last_integrals, y_last_step;
   std::vector<int> indicator_sides;
+  std::vector<double> input_samples;
 };
 
 // What one step() did: gave up waiting for another partition (nothing was
@@ -71,13 +91,14 @@ class CoupledSystem {
   // Throws std::invalid_argument naming what is wrong.
   CoupledSystem(models::Assembly assembly, std::vector<PartitionSetup> order,
                 Coupling coupling, double communication_step_s,
-                const std::vector<InputValue>& inputs);
+                const std::vector<InputValue>& inputs, InputHold hold = InputHold::zero);
 
   std::size_t num_partitions() const { return parts_.size(); }
   const std::string& partition_name(std::size_t i) const { return parts_[i].name; }
   const models::Subsystem& partition_system(std::size_t i) const { return *parts_[i].system; }
   const solvers::SolverStats& solver_stats(std::size_t i) const { return parts_[i].integrator->stats(); }
   Coupling coupling() const { return coupling_; }
+  InputHold input_hold() const { return hold_; }
   double communication_step_s() const { return h_s_; }
 
   // Step k of partition i (in this object's order): gather, publish,
@@ -117,8 +138,10 @@ class CoupledSystem {
   // y_k of partition i, valid after step(i, k) until step(i, k + 2).
   std::span<const double> outputs(std::size_t i, std::int64_t k) const;
   std::span<const double> state(std::size_t i) const { return parts_[i].x; }
-  // The inputs partition i used in its last step.
+  // The inputs partition i used at the start of its last step, and their
+  // rates over it (zero but under the first-order hold).
   std::span<const double> inputs(std::size_t i) const { return parts_[i].u; }
+  std::span<const double> input_rates(std::size_t i) const { return parts_[i].du; }
 
   // Overwrites an external input from now on (a manipulator: scenario,
   // CAN). Any thread may call it while partitions step; a partition reads
@@ -133,6 +156,10 @@ class CoupledSystem {
     std::size_t partition;  // producer (links) or external index
     std::size_t index;      // producer output
     bool average = false;   // the output is an integral: pass its mean rate
+    bool line = false;      // first-order hold (never for external inputs)
+    // Where the line is at t_k: v_k + lead_steps (v_k - v_{k-1}); a relaxed
+    // value 1, a same-step one 0, a mean rate -1/2.
+    double lead_steps = 0.0;
   };
   struct Part {
     std::string name;
@@ -142,8 +169,10 @@ class CoupledSystem {
     // The producers to wait for before gathering, each once, with the step
     // it must have published: k (same_step) or k - 1.
     std::vector<std::pair<std::size_t, int>> producers;
-    std::vector<double> x, u;
+    std::vector<double> x, u, du;  // the inputs at t_k and their rates over the step
     std::vector<double> last;     // per input: the integral read last step
+    std::vector<double> sample;   // per input: the value (or mean rate) read last step
+    bool sampled = false;         // `sample` holds the last step's (not after a warm start)
     std::vector<double> y[2];     // y[k & 1]
   };
   // Reads the inputs of step k; `k < 0` (initialisation) only samples the
@@ -165,6 +194,7 @@ class CoupledSystem {
   std::vector<models::ExternalInput> externals_;
   std::vector<std::atomic<double>> external_values_;
   Coupling coupling_;
+  InputHold hold_;
   double h_s_;
   std::int64_t first_step_ = 0;  // the models' step number of step 0 (a continued run's)
   double model_time(std::int64_t k) const { return static_cast<double>(k + first_step_) * h_s_; }

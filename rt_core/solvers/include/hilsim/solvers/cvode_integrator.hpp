@@ -12,9 +12,10 @@
 //   an integrated state; so it is after a time or step event the subsystem
 //   scheduled.
 // - Each communication step ends exactly at its boundary (CVodeSetStopTime);
-//   a step whose held inputs differ from the last (beyond
-//   input_restart_threshold) re-initialises too (the zero-order hold makes
-//   the right-hand side jump there).
+//   a step whose inputs start elsewhere than the last ended (beyond
+//   input_restart_threshold) re-initialises too: the right-hand side jumps
+//   there (by the step of a zero-order hold; under a first-order hold by
+//   the much smaller gap between two lines).
 // - BDF's Jacobian is differenced by FiniteDifferenceJacobian (grouped
 //   columns) and the last one taken again at a restart while younger than
 //   jacobian_max_age steps.
@@ -38,8 +39,7 @@ class CvodeIntegrator final : public Integrator {
   ~CvodeIntegrator() override;
 
  private:
-  StepResult do_advance(double t_s, double t_end_s, std::span<const double> u,
-                        std::span<double> x) override;
+  StepResult do_advance(double t_s, double t_end_s, std::span<double> x) override;
   void on_discrete_update() override { reinit_pending_ = true; }
   struct Sundials;
   bool reinit_pending_ = false;  // an event changed x since the last re-initialisation

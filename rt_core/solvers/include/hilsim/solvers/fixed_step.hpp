@@ -20,11 +20,9 @@ class FixedStepIntegrator : public Integrator {
   FixedStepIntegrator(const models::Subsystem& system, SolverSettings settings);
 
  protected:
-  StepResult do_advance(double t_s, double t_end_s, std::span<const double> u,
-                        std::span<double> x) final;
+  StepResult do_advance(double t_s, double t_end_s, std::span<double> x) final;
   // One step of length h_s from t_s, in place.
-  virtual void do_step(double t_s, double h_s, std::span<const double> u,
-                       std::span<double> x) = 0;
+  virtual void do_step(double t_s, double h_s, std::span<double> x) = 0;
 
  private:
   std::vector<double> g_start_, g_end_, x_start_;
@@ -36,8 +34,7 @@ class ExplicitEuler final : public FixedStepIntegrator {
   ExplicitEuler(const models::Subsystem& system, SolverSettings settings);
 
  private:
-  void do_step(double t_s, double h_s, std::span<const double> u,
-               std::span<double> x) override;
+  void do_step(double t_s, double h_s, std::span<double> x) override;
   std::vector<double> k_;
 };
 
@@ -47,8 +44,7 @@ class RungeKutta4 final : public FixedStepIntegrator {
   RungeKutta4(const models::Subsystem& system, SolverSettings settings);
 
  private:
-  void do_step(double t_s, double h_s, std::span<const double> u,
-               std::span<double> x) override;
+  void do_step(double t_s, double h_s, std::span<double> x) override;
   std::vector<double> k1_, k2_, k3_, k4_, xs_;
 };
 

@@ -36,9 +36,9 @@ struct SolverSettings {
   // CVODE: restart at every crossing, or only where the subsystem says the
   // right-hand side jumps (models::EventKind::restart).
   bool restart_every_event = false;
-  // CVODE: at a communication boundary, restart only if a held input moved
-  // by more than this share of its size (0: at any change). Below it CVODE
-  // takes the jump into its next step's error test instead.
+  // CVODE: at a communication boundary, restart only if an input jumped by
+  // more than this share of the largest magnitude it has had (0: at any
+  // change). Below it CVODE takes the jump into its next step's error test.
   double input_restart_threshold = 0.0;
 };
 
@@ -78,13 +78,14 @@ class Integrator {
   Integrator(const Integrator&) = delete;
   Integrator& operator=(const Integrator&) = delete;
 
-  // Advances x from t_s to t_end_s with the inputs u held constant (zero-
-  // order hold over a communication step). Checks sizes, counts, and
-  // delegates to the method, stopping at each time event the subsystem
-  // schedules to apply it there; a failure() the subsystem reports fails
-  // the step with its text.
+  // Advances x from t_s to t_end_s with the inputs u(t) = u + (t - t_s)
+  // du_per_s: held constant over a communication step (zero-order hold,
+  // du_per_s empty) or along a line (first-order hold). Checks sizes,
+  // counts, and delegates to the method, stopping at each time event the
+  // subsystem schedules to apply it there; a failure() the subsystem
+  // reports fails the step with its text.
   StepResult advance(double t_s, double t_end_s, std::span<const double> u,
-                     std::span<double> x);
+                     std::span<double> x, std::span<const double> du_per_s = {});
 
   const SolverStats& stats() const { return stats_; }
   const SolverSettings& settings() const { return settings_; }
@@ -97,12 +98,15 @@ class Integrator {
   const models::Subsystem& system() const { return system_; }
 
  protected:
-  virtual StepResult do_advance(double t_s, double t_end_s,
-                                std::span<const double> u,
-                                std::span<double> x) = 0;
-  // Evaluates dx = f(t, x, u) and counts it.
-  void rhs(double t_s, std::span<const double> x, std::span<const double> u,
-           std::span<double> dx);
+  virtual StepResult do_advance(double t_s, double t_end_s, std::span<double> x) = 0;
+  // The inputs at t under this advance's hold; valid until the next call.
+  std::span<const double> inputs_at(double t_s) {
+    if (du_.empty()) return u0_;
+    for (std::size_t i = 0; i < u_t_.size(); ++i) u_t_[i] = u0_[i] + (t_s - t_hold_s_) * du_[i];
+    return u_t_;
+  }
+  // Evaluates dx = f(t, x, u(t)) and counts it.
+  void rhs(double t_s, std::span<const double> x, std::span<double> dx);
   void record_step(double h_s);
 
   // Event bookkeeping shared by the methods: the side of zero each
@@ -114,11 +118,11 @@ class Integrator {
   // Returns whether it did: then x may have changed, and g with it. At the
   // start of an advance this also catches new inputs that moved an
   // indicator across zero at the communication boundary.
-  bool apply_crossings(double t_s, std::span<const double> u, std::span<double> x, std::span<const double> g);
+  bool apply_crossings(double t_s, std::span<double> x, std::span<const double> g);
   // After each accepted step: a subsystem that needs_step_completed() is
   // asked, and an event it asks for is applied there. Returns whether one
   // was: then x may have changed.
-  bool completed_step(double t_s, std::span<const double> u, std::span<double> x);
+  bool completed_step(double t_s, std::span<double> x);
   // Called after each discrete update (a method may drop cached Jacobians).
   virtual void on_discrete_update() {}
 
@@ -131,10 +135,13 @@ class Integrator {
   // An event the subsystem scheduled (time or step): discrete_update with
   // nothing crossed, then the indicators' sides taken afresh, so that what
   // the event moved is not seen as a crossing.
-  void apply_scheduled_event(double t_s, std::span<const double> u, std::span<double> x);
+  void apply_scheduled_event(double t_s, std::span<double> x);
   std::vector<signed char> side_;
   std::vector<models::Crossing> crossed_, none_;
   std::vector<double> g_;
+  std::span<const double> u0_, du_;  // this advance's hold, from t_hold_s_
+  double t_hold_s_ = 0.0;
+  std::vector<double> u_t_;
   bool step_hook_;
 };
 

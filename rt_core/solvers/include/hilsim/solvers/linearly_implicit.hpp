@@ -19,10 +19,10 @@ class LinearlyImplicitEuler final : public FixedStepIntegrator {
   LinearlyImplicitEuler(const models::Subsystem& system, SolverSettings settings);
 
  private:
-  void do_step(double t_s, double h_s, std::span<const double> u, std::span<double> x) override;
+  void do_step(double t_s, double h_s, std::span<double> x) override;
   void on_discrete_update() override { steps_since_jacobian_ = settings_.jacobian_refresh; }
   // J = df/dx at (t, x) by forward differences; leaves f(t, x) in f_.
-  void jacobian(double t_s, std::span<const double> x, std::span<const double> u);
+  void jacobian(double t_s, std::span<const double> x);
 
   Eigen::MatrixXd J_, W_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
