@@ -324,6 +324,7 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
              f"BDF, first-order hold, threshold 5 %, tolerances x{loose:.1f}":
                  ("first", {**threshold, "rtol": solver["rtol"] * loose, "atol": solver["atol"] * loose}),
              "Adams, zero-order hold": ("zero", adams),
+             "Adams, zero-order hold, threshold 5 %": ("zero", {**adams, "input_restart_threshold": 0.05}),
              "Adams, first-order hold, threshold 5 %": ("first", {**adams, "input_restart_threshold": 0.05})}
     # And the accuracy a shorter communication step buys back, at 100 us relaxed and strict (cylinders first,
     # on two workers as in experiment 4).
@@ -405,20 +406,26 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
              f"smaller systems no longer pays for its {rhs_split} RHS calls ({rhs_split / rhs_mono:.1f}x the "
              f"monolithic {rhs_mono}) and its restarts at every boundary."), "")
     s.add(f"The restart threshold takes the restarts at the boundaries away (cyl1: {two_rows[0][3]} -> "
-          f"{two_rows[1][3]}) under either hold, and the speed it buys comes from that, not from the hold; the "
-          f"first-order hold buys accuracy (MAP {two_rows[1][6]} -> {two_rows[2][6]} %, torque {two_rows[1][7]} "
-          f"-> {two_rows[2][7]} % against the zero-order hold at the same threshold). What holds the cylinders' "
+          f"{two_rows[1][3]}) under either hold. For BDF the threshold lengthens cyl1's mean step "
+          f"({two_rows[0][4]} -> {two_rows[1][4]} us) and the hold on top of it does not ({two_rows[2][4]} us); "
+          f"it buys accuracy (MAP {two_rows[1][6]} -> {two_rows[2][6]} %, torque {two_rows[1][7]} -> "
+          f"{two_rows[2][7]} % against the zero-order hold at the same threshold). The three wall times "
+          f"({walls[list(holds)[0]] / wall_rk4:.2f}x, {walls[list(holds)[1]] / wall_rk4:.2f}x, "
+          f"{walls[list(holds)[2]] / wall_rk4:.2f}x RK4's) differ by less than this VM's noise (below). "
+          "What holds the cylinders' "
           f"mean step ({two_rows[2][4]} us) below the monolithic model's ({mean_mono * 1e6:.1f} us) is the error "
           f"norm: with the tolerances scaled by {loose:.1f} it is {two_rows[3][4]} us, the monolithic step, and "
           "the errors against RK4 barely move, because at a 500 us relaxed step the coupling, not the solver, "
           "sets them (both far above the paper's bounds, which experiment 2's monolithic CVODE meets). Adams, "
-          "without a Newton iteration, pays less per step, and there the first-order hold lengthens the "
-          f"cylinders' step too ({two_rows[4][4]} -> {two_rows[5][4]} us): {walls[list(holds)[5]] * 1e3:.0f} ms "
-          f"against RK4's {wall_rk4 * 1e3:.0f} ms. At 100 us the coupling error comes down to MAP "
-          f"{two_rows[6][6]} / {two_rows[7][6]} % and torque {two_rows[6][7]} / {two_rows[7][7]} % (relaxed / "
-          f"strict; the paper's bounds are 0.3 and 0.5 %) for {walls[list(configs)[6]] / wall_rk4:.2f}x / "
-          f"{walls[list(configs)[7]] / wall_rk4:.2f}x RK4's time. On this shared 2-vCPU VM the same RK4 run's "
-          "median moves by 15 % between invocations: compare within one table. Next levers: a hold that is smooth across boundaries too (a slope-continuous cubic over the last three "
+          "without a Newton iteration, pays less per step; there too the threshold lengthens the cylinders' step "
+          f"({two_rows[4][4]} -> {two_rows[5][4]} us), and with the first-order hold on top of it "
+          f"({two_rows[6][4]} us, the errors down as for BDF) the split engine takes "
+          f"{walls[list(holds)[6]] * 1e3:.0f} ms against RK4's {wall_rk4 * 1e3:.0f} ms, at the errors of a relaxed "
+          f"500 us step (torque {two_rows[6][7]} %). At 100 us the coupling error "
+          f"comes down to MAP {two_rows[7][6]} / {two_rows[8][6]} % and torque {two_rows[7][7]} / "
+          f"{two_rows[8][7]} % (relaxed / strict; the paper's bounds are 0.3 and 0.5 %) for "
+          f"{walls[list(configs)[7]] / wall_rk4:.2f}x / {walls[list(configs)[8]] / wall_rk4:.2f}x RK4's time. On this shared 2-vCPU VM the same RK4 run's "
+          "median moved between 72 and 91 ms across one morning's invocations: compare within one table. Next levers: a hold that is smooth across boundaries too (a slope-continuous cubic over the last three "
           "samples: the lines still kink at each boundary), and analytic Jacobian blocks of the cylinders' gas "
           "exchange for BDF.", "")
     fig, ax = plt.subplots(figsize=(7, 3.5))

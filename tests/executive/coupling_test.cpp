@@ -125,6 +125,33 @@ TEST_P(FirstOrderHold, IsCloserToTheExactAnswerThanTheZeroOrderHold) {
 }
 INSTANTIATE_TEST_SUITE_P(Couplings, FirstOrderHold, ::testing::Values(Coupling::strict, Coupling::relaxed));
 
+// The first step has one sample: its line is flat. A state saved under the
+// zero-order hold carries the samples too, so a run continued from it under
+// the first-order hold starts its lines from them, not from zero.
+TEST(FirstOrderHold, StartsFlatAndContinuesFromTheSamplesOfASavedState) {
+  const double h = 0.05;
+  auto fresh = two_lags(Coupling::relaxed, h, "rk4", false, InputHold::first);
+  fresh.step(0, 0);
+  fresh.step(1, 0);
+  EXPECT_EQ(fresh.input_rates(1)[0], 0.0);
+
+  auto saved = two_lags(Coupling::relaxed, h, "rk4", false, InputHold::zero);
+  std::vector<double> y1;
+  for (std::int64_t k = 0; k < 10; ++k) {
+    saved.step(0, k);
+    saved.step(1, k);
+    y1.push_back(saved.outputs(0, k)[0]);
+  }
+  saved.publish_end(0, 10);
+  saved.publish_end(1, 10);
+  auto continued = two_lags(Coupling::relaxed, h, "rk4", false, InputHold::first);
+  continued.restore(saved.state_after(10), 10, h);
+  continued.step(0, 0);
+  continued.step(1, 0);  // the saved run's step 10: it reads y1_9, whose sample before was y1_8
+  EXPECT_DOUBLE_EQ(continued.input_rates(1)[0], (y1[9] - y1[8]) / h);
+  EXPECT_DOUBLE_EQ(continued.inputs(1)[0], y1[9] + (y1[9] - y1[8]));
+}
+
 TEST(Coupling, RejectsBadOrderAndMissingInputs) {
   models::Model m = testing::two_lags_model(kTau);
   auto a = models::assemble(m, models::one_partition_per_component(m));
@@ -159,10 +186,14 @@ TEST_P(AveragedLink, DeliversExactlyWhatWasSent) {
   CoupledSystem sys(std::move(a), {{"source", {"rk4", h}}, {"sink", {"rk4", h}}}, coupling, h, {}, hold);
   const int n = 200;
   std::vector<double> sent_by_step;  // X(t_k), the source's integral
+  double steepest = 0.0;  // the sink's input rate: lines under the first-order hold
   for (std::int64_t k = 0; k <= n; ++k) {
     for (std::size_t i = 0; i < 2; ++i) sys.step(i, k);
     sent_by_step.push_back(sys.outputs(0, k)[1]);
+    steepest = std::max(steepest, std::abs(sys.input_rates(1)[0]));
   }
+  if (hold == InputHold::first) EXPECT_GT(steepest, 0.5);  // d/dt (1 + sin t) reaches 1
+  else EXPECT_EQ(steepest, 0.0);
   const int lag = coupling == Coupling::strict ? 1 : 2;
   const double sent = sent_by_step[n - lag], received = sys.outputs(1, n)[0];
   EXPECT_GT(sent, 1.0);

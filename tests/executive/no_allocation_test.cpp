@@ -46,9 +46,11 @@ class AllocationProbe final : public Observer {
 TEST(NoAllocation, PeriodicPathAllocatesNothingAfterStart) {
   for (Coupling coupling : {Coupling::relaxed, Coupling::strict}) {
     for (Mode mode : {Mode::afap, Mode::realtime}) {
+      for (InputHold hold : {InputHold::zero, InputHold::first}) {
       models::Model m = testing::two_lags_model(0.5);
       CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)),
-                        {{"lag1", {"rk4", 5e-4}}, {"lag2", {"euler", 1e-4}}}, coupling, 1e-3, {{"lag1.u", 1.0}});
+                        {{"lag1", {"rk4", 5e-4}}, {"lag2", {"euler", 1e-4}}}, coupling, 1e-3, {{"lag1.u", 1.0}},
+                        hold);
       ExecutiveSettings s;
       s.mode = mode;
       s.steps = 300;
@@ -59,6 +61,7 @@ TEST(NoAllocation, PeriodicPathAllocatesNothingAfterStart) {
       ASSERT_EQ(r.steps_done, 300);
       EXPECT_GE(probe.at_first, 0);
       EXPECT_EQ(probe.at_last, probe.at_first) << "allocations inside the periodic path";
+      }
     }
   }
 }

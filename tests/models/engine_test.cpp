@@ -369,13 +369,33 @@ TEST(EngineModel, PartitionedRelaxedAgreesWithMonolithicAt50us) {
 
 // The first-order hold extrapolates the exchanged values over the step:
 // most of the relaxed delay's torque error goes (3.1 % -> 0.13 % on the
-// development VM), and MAP and lambda stay as close.
+// development VM), MAP comes closer (0.18 -> 0.14 %), lambda stays within
+// a hundredth of a per cent (0.006 -> 0.003 %). The cylinders' peak
+// pressures, which change only at their sample, reach the friction model
+// held, not extrapolated.
 TEST(EngineModel, AFirstOrderHoldTakesMostOfTheRelaxedDelayOutOfTheTorque) {
   const Errors zero = against_monolithic({.config = kPartLoad});
   const Errors first = against_monolithic({.config = kPartLoad, .input_hold = executive::InputHold::first});
   EXPECT_LT(first.torque, 0.25 * zero.torque);
-  EXPECT_LT(first.map, 0.01);
-  EXPECT_LT(first.lambda, 0.01);
+  EXPECT_LT(first.map, zero.map);
+  EXPECT_LT(first.lambda, 1e-4);
+
+  EngineTestCell cell({.config = kPartLoad, .input_hold = executive::InputHold::first});
+  const auto& sys = cell.system();
+  const std::size_t airpath = 0;
+  ASSERT_EQ(sys.partition_name(airpath), "airpath");
+  const auto& inputs = sys.partition_system(airpath).inputs();
+  const std::size_t p_peak = models::find_port(inputs, "friction.p_peak_1");
+  const std::size_t flow = models::find_port(inputs, "airpath.mdot_iv_1");
+  ASSERT_NE(p_peak, models::npos);
+  ASSERT_NE(flow, models::npos);
+  double peak_rate = 0.0, flow_rate = 0.0;
+  cell.run(0.1, [&] {
+    peak_rate = std::max(peak_rate, std::abs(sys.input_rates(airpath)[p_peak]));
+    flow_rate = std::max(flow_rate, std::abs(sys.input_rates(airpath)[flow]));
+  });
+  EXPECT_EQ(peak_rate, 0.0);
+  EXPECT_GT(flow_rate, 0.0);
 }
 
 // MAP over the second 0.1 s (after the start transient), sampled every

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -69,6 +70,55 @@ TEST_P(EverySolver, FollowsAFirstOrderHoldOfItsInputs) {
   const double first = error_at_1s(true), zero = error_at_1s(false);
   EXPECT_LT(first, tolerance());
   EXPECT_GT(zero, 0.05);  // the held input is up to 0.2 behind the line
+}
+
+// An indicator and an update that read the input: g = u - 1.5 with u on a
+// line crosses inside an advance, and the update records when; the
+// integral of u is a state. A time event at 0.33 s (an update of nothing)
+// splits the advance: the line must go on from the advance's start.
+class InputCrossing final : public models::Subsystem {
+ public:
+  std::string_view name() const override { return "input_crossing"; }
+  std::span<const models::Port> states() const override { return states_; }
+  std::span<const models::Port> inputs() const override { return inputs_; }
+  std::span<const models::Port> outputs() const override { return {}; }
+  std::size_t num_event_indicators() const override { return 1; }
+  bool has_direct_feedthrough() const override { return false; }
+  void initial_state(std::span<double> x) const override { x[0] = 0.0, x[1] = -1.0; }
+  void derivatives(double, std::span<const double>, std::span<const double> u, std::span<double> dx) const override {
+    dx[0] = u[0], dx[1] = 0.0;
+  }
+  void outputs(double, std::span<const double>, std::span<const double>, std::span<double>) const override {}
+  void event_indicators(double, std::span<const double>, std::span<const double> u, std::span<double> g) const override {
+    g[0] = u[0] - 1.5;
+  }
+  void discrete_update(double t, std::span<double> x, std::span<const double> u,
+                       std::span<const models::Crossing> crossed) const override {
+    if (crossed[0] == models::Crossing::rising) x[1] = t, u_at_crossing = u[0];
+    if (t >= time_event_s) time_event_s = models::kNoEvent;
+  }
+  double next_time_event_s() const override { return time_event_s; }
+  mutable double time_event_s = 0.33, u_at_crossing = 0.0;
+
+ private:
+  std::array<models::Port, 2> states_{{{"integral", "1"}, {"t_cross", "s", "", 1.0, std::nullopt, true}}};
+  std::array<models::Port, 1> inputs_{{{"u", "1"}}};
+};
+
+TEST_P(EverySolver, EventsAndUpdatesSeeTheInputsOnTheirLine) {
+  // u(t) = 1 + t over one advance of 1 s: it crosses 1.5 at t = 0.5.
+  InputCrossing system;
+  SolverSettings s{method(), 0.01};
+  s.rtol = 1e-8;
+  s.atol = 1e-10;
+  auto integ = make_integrator(system, s);
+  std::vector<double> x(2), u{1.0}, du{1.0};
+  system.initial_state(x);
+  ASSERT_TRUE(integ->advance(0.0, 1.0, u, x, du).ok);
+  EXPECT_EQ(integ->stats().events_located, 2u);  // the crossing and the time event
+  EXPECT_NEAR(x[1], 0.5, 1e-4);
+  EXPECT_NEAR(system.u_at_crossing, 1.5, 1e-4);
+  EXPECT_NEAR(x[0], 1.5, 10 * tolerance());  // the integral of 1 + t over [0, 1]
 }
 
 // A falling crossing a hair after a step's start, of an indicator that is

@@ -72,6 +72,7 @@ class FmuSubsystem final : public models::Subsystem {
       if (v.type == Type::other) continue;  // not a port (a String output)
       add(output_refs_, v, outputs_.size());
       outputs_.push_back(port_of(v));
+      outputs_.back().held = v.variability != Variability::continuous;  // changes only at events
       if (auto it = md.rate_integrals.find(v.name); it != md.rate_integrals.end()) outputs_.back().integral = it->second;
       feedthrough_ = feedthrough_ || md.output_feedthrough[k];
     }

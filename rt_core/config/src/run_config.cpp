@@ -67,7 +67,8 @@ const KeyTable kExecutive{"executive", {
            "the instant it was taken, which removes the relaxed delay to first order; a flow's mean rate on a line "
            "centred on its step, so that it stays conserved). The inputs are then nearly continuous and CVODE "
            "can stride across boundaries (`solver.input_restart_threshold`); measured in bench/results.md, "
-           "experiments 3 and 5. External inputs are always held"),
+           "experiments 3 and 5. External inputs, and outputs that change only at events (a cycle's result, an "
+           "FMU's discrete variable), are always held"),
     other("order", "list", "assembly order", "the strict order; lists every partition once"),
     other("workers", "list", "one unpinned worker with all partitions",
           "the core map: `- {cpu: N, partitions: [a, b]}` per worker thread; every partition in exactly one "
@@ -134,7 +135,7 @@ const KeyTable kSolver{"solver", {
     number("input_restart_threshold", solvers::SolverSettings{}.input_restart_threshold, 0.0, 1.0,
            "CVODE: at a communication boundary, restart only if an input jumped (a held value changed; under "
            "`executive.input_hold: first`, the new line starts off the last one's end) by more than this share of "
-           "the largest magnitude it has had in the run; 0 = at any change"),
+           "the largest magnitude it has had at a boundary in this run; 0 = at any change"),
     integer("jacobian_max_age", solvers::SolverSettings{}.jacobian_max_age, 0, 1'000'000'000,
             "CVODE BDF: a restart (event, new inputs) reuses the last Jacobian if it was differenced at most this "
             "many steps before; 0 = never (CVODE takes a fresh one every 51 steps and after a Newton failure)"),

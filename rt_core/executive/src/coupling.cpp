@@ -74,10 +74,12 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
     if (std::find(c.begin(), c.end(), pos[l.to]) == c.end()) c.push_back(pos[l.to]);
     bool same = coupling_ == Coupling::strict && pos[l.from] < pos[l.to];
     // A value's line is extrapolated from the instant it was taken; a mean
-    // rate's is centred on the step that uses it (see the header).
+    // rate's is centred on the step that uses it; an output that changes
+    // only at events stays held (see the header).
     const double lead = l.average ? -0.5 : same ? 0.0 : 1.0;
+    const bool line = hold_ == InputHold::first && !assembly.partitions[l.from].system->outputs()[l.from_output].held;
     parts_[pos[l.to]].sources[l.to_input] = Source{same ? Source::same_step : Source::previous_step, pos[l.from],
-                                                   l.from_output, l.average, hold_ == InputHold::first, lead};
+                                                   l.from_output, l.average, line, lead};
     auto& waits = parts_[pos[l.to]].producers;
     const std::pair<std::size_t, int> wait{pos[l.from], same ? 0 : 1};
     if (std::find(waits.begin(), waits.end(), wait) == waits.end()) waits.push_back(wait);
@@ -123,10 +125,12 @@ void CoupledSystem::gather(Part& p, std::int64_t k, bool take) {
       if (take) p.last[j] = v;
       v = rate;
     }
-    if (s.line) {
-      p.du[j] = line ? (v - p.sample[j]) / h_s_ : 0.0;
+    if (s.kind != Source::external) {
+      if (s.line) p.du[j] = line ? (v - p.sample[j]) / h_s_ : 0.0;
+      // Sampled under either hold, so that a state saved under one serves a
+      // run continued under the other.
       if (take) p.sample[j] = v;
-      v += s.lead_steps * h_s_ * p.du[j];  // the line at t_k
+      if (s.line) v += s.lead_steps * h_s_ * p.du[j];  // the line at t_k
     }
     p.u[j] = v;
   }

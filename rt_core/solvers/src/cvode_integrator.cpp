@@ -60,9 +60,10 @@ struct CvodeIntegrator::Sundials {
   // Whether the inputs jump at the start of this advance: under a
   // zero-order hold by the change of the held value, under a first-order
   // hold by the gap between the last line's end and this one's start.
-  // An input's size is the largest magnitude it has had: a pulsating flow
-  // that starts from zero at each valve opening is measured against its
-  // peak, not against the zero.
+  // An input's size is the largest magnitude it has had at a boundary in
+  // this run (a continued run starts afresh): a pulsating flow that starts
+  // from zero at each valve opening is measured against its peak, not
+  // against the zero.
   bool inputs_moved(std::span<const double> u_now) {
     const double r = owner->settings_.input_restart_threshold;
     bool moved = false;
@@ -269,10 +270,11 @@ StepResult CvodeIntegrator::do_advance(double t_s, double t_end_s, std::span<dou
   s.x = x;
   // A restart where the inputs jump or x is not what CVODE left (an event
   // applied between advances, a restored state).
-  const bool inputs_jump = s.inputs_moved(inputs_at(t_s));  // first: it also keeps each input's size
+  const auto u_start = inputs_at(t_s);
+  const bool inputs_jump = s.inputs_moved(u_start);  // first: it also keeps each input's size
   bool restart = inputs_jump || !s.initialised || reinit_pending_ || t_s != s.t_last || !s.y_is_x();
   if (!s.g.empty()) {
-    system_.event_indicators(t_s, x, inputs_at(t_s), s.g);
+    system_.event_indicators(t_s, x, u_start, s.g);
     if (apply_crossings(t_s, x, s.g)) restart = true;
   }
   if (restart) {

@@ -39,7 +39,9 @@ struct Port {
   // always zero) and set only by discrete_update (a sampled value, a
   // cycle's result). A variable-step solver keeps it out of what it
   // integrates, so that an event that only samples leaves its history
-  // intact.
+  // intact. For an output: it changes only at events (it copies a held
+  // state, or an FMU's discrete variable); the first-order hold of the
+  // exchange keeps it held instead of extrapolating its steps.
   bool held = false;
 };
 

@@ -83,9 +83,11 @@ struct CylinderParameters {
   X(y_Hdot_ev, "Hdot_ev", "W", "H_ev") X(y_H_ev, "H_ev", "J")                                     \
   X(y_Fdot_ev, "Fdot_ev", "kg/s", "F_ev") X(y_F_ev, "F_ev", "kg")                                 \
   X(y_tau_ind, "tau_ind", "N m", "J_ind") X(y_J_ind, "J_ind", "N m s")                            \
-  X(y_imep_net, "imep_net", "Pa") X(y_imep_gross, "imep_gross", "Pa") X(y_eta_ig, "eta_ig", "1")  \
-  X(y_lambda_trapped, "lambda_trapped", "1") X(y_m_trapped, "m_trapped", "kg")                    \
-  X(y_p_peak, "p_peak", "Pa") X(y_m_total, "m_total", "kg") X(y_m_injected, "m_injected", "kg")
+  X(y_imep_net, "imep_net", "Pa", "", 1.0, {}, kHeld)                                             \
+  X(y_imep_gross, "imep_gross", "Pa", "", 1.0, {}, kHeld) X(y_eta_ig, "eta_ig", "1", "", 1.0, {}, kHeld) \
+  X(y_lambda_trapped, "lambda_trapped", "1", "", 1.0, {}, kHeld)                                   \
+  X(y_m_trapped, "m_trapped", "kg", "", 1.0, {}, kHeld) X(y_p_peak, "p_peak", "Pa", "", 1.0, {}, kHeld) \
+  X(y_m_total, "m_total", "kg") X(y_m_injected, "m_injected", "kg")
 
 class Cylinder final : public Component {
  public:

@@ -40,8 +40,8 @@ struct SensorParameters {
   X(y_lambda, "lambda", "1") X(y_throttle, "throttle", "%") X(y_wastegate, "wastegate", "1")      \
   X(y_cam_in, "cam_in", "deg") X(y_cam_ex, "cam_ex", "deg") X(y_speed_rpm, "engine_speed", "rpm") \
   X(y_crank_deg, "crank_angle", "deg") X(y_torque_ind, "torque_ind", "N m")                       \
-  X(y_torque_brake, "torque_brake", "N m") X(y_torque_brake_avg, "torque_brake_avg", "N m")       \
-  X(y_afr, "afr", "1") X(y_torque_ind_avg, "torque_ind_avg", "N m")
+  X(y_torque_brake, "torque_brake", "N m") X(y_torque_brake_avg, "torque_brake_avg", "N m", "", 1.0, {}, kHeld) \
+  X(y_afr, "afr", "1") X(y_torque_ind_avg, "torque_ind_avg", "N m", "", 1.0, {}, kHeld)
 
 class Sensors final : public Component {
  public:

@@ -23,7 +23,9 @@
 // difference of the signal, where the zero-order hold jumps by a first
 // difference, so a variable-step solver need not restart at each boundary
 // (see solver.input_restart_threshold). External inputs (a scenario, CAN)
-// are always held: they change when a manipulator sets them.
+// are always held: they change when a manipulator sets them; so are
+// outputs that change only at events (Port::held: a cycle's result, an
+// FMU's discrete variable), whose steps a line would overshoot.
 // Outputs live in per-partition double buffers indexed by k mod 2, so the
 // result depends only on k, never on thread timing. Partitions may step on
 // different threads: step() waits (spinning, lock-free) until its inputs
@@ -156,7 +158,7 @@ class CoupledSystem {
     std::size_t partition;  // producer (links) or external index
     std::size_t index;      // producer output
     bool average = false;   // the output is an integral: pass its mean rate
-    bool line = false;      // first-order hold (never for external inputs)
+    bool line = false;      // first-order hold (never external inputs, nor outputs that are Port::held)
     // Where the line is at t_k: v_k + lead_steps (v_k - v_{k-1}); a relaxed
     // value 1, a same-step one 0, a mean rate -1/2.
     double lead_steps = 0.0;
