@@ -22,7 +22,9 @@ def test_output_exit_code_and_working_folder_come_back(in_guest: InGuest) -> Non
 
 
 def test_the_can_bridge_tests_run_against_a_real_vcan_in_the_guest(in_guest: InGuest) -> None:
-    r = in_guest("env", f"HILSIM_SOURCE_DIR={ROOT}", ROOT / "build/tests/can_bridge_test")
+    # The whole C++ CAN suite under TCG: past the default 180 s on a loaded host (a fresh-clone run of
+    # 2026-12-17), so a budget like the other suites' in the guest.
+    r = in_guest("env", f"HILSIM_SOURCE_DIR={ROOT}", ROOT / "build/tests/can_bridge_test", timeout_s=600)
     assert r.returncode == 0, r.stdout + r.stderr
     for test in ("OnARealInterfaceAFrameGoesFromOneSocketToAnother", "EachFrameCarriesTheOutputsOfItsStepOnItsCycle/SocketCAN",
                  "SilentCommandsDriveTheFailSafesAfterTheirTimeout/SocketCAN",
