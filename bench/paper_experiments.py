@@ -318,28 +318,28 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     loose = (mono.states("monolithic") / split.states("cyl1")) ** 0.5
     threshold = {**solver, "input_restart_threshold": 0.05}
     adams = {**solver, "method": "cvode_adams"}
-    holds = {"BDF, zero-order hold": ("zero", solver),
-             "BDF, zero-order hold, threshold 5 %": ("zero", threshold),
-             "BDF, first-order hold, threshold 5 %": ("first", threshold),
-             f"BDF, first-order hold, threshold 5 %, tolerances x{loose:.1f}":
-                 ("first", {**threshold, "rtol": solver["rtol"] * loose, "atol": solver["atol"] * loose}),
-             "Adams, zero-order hold": ("zero", adams),
-             "Adams, zero-order hold, threshold 5 %": ("zero", {**adams, "input_restart_threshold": 0.05}),
-             "Adams, first-order hold, threshold 5 %": ("first", {**adams, "input_restart_threshold": 0.05})}
+    adams_threshold = {**adams, "input_restart_threshold": 0.05}
+    at_500us = {"h": 500e-6, "duration": 0.3, "workers": two}
     # And the accuracy a shorter communication step buys back, at 100 us relaxed and strict (cylinders first,
     # on two workers as in experiment 4).
-    adams_100 = {**adams, "input_restart_threshold": 0.05, "step_s": 100e-6}
-    at_100us = {"Adams, first-order hold, threshold 5 %, 100 us": {},
-                "Adams, first-order hold, threshold 5 %, 100 us strict": {
-                    "coupling": "strict", "order": CYLINDERS_FIRST,
-                    "workers": [{"cpu": 0, "partitions": ["cyl1", "cyl2", "airpath"]},
-                                {"cpu": 1, "partitions": ["cyl3", "cyl4"]}]}}
-    configs = {label: engine_config(h=500e-6, solver=hold_solver, duration=0.3, workers=two, hold=hold)
-               for label, (hold, hold_solver) in holds.items()}
-    for label, overrides in at_100us.items():
-        configs[label] = engine_config(**{"h": 100e-6, "solver": adams_100, "duration": 0.3, "workers": two,
-                                          "hold": "first", **overrides})
-    two_rows, walls = [], {}
+    at_100us = {**at_500us, "h": 100e-6, "solver": {**adams_threshold, "step_s": 100e-6}, "hold": "first"}
+    configs = {
+        "BDF, zero-order hold": engine_config(**at_500us, solver=solver),
+        "BDF, zero-order hold, threshold 5 %": engine_config(**at_500us, solver=threshold),
+        "BDF, first-order hold, threshold 5 %": engine_config(**at_500us, solver=threshold, hold="first"),
+        f"BDF, first-order hold, threshold 5 %, tolerances x{loose:.1f}": engine_config(
+            **at_500us, hold="first",
+            solver={**threshold, "rtol": solver["rtol"] * loose, "atol": solver["atol"] * loose}),
+        "Adams, zero-order hold": engine_config(**at_500us, solver=adams),
+        "Adams, zero-order hold, threshold 5 %": engine_config(**at_500us, solver=adams_threshold),
+        "Adams, first-order hold, threshold 5 %": engine_config(**at_500us, solver=adams_threshold, hold="first"),
+        "Adams, first-order hold, threshold 5 %, 100 us": engine_config(**at_100us),
+        "Adams, first-order hold, threshold 5 %, 100 us strict": engine_config(**{
+            **at_100us, "coupling": "strict", "order": CYLINDERS_FIRST,
+            "workers": [{"cpu": 0, "partitions": ["cyl1", "cyl2", "airpath"]},
+                        {"cpu": 1, "partitions": ["cyl3", "cyl4"]}]}),
+    }
+    two_rows, walls = [], []  # in the order of `configs`
     for n, (label, cfg) in enumerate(configs.items()):
         wall, best, _ = timed(cfg, tmp, f"exp3_two_{n}", repeats)
         traced = run({**cfg, "trace": {"start_s": t0}}, tmp, f"exp3_two_traced_{n}")
@@ -349,8 +349,8 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
         two_rows.append([label, f"{wall * 1e3:.0f}", f"{best * 1e3:.0f}", str(cyl1["restarts"]),
                          f"{cyl1['mean_step_s'] * 1e6:.1f}", str(traced.solver("airpath")["restarts"]),
                          f"{errors[0]:.2f}", f"{errors[1]:.2f}"])
-        walls[label] = wall
-    wall_two = walls["BDF, zero-order hold"]
+        walls.append(wall)
+    wall_two = walls[0]
     wall_rk4, _, _ = timed(engine_config(layout="monolithic", duration=0.3, workers=one_core(["monolithic"])), tmp,
                            "exp3_rk4", repeats)
     paper = {"monolithic": ("851", "148", "422"), "airpath": ("119", "229", "500"), "cylinder": ("203", "215", "500")}
@@ -380,8 +380,8 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
     s.table(["two workers, 500 us unless stated", "median [ms]", "best [ms]", "cyl1 restarts", "cyl1 mean step [us]",
              "airpath restarts", "MAP error [%]", "torque error [%]"], two_rows)
     s.add(f"Against monolithic RK4 on one core ({wall_rk4 * 1e3:.0f} ms), medians: "
-          + "; ".join(f"{label} {walls[label] / wall_rk4:.2f}x" for label in configs)
-          + f" (target: below 1x: {'met by ' + ', '.join(l for l in configs if walls[l] < wall_rk4) if min(walls.values()) < wall_rk4 else 'not met'}).", "")
+          + "; ".join(f"{label} {wall / wall_rk4:.2f}x" for label, wall in zip(configs, walls))
+          + f" (target: below 1x: {'met by ' + ', '.join(l for l, w in zip(configs, walls) if w < wall_rk4) if min(walls) < wall_rk4 else 'not met'}).", "")
     s.add(f"Speedup of splitting alone: {speedup:.2f} (paper 1.98, goal at least that: "
           f"{'met' if speedup >= 1.98 else 'not met'}).", "")
     mean_mono = mono.solver("monolithic")["mean_step_s"]
@@ -410,8 +410,8 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           f"({two_rows[0][4]} -> {two_rows[1][4]} us) and the hold on top of it does not ({two_rows[2][4]} us); "
           f"it buys accuracy (MAP {two_rows[1][6]} -> {two_rows[2][6]} %, torque {two_rows[1][7]} -> "
           f"{two_rows[2][7]} % against the zero-order hold at the same threshold). The three wall times "
-          f"({walls[list(holds)[0]] / wall_rk4:.2f}x, {walls[list(holds)[1]] / wall_rk4:.2f}x, "
-          f"{walls[list(holds)[2]] / wall_rk4:.2f}x RK4's) differ by less than this VM's noise (below). "
+          f"({walls[0] / wall_rk4:.2f}x, {walls[1] / wall_rk4:.2f}x, "
+          f"{walls[2] / wall_rk4:.2f}x RK4's) differ by less than this VM's noise (below). "
           "What holds the cylinders' "
           f"mean step ({two_rows[2][4]} us) below the monolithic model's ({mean_mono * 1e6:.1f} us) is the error "
           f"norm: with the tolerances scaled by {loose:.1f} it is {two_rows[3][4]} us, the monolithic step, and "
@@ -420,11 +420,11 @@ def experiment_3(tmp: Path, repeats: int) -> Section:
           "without a Newton iteration, pays less per step; there too the threshold lengthens the cylinders' step "
           f"({two_rows[4][4]} -> {two_rows[5][4]} us), and with the first-order hold on top of it "
           f"({two_rows[6][4]} us, the errors down as for BDF) the split engine takes "
-          f"{walls[list(holds)[6]] * 1e3:.0f} ms against RK4's {wall_rk4 * 1e3:.0f} ms, at the errors of a relaxed "
+          f"{walls[6] * 1e3:.0f} ms against RK4's {wall_rk4 * 1e3:.0f} ms, at the errors of a relaxed "
           f"500 us step (torque {two_rows[6][7]} %). At 100 us the coupling error "
           f"comes down to MAP {two_rows[7][6]} / {two_rows[8][6]} % and torque {two_rows[7][7]} / "
           f"{two_rows[8][7]} % (relaxed / strict; the paper's bounds are 0.3 and 0.5 %) for "
-          f"{walls[list(configs)[7]] / wall_rk4:.2f}x / {walls[list(configs)[8]] / wall_rk4:.2f}x RK4's time. On this shared 2-vCPU VM the same RK4 run's "
+          f"{walls[7] / wall_rk4:.2f}x / {walls[8] / wall_rk4:.2f}x RK4's time. On this shared 2-vCPU VM the same RK4 run's "
           "median moved between 72 and 91 ms across one morning's invocations: compare within one table. Next levers: a hold that is smooth across boundaries too (a slope-continuous cubic over the last three "
           "samples: the lines still kink at each boundary), and analytic Jacobian blocks of the cylinders' gas "
           "exchange for BDF.", "")

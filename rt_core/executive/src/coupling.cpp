@@ -111,7 +111,7 @@ CoupledSystem::CoupledSystem(models::Assembly assembly,
 }
 
 void CoupledSystem::gather(Part& p, std::int64_t k, bool take) {
-  const bool line = k >= 0 && p.sampled;  // a first-order hold has two samples
+  const bool two_samples = k >= 0 && p.sampled;  // what a line's slope needs
   for (std::size_t j = 0; j < p.u.size(); ++j) {
     const Source& s = p.sources[j];
     double v = 0.0;
@@ -126,7 +126,7 @@ void CoupledSystem::gather(Part& p, std::int64_t k, bool take) {
       v = rate;
     }
     if (s.kind != Source::external) {
-      if (s.line) p.du[j] = line ? (v - p.sample[j]) / h_s_ : 0.0;
+      if (s.line) p.du[j] = two_samples ? (v - p.sample[j]) / h_s_ : 0.0;
       // Sampled under either hold, so that a state saved under one serves a
       // run continued under the other.
       if (take) p.sample[j] = v;

@@ -100,7 +100,6 @@ class CoupledSystem {
   const models::Subsystem& partition_system(std::size_t i) const { return *parts_[i].system; }
   const solvers::SolverStats& solver_stats(std::size_t i) const { return parts_[i].integrator->stats(); }
   Coupling coupling() const { return coupling_; }
-  InputHold input_hold() const { return hold_; }
   double communication_step_s() const { return h_s_; }
 
   // Step k of partition i (in this object's order): gather, publish,
