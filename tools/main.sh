@@ -13,7 +13,8 @@ scenario="${1:-configs/scenarios/tip_in_2500rpm.yaml}"
 out="runs/$(basename "${scenario%.yaml}")"
 run=(.venv/bin/ecu-stub scenario "$scenario" --out "$root/$out")
 
-if .venv/bin/python -c 'import socket; socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()' 2>/dev/null; then
+source tools/socketcan.sh
+if has_socketcan; then
   if ! ip link show vcan0 >/dev/null 2>&1; then
     if [[ $(id -u) -eq 0 ]]; then
       modprobe vcan 2>/dev/null || true

@@ -7,7 +7,8 @@
 # The guest boots the host's Debian kernel with a tiny initramfs (busybox
 # and the virtio, 9p and CAN modules), mounts the host's root file system
 # over virtio-9p and chroots into it, so COMMAND runs on the same files at
-# the same paths, in the current directory, as root. vcan0 is up before it
+# the same paths, in the current directory, as root. vcan0 (and the loopback,
+# for Dask on localhost) is up before it
 # starts. Prints COMMAND's output, exits with its exit code; 125 when the
 # guest could not run it (the console log is printed then). KVM hangs at
 # boot on these machines: always TCG, so timing inside says nothing.
@@ -68,7 +69,8 @@ if $bb mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 hostroot /mnt; 
   $bb mount --bind /proc /mnt/proc
   $bb mount --bind /sys /mnt/sys
   $bb mount --bind /dev /mnt/dev
-  $bb chroot /mnt /bin/sh -c "ip link add dev vcan0 type vcan && ip link set up vcan0 && cd \"\$(cat $job/cwd)\" && bash $job/job.sh > $job/output 2>&1; echo \$? > $job/rc"
+  $bb mkdir -p /mnt/dev/shm && $bb mount -t tmpfs -o mode=1777 shm /mnt/dev/shm  # POSIX semaphores (Dask's processes)
+  $bb chroot /mnt /bin/sh -c "ip link set up lo && ip link add dev vcan0 type vcan && ip link set up vcan0 && cd \"\$(cat $job/cwd)\" && bash $job/job.sh > $job/output 2>&1; echo \$? > $job/rc"
 else
   echo "vcan_guest: mounting the host file system failed"
 fi

@@ -34,6 +34,7 @@ lambda:                       # feed-forward fuel from MAF, PI trim on measured 
 spark:                        # MAP -> spark advance, deg before firing TDC
   map_kPa: [20, 50, 100, 150, 200]
   advance_deg: [30, 25, 21, 18, 16]
+  offset_deg: 0.0             # added to the whole map (a global trim; campaigns sweep it)
 
 cams:                         # MAP -> cam phaser setpoints, deg
   map_kPa: [20, 50, 100, 200]

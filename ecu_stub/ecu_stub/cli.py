@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import socket
 import sys
 from pathlib import Path
 
@@ -109,19 +110,20 @@ class CanUnavailable(Exception):
     """No SocketCAN or no such interface; the message says what to do."""
 
 
-def _open_bus_or_explain(channel: str) -> None:
-    """Fails early, in words, where the kernel or the interface is missing."""
-    import socket
-
+def _socketcan_or_explain(what_to_do: str) -> socket.socket:
+    """A raw CAN socket, or CanUnavailable saying what to do where the kernel has no SocketCAN."""
     if not hasattr(socket, "AF_CAN"):
         raise CanUnavailable("this Python has no AF_CAN support")
     try:
-        s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+        return socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
     except OSError as e:
-        raise CanUnavailable(
-            f"this kernel has no SocketCAN ({e.strerror}). Run it inside the qemu guest harness, "
-            "tools/vcan_guest.sh -- COMMAND, or on a Linux host: 'modprobe vcan && ip link add dev "
-            f"{channel} type vcan && ip link set up {channel}'") from e
+        raise CanUnavailable(f"this kernel has no SocketCAN ({e.strerror}). {what_to_do}") from e
+
+
+def _open_bus_or_explain(channel: str) -> None:
+    """Fails early, in words, where the kernel or the interface is missing."""
+    s = _socketcan_or_explain("Run it inside the qemu guest harness, tools/vcan_guest.sh -- COMMAND, or on a Linux "
+                              f"host: 'modprobe vcan && ip link add dev {channel} type vcan && ip link set up {channel}'")
     try:
         s.bind((channel,))
     except OSError as e:
@@ -173,8 +175,8 @@ def _ecu(args: argparse.Namespace) -> int:
 
 def _scenario(args: argparse.Namespace) -> int:
     from .frames import FrameCodec
-    from .scenario import Runner, Scenario, units, verdict_table, write_junit
-    from .scenario_plots import plot_scenario
+    from .scenario import Runner, Scenario, verdict_table
+    from .scenario_files import write_scenario_files
 
     codec = FrameCodec(args.dbc)
     scenario = Scenario.load(args.scenario, codec)
@@ -191,16 +193,52 @@ def _scenario(args: argparse.Namespace) -> int:
     print((out / "sim/stdout.txt").read_text(), end="")
     if result.ecu_log:
         print("ECU log:\n" + "\n".join("  " + line for line in result.ecu_log))
-    (out / "ecu.log").write_text("\n".join(result.ecu_log) + "\n")
-    result.recording.write_csv(out / "scenario.csv", units(codec))
-    write_junit(result, out / "junit.xml")
-    written = [out / "scenario.csv", out / "junit.xml", out / "ecu.log"]
-    if result.recording.rows:
-        written.append(plot_scenario(result.recording, scenario.name, out / "scenario.png"))
+    written = write_scenario_files(result, codec, out)
     print(verdict_table(result))
-    (out / "verdict.txt").write_text(verdict_table(result) + "\n")
     print("Scenario files: " + ", ".join(str(p) for p in written) + f"; simulator report in {out / 'sim'}")
     return 0 if result.passed else 1
+
+
+def _campaign(args: argparse.Namespace) -> int:
+    from .campaign import load_campaign
+    from .campaign_dask import fan_out, finished
+    from .campaign_results import plot, write_csv, write_junit
+    from .frames import FrameCodec
+
+    if not args.hilsim.exists():
+        raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
+    out = output_dir(args.out or REPO / "runs/campaigns" / args.campaign.stem)
+    campaign = load_campaign(args.campaign, FrameCodec(args.dbc), out=out, hilsim=args.hilsim, dbc=args.dbc,
+                             emulated=args.emulated)
+    kept = {s.run_id: r for s in campaign.runs if (r := finished(s)) is not None}
+    todo = [s for s in campaign.runs if s.run_id not in kept]
+    if args.list:
+        for s in campaign.runs:
+            what = ", ".join(f"{k}={v}" for k, v in s.variation.items()) or "as written"
+            print(f"{s.run_id}  {'done ' if s.run_id in kept else 'to do'}  {what}")
+    if not args.scheduler and not args.list:
+        # The local workers make each run's vcan on this machine (campaign_run.py).
+        _socketcan_or_explain("tools/campaign.sh runs the campaign inside the qemu guest, with its Dask cluster "
+                              "there; or give --scheduler of a cluster whose hosts have SocketCAN").close()
+    workers = args.workers or max(1, (os.cpu_count() or 1) // campaign.runs[0].cpus_per_run)
+    where = f"on the scheduler at {args.scheduler}" if args.scheduler else f"on {workers} local Dask workers"
+    print(f"ecu-stub: campaign '{campaign.name}': {len(campaign.runs)} runs, {len(kept)} already done with the "
+          f"same inputs, {len(todo)} to run {where}; results in {out}", flush=True)
+    if args.list:
+        return 0
+    new, interrupted = fan_out(todo, scheduler=args.scheduler, workers=workers)
+    records = {**kept, **{r.run_id: r for r in new}}
+    write_csv(campaign, records, out / "campaign.csv")
+    write_junit(campaign, records, out / "junit.xml")
+    plot(campaign, records, out / "campaign.png")
+    counts = {k: sum(r.status == k for r in records.values()) for k in ("PASS", "FAIL", "ERROR")}
+    print(f"ecu-stub: {counts['PASS']} passed, {counts['FAIL']} failed, {counts['ERROR']} errors of "
+          f"{len(campaign.runs)} runs; wrote {out / 'campaign.csv'}, {out / 'junit.xml'}, {out / 'campaign.png'}")
+    if interrupted:
+        print(f"ecu-stub: interrupted: {len(records)} of {len(campaign.runs)} runs have results (kept); "
+              "the same command again runs the rest", file=sys.stderr)
+        return 130
+    return 0 if counts["PASS"] == len(campaign.runs) else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -274,6 +312,23 @@ def build_parser() -> argparse.ArgumentParser:
                     help="deterministic and as fast as the machine allows: the simulator in run.mode lockstep, "
                          "the bench and the ECU answering each HIL_Tick (--realtime-factor unused)")
     sc.set_defaults(func=_scenario)
+
+    cp = sub.add_parser("campaign", help="many lock-step scenario runs over a grid of variations, on Dask: "
+                                         "campaign.csv, junit.xml, campaign.png")
+    cp.add_argument("campaign", type=Path, help="campaign file (configs/campaigns/*.yaml)")
+    cp.add_argument("--out", type=Path, help="output folder (default runs/campaigns/<campaign file name>); "
+                                             "runs already there with the same inputs are skipped")
+    cp.add_argument("--workers", type=int, default=0, metavar="N",
+                    help="local Dask worker processes (default: this machine's CPUs / cpus_per_run)")
+    cp.add_argument("--scheduler", metavar="ADDRESS",
+                    help="an existing Dask scheduler (tcp://HOST:8786) instead of a local cluster; its workers "
+                         "need this checkout at the same path, root for the vcan, and --out on a shared file system")
+    cp.add_argument("--emulated", action="store_true",
+                    help="the workers run in an emulator (the qemu guest): deadline assertions reported, not judged")
+    cp.add_argument("--list", action="store_true", help="print the runs (done or to do) and exit")
+    cp.add_argument("--dbc", type=Path, default=DBC, help="frame contract (default configs/engine.dbc)")
+    cp.add_argument("--hilsim", type=Path, default=REPO / "build/hilsim", help="the simulator binary")
+    cp.set_defaults(func=_campaign)
     return p
 
 

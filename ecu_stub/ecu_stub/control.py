@@ -90,6 +90,7 @@ class Calibration:
     R_air: float
     pressure_filter_s: float
     spark: Map1D               # MAP kPa -> deg
+    spark_offset_deg: float    # added to the whole map: a global trim, what a spark sweep varies
     cam_intake: Map1D          # MAP kPa -> deg
     cam_exhaust: Map1D
     safe: dict[str, float]
@@ -123,6 +124,7 @@ class Calibration:
             R_air=eng.number("R_air_J_kgK", lo=100, hi=1000),
             pressure_filter_s=lam.number("pressure_filter_s", lo=1e-3, hi=1),
             spark=_map(n, "spark", "map_kPa", "advance_deg"),
+            spark_offset_deg=n.section("spark").number("offset_deg", 0.0, lo=-30, hi=30),
             cam_intake=_map(n, "cams", "map_kPa", "intake_deg"),
             cam_exhaust=_map(n, "cams", "map_kPa", "exhaust_deg"),
             safe={k: safe.number(k) for k in ("throttle_pct", "wastegate_pct", "spark_deg", "fuel_mg")},
@@ -262,7 +264,7 @@ class Ecu:
         i.lambda_trim_at_limit = closed_loop and self.lambda_pi.at_limit
 
         map_kPa = fallbacks.map_substitute_kPa if fallbacks.map_substitute_kPa is not None else engine.map_kPa
-        spark = c.spark(map_kPa)
+        spark = c.spark(map_kPa) + c.spark_offset_deg
         return Commands(throttle, wastegate, c.cam_intake(map_kPa), c.cam_exhaust(map_kPa),
                         [spark] * c.cylinders, [0.0 if off else fuel for off in cut])
 

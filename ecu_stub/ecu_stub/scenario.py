@@ -13,8 +13,9 @@ import json
 import math
 import subprocess
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
 
 import can
 
@@ -262,6 +263,10 @@ class Outcome:
     passed: bool
     detail: str
     judged: bool = True  # False: reported only (timing under an emulator)
+    # The figure that decided it, in the signal's unit: the value nearest its band's edge (within),
+    # the highest in the window (reaches), the overrun fraction, the seconds until a DTC set, the
+    # number of codes set or frames at fail-safe, the steps completed; NaN where there was none.
+    value: float = math.nan
 
 
 @dataclass
@@ -273,6 +278,7 @@ class RunResult:
     ecu_log: list[str]
     watchdog_trips_s: list[float]  # simulated time of each trip
     outcomes: list[Outcome] = field(default_factory=list)
+    timed_out: bool = False  # the simulator was killed at the runner's timeout_s
 
     @property
     def passed(self) -> bool:
@@ -282,13 +288,14 @@ class RunResult:
 class Runner:
     def __init__(self, scenario: Scenario, codec: FrameCodec, out_dir: Path, *, channel: str, realtime_factor: float,
                  hilsim: Path, with_ecu: bool = True, simulator_settings: tuple[str, ...] = (),
-                 priority: int = 0, emulated: bool = False, lockstep: bool = False) -> None:
+                 priority: int = 0, emulated: bool = False, lockstep: bool = False, timeout_s: float = 0.0) -> None:
         self.s, self.codec, self.out = scenario, codec, out_dir
         self.channel, self.factor, self.hilsim, self.with_ecu = channel, realtime_factor, hilsim, with_ecu
         self.settings = simulator_settings
         self.priority = priority
         self.emulated = emulated
         self.lockstep = lockstep
+        self.timeout_s = timeout_s  # wall seconds before the simulator is killed (0: no limit)
 
     def simulator_settings(self) -> list[str]:
         """The scenario's own, then the user's `--sim-set` (the last of one key wins)."""
@@ -335,6 +342,19 @@ class Runner:
                      *(a for kv in self.simulator_settings() for a in ("--set", kv))],
                     stdout=stdout, stderr=subprocess.STDOUT)
                 note(f"simulator started: {self.s.simulator_config}")
+                deadline = time.monotonic() + self.timeout_s if self.timeout_s else math.inf
+                timed_out = [False]
+
+                def ended() -> bool:
+                    if proc.poll() is not None:
+                        return True
+                    if time.monotonic() > deadline:
+                        proc.kill()
+                        proc.wait()
+                        timed_out[0] = True
+                        note(f"simulator killed: the run took longer than {self.timeout_s:g} s wall")
+                        return True
+                    return False
                 if self.priority:
                     note(raise_to_fifo(self.priority))  # after the launch: the simulator must not inherit it
 
@@ -362,7 +382,7 @@ class Runner:
                     # Per tick: what the tick brought, then the bench's and the ECU's answers to it.
                     try:
                         answered = run_on_ticks([record, bench] + ([ecu.step] if self.with_ecu else []), tick_clock,
-                                                lambda: proc.poll() is not None)
+                                                ended)
                     finally:
                         tick_clock.close()
                     note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s "
@@ -371,7 +391,7 @@ class Runner:
                 else:
                     tasks = [bench, record] + ([ecu.step] if self.with_ecu else [])
                     # The bench and the ECU share the period; both scale with the real-time factor.
-                    late = run_periodic(tasks, BENCH_PERIOD_S / self.factor, lambda: proc.poll() is not None)
+                    late = run_periodic(tasks, BENCH_PERIOD_S / self.factor, ended)
                     note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s "
                          f"wall, {late} periods late")
                     # The ECU sees the simulator's end as its frames stopping.
@@ -385,7 +405,8 @@ class Runner:
                 b.shutdown()
         report_path = sim_out / "report.json"
         report = json.loads(report_path.read_text()) if report_path.exists() else None
-        result = RunResult(self.s, decode_recording(self.codec, raw, ticks), report, rc, log, ecu.watchdog_trips_s)
+        result = RunResult(self.s, decode_recording(self.codec, raw, ticks), report, rc, log, ecu.watchdog_trips_s,
+                           timed_out=timed_out[0])
         result.outcomes = judge(result, self.with_ecu, self.emulated)
         return result
 
@@ -403,14 +424,15 @@ def judge(r: RunResult, with_ecu: bool, emulated: bool = False) -> list[Outcome]
                        f"completed {rep['steps_done']} steps" if sim_ok else
                        f"simulator ended early: exit code {r.simulator_rc}, {ended}"
                        + (f" ({rep['end_reason']})" if rep and rep.get("end_reason") else "")
-                       + (f" at t = {rep['sim_time_s']:.3f} s" if rep else "")))
+                       + (f" at t = {rep['sim_time_s']:.3f} s" if rep else ""),
+                       value=float(rep["steps_done"]) if rep else math.nan))
     if with_ecu:
         # The trip when a completed simulator's frames stop at its end is
         # the plan; any other trip means the engine frames went missing.
         t_end = r.recording.rows[-1][0] if r.recording.rows else 0.0
         early = [t for t in r.watchdog_trips_s if not (sim_ok and t >= t_end - 0.02)]
         out.append(Outcome("ECU watchdog", not early, "never tripped during the run" if not early else
-                           f"tripped at t = {early[0]:.3f} s: no engine frames, safe state"))
+                           f"tripped at t = {early[0]:.3f} s: no engine frames, safe state", value=len(early)))
     t = r.recording.column("t") if r.recording.rows else []
     for a in r.scenario.assertions:
         o = _judge_one(a, r, t)
@@ -430,14 +452,15 @@ def _judge_one(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
         steps = max(rep["steps_done"], 1) * len(rep["workers"])
         fraction = overruns / steps
         return Outcome(a.name, fraction <= a.max_fraction,
-                       f"{overruns} overruns in {steps} worker steps ({fraction:.2%}, limit {a.max_fraction:.2%})")
+                       f"{overruns} overruns in {steps} worker steps ({fraction:.2%}, limit {a.max_fraction:.2%})",
+                       value=fraction)
     if a.kind == "no_failsafe":
         if not rep or "can" not in rep:
             return Outcome(a.name, False, "no CAN section in the simulator report")
         bad = [f"{rx['frame']} {rx['first_fault']} at t = {rx['first_failsafe_s']:.3f} s"
                for rx in rep["can"]["receive"] if rx["failsafe_entries"] > 0]
         return Outcome(a.name, not bad, "no command went to its fail-safe" if not bad
-                       else "fail-safe engaged: " + "; ".join(bad))
+                       else "fail-safe engaged: " + "; ".join(bad), value=len(bad))
     if a.kind in ("dtc", "dtc_not_set"):
         return _judge_dtc(a, r, t)
     if a.signal not in r.recording.columns:
@@ -448,20 +471,22 @@ def _judge_one(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
         return Outcome(a.name, False, f"no samples between {a.from_s} s and {a.to_s} s (the run ended at "
                        f"{t[-1] if t else 0:.3f} s)")
     if a.kind == "within":
+        # Nearest the band's edge (or farthest outside it), whichever edge that is.
+        worst = max(window, key=lambda p: max(a.low - p[1], p[1] - a.high))
         outside = [(ti, v) for ti, v in window if not a.low <= v <= a.high]
         if not outside:
             return Outcome(a.name, True, f"{a.signal} in [{a.low:g}, {a.high:g}] from {a.from_s:g} to {a.to_s:g} s "
-                                         f"(min {min(v for _, v in window):.4g}, max {max(v for _, v in window):.4g})")
-        worst = max(outside, key=lambda p: max(a.low - p[1], p[1] - a.high))
+                                         f"(min {min(v for _, v in window):.4g}, max {max(v for _, v in window):.4g})",
+                           value=worst[1])
         return Outcome(a.name, False, f"{a.signal} left [{a.low:g}, {a.high:g}] at t = {outside[0][0]:.3f} s "
-                                      f"({outside[0][1]:.4g}); worst {worst[1]:.4g} at {worst[0]:.3f} s")
+                                      f"({outside[0][1]:.4g}); worst {worst[1]:.4g} at {worst[0]:.3f} s", value=worst[1])
+    best = max(window, key=lambda p: p[1])
     reached = next(((ti, v) for ti, v in window if v >= a.value), None)
     if reached:
         return Outcome(a.name, True, f"{a.signal} reached {a.value:g} at t = {reached[0]:.3f} s "
-                                     f"(by {a.to_s:g} s)")
-    best = max(window, key=lambda p: p[1])
+                                     f"(by {a.to_s:g} s)", value=best[1])
     return Outcome(a.name, False, f"{a.signal} did not reach {a.value:g} by {a.to_s:g} s (highest {best[1]:.4g} "
-                                  f"at {best[0]:.3f} s)")
+                                  f"at {best[0]:.3f} s)", value=best[1])
 
 
 def _judge_dtc(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
@@ -492,15 +517,15 @@ def _judge_dtc(a: Assertion, r: RunResult, t: list[float]) -> Outcome:
         if at[0] < a.from_s:
             return Outcome(a.name, False, f"{said(code, at)}, before {a.from_s:g} s")
         return Outcome(a.name, at[0] <= a.to_s, f"{said(code, at)}, {at[0] - a.from_s:.3f} s after {a.from_s:g} s "
-                                                f"(limit {within:g} s)")
+                                                f"(limit {within:g} s)", value=at[0] - a.from_s)
     if not any(a.from_s <= ti <= a.to_s for ti in seen):
         return Outcome(a.name, False, f"no ECU_Diag frame recorded between {a.from_s:g} s and {a.to_s:g} s")
     found = sorted(((code, at) for code in a.codes if (at := set_at(code)) is not None and at[0] <= a.to_s),
                    key=lambda found: found[1][0])
     which = "any DTC" if a.codes == CODES else ", ".join(a.codes)
     if not found:
-        return Outcome(a.name, True, f"not set from {a.from_s:g} to {a.to_s:g} s: {which}")
-    return Outcome(a.name, False, "; ".join(said(code, at) for code, at in found))
+        return Outcome(a.name, True, f"not set from {a.from_s:g} to {a.to_s:g} s: {which}", value=0)
+    return Outcome(a.name, False, "; ".join(said(code, at) for code, at in found), value=len(found))
 
 
 def verdict_table(r: RunResult) -> str:
@@ -516,21 +541,35 @@ def verdict_table(r: RunResult) -> str:
     return "\n".join(lines)
 
 
-def write_junit(r: RunResult, path: Path) -> None:
-    from xml.sax.saxutils import escape, quoteattr
-
-    failures = sum(o.judged and not o.passed for o in r.outcomes)
-    skipped = sum(not o.judged for o in r.outcomes)
+def junit_suite(name: str, classname: str, outcomes: list[Outcome], error: str = "") -> str:
+    """One <testsuite>: a test case per outcome; `error` (a run that gave no verdict) as one erroring case."""
+    failures = sum(o.judged and not o.passed for o in outcomes)
+    skipped = sum(not o.judged for o in outcomes)
     cases = []
-    for o in r.outcomes:
+    for o in outcomes:
         body = (f"<skipped message={quoteattr(o.detail)}/>" if not o.judged else "" if o.passed
                 else f"<failure message={quoteattr(o.detail)}>{escape(o.detail)}</failure>")
-        cases.append(f'    <testcase classname={quoteattr(r.scenario.file.stem)} name={quoteattr(o.name)}>'
+        cases.append(f'    <testcase classname={quoteattr(classname)} name={quoteattr(o.name)}>'
                      f"{body}<system-out>{escape(o.detail)}</system-out></testcase>")
-    path.write_text(
-        '<?xml version="1.0" encoding="UTF-8"?>\n'
-        f'<testsuites><testsuite name={quoteattr(r.scenario.name)} tests="{len(r.outcomes)}" '
-        f'failures="{failures}" skipped="{skipped}">\n' + "\n".join(cases) + "\n</testsuite></testsuites>\n")
+    if error:
+        cases.append(f'    <testcase classname={quoteattr(classname)} name="run">'
+                     f"<error message={quoteattr(error.splitlines()[0] if error else '')}>{escape(error)}</error></testcase>")
+    return (f'  <testsuite name={quoteattr(name)} tests="{len(cases)}" failures="{failures}" '
+            f'errors="{int(bool(error))}" skipped="{skipped}">\n' + "\n".join(cases) + "\n  </testsuite>")
+
+
+def write_junit_suites(suites: list[str], path: Path) -> None:
+    path.write_text('<?xml version="1.0" encoding="UTF-8"?>\n<testsuites>\n' + "\n".join(suites) + "\n</testsuites>\n")
+
+
+def write_junit(r: RunResult, path: Path) -> None:
+    write_junit_suites([junit_suite(r.scenario.name, r.scenario.file.stem, r.outcomes)], path)
+
+
+def write_verdict_json(r: RunResult, path: Path) -> None:
+    """The verdict for programs (a campaign reads it): each outcome with its deciding value."""
+    path.write_text(json.dumps({"scenario": r.scenario.name, "file": str(r.scenario.file), "passed": r.passed,
+                                "outcomes": [asdict(o) for o in r.outcomes]}, indent=1) + "\n")
 
 
 def units(codec: FrameCodec) -> dict[str, str]:
@@ -538,4 +577,5 @@ def units(codec: FrameCodec) -> dict[str, str]:
     return {**u, "t": "s", **INTERNALS}
 
 
-__all__ = ["ConfigError", "Scenario", "Runner", "RunResult", "verdict_table", "write_junit", "units"]
+__all__ = ["ConfigError", "Scenario", "Runner", "RunResult", "Outcome", "verdict_table", "write_junit", "junit_suite",
+           "write_junit_suites", "write_verdict_json", "units"]

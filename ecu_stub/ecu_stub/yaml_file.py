@@ -3,6 +3,7 @@ file, the line, the key and what was expected."""
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -68,7 +69,9 @@ class Node:
     def check_keys(self, known: set[str]) -> None:
         for k in self.values:
             if k not in known:
-                raise self.fail(k, f"unknown key; expected one of: {', '.join(sorted(known))}")
+                close = difflib.get_close_matches(k, sorted(known), n=1)
+                raise self.fail(k, f"unknown key; expected one of: {', '.join(sorted(known))}"
+                                + (f"; did you mean '{close[0]}'?" if close else ""))
 
 
 def _to_node(file: Path, path: str, node: yaml.Node) -> Any:

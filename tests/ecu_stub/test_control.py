@@ -89,6 +89,14 @@ def test_part_load_pedal_gives_the_calibrated_throttle_and_no_boost_control(ecu:
     assert c.spark_deg == [25.0] * 4  # spark map at 50 kPa
 
 
+def test_the_spark_offset_moves_the_whole_map(tmp_path: Path) -> None:
+    text = CAL.read_text().replace("offset_deg: 0.0", "offset_deg: -4.0")
+    assert "offset_deg: -4.0" in text
+    (tmp_path / "cal.yaml").write_text(text)
+    trimmed = Ecu(Calibration.load(tmp_path / "cal.yaml"))
+    assert trimmed.step(engine(), 20.0, 0.01).spark_deg == [21.0] * 4  # the map's 25 deg at 50 kPa, 4 deg later
+
+
 def test_a_lean_lambda_raises_the_fuel(ecu: Ecu) -> None:
     for _ in range(300):  # settle the film at lambda 1
         ecu.step(engine(1.0), 20.0, 0.01)

@@ -3,6 +3,7 @@ verdicts (table, JUnit XML) on recorded traffic, without a bus."""
 
 from __future__ import annotations
 
+import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import pytest
 from ecu_stub.diagnostics import CODES as CODES_ALL
 from ecu_stub.frames import FrameCodec
 from ecu_stub.scenario import (Assertion, Profile, Recording, Runner, RunResult, Scenario, SimClock, judge,
-                               verdict_table, write_junit)
+                               Outcome, verdict_table, write_junit, write_verdict_json)
 from ecu_stub.yaml_file import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -159,6 +160,24 @@ def test_within_and_reaches_pass_and_fail_with_the_time_and_value() -> None:
     assert outcomes["simulator run"].passed and outcomes["ECU watchdog"].passed
     ok = {o.name: o for o in judge(result([within], [1.0] * 100), with_ecu=True)}
     assert ok["lambda"].passed
+
+
+def test_each_outcome_carries_the_value_that_decided_it_into_verdict_json(tmp_path: Path) -> None:
+    lam = [1.0] * 50 + [1.015, 0.99] + [1.0] * 48
+    within = Assertion("lambda", "within", "Lambda", 0.98, 1.02, 0.2, 0.9)
+    reaches = Assertion("lean", "reaches", "Lambda", from_s=0.0, to_s=0.9, value=1.01)
+    deadlines = Assertion("deadlines", "overruns_below", max_fraction=0.01)
+    r = result([within, reaches, deadlines], lam)
+    r.outcomes = judge(r, with_ecu=True)
+    values = {o.name: o.value for o in r.outcomes}
+    # Nearest the band's edge (1.015 is 0.005 from 1.02, 0.99 is 0.01 from 0.98); the highest; the fraction.
+    assert values == {"simulator run": 20000, "ECU watchdog": 0, "lambda": 1.015, "lean": 1.015, "deadlines": 0.001}
+    write_verdict_json(r, tmp_path / "verdict.json")
+    verdict = json.loads((tmp_path / "verdict.json").read_text())
+    assert verdict["passed"] and [Outcome(**o) for o in verdict["outcomes"]] == r.outcomes
+    failing = result([within], [1.0] * 50 + [0.95, 0.97] + [1.0] * 48)
+    (o,) = judge(failing, with_ecu=False)[1:]
+    assert not o.passed and o.value == 0.95  # the farthest outside
 
 
 def test_the_run_itself_fails_on_an_early_end_a_watchdog_trip_or_a_failsafe() -> None:

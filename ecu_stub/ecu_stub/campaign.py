@@ -1,0 +1,289 @@
+"""Test campaigns: a YAML file lists scenarios and the variations to run each
+under (simulator settings, ECU calibration keys, fault lists); every
+combination is one lock-step run. This module reads and checks the file and
+expands it into runs, each with the hash of everything that decides its
+result, so that a rerun can skip what already has one. Running them is
+campaign_dask.py's, one run on a worker campaign_run.py's, the tables and the
+plot campaign_results.py's."""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+import tempfile
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .control import Calibration
+from .frames import FrameCodec
+from .scenario import Runner, Scenario
+from .yaml_file import ConfigError, Node, load
+
+KEYS = {"name", "scenarios", "grid", "runs", "figure", "timeout_s", "cpus_per_run", "run_plots"}
+# Which runs get their scenario.png: a plot costs about what a short run does (in the qemu guest
+# more), and the runs an engineer opens are the ones that did not pass.
+RUN_PLOTS = ("failed", "all", "none")
+# The kinds of variation key: a simulator key (passed as --set), a key of the
+# ECU calibration, or a list of faults (the simulator's can.faults).
+SIM, ECU, FAULTS = "sim.", "ecu.", "faults"
+# Outcomes every run has besides its scenario's assertions (scenario.judge).
+RUN_OUTCOMES = ("simulator run", "ECU watchdog")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run, complete: a worker needs nothing else (all paths absolute)."""
+
+    index: int
+    run_id: str                      # folder name, "003-tip_in_2500rpm"
+    scenario: str
+    variation: dict[str, Any]        # campaign key -> value, as written in the campaign
+    sim_settings: tuple[str, ...]    # KEY=VALUE for the simulator's --set
+    calibration_yaml: str            # the ECU calibration with the variation's keys, as YAML ("" = the scenario's)
+    partitions: tuple[tuple[str, ...], ...]  # the simulator config's worker groups (pinned per run on a worker)
+    folder: str
+    hilsim: str
+    dbc: str
+    emulated: bool
+    timeout_s: float
+    cpus_per_run: int
+    run_plots: str = "failed"
+    inputs_hash: str = ""
+
+
+@dataclass(frozen=True)
+class Campaign:
+    file: Path
+    name: str
+    runs: list[RunSpec]
+    keys: list[str]                  # the varied keys, in the order they appear
+    figure: str                      # the outcome whose deciding value campaign.png plots
+    assertions: list[str] = field(default_factory=list)  # every outcome name, in scenario order
+
+
+def _did_you_mean(name: str, choices: list[str]) -> str:
+    close = difflib.get_close_matches(name, choices, n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _leaves(d: Any, prefix: str = "") -> list[str]:
+    """The dotted paths of a mapping's keys (every level: a whole section may be replaced too)."""
+    if not isinstance(d, dict):
+        return []
+    return [p for k, v in d.items() for p in (f"{prefix}{k}", *_leaves(v, f"{prefix}{k}."))]
+
+
+def _set_path(d: dict, path: str, value: Any) -> None:
+    *parents, last = path.split(".")
+    for p in parents:
+        d = d[p]
+    d[last] = value
+
+
+def build_hash(hilsim: Path) -> str:
+    """The build as a run sees it: the simulator binary and this package's sources."""
+    h = hashlib.sha256()
+    h.update(hilsim.read_bytes())
+    for source in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(source.name.encode() + source.read_bytes())
+    return h.hexdigest()
+
+
+def _files_of(config: Path) -> list[Path]:
+    """A simulator config and every file it names (parameters, bindings, FMUs), relative to its folder."""
+    found = [config]
+
+    def walk(v: Any) -> None:
+        if isinstance(v, dict):
+            for x in v.values():
+                walk(x)
+        elif isinstance(v, list):
+            for x in v:
+                walk(x)
+        elif isinstance(v, str) and (config.parent / v).is_file():
+            found.append(config.parent / v)
+
+    walk(yaml.safe_load(config.read_text()))
+    return found
+
+
+def inputs_hash(spec: RunSpec, scenario: Scenario, build: str) -> str:
+    """Everything that decides a lock-step run's result: the build, the scenario and the files it
+    names, the simulator config with its files, the DBC, the variation as resolved. Not the bus name
+    or the CPUs a worker picks: a lock-step run gives the same result on any of them."""
+    h = hashlib.sha256(b"hilsim-campaign-run-1\0" + build.encode())
+    files = [scenario.file, *_files_of(scenario.simulator_config), Path(spec.dbc)]
+    if scenario.initial_state:
+        files.append(scenario.initial_state)
+    if not spec.calibration_yaml:
+        files.append(scenario.calibration)
+    for f in files:
+        h.update(f.read_bytes() + b"\0")
+    h.update(json.dumps([spec.sim_settings, spec.calibration_yaml, spec.emulated]).encode())
+    return h.hexdigest()
+
+
+def _worker_groups(config: Path, settings: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
+    """The partitions of each of the config's workers (the last `executive.workers` setting wins)."""
+    workers = (yaml.safe_load(config.read_text()).get("executive") or {}).get("workers")
+    for s in settings:
+        key, _, value = s.partition("=")
+        if key == "executive.workers":
+            workers = yaml.safe_load(value)
+    if not isinstance(workers, list) or not workers:
+        raise ConfigError(f"{config}: 'executive.workers': a campaign pins each run's workers to CPUs of its own "
+                          "and needs the config's list of workers and their partitions")
+    return tuple(tuple(w["partitions"]) for w in workers)
+
+
+def _variations(n: Node) -> tuple[list[dict[str, Any]], list[str], dict[str, tuple[Node, str]]]:
+    """The grid's combinations, then the listed runs; the keys in order; where each key is written."""
+    out: list[dict[str, Any]] = []
+    keys: list[str] = []
+    where: dict[str, tuple[Node, str]] = {}
+    if "grid" not in n.values and "runs" not in n.values:
+        raise n.fail(None, "expected 'grid:' (every combination of the values of its keys), 'runs:' "
+                           "(a list of variations) or both")
+    if "grid" in n.values:
+        grid = n.section("grid")
+        for k, v in grid.values.items():
+            if not isinstance(v, list) or not v:
+                raise grid.fail(k, f"expected a non-empty list of values, got {v!r}")
+            keys.append(k)
+            where[k] = (grid, k)
+        out += [dict(zip(keys, combo)) for combo in itertools.product(*(grid.values[k] for k in keys))]
+    if "runs" in n.values:
+        items = n.get("runs")
+        if not isinstance(items, list) or not items or not all(isinstance(r, Node) for r in items):
+            raise n.fail("runs", "expected a list of variations (maps of key: value; {} runs the scenario as it is)")
+        for r in items:
+            for k in r.values:
+                if k not in keys:
+                    keys.append(k)
+                where.setdefault(k, (r, k))
+            out.append(dict(r.values))
+    for k in keys:
+        if not (k.startswith(SIM) or k.startswith(ECU) or k == FAULTS) or k in (SIM, ECU):
+            node, key = where[k]
+            raise node.fail(key, "expected sim.<simulator key> (passed as --set), ecu.<calibration key> or "
+                                 "faults (a list of faults, as in a scenario)" + _did_you_mean(k, ["faults"]))
+    return out, keys, where
+
+
+def _plain(v: Any) -> Any:
+    """A value read with line numbers (yaml_file.Node) back to plain YAML data."""
+    if isinstance(v, Node):
+        return {k: _plain(x) for k, x in v.values.items()}
+    if isinstance(v, list):
+        return [_plain(x) for x in v]
+    return v
+
+
+def _flow(v: Any) -> str:
+    """A value as --set takes it: YAML flow style on one line (JSON is)."""
+    return v if isinstance(v, str) else json.dumps(v)
+
+
+def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc: Path,
+                  emulated: bool) -> Campaign:
+    """Reads and checks a campaign file: its keys, its scenarios, every variation against the ECU
+    calibration and (through `hilsim run --check`) the simulator, before anything runs."""
+    n = load(path)
+    n.check_keys(KEYS)
+    base = path.parent
+    names = n.get("scenarios")
+    if not isinstance(names, list) or not names or not all(isinstance(s, str) for s in names):
+        raise n.fail("scenarios", "expected a list of scenario files (relative to this file)")
+    scenarios = []
+    for name in names:
+        if not (base / name).is_file():
+            raise n.fail("scenarios", f"no scenario file '{base / name}'")
+        scenarios.append(Scenario.load(base / name, codec))
+    variations, keys, where = _variations(n)
+    timeout_s = n.number("timeout_s", 3600.0, lo=1, hi=1e6)
+    cpus_per_run = int(n.number("cpus_per_run", 1, lo=1, hi=1024))
+    run_plots = n.string("run_plots", "failed")
+    if run_plots not in RUN_PLOTS:
+        raise n.fail("run_plots", f"expected one of {', '.join(RUN_PLOTS)}, got '{run_plots}'"
+                     + _did_you_mean(run_plots, list(RUN_PLOTS)))
+    build = build_hash(hilsim)
+    runs: list[RunSpec] = []
+    checked: set[tuple[Path, tuple[str, ...]]] = set()
+    for scenario in scenarios:
+        cal_keys = _leaves(yaml.safe_load(scenario.calibration.read_text()))
+        for v in variations:
+            v = {k: _plain(x) for k, x in v.items()}
+            settings = tuple(f"{k[len(SIM):]}={_flow(x)}" for k, x in v.items() if k.startswith(SIM))
+            if FAULTS in v:
+                if not isinstance(v[FAULTS], list):
+                    node, key = where[FAULTS]
+                    raise node.fail(key, f"expected a list of faults, got {v[FAULTS]!r}")
+                settings += (f"can.faults={json.dumps(v[FAULTS])}",)
+            calibration = ""
+            ecu = {k[len(ECU):]: x for k, x in v.items() if k.startswith(ECU)}
+            if ecu:
+                doc = yaml.safe_load(scenario.calibration.read_text())
+                for k, x in ecu.items():
+                    if k not in cal_keys:
+                        node, key = where[ECU + k]
+                        raise node.fail(key, f"no key '{k}' in the ECU calibration {scenario.calibration}"
+                                             + _did_you_mean(k, cal_keys))
+                    _set_path(doc, k, x)
+                calibration = yaml.safe_dump(doc, sort_keys=False)
+                _check_calibration(calibration, ecu, where)
+            if (scenario.simulator_config, settings) not in checked:
+                _check_simulator(scenario, codec, hilsim, settings, v, where)
+                checked.add((scenario.simulator_config, settings))
+            index = len(runs)
+            run_id = f"{index:03d}-{scenario.file.stem}"
+            spec = RunSpec(index, run_id, str(scenario.file.resolve()), v, settings, calibration,
+                           _worker_groups(scenario.simulator_config, settings), str((out / run_id).resolve()),
+                           str(hilsim.resolve()), str(dbc.resolve()), emulated, timeout_s, cpus_per_run, run_plots)
+            runs.append(replace(spec, inputs_hash=inputs_hash(spec, scenario, build)))
+    assertions = [*RUN_OUTCOMES, *dict.fromkeys(a.name for s in scenarios for a in s.assertions)]
+    figure = n.string("figure", assertions[len(RUN_OUTCOMES)] if len(assertions) > len(RUN_OUTCOMES) else assertions[0])
+    if figure not in assertions:
+        raise n.fail("figure", f"no assertion '{figure}' in the campaign's scenarios" + _did_you_mean(figure, assertions)
+                     + f" (the assertions: {', '.join(assertions)})")
+    return Campaign(path, n.string("name"), runs, keys, figure, assertions)
+
+
+def _check_calibration(text: str, ecu: dict[str, Any], where: dict[str, tuple[Node, str]]) -> None:
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml") as f:
+        f.write(text)
+        f.flush()
+        try:
+            Calibration.load(f.name)
+        except ConfigError as e:
+            node, key = where[ECU + next(iter(ecu))]
+            values = ", ".join(f"{ECU}{k}={x!r}" for k, x in ecu.items())
+            raise node.fail(key, f"the ECU calibration refuses {values}: "
+                                 f"{str(e).split(': ', 1)[-1]}") from None
+
+
+def _check_simulator(scenario: Scenario, codec: FrameCodec, hilsim: Path, settings: tuple[str, ...],
+                     variation: dict[str, Any], where: dict[str, tuple[Node, str]]) -> None:
+    """The simulator reads the run's config with the variation's settings and names what it refuses."""
+    runner = Runner(scenario, codec, Path(), channel="", realtime_factor=1.0, hilsim=hilsim,
+                    simulator_settings=settings, lockstep=True)
+    try:
+        runner.check_simulator()
+    except ConfigError as e:
+        # Its message names the --set key; the campaign key it came from is where to point.
+        text = str(e)
+        key = next((k for k in variation if k != FAULTS and k.startswith(SIM) and f"'{k[len(SIM):]}'" in text),
+                   FAULTS if FAULTS in variation and "can.faults" in text else None)
+        if key is None:
+            key = next((k for k in variation if k.startswith(SIM) or k == FAULTS), None)
+        if key is None:
+            raise
+        node, k = where[key]
+        raise node.fail(k, f"the simulator refuses this variation of {scenario.file.name}: {text}") from None
+
+
+__all__ = ["Campaign", "RunSpec", "load_campaign", "build_hash", "KEYS"]

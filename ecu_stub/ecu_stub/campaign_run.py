@@ -1,0 +1,174 @@
+"""One campaign run on a Dask worker: a CPU slot of its own on this host (a
+lock file per slot, so runs of any worker or campaign here never share
+CPUs), a vcan interface of its own created for the run, and the scenario run
+in lock-step as `ecu-stub scenario --lockstep` runs it (the bench and the ECU
+in this process, the simulator a child pinned to the slot). The result is
+the run folder, as `ecu-stub scenario` writes it, plus a RunRecord for the
+table."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import shutil
+import socket
+import subprocess
+import tempfile
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from .campaign import RunSpec
+from .frames import FrameCodec
+from .scenario import Runner, Scenario, verdict_table
+from .scenario_files import write_scenario_files
+
+PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"  # ERROR: no verdict (the run broke, timed out, or its worker died)
+LOG_TAIL_CHARS = 4000
+
+
+@dataclass
+class RunRecord:
+    run_id: str
+    inputs_hash: str
+    status: str
+    wall_s: float
+    detail: str                      # the first failed outcome, or what broke
+    outcomes: list[dict] = field(default_factory=list)  # scenario.Outcome's fields, deciding value included
+    log_tail: str = ""
+    host: str = ""
+    channel: str = ""
+    cpus: list[int] = field(default_factory=list)
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), indent=1) + "\n"
+
+    @staticmethod
+    def from_json(text: str) -> RunRecord:
+        return RunRecord(**json.loads(text))
+
+
+class RunError(Exception):
+    """The run could not be set up (no CPU slot, no vcan): recorded as ERROR with this text."""
+
+
+@contextmanager
+def cpu_slot(cpus_per_run: int, wait_s: float) -> Iterator[tuple[int, list[int]]]:
+    """Slot s of this host owns CPUs [s*k, (s+1)*k) of the ones this process may use; held through
+    an flock, released when the run (or its worker) ends. Waits while every slot is taken."""
+    cpus = sorted(os.sched_getaffinity(0))
+    slots = max(1, len(cpus) // cpus_per_run)
+    # Machine-local: /dev/shm is a tmpfs on every Linux host (a shared /tmp would share the locks).
+    shm = Path("/dev/shm")
+    folder = (shm if shm.is_dir() and os.access(shm, os.W_OK) else Path(tempfile.gettempdir())) / "hilsim-campaign-slots"
+    folder.mkdir(exist_ok=True)
+    deadline = time.monotonic() + wait_s
+    while True:
+        for s in range(slots):
+            f = (folder / f"slot{s}.lock").open("w")
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                f.close()
+                continue
+            try:
+                yield s, [cpus[(s * cpus_per_run + j) % len(cpus)] for j in range(cpus_per_run)]
+            finally:
+                f.close()
+            return
+        if time.monotonic() > deadline:
+            raise RunError(f"no free CPU slot on {socket.gethostname()} within {wait_s:g} s "
+                           f"({slots} slots of {cpus_per_run} CPUs, all taken)")
+        time.sleep(0.2)
+
+
+def _ip(*args: str) -> subprocess.CompletedProcess[str]:
+    try:
+        return subprocess.run(["ip", *args], capture_output=True, text=True, timeout=30)
+    except FileNotFoundError:
+        raise RunError("no 'ip' command on this worker (iproute2): it creates each run's vcan") from None
+
+
+@contextmanager
+def vcan(name: str) -> Iterator[str]:
+    """A vcan interface for one run, made fresh (no frames of an earlier run) and removed after it."""
+    if _ip("link", "show", name).returncode == 0:
+        _ip("link", "del", name)
+    r = _ip("link", "add", "dev", name, "type", "vcan")
+    if r.returncode != 0 and os.geteuid() == 0:
+        subprocess.run(["modprobe", "vcan"], capture_output=True)
+        r = _ip("link", "add", "dev", name, "type", "vcan")
+    if r.returncode != 0:
+        raise RunError(f"cannot create the run's CAN interface {name} on {socket.gethostname()}: {r.stderr.strip()}. "
+                       "A campaign's workers make a vcan per run: they need root (CAP_NET_ADMIN) and the vcan "
+                       "module; a host without SocketCAN runs the campaign in the qemu guest (tools/campaign.sh)")
+    _ip("link", "set", "up", name)
+    try:
+        yield name
+    finally:
+        _ip("link", "del", name)
+
+
+def pinned_workers(groups: tuple[tuple[str, ...], ...], cpus: list[int]) -> str:
+    """The simulator's worker groups on the slot's CPUs; more groups than CPUs share them in turn."""
+    merged: list[list[str]] = [[] for _ in range(min(len(groups), len(cpus)))]
+    for i, g in enumerate(groups):
+        merged[i % len(merged)] += g
+    return "executive.workers=[" + ", ".join(f"{{cpu: {cpus[i]}, partitions: [{', '.join(p)}]}}"
+                                             for i, p in enumerate(merged)) + "]"
+
+
+def simulator_settings(spec: RunSpec, cpus: list[int]) -> tuple[str, ...]:
+    """The variation's settings, then the slot's pinning (the simulator's workers and its CAN thread)."""
+    return (*spec.sim_settings, pinned_workers(spec.partitions, cpus), f"can.cpu={cpus[-1]}")
+
+
+def run_one(spec: RunSpec) -> RunRecord:
+    """Runs one campaign run in this worker process (its imports paid once per worker, not per run)
+    and says how it went; raises nothing a run can cause."""
+    start = time.monotonic()
+    folder = Path(spec.folder)
+    shutil.rmtree(folder, ignore_errors=True)  # what an earlier, broken try left
+    folder.mkdir(parents=True)
+    log = folder / "run.log"
+    record = RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, "", host=socket.gethostname())
+    with log.open("w") as out:
+        try:
+            with cpu_slot(spec.cpus_per_run, spec.timeout_s) as (slot, cpus), vcan(f"hcamp{slot}") as channel:
+                record.channel, record.cpus = channel, cpus
+                codec = FrameCodec(spec.dbc)
+                scenario = Scenario.load(spec.scenario, codec)
+                if spec.calibration_yaml:
+                    (folder / "calibration.yaml").write_text(spec.calibration_yaml)
+                    scenario = replace(scenario, calibration=folder / "calibration.yaml")
+                settings = simulator_settings(spec, cpus)
+                out.write(f"{spec.run_id} on {record.host}, {channel}, CPUs {cpus}: {spec.scenario} in lock-step\n"
+                          + "".join(f"  --sim-set {s}\n" for s in settings))
+                out.flush()
+                result = Runner(scenario, codec, folder, channel=channel, realtime_factor=1.0,
+                                hilsim=Path(spec.hilsim), simulator_settings=settings, emulated=spec.emulated,
+                                lockstep=True, timeout_s=spec.timeout_s).run()
+                write_scenario_files(result, codec, folder, plot=spec.run_plots == "all"
+                                     or (spec.run_plots == "failed" and not result.passed))
+            out.write((folder / "sim/stdout.txt").read_text() + "ECU log:\n"
+                      + "".join(f"  {line}\n" for line in result.ecu_log) + verdict_table(result) + "\n")
+            record.outcomes = [asdict(o) for o in result.outcomes]
+            failed = next((o for o in result.outcomes if o.judged and not o.passed), None)
+            record.detail = f"{failed.name}: {failed.detail}" if failed else ""
+            if result.timed_out:
+                record.detail = f"timed out after {spec.timeout_s:g} s (the campaign's timeout_s)"
+            else:
+                record.status = PASS if result.passed else FAIL
+        except Exception as e:  # noqa: BLE001 - whatever broke the run is its record, the campaign goes on
+            record.detail = f"{type(e).__name__}: {e}"
+            out.write(traceback.format_exc())
+    record.wall_s = time.monotonic() - start
+    record.log_tail = log.read_text()[-LOG_TAIL_CHARS:]
+    return record
+
+
+__all__ = ["RunRecord", "RunError", "run_one", "PASS", "FAIL", "ERROR"]
