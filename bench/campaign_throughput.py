@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Campaign throughput: the same campaign of --runs lock-step runs of one
 scenario (a grid over the ECU's spark offset) on a LocalCluster of 1 and of 2
-workers, each into a fresh folder, and the runs per minute: over the whole
-command (Dask's start included) and over the runs alone (the first run's
-start to the last run's end is not visible from outside, so the runs' own
-wall times are summed per worker instead). Without SocketCAN here, it runs
+workers, each into a fresh folder: the runs per minute over the whole
+command (Dask's start and the imports of its workers included) and the
+mean wall time of one run as its worker measured it. The runs pass, so none
+plots (run_plots: failed). Without SocketCAN here, it runs
 itself inside the qemu guest (tools/vcan_guest.sh), where TCG sets the pace:
 figures from there say what the guest does, not what a host would.
 
-Usage: bench/campaign_throughput.py [--runs 4] [--scenario configs/scenarios/part_load_2500rpm.yaml] [--workers 1,2]
+Usage: bench/campaign_throughput.py [--runs 4] [--scenario tests/guest/campaign/part_load_short.yaml] [--workers 1,2]
 """
 
 from __future__ import annotations
@@ -61,7 +61,8 @@ def measure(campaign: Path, workers: int, out: Path, emulated: bool) -> dict:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", type=int, default=4)
-    p.add_argument("--scenario", type=Path, default=ROOT / "configs/scenarios/part_load_2500rpm.yaml")
+    p.add_argument("--scenario", type=Path, default=ROOT / "tests/guest/campaign/part_load_short.yaml",
+                   help="default: the campaign tests' 1 s at part load")
     p.add_argument("--workers", default="1,2")
     p.add_argument("--in-guest", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args(argv)

@@ -16,7 +16,8 @@ campaign="${1:-configs/campaigns/tip_in_spark_injector.yaml}"
 run=(.venv/bin/ecu-stub campaign "$campaign" "$@")
 
 source tools/socketcan.sh
-if has_socketcan; then
+# With --scheduler the runs are the cluster's workers' to make: the guest could not reach them.
+if has_socketcan || [[ " $* " == *" --scheduler "* ]]; then
   exec "${run[@]}"
 fi
 echo "campaign: this kernel has no SocketCAN, so the campaign and its Dask cluster run inside the qemu guest (tools/vcan_guest.sh)"

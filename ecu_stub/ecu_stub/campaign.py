@@ -13,7 +13,7 @@ import hashlib
 import itertools
 import json
 import tempfile
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -39,8 +39,8 @@ RUN_OUTCOMES = ("simulator run", "ECU watchdog")
 class RunSpec:
     """One run, complete: a worker needs nothing else (all paths absolute)."""
 
-    index: int
-    run_id: str                      # folder name, "003-tip_in_2500rpm"
+    index: int                       # its place in the campaign (the table's order)
+    run_id: str                      # folder name: the scenario and its inputs' hash, "tip_in_2500rpm-3fa9c2d1e0"
     scenario: str
     variation: dict[str, Any]        # campaign key -> value, as written in the campaign
     sim_settings: tuple[str, ...]    # KEY=VALUE for the simulator's --set
@@ -94,37 +94,47 @@ def build_hash(hilsim: Path) -> str:
     return h.hexdigest()
 
 
-def _files_of(config: Path) -> list[Path]:
-    """A simulator config and every file it names (parameters, bindings, FMUs), relative to its folder."""
-    found = [config]
+def _files_of(config: Path, settings: tuple[str, ...]) -> list[Path]:
+    """A simulator config and every file it or the settings name (parameters, bindings, FMUs, a
+    state), relative to its folder or absolute, and the files those name in turn."""
+    found: list[Path] = []
 
-    def walk(v: Any) -> None:
+    def walk(v: Any, base: Path) -> None:
         if isinstance(v, dict):
             for x in v.values():
-                walk(x)
+                walk(x, base)
         elif isinstance(v, list):
             for x in v:
-                walk(x)
-        elif isinstance(v, str) and (config.parent / v).is_file():
-            found.append(config.parent / v)
+                walk(x, base)
+        elif isinstance(v, str) and (base / v).is_file() and (base / v).resolve() not in found:
+            add((base / v).resolve())
 
-    walk(yaml.safe_load(config.read_text()))
+    def add(f: Path) -> None:
+        found.append(f)
+        if f.suffix in (".yaml", ".yml"):
+            walk(yaml.safe_load(f.read_text()), f.parent)
+
+    add(config.resolve())
+    for s in settings:
+        walk(yaml.safe_load(s.partition("=")[2]), config.parent)
     return found
 
 
-def inputs_hash(spec: RunSpec, scenario: Scenario, build: str) -> str:
+def inputs_hash(scenario: Scenario, dbc: Path, settings: tuple[str, ...], calibration_yaml: str, emulated: bool,
+                build: str) -> str:
     """Everything that decides a lock-step run's result: the build, the scenario and the files it
-    names, the simulator config with its files, the DBC, the variation as resolved. Not the bus name
-    or the CPUs a worker picks: a lock-step run gives the same result on any of them."""
+    names, the simulator config with the files it and the settings name, the DBC, the variation as
+    resolved. Not the bus name, the CPUs a worker picks or the output folder: a lock-step run gives
+    the same result on any of them."""
     h = hashlib.sha256(b"hilsim-campaign-run-1\0" + build.encode())
-    files = [scenario.file, *_files_of(scenario.simulator_config), Path(spec.dbc)]
+    files = [scenario.file, *_files_of(scenario.simulator_config, settings), dbc]
     if scenario.initial_state:
         files.append(scenario.initial_state)
-    if not spec.calibration_yaml:
+    if not calibration_yaml:
         files.append(scenario.calibration)
     for f in files:
         h.update(f.read_bytes() + b"\0")
-    h.update(json.dumps([spec.sim_settings, spec.calibration_yaml, spec.emulated]).encode())
+    h.update(json.dumps([settings, calibration_yaml, emulated]).encode())
     return h.hexdigest()
 
 
@@ -141,38 +151,38 @@ def _worker_groups(config: Path, settings: tuple[str, ...]) -> tuple[tuple[str, 
     return tuple(tuple(w["partitions"]) for w in workers)
 
 
-def _variations(n: Node) -> tuple[list[dict[str, Any]], list[str], dict[str, tuple[Node, str]]]:
-    """The grid's combinations, then the listed runs; the keys in order; where each key is written."""
-    out: list[dict[str, Any]] = []
+Where = dict[str, tuple[Node, str]]  # a variation's keys -> the map and key they are written at
+
+
+def _variations(n: Node) -> tuple[list[tuple[dict[str, Any], Where]], list[str]]:
+    """The grid's combinations, then the listed runs, each with where its keys are written; the keys in order."""
+    out: list[tuple[dict[str, Any], Where]] = []
     keys: list[str] = []
-    where: dict[str, tuple[Node, str]] = {}
     if "grid" not in n.values and "runs" not in n.values:
-        raise n.fail(None, "expected 'grid:' (every combination of the values of its keys), 'runs:' "
-                           "(a list of variations) or both")
+        raise ConfigError(f"{n.where()}: expected 'grid:' (every combination of the values of its keys), "
+                          "'runs:' (a list of variations) or both")
     if "grid" in n.values:
         grid = n.section("grid")
         for k, v in grid.values.items():
             if not isinstance(v, list) or not v:
                 raise grid.fail(k, f"expected a non-empty list of values, got {v!r}")
             keys.append(k)
-            where[k] = (grid, k)
-        out += [dict(zip(keys, combo)) for combo in itertools.product(*(grid.values[k] for k in keys))]
+        where = {k: (grid, k) for k in keys}
+        out += [(dict(zip(keys, combo)), where) for combo in itertools.product(*(grid.values[k] for k in keys))]
     if "runs" in n.values:
         items = n.get("runs")
         if not isinstance(items, list) or not items or not all(isinstance(r, Node) for r in items):
             raise n.fail("runs", "expected a list of variations (maps of key: value; {} runs the scenario as it is)")
         for r in items:
-            for k in r.values:
-                if k not in keys:
-                    keys.append(k)
-                where.setdefault(k, (r, k))
-            out.append(dict(r.values))
-    for k in keys:
-        if not (k.startswith(SIM) or k.startswith(ECU) or k == FAULTS) or k in (SIM, ECU):
-            node, key = where[k]
-            raise node.fail(key, "expected sim.<simulator key> (passed as --set), ecu.<calibration key> or "
-                                 "faults (a list of faults, as in a scenario)" + _did_you_mean(k, ["faults"]))
-    return out, keys, where
+            keys += [k for k in r.values if k not in keys]
+            out.append((dict(r.values), {k: (r, k) for k in r.values}))
+    for values, where in out:
+        for k in values:
+            if not (k.startswith(SIM) or k.startswith(ECU) or k == FAULTS) or k in (SIM, ECU):
+                node, key = where[k]
+                raise node.fail(key, "expected sim.<simulator key> (passed as --set), ecu.<calibration key> or "
+                                     "faults (a list of faults, as in a scenario)" + _did_you_mean(k, ["faults"]))
+    return out, keys
 
 
 def _plain(v: Any) -> Any:
@@ -204,9 +214,11 @@ def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc
         if not (base / name).is_file():
             raise n.fail("scenarios", f"no scenario file '{base / name}'")
         scenarios.append(Scenario.load(base / name, codec))
-    variations, keys, where = _variations(n)
+    variations, keys = _variations(n)
     timeout_s = n.number("timeout_s", 3600.0, lo=1, hi=1e6)
-    cpus_per_run = int(n.number("cpus_per_run", 1, lo=1, hi=1024))
+    cpus_per_run = n.get("cpus_per_run", 1)
+    if isinstance(cpus_per_run, bool) or not isinstance(cpus_per_run, int) or not 1 <= cpus_per_run <= 1024:
+        raise n.fail("cpus_per_run", f"expected a whole number of CPUs in [1, 1024], got {cpus_per_run!r}")
     run_plots = n.string("run_plots", "failed")
     if run_plots not in RUN_PLOTS:
         raise n.fail("run_plots", f"expected one of {', '.join(RUN_PLOTS)}, got '{run_plots}'"
@@ -216,7 +228,7 @@ def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc
     checked: set[tuple[Path, tuple[str, ...]]] = set()
     for scenario in scenarios:
         cal_keys = _leaves(yaml.safe_load(scenario.calibration.read_text()))
-        for v in variations:
+        for v, where in variations:
             v = {k: _plain(x) for k, x in v.items()}
             settings = tuple(f"{k[len(SIM):]}={_flow(x)}" for k, x in v.items() if k.startswith(SIM))
             if FAULTS in v:
@@ -236,15 +248,22 @@ def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc
                     _set_path(doc, k, x)
                 calibration = yaml.safe_dump(doc, sort_keys=False)
                 _check_calibration(calibration, ecu, where)
-            if (scenario.simulator_config, settings) not in checked:
+            # The scenario's own settings (its faults, its state) are in the check too.
+            if (scenario.file, settings) not in checked:
                 _check_simulator(scenario, codec, hilsim, settings, v, where)
-                checked.add((scenario.simulator_config, settings))
-            index = len(runs)
-            run_id = f"{index:03d}-{scenario.file.stem}"
-            spec = RunSpec(index, run_id, str(scenario.file.resolve()), v, settings, calibration,
-                           _worker_groups(scenario.simulator_config, settings), str((out / run_id).resolve()),
-                           str(hilsim.resolve()), str(dbc.resolve()), emulated, timeout_s, cpus_per_run, run_plots)
-            runs.append(replace(spec, inputs_hash=inputs_hash(spec, scenario, build)))
+                checked.add((scenario.file, settings))
+            digest = inputs_hash(scenario, dbc, settings, calibration, emulated, build)
+            # Named by its inputs: a rerun finds a result wherever the run now is in the campaign.
+            run_id = f"{scenario.file.stem}-{digest[:10]}"
+            runs.append(RunSpec(len(runs), run_id, str(scenario.file.resolve()), v, settings, calibration,
+                                _worker_groups(scenario.simulator_config, settings), str((out / run_id).resolve()),
+                                str(hilsim.resolve()), str(dbc.resolve()), emulated, timeout_s, cpus_per_run, run_plots,
+                                digest))
+    if len({r.run_id for r in runs}) < len(runs):
+        twice = next(r for r in runs if sum(x.run_id == r.run_id for x in runs) > 1)
+        raise ConfigError(f"{path}: two runs of {Path(twice.scenario).name} have the same inputs "
+                          f"({', '.join(f'{k}={x}' for k, x in twice.variation.items()) or 'as written'}): "
+                          "a variation is listed twice")
     assertions = [*RUN_OUTCOMES, *dict.fromkeys(a.name for s in scenarios for a in s.assertions)]
     figure = n.string("figure", assertions[len(RUN_OUTCOMES)] if len(assertions) > len(RUN_OUTCOMES) else assertions[0])
     if figure not in assertions:
@@ -253,21 +272,22 @@ def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc
     return Campaign(path, n.string("name"), runs, keys, figure, assertions)
 
 
-def _check_calibration(text: str, ecu: dict[str, Any], where: dict[str, tuple[Node, str]]) -> None:
+def _check_calibration(text: str, ecu: dict[str, Any], where: Where) -> None:
     with tempfile.NamedTemporaryFile("w", suffix=".yaml") as f:
         f.write(text)
         f.flush()
         try:
             Calibration.load(f.name)
         except ConfigError as e:
-            node, key = where[ECU + next(iter(ecu))]
-            values = ", ".join(f"{ECU}{k}={x!r}" for k, x in ecu.items())
-            raise node.fail(key, f"the ECU calibration refuses {values}: "
-                                 f"{str(e).split(': ', 1)[-1]}") from None
+            # Its message names the calibration key: point at the campaign key that set it.
+            reason = str(e).split(": ", 1)[-1]
+            k = next((k for k in ecu if f"'{k}'" in reason), next(iter(ecu)))
+            node, key = where[ECU + k]
+            raise node.fail(key, f"the ECU calibration refuses {ECU}{k}={ecu[k]!r}: {reason}") from None
 
 
 def _check_simulator(scenario: Scenario, codec: FrameCodec, hilsim: Path, settings: tuple[str, ...],
-                     variation: dict[str, Any], where: dict[str, tuple[Node, str]]) -> None:
+                     variation: dict[str, Any], where: Where) -> None:
     """The simulator reads the run's config with the variation's settings and names what it refuses."""
     runner = Runner(scenario, codec, Path(), channel="", realtime_factor=1.0, hilsim=hilsim,
                     simulator_settings=settings, lockstep=True)

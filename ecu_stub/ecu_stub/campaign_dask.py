@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import sys
 import time
+import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
@@ -15,6 +16,13 @@ from .campaign import RunSpec
 from .campaign_run import ERROR, PASS, RunRecord, run_one
 
 RECORD = "campaign_run.json"  # in each run folder: its record, with the hash of its inputs
+# The Dask worker resource a run takes: one per worker, so the scheduler gives a worker a run only
+# when it has none (Dask would otherwise queue runs on a worker, and they would die with it).
+RESOURCE = "hilsim_run"
+
+
+class ClusterError(Exception):
+    """An existing Dask cluster that cannot run a campaign; the message says what to do."""
 
 
 def finished(spec: RunSpec) -> RunRecord | None:
@@ -88,40 +96,46 @@ def _lost(spec: RunSpec, e: BaseException) -> RunRecord:
 def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,
             run: Callable[[RunSpec], RunRecord] = run_one, stream: TextIO = sys.stderr) -> tuple[list[RunRecord], bool]:
     """Runs `todo` on Dask; returns the records of the runs that finished and whether it was
-    interrupted (Ctrl-C: the running runs are cancelled, the finished ones kept)."""
+    interrupted (Ctrl-C: the runs not started are cancelled; on a local cluster the running ones
+    stop with it, on an existing one they finish on their workers; the finished ones are kept)."""
     import dask
     from distributed import Client, LocalCluster, wait
 
     records: list[RunRecord] = []
     if not todo:
         return records, False
-    cluster = None
-    if scheduler:
-        client = Client(scheduler, timeout=60)
-    else:
-        # A run is a child process, so one thread per worker, and a worker holds only the run it
-        # runs (worker-saturation 1: none queued behind it to fail with it). A worker that dies has
-        # that run recorded, not retried elsewhere (allowed-failures 0). No memory limit: the runs'
-        # memory is their processes', not the worker's.
-        with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                              "distributed.scheduler.worker-saturation": 1.0}):
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   memory_limit=0, silence_logs=40)
-            client = Client(cluster)
+    cluster = client = None
+    futures: dict = {}
     progress = Progress(len(todo), stream)
     interrupted = False
     try:
-        futures = {client.submit(run, spec, key=f"hilsim-run-{spec.run_id}-{spec.inputs_hash[:16]}", pure=False): spec
-                   for spec in todo}
+        if scheduler:
+            client = Client(scheduler, timeout=60)
+            client.wait_for_workers(1, timeout=120)
+            if not any(RESOURCE in w.get("resources", {}) for w in client.scheduler_info()["workers"].values()):
+                raise ClusterError(f"the workers of {scheduler} offer no '{RESOURCE}' resource: start each with "
+                                   f"'dask worker {scheduler} --nthreads 1 --resources {RESOURCE}=1'")
+        else:
+            # A run's simulator is a child process, so one thread per worker, holding one run at a time
+            # (RESOURCE). A worker that dies has that run recorded, not retried elsewhere
+            # (allowed-failures 0). No memory limit: a run's memory is mostly its simulator's.
+            with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, memory_limit=0, silence_logs=40,
+                                       resources={RESOURCE: 1})
+                client = Client(cluster)
+        # Keys of this invocation only: two campaigns (or a rerun) on one scheduler never share a task.
+        tag = uuid.uuid4().hex[:8]
+        futures = {client.submit(run, spec, key=f"hilsim-run-{spec.run_id}-{tag}", pure=False,
+                                 resources={RESOURCE: 1}): spec for spec in todo}
         pending = set(futures)
         while pending:
             try:
                 done, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 done = set()
-            # A worker's list may still hold the run it just finished: at most its threads are running.
-            threads = client.nthreads()
-            running = sum(min(len(keys), threads.get(w, 1)) for w, keys in client.processing().items())
+            ours = {f.key for f in pending}
+            running = sum(k in ours for keys in client.processing().values() for k in keys)
             for f in done:
                 spec = futures[f]
                 record = (f.result() if f.status == "finished" else
@@ -132,13 +146,15 @@ def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,
             progress.draw(running)
     except KeyboardInterrupt:
         interrupted = True
-        client.cancel([f for f in futures if not f.done()])
+        if client is not None:
+            client.cancel([f for f in futures if not f.done()])
     finally:
         progress.close()
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
     return records, interrupted
 
 
-__all__ = ["fan_out", "finished", "Progress", "RECORD"]
+__all__ = ["fan_out", "finished", "Progress", "RECORD", "RESOURCE", "ClusterError"]

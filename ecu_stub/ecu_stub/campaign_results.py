@@ -46,12 +46,13 @@ def write_csv(campaign: Campaign, records: dict[str, RunRecord], path: Path) -> 
 def write_junit(campaign: Campaign, records: dict[str, RunRecord], path: Path) -> None:
     suites = []
     for spec, r in rows(campaign, records):
-        if r is None:
-            continue
         name = f"{spec.run_id} " + ", ".join(f"{k}={_cell(v)}" for k, v in spec.variation.items())
-        error = f"{r.detail}\n{r.log_tail}" if r.status == ERROR else ""
-        suites.append(junit_suite(name.strip(), f"{campaign.file.stem}.{spec.run_id}",
-                                  [Outcome(**o) for o in r.outcomes], error))
+        if r is None:  # not run (a Ctrl-C): a skipped case, so CI shows what is missing
+            outcomes = [Outcome("run", False, "not run: the campaign was interrupted", judged=False)]
+        else:
+            outcomes = [Outcome(**o) for o in r.outcomes]
+        error = f"{r.detail}\n{r.log_tail}" if r is not None and r.status == ERROR else ""
+        suites.append(junit_suite(name.strip(), f"{campaign.file.stem}.{spec.run_id}", outcomes, error))
     write_junit_suites(suites, path)
 
 

@@ -21,10 +21,11 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
+from typing import TextIO
 
 from .campaign import RunSpec
 from .frames import FrameCodec
-from .scenario import Runner, Scenario, verdict_table
+from .scenario import Runner, RunResult, Scenario, verdict_table
 from .scenario_files import write_scenario_files
 
 PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"  # ERROR: no verdict (the run broke, timed out, or its worker died)
@@ -56,33 +57,49 @@ class RunError(Exception):
     """The run could not be set up (no CPU slot, no vcan): recorded as ERROR with this text."""
 
 
+def _lock_all(folder: Path, cpus: list[int]) -> list[TextIO] | None:
+    """An flock on each CPU's file, all or none."""
+    held: list[TextIO] = []
+    for cpu in cpus:
+        f = (folder / f"cpu{cpu}.lock").open("w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.close()
+            for g in held:
+                g.close()
+            return None
+        held.append(f)
+    return held
+
+
 @contextmanager
-def cpu_slot(cpus_per_run: int, wait_s: float) -> Iterator[tuple[int, list[int]]]:
-    """Slot s of this host owns CPUs [s*k, (s+1)*k) of the ones this process may use; held through
-    an flock, released when the run (or its worker) ends. Waits while every slot is taken."""
+def cpu_slot(cpus_per_run: int, wait_s: float) -> Iterator[list[int]]:
+    """k = cpus_per_run CPUs of this host for one run: slot s is CPUs [s*k, (s+1)*k) of the ones this
+    thread may use, taken only when every one of them is free, through an flock per CPU (so runs of
+    any worker or campaign here, whatever their k, never share one); released when the run (or its
+    worker) ends. Waits while no slot is free."""
     cpus = sorted(os.sched_getaffinity(0))
-    slots = max(1, len(cpus) // cpus_per_run)
+    slots = [cpus[s * cpus_per_run:(s + 1) * cpus_per_run] for s in range(max(1, len(cpus) // cpus_per_run))]
     # Machine-local: /dev/shm is a tmpfs on every Linux host (a shared /tmp would share the locks).
     shm = Path("/dev/shm")
-    folder = (shm if shm.is_dir() and os.access(shm, os.W_OK) else Path(tempfile.gettempdir())) / "hilsim-campaign-slots"
+    folder = (shm if shm.is_dir() and os.access(shm, os.W_OK) else Path(tempfile.gettempdir())) / "hilsim-campaign-cpus"
     folder.mkdir(exist_ok=True)
     deadline = time.monotonic() + wait_s
     while True:
-        for s in range(slots):
-            f = (folder / f"slot{s}.lock").open("w")
-            try:
-                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                f.close()
+        for slot in slots:
+            held = _lock_all(folder, slot)
+            if held is None:
                 continue
             try:
-                yield s, [cpus[(s * cpus_per_run + j) % len(cpus)] for j in range(cpus_per_run)]
+                yield slot
             finally:
-                f.close()
+                for f in held:
+                    f.close()
             return
         if time.monotonic() > deadline:
-            raise RunError(f"no free CPU slot on {socket.gethostname()} within {wait_s:g} s "
-                           f"({slots} slots of {cpus_per_run} CPUs, all taken)")
+            raise RunError(f"no {cpus_per_run} free CPUs on {socket.gethostname()} within {wait_s:g} s "
+                           f"({len(slots)} slots, all taken)")
         time.sleep(0.2)
 
 
@@ -122,9 +139,33 @@ def pinned_workers(groups: tuple[tuple[str, ...], ...], cpus: list[int]) -> str:
                                              for i, p in enumerate(merged)) + "]"
 
 
+# How long the simulator waits at a tick for the ECU's answer. The ECU is this worker's own, not a
+# controller that may fall silent; under load (a worker starting beside another, the qemu guest)
+# its thread can wait longer than the 1 s default for a CPU.
+LOCKSTEP_TIMEOUT_S = 30
+
+
 def simulator_settings(spec: RunSpec, cpus: list[int]) -> tuple[str, ...]:
-    """The variation's settings, then the slot's pinning (the simulator's workers and its CAN thread)."""
-    return (*spec.sim_settings, pinned_workers(spec.partitions, cpus), f"can.cpu={cpus[-1]}")
+    """The variation's settings, then the slot's pinning (the simulator's workers and its CAN
+    thread) and the lock-step wait; none of those decides a lock-step result."""
+    return (*spec.sim_settings, pinned_workers(spec.partitions, cpus), f"can.cpu={cpus[-1]}",
+            f"can.lockstep_timeout_s={LOCKSTEP_TIMEOUT_S}")
+
+
+def judged(record: RunRecord, result: RunResult, timeout_s: float) -> None:
+    """The record's status from a finished run: its verdict, or ERROR where there is none to trust."""
+    record.outcomes = [asdict(o) for o in result.outcomes]
+    failed = next((o for o in result.outcomes if o.judged and not o.passed), None)
+    record.detail = f"{failed.name}: {failed.detail}" if failed else ""
+    if result.timed_out:
+        record.status, record.detail = ERROR, f"timed out after {timeout_s:g} s (the campaign's timeout_s)"
+    elif result.report is None or result.simulator_rc < 0:
+        # Killed (the OOM killer, a signal) or gone without a report: no verdict, run it again.
+        record.status = ERROR
+        record.detail = (f"the simulator ended with exit code {result.simulator_rc} "
+                         f"{'and no report' if result.report is None else '(killed by a signal)'}")
+    else:
+        record.status = PASS if result.passed else FAIL
 
 
 def run_one(spec: RunSpec) -> RunRecord:
@@ -138,7 +179,7 @@ def run_one(spec: RunSpec) -> RunRecord:
     record = RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, "", host=socket.gethostname())
     with log.open("w") as out:
         try:
-            with cpu_slot(spec.cpus_per_run, spec.timeout_s) as (slot, cpus), vcan(f"hcamp{slot}") as channel:
+            with cpu_slot(spec.cpus_per_run, spec.timeout_s) as cpus, vcan(f"hcamp{cpus[0]}") as channel:
                 record.channel, record.cpus = channel, cpus
                 codec = FrameCodec(spec.dbc)
                 scenario = Scenario.load(spec.scenario, codec)
@@ -156,13 +197,7 @@ def run_one(spec: RunSpec) -> RunRecord:
                                      or (spec.run_plots == "failed" and not result.passed))
             out.write((folder / "sim/stdout.txt").read_text() + "ECU log:\n"
                       + "".join(f"  {line}\n" for line in result.ecu_log) + verdict_table(result) + "\n")
-            record.outcomes = [asdict(o) for o in result.outcomes]
-            failed = next((o for o in result.outcomes if o.judged and not o.passed), None)
-            record.detail = f"{failed.name}: {failed.detail}" if failed else ""
-            if result.timed_out:
-                record.detail = f"timed out after {spec.timeout_s:g} s (the campaign's timeout_s)"
-            else:
-                record.status = PASS if result.passed else FAIL
+            judged(record, result, spec.timeout_s)
         except Exception as e:  # noqa: BLE001 - whatever broke the run is its record, the campaign goes on
             record.detail = f"{type(e).__name__}: {e}"
             out.write(traceback.format_exc())

@@ -201,32 +201,46 @@ def _scenario(args: argparse.Namespace) -> int:
 
 def _campaign(args: argparse.Namespace) -> int:
     from .campaign import load_campaign
-    from .campaign_dask import fan_out, finished
+    from .campaign_dask import ClusterError, fan_out, finished
     from .campaign_results import plot, write_csv, write_junit
     from .frames import FrameCodec
 
     if not args.hilsim.exists():
         raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
     out = output_dir(args.out or REPO / "runs/campaigns" / args.campaign.stem)
-    campaign = load_campaign(args.campaign, FrameCodec(args.dbc), out=out, hilsim=args.hilsim, dbc=args.dbc,
-                             emulated=args.emulated)
+    try:
+        campaign = load_campaign(args.campaign, FrameCodec(args.dbc), out=out, hilsim=args.hilsim, dbc=args.dbc,
+                                 emulated=args.emulated)
+    except KeyboardInterrupt:
+        print("ecu-stub: interrupted while checking the campaign; nothing ran", file=sys.stderr)
+        return 130
     kept = {s.run_id: r for s in campaign.runs if (r := finished(s)) is not None}
     todo = [s for s in campaign.runs if s.run_id not in kept]
     if args.list:
         for s in campaign.runs:
             what = ", ".join(f"{k}={v}" for k, v in s.variation.items()) or "as written"
-            print(f"{s.run_id}  {'done ' if s.run_id in kept else 'to do'}  {what}")
+            print(f"{s.index:3d}  {s.run_id}  {'done ' if s.run_id in kept else 'to do'}  {what}")
     if not args.scheduler and not args.list:
-        # The local workers make each run's vcan on this machine (campaign_run.py).
+        # The local workers make each run's vcan on this machine (campaign_run.py): fail once, here.
         _socketcan_or_explain("tools/campaign.sh runs the campaign inside the qemu guest, with its Dask cluster "
                               "there; or give --scheduler of a cluster whose hosts have SocketCAN").close()
+        from .campaign_run import RunError, vcan
+
+        try:
+            with vcan("hcampcheck"):
+                pass
+        except RunError as e:
+            raise CanUnavailable(str(e)) from None
     workers = args.workers or max(1, (os.cpu_count() or 1) // campaign.runs[0].cpus_per_run)
     where = f"on the scheduler at {args.scheduler}" if args.scheduler else f"on {workers} local Dask workers"
     print(f"ecu-stub: campaign '{campaign.name}': {len(campaign.runs)} runs, {len(kept)} already done with the "
           f"same inputs, {len(todo)} to run {where}; results in {out}", flush=True)
     if args.list:
         return 0
-    new, interrupted = fan_out(todo, scheduler=args.scheduler, workers=workers)
+    try:
+        new, interrupted = fan_out(todo, scheduler=args.scheduler, workers=workers)
+    except ClusterError as e:
+        raise UsageError(str(e)) from None
     records = {**kept, **{r.run_id: r for r in new}}
     write_csv(campaign, records, out / "campaign.csv")
     write_junit(campaign, records, out / "junit.xml")

@@ -285,6 +285,26 @@ class RunResult:
         return all(o.passed or not o.judged for o in self.outcomes)
 
 
+class Deadline:
+    """A process given `timeout_s` of wall time (0: no limit): killed once past it."""
+
+    def __init__(self, proc: subprocess.Popen, timeout_s: float) -> None:
+        self.proc = proc
+        self.at = time.monotonic() + timeout_s if timeout_s else math.inf
+        self.killed = False
+
+    def ended(self) -> bool:
+        """Whether the process has ended, by itself or killed here now that its time is up."""
+        if self.proc.poll() is not None:
+            return True
+        if time.monotonic() > self.at:
+            self.proc.kill()
+            self.proc.wait()
+            self.killed = True
+            return True
+        return False
+
+
 class Runner:
     def __init__(self, scenario: Scenario, codec: FrameCodec, out_dir: Path, *, channel: str, realtime_factor: float,
                  hilsim: Path, with_ecu: bool = True, simulator_settings: tuple[str, ...] = (),
@@ -342,19 +362,14 @@ class Runner:
                      *(a for kv in self.simulator_settings() for a in ("--set", kv))],
                     stdout=stdout, stderr=subprocess.STDOUT)
                 note(f"simulator started: {self.s.simulator_config}")
-                deadline = time.monotonic() + self.timeout_s if self.timeout_s else math.inf
-                timed_out = [False]
+                watch = Deadline(proc, self.timeout_s)
 
                 def ended() -> bool:
-                    if proc.poll() is not None:
-                        return True
-                    if time.monotonic() > deadline:
-                        proc.kill()
-                        proc.wait()
-                        timed_out[0] = True
+                    if not watch.ended():
+                        return False
+                    if watch.killed:
                         note(f"simulator killed: the run took longer than {self.timeout_s:g} s wall")
-                        return True
-                    return False
+                    return True
                 if self.priority:
                     note(raise_to_fifo(self.priority))  # after the launch: the simulator must not inherit it
 
@@ -406,7 +421,7 @@ class Runner:
         report_path = sim_out / "report.json"
         report = json.loads(report_path.read_text()) if report_path.exists() else None
         result = RunResult(self.s, decode_recording(self.codec, raw, ticks), report, rc, log, ecu.watchdog_trips_s,
-                           timed_out=timed_out[0])
+                           timed_out=watch.killed)
         result.outcomes = judge(result, self.with_ecu, self.emulated)
         return result
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
 
 from ecu_stub.campaign import RunSpec
 from ecu_stub.campaign_run import FAIL, PASS, RunRecord
@@ -14,6 +15,9 @@ from ecu_stub.campaign_run import FAIL, PASS, RunRecord
 def stand_in(spec: RunSpec) -> RunRecord:
     """By the spark offset: 2.0 kills its worker after 1 s, 1.0 fails, any other passes after offset x 0.4 s."""
     offset = spec.variation.get("ecu.spark.offset_deg", 0.0)
+    Path(spec.folder).parent.mkdir(parents=True, exist_ok=True)
+    with Path(spec.folder).with_suffix(".attempts").open("a") as f:  # each try of the run
+        f.write("x")
     if offset == 2.0:
         time.sleep(1.0)  # dies during its run, as a worker killed for memory would
         os._exit(7)

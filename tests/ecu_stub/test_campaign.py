@@ -10,12 +10,14 @@ from __future__ import annotations
 import csv
 import io
 import os
+import re
 import shutil
 import signal
+import subprocess
 import sys
 import threading
 import xml.etree.ElementTree as ET
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import pytest
@@ -23,9 +25,11 @@ import pytest
 from ecu_stub.campaign import Campaign, RunSpec, load_campaign
 from ecu_stub.campaign_dask import RECORD, Progress, fan_out, finished
 from ecu_stub.campaign_results import plot, write_csv, write_junit
-from ecu_stub.campaign_run import ERROR, FAIL, PASS, RunRecord, cpu_slot, pinned_workers, simulator_settings
+from ecu_stub.campaign_run import (ERROR, FAIL, PASS, RunRecord, cpu_slot, judged, pinned_workers,
+                                   simulator_settings)
 from ecu_stub.cli import main
 from ecu_stub.frames import FrameCodec
+from ecu_stub.scenario import Deadline, Outcome, RunResult
 from ecu_stub.yaml_file import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -59,7 +63,7 @@ def test_the_example_campaign_is_every_combination_of_its_grid(hilsim: Path, tmp
     assert [tuple(r.variation.values()) for r in c.runs] == [(-4.0, 0.95), (-4.0, 1.05), (0.0, 0.95), (0.0, 1.05),
                                                              (4.0, 0.95), (4.0, 1.05)]
     r = c.runs[5]
-    assert r.run_id == "005-tip_in_2500rpm" and r.folder == str((tmp_path / r.run_id).resolve())
+    assert r.run_id == f"tip_in_2500rpm-{r.inputs_hash[:10]}" and r.folder == str((tmp_path / r.run_id).resolve())
     assert r.sim_settings == ("inputs.cyl1.injector_flow_fraction=1.05",)
     assert "offset_deg: 4.0" in r.calibration_yaml and c.figure == "full-load torque"
     assert r.partitions == (("airpath", "cyl1"), ("cyl2", "cyl3", "cyl4"))
@@ -76,14 +80,19 @@ def test_runs_lists_variations_and_faults_go_to_the_simulator(hilsim: Path, tmp_
 
 @pytest.mark.parametrize("body, message", [
     ("gird:\n  ecu.spark.offset_deg: [1]\n", r"c\.yaml:3: 'gird': unknown key.*did you mean 'grid'\?"),
-    ("figure: lambda in band\n", r"c\.yaml:1: '': expected 'grid:'"),
+    ("figure: lambda in band\n", r"c\.yaml:1: expected 'grid:'"),
     ("grid:\n  spark.offset_deg: [1]\n", r"c\.yaml:4: 'grid\.spark\.offset_deg': expected sim\.<simulator key>"),
     ("grid:\n  ecu.spark.offset_deg: []\n", r"c\.yaml:4: 'grid\.ecu\.spark\.offset_deg': expected a non-empty list"),
     ("grid:\n  ecu.spark.ofset_deg: [1]\n",
      r"c\.yaml:4: 'grid\.ecu\.spark\.ofset_deg': no key 'spark\.ofset_deg' in the ECU calibration .*ecu_stub\.yaml; "
      r"did you mean 'spark\.offset_deg'\?"),
-    ("grid:\n  ecu.lambda.target: [1.0, 3.0]\n",
-     r"c\.yaml:4: 'grid\.ecu\.lambda\.target': the ECU calibration refuses ecu\.lambda\.target=3\.0: .*\[0\.7, 1\.5\]"),
+    ("grid:\n  ecu.spark.offset_deg: [0]\n  ecu.lambda.target: [1.0, 3.0]\n",
+     r"c\.yaml:5: 'grid\.ecu\.lambda\.target': the ECU calibration refuses ecu\.lambda\.target=3\.0: .*\[0\.7, 1\.5\]"),
+    ("runs:\n  - {ecu.lambda.target: 1.0}\n  - {ecu.lambda.target: 3.0}\n",
+     r"c\.yaml:5: 'runs\[1\]\.ecu\.lambda\.target': the ECU calibration refuses"),
+    ("runs:\n  - {}\n  - {}\n", r"c\.yaml: two runs of part_load_short\.yaml have the same inputs \(as written\)"),
+    ("grid:\n  ecu.spark.offset_deg: [1]\ncpus_per_run: 1.5\n",
+     r"c\.yaml:5: 'cpus_per_run': expected a whole number of CPUs in \[1, 1024\], got 1\.5"),
     ("runs:\n  - {sim.inputs.cyl1.injector_flow_fractio: 1.05}\n",
      r"c\.yaml:4: 'runs\[0\]\.sim\.inputs\.cyl1\.injector_flow_fractio': the simulator refuses this variation of "
      r"part_load_short\.yaml: .*did you mean 'cyl1\.injector_flow_fraction'"),
@@ -113,6 +122,22 @@ def test_the_inputs_hash_follows_the_inputs_and_the_build_not_the_output_folder(
     assert all(a != b for a, b in zip(first, (r.inputs_hash for r in load(four, hilsim, tmp_path / "a").runs)))
     params.write_text(params.read_text().removesuffix("\n# changed\n"))
     assert first == [r.inputs_hash for r in load(four, hilsim, tmp_path / "a").runs]
+    # The ECU calibration: as a file where the run takes it as it is, as resolved where it varies a key
+    # (a comment there changes nothing; a value does).
+    calibration = tmp_path / "configs/ecu/ecu_stub.yaml"
+    text = calibration.read_text()
+    calibration.write_text(text + "\n# changed\n")
+    assert [a != b for a, b in zip(first, (r.inputs_hash for r in load(four, hilsim, tmp_path / "a").runs))] == [
+        True, False, True, False]
+    assert "ki_per_s: 4.0" in text
+    calibration.write_text(text.replace("ki_per_s: 4.0", "ki_per_s: 4.5"))
+    assert all(a != b for a, b in zip(first, (r.inputs_hash for r in load(four, hilsim, tmp_path / "a").runs)))
+    calibration.write_text(text)
+    state = tmp_path / "configs/states/engine_2500rpm_part_load.json"
+    state.write_text(state.read_text() + " ")
+    assert all(a != b for a, b in zip(first, (r.inputs_hash for r in load(four, hilsim, tmp_path / "a").runs)))
+    state.write_text(state.read_text()[:-1])
+    assert first == [r.inputs_hash for r in load(four, hilsim, tmp_path / "a").runs]
     rebuilt = tmp_path / "hilsim"
     rebuilt.write_bytes(hilsim.read_bytes() + b"\0")
     rebuilt.chmod(0o755)
@@ -126,16 +151,25 @@ def test_a_run_is_pinned_to_its_slot(hilsim: Path, tmp_path: Path) -> None:
         "executive.workers=[{cpu: 4, partitions: [a, c]}, {cpu: 5, partitions: [b]}]"
     spec = load(FOUR, hilsim, tmp_path).runs[2]
     assert simulator_settings(spec, [1]) == ("inputs.cyl1.injector_flow_fraction=1.05",
-                                             pinned_workers(spec.partitions, [1]), "can.cpu=1")
+                                             pinned_workers(spec.partitions, [1]), "can.cpu=1",
+                                             "can.lockstep_timeout_s=30")
 
 
-def test_runs_on_one_host_never_share_a_cpu_slot() -> None:
-    with cpu_slot(1, 1.0) as (a, cpus_a), cpu_slot(1, 1.0) as (b, cpus_b):
-        assert a != b and cpus_a != cpus_b  # this VM has 2 CPUs: two slots
-        if len(os.sched_getaffinity(0)) == 2:
-            with pytest.raises(Exception, match="no free CPU slot"):
-                with cpu_slot(1, 0.3):
-                    pass
+def test_runs_on_one_host_never_share_a_cpu_whatever_their_cpus_per_run() -> None:
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) != 2:
+        pytest.skip("written for a machine of two CPUs, like this VM")
+    with cpu_slot(1, 1.0) as a, cpu_slot(1, 1.0) as b:
+        assert (a, b) == ([cpus[0]], [cpus[1]])
+        with pytest.raises(Exception, match="no 1 free CPUs"):  # a third run waits (here 0.3 s)
+            with cpu_slot(1, 0.3):
+                pass
+    with cpu_slot(1, 1.0):  # one CPU held: a run of two waits for it
+        with pytest.raises(Exception, match="no 2 free CPUs"):
+            with cpu_slot(2, 0.3):
+                pass
+    with cpu_slot(2, 1.0) as both:
+        assert both == cpus
 
 
 def grid(tmp_path: Path, hilsim: Path, values: str) -> Campaign:
@@ -151,6 +185,8 @@ def test_the_fan_out_records_passes_failures_and_a_dead_worker_and_reruns_only_t
     assert not interrupted and len(records) == 4
     assert [by_id[s.run_id].status for s in c.runs] == [PASS, FAIL, ERROR, PASS]
     assert "worker died" in by_id[c.runs[2].run_id].detail
+    attempts = Path(c.runs[2].folder).with_suffix(".attempts")
+    assert attempts.read_text() == "x"  # recorded at its worker's first death, not retried
     assert log.getvalue().count("\n") >= 4 and "4/4 done, 2 failed" in log.getvalue()
     for s in c.runs:  # each record in its run's folder, as it arrived
         assert RunRecord.from_json((Path(s.folder) / RECORD).read_text()) == by_id[s.run_id]
@@ -196,9 +232,9 @@ def test_the_table_the_junit_and_the_plot_have_a_row_a_suite_and_a_point_per_run
     write_junit(c, records, tmp_path / "junit.xml")
     suites = ET.parse(tmp_path / "junit.xml").getroot().findall("testsuite")
     assert [s.get("name") for s in suites] == [f"{r.run_id} ecu.spark.offset_deg={v}" for r, v in
-                                               zip(c.runs, ("0.0", "1.0", "2.0"))]
-    assert [(s.get("tests"), s.get("failures"), s.get("errors")) for s in suites] == [
-        ("2", "0", "0"), ("2", "1", "0"), ("1", "0", "1")]
+                                               zip(c.runs, ("0.0", "1.0", "2.0", "3.0"))]
+    assert [(s.get("tests"), s.get("failures"), s.get("errors"), s.get("skipped")) for s in suites] == [
+        ("2", "0", "0", "0"), ("2", "1", "0", "0"), ("1", "0", "1", "0"), ("1", "0", "0", "1")]
     assert "the log" in suites[2].find("testcase/error").text
     png = plot(c, records, tmp_path / "campaign.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
@@ -221,4 +257,35 @@ def test_the_command_without_socketcan_says_to_use_the_guest(hilsim: Path, tmp_p
     assert "tools/campaign.sh runs the campaign inside the qemu guest" in capsys.readouterr().err
     assert main(["campaign", str(FOUR), "--out", str(tmp_path), "--hilsim", str(hilsim), "--list"]) == 0
     out = capsys.readouterr().out
-    assert "003-part_load_short  to do  ecu.lambda.target=1.15" in out and "4 runs, 0 already done" in out
+    assert re.search(r"^  3  part_load_short-[0-9a-f]{10}  to do  ecu\.lambda\.target=1\.15$", out, re.M), out
+    assert "4 runs, 0 already done" in out
+
+
+def test_a_process_past_its_deadline_is_killed_and_one_within_it_is_not() -> None:
+    slow = subprocess.Popen(["sleep", "30"])
+    watch = Deadline(slow, 0.2)
+    while not watch.ended():
+        pass
+    assert watch.killed and slow.returncode == -signal.SIGKILL
+    quick = subprocess.Popen(["true"])
+    watch = Deadline(quick, 0.0)  # no limit
+    while not watch.ended():
+        pass
+    assert not watch.killed and quick.returncode == 0
+
+
+@pytest.mark.parametrize("timed_out, rc, report, passed, status, detail", [
+    (False, 0, {"end": "completed"}, True, PASS, ""),
+    (False, 1, {"end": "lockstep_failed"}, False, FAIL, "simulator run: ended early"),  # a verdict: it stands
+    (True, -9, None, False, ERROR, "timed out after 5 s (the campaign's timeout_s)"),
+    (False, -9, {"end": "stopped"}, False, ERROR, "the simulator ended with exit code -9 (killed by a signal)"),
+    (False, 2, None, False, ERROR, "the simulator ended with exit code 2 and no report"),
+])
+def test_a_run_without_a_verdict_to_trust_is_an_error_and_runs_again(timed_out: bool, rc: int, report: dict | None,
+                                                                     passed: bool, status: str, detail: str) -> None:
+    outcomes = [Outcome("simulator run", passed, "ended early" if not passed else "completed")]
+    result = RunResult(None, None, report, rc, [], [], outcomes, timed_out=timed_out)  # type: ignore[arg-type]
+    record = RunRecord("r", "h", "", 0.0, "")
+    judged(record, result, 5.0)
+    assert (record.status, record.detail) == (status, detail)
+    assert record.outcomes == [asdict(o) for o in outcomes]

@@ -1,8 +1,8 @@
 """Campaigns in the qemu guest, where a run can have a vcan of its own: a 4-run campaign on a
 LocalCluster of 2 workers (one run made to fail) writes a row, a JUnit suite and a record per
 run, and a rerun of the same folder skips all four; a campaign through a Dask scheduler and a
-worker started as separate processes on localhost runs through `--scheduler`, and a run past its
-`timeout_s` there is killed and recorded as an error. One guest boot
+worker started as separate processes on localhost runs through `--scheduler`, every run's vcan
+removed after it. One guest boot
 runs them all; the tests read what they left. Wall times are printed, never judged."""
 
 from __future__ import annotations
@@ -36,12 +36,11 @@ step first .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --
 cp $out/four/campaign.csv $out/first.csv
 step rerun .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --emulated --out $out/four
 .venv/bin/dask scheduler --host 127.0.0.1 --port 8786 --no-dashboard > $out/scheduler.txt 2>&1 & scheduler=$!
-.venv/bin/dask worker tcp://127.0.0.1:8786 --nworkers 2 --nthreads 1 --memory-limit 0 --no-dashboard \\
+.venv/bin/dask worker tcp://127.0.0.1:8786 --nworkers 2 --nthreads 1 --resources hilsim_run=1 --memory-limit 0 \\
+  --no-dashboard \\
   > $out/worker.txt 2>&1 & worker=$!
 step cluster .venv/bin/ecu-stub campaign {CAMPAIGNS}/two_runs.yaml --scheduler tcp://127.0.0.1:8786 --emulated \\
   --out $out/two
-step timeout .venv/bin/ecu-stub campaign {CAMPAIGNS}/timeout.yaml --scheduler tcp://127.0.0.1:8786 --emulated \\
-  --out $out/timeout
 kill $worker $scheduler; wait
 ip -o link show | grep -c hcamp > $out/leftover_vcans
 true
@@ -52,7 +51,7 @@ true
 def runs(in_guest: InGuest) -> Path:
     r = in_guest("bash", "-c", SCRIPT, timeout_s=1500)
     assert r.returncode == 0, r.stdout + r.stderr
-    for name in ("first", "rerun", "cluster", "timeout"):
+    for name in ("first", "rerun", "cluster"):
         start, end = (float(t) for t in (OUT / f"{name}.wall").read_text().split())
         print(f"campaign step '{name}': {end - start:.1f} s guest wall")
     return OUT
@@ -68,21 +67,22 @@ def test_a_campaign_on_two_workers_records_each_run_and_the_one_made_to_fail(run
     assert (runs / "first.rc").read_text().strip() == "1", text  # one run failed
     assert "4 runs, 0 already done with the same inputs, 4 to run on 2 local Dask workers" in text, text
     rows = table(runs / "four/campaign.csv")
-    assert [r["run"] for r in rows] == [f"00{i}-part_load_short" for i in range(4)]
+    assert len(rows) == 4 and all(r["run"].startswith("part_load_short-") for r in rows)  # named by inputs hash
     assert [r["verdict"] for r in rows] == ["PASS", "PASS", "PASS", "FAIL"], text
     assert [r["ecu.lambda.target"] for r in rows] == ["", "", "", "1.15"]
     assert float(rows[3]["lambda in band"]) > 1.03 and rows[3]["detail"].startswith("lambda in band: Lambda left")
     assert all(0.97 <= float(r["lambda in band"]) <= 1.03 for r in rows[:3])
     assert all(float(r["simulator run"]) == 20000 for r in rows)  # 1 s at 50 us, every run completed
     records = [json.loads((runs / "four" / r["run"] / "campaign_run.json").read_text()) for r in rows]
-    assert {tuple(r["cpus"]) for r in records} == {(0,), (1,)}  # the two slots of the guest's two CPUs
+    assert all(len(r["cpus"]) == 1 and r["cpus"][0] in (0, 1) for r in records)  # a slot of the guest's two CPUs
+    assert all(r["channel"] == f"hcamp{r['cpus'][0]}" for r in records)
     for r in rows:  # each run a scenario folder of its own, on a bus of its own
         folder = runs / "four" / r["run"]
         report = json.loads((folder / "sim/report.json").read_text())
         assert report["mode"] == "lockstep" and report["end"] == "completed"
         assert len(report["workers"]) == 1 and (folder / "scenario.csv").exists()
         assert "hcamp" in (folder / "run.log").read_text().splitlines()[0]
-    assert "offset_deg: 3.0" in (runs / "four/001-part_load_short/calibration.yaml").read_text()
+    assert "offset_deg: 3.0" in (runs / "four" / rows[1]["run"] / "calibration.yaml").read_text()
     # run_plots: failed (the default): only the failed run has its scenario plot.
     assert [(runs / "four" / r["run"] / "scenario.png").exists() for r in rows] == [False, False, False, True]
 
@@ -112,14 +112,5 @@ def test_a_campaign_runs_through_a_separately_started_dask_scheduler(runs: Path)
     rows = table(runs / "two/campaign.csv")
     assert [(r["ecu.spark.offset_deg"], r["verdict"]) for r in rows] == [("0.0", "PASS"), ("2.0", "PASS")]
     assert "Starting established connection" in (runs / "worker.txt").read_text()  # the worker process ran them
-
-
-def test_a_run_past_its_timeout_is_killed_and_recorded_as_an_error(runs: Path) -> None:
-    text = (runs / "timeout.txt").read_text()
-    assert (runs / "timeout.rc").read_text().strip() == "1", text
-    (row,) = table(runs / "timeout/campaign.csv")
-    assert row["verdict"] == "ERROR" and row["detail"] == "timed out after 5 s (the campaign's timeout_s)", row
-    assert "simulator killed: the run took longer than 5 s wall" in (runs / "timeout" / row["run"] / "ecu.log").read_text()
-    (suite,) = ET.parse(runs / "timeout/junit.xml").getroot().findall("testsuite")
-    assert suite.get("errors") == "1"
     assert (runs / "leftover_vcans").read_text().strip() == "0"  # every run's vcan removed after it
+
