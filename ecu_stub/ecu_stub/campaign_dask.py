@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TextIO
 
 from .campaign import RunSpec
-from .campaign_run import ERROR, PASS, RunRecord, run_one
+from .campaign_run import ERROR, PASS, RunRecord, log_tail, run_one
 
 RECORD = "campaign_run.json"  # in each run folder: its record, with the hash of its inputs
 # The Dask worker resource a run takes: one per worker, so the scheduler gives a worker a run only
@@ -86,11 +86,9 @@ def _duration(s: float) -> str:
 
 def _lost(spec: RunSpec, e: BaseException) -> RunRecord:
     """A run Dask could not finish: its worker died (KilledWorker) or the task raised."""
-    log = Path(spec.folder) / "run.log"
-    tail = log.read_text()[-4000:] if log.exists() else ""
     what = (f"its worker died while running it ({type(e).__name__}: {e})" if type(e).__name__ == "KilledWorker"
             else f"{type(e).__name__}: {e}")
-    return RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, what, log_tail=tail)
+    return RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, what, log_tail=log_tail(Path(spec.folder)))
 
 
 def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,

@@ -32,6 +32,12 @@ PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"  # ERROR: no verdict (the run broke,
 LOG_TAIL_CHARS = 4000
 
 
+def log_tail(folder: Path) -> str:
+    """The end of a run's run.log (what a record carries of it), "" if it has none."""
+    log = folder / "run.log"
+    return log.read_text()[-LOG_TAIL_CHARS:] if log.exists() else ""
+
+
 @dataclass
 class RunRecord:
     run_id: str
@@ -202,7 +208,7 @@ def run_one(spec: RunSpec) -> RunRecord:
             record.detail = f"{type(e).__name__}: {e}"
             out.write(traceback.format_exc())
     record.wall_s = time.monotonic() - start
-    record.log_tail = log.read_text()[-LOG_TAIL_CHARS:]
+    record.log_tail = log_tail(folder)
     return record
 
 
