@@ -1,11 +1,14 @@
-"""Shared fixtures: the built hilsim binary and a real afap run folder."""
+"""Shared fixtures: the built hilsim binary, real run folders, headless Chromium."""
 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,3 +45,27 @@ def engine_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
 def two_lags_realtime_run(hilsim: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """0.1 s of the default configuration in real time: releases, deadlines."""
     return run_folder(hilsim, tmp_path_factory, "two_lags_realtime", "configs/two_lags.yaml", "--duration", "0.1")
+
+
+@pytest.fixture()
+def render(tmp_path: Path) -> Callable[[Path], tuple[np.ndarray, str]]:
+    """A page as headless Chromium (Debian's package) draws it: the pixels of
+    a screenshot and the DOM after its scripts ran. Flags as for a machine
+    without a network: no sandbox (root), no GPU, no background connections."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.fail("chromium is not installed: run tools/setup.sh (Debian package chromium)")
+    flags = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={tmp_path / 'chromium-profile'}", "--window-size=1280,1600"]
+
+    def draw(page: Path) -> tuple[np.ndarray, str]:
+        import matplotlib.image
+
+        shot = tmp_path / f"{page.stem}.png"
+        subprocess.run([*flags, f"--screenshot={shot}", page.as_uri()], check=True, capture_output=True, timeout=120)
+        dom = subprocess.run([*flags, "--dump-dom", page.as_uri()], check=True, capture_output=True, text=True,
+                             timeout=120).stdout
+        return matplotlib.image.imread(shot), dom
+
+    return draw

@@ -2,7 +2,7 @@
 lock file per slot, so runs of any worker or campaign here never share
 CPUs), a vcan interface of its own created for the run, and the scenario run
 in lock-step as `ecu-stub scenario --lockstep` runs it (the bench and the ECU
-in this process, the simulator a child pinned to the slot). The result is
+in this process's thread and the simulator, a child, all on the slot's CPUs). The result is
 the run folder, as `ecu-stub scenario` writes it, plus a RunRecord for the
 table."""
 
@@ -136,6 +136,18 @@ def vcan(name: str) -> Iterator[str]:
         _ip("link", "del", name)
 
 
+@contextmanager
+def pinned(cpus: list[int]) -> Iterator[None]:
+    """This thread (the run's bench and ECU) on the slot's CPUs, and with it the simulator it
+    starts, which inherits the mask; the worker thread's own mask again after the run."""
+    before = os.sched_getaffinity(0)  # pid 0 on Linux: the calling thread
+    os.sched_setaffinity(0, cpus)
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, before)
+
+
 def pinned_workers(groups: tuple[tuple[str, ...], ...], cpus: list[int]) -> str:
     """The simulator's worker groups on the slot's CPUs; more groups than CPUs share them in turn."""
     merged: list[list[str]] = [[] for _ in range(min(len(groups), len(cpus)))]
@@ -185,7 +197,8 @@ def run_one(spec: RunSpec) -> RunRecord:
     record = RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, "", host=socket.gethostname())
     with log.open("w") as out:
         try:
-            with cpu_slot(spec.cpus_per_run, spec.timeout_s) as cpus, vcan(f"hcamp{cpus[0]}") as channel:
+            with cpu_slot(spec.cpus_per_run, spec.timeout_s) as cpus, vcan(f"hcamp{cpus[0]}") as channel, \
+                    pinned(cpus):
                 record.channel, record.cpus = channel, cpus
                 codec = FrameCodec(spec.dbc)
                 scenario = Scenario.load(spec.scenario, codec)

@@ -85,6 +85,30 @@ def _engine_plots(args: argparse.Namespace) -> int:
     return 0
 
 
+def _measured_folder(path: Path) -> Path:
+    """A run folder to add files to: checked to be one, and writable, before any work."""
+    from .mdf_file import simulator_folder
+
+    simulator_folder(path)
+    return output_dir(path)
+
+
+def _mdf(args: argparse.Namespace) -> int:
+    from .mdf_file import write_mdf
+
+    _measured_folder(args.run_dir)
+    print(f"wrote {write_mdf(args.run_dir, args.dbc)}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .report_page import write_report_page
+
+    _measured_folder(args.run_dir)
+    print(f"wrote {write_report_page(args.run_dir, plots=not args.no_plots)}")
+    return 0
+
+
 def _lcm_csv(args: argparse.Namespace) -> int:
     log = read_log(args.log)
     out = output_dir(args.output or log.path.parent / (log.path.stem + "_csv"))
@@ -272,6 +296,17 @@ def build_parser() -> argparse.ArgumentParser:
     ep.add_argument("run_dir", type=Path)
     ep.add_argument("-o", "--output", type=Path, help="folder for the PNGs (default RUN_DIR)")
     ep.set_defaults(func=_engine_plots)
+
+    md = sub.add_parser("mdf", help="write RUN_DIR/run.mf4 (ASAM MDF 4.10): outputs, step timing, wall clock "
+                                     "and, in a scenario folder, the CAN bus as MDF4 bus logging")
+    md.add_argument("run_dir", type=Path, help="a hilsim run folder or an ecu-stub scenario folder")
+    md.add_argument("--dbc", type=Path, default=DBC, help="the bus's DBC, attached to the bus logging "
+                                                          "(default configs/engine.dbc)")
+    md.set_defaults(func=_mdf)
+    rp = sub.add_parser("report", help="write RUN_DIR/report.html: the run on one self-contained page")
+    rp.add_argument("run_dir", type=Path, help="a hilsim run folder or an ecu-stub scenario folder")
+    rp.add_argument("--no-plots", action="store_true", help="do not draw the engine plots the folder lacks")
+    rp.set_defaults(func=_report)
 
     lc = sub.add_parser("lcm-csv", help="an LCM log (hilsim's or lcm-logger's) to one CSV per channel, "
                                          "with its sequence gaps")

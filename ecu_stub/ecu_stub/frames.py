@@ -37,6 +37,7 @@ class FrameCodec:
     """Encodes and decodes the DBC's frames with their counter and checksum."""
 
     def __init__(self, dbc_path: str | Path) -> None:
+        self.path = Path(dbc_path)
         self.db = cantools.database.load_file(str(dbc_path))
 
     def payload_signals(self, name: str) -> list[str]:

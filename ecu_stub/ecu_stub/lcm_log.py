@@ -273,3 +273,22 @@ def signal_series(log: RunLog, name: str) -> tuple[str, str, np.ndarray, np.ndar
                 y = np.array([m.values[i] for m in ch.messages])
                 return label, unit, t, y
     raise KeyError(f"no signal {name!r} in {log.path}; signals are: {', '.join(known)}")
+
+
+def wall_clock(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(simulated time [s], wall time [s since the run's first record]) of
+    worker 0's step records: the LCM log stamps each event when the logger
+    thread publishes it, so the wall time is good to its drain period
+    (logging.drain_period_s). Reads that one channel only."""
+    import lcm
+
+    step = lcm_types().step_timing_t
+    t_s, utime = [], []
+    events = lcm.EventLog(str(path), "r")
+    for ev in events:
+        if ev.channel == TIMING_PREFIX + "0":
+            t_s.append(step.decode(ev.data).t_s)
+            utime.append(ev.timestamp)
+    events.close()
+    wall = (np.array(utime, dtype=np.int64) - (utime[0] if utime else 0)) / 1e6
+    return np.array(t_s), wall

@@ -23,6 +23,7 @@ from .control import Calibration
 from .diagnostics import CODES, cylinders_text, signal_name
 from .ecu import TICK_FRAME, BusView, EcuNode, TickClock, is_data_frame, raise_to_fifo, run_on_ticks, run_periodic
 from .frames import FrameCodec
+from .run_folder import RunFolderError, load_report
 from .yaml_file import ConfigError, Node, load
 
 BENCH_PERIOD_S = 0.010  # the BENCH frames' GenMsgCycleTime
@@ -279,6 +280,7 @@ class RunResult:
     watchdog_trips_s: list[float]  # simulated time of each trip
     outcomes: list[Outcome] = field(default_factory=list)
     timed_out: bool = False  # the simulator was killed at the runner's timeout_s
+    frames: list[can.Message] = field(default_factory=list)  # the bus as the recorder received it
 
     @property
     def passed(self) -> bool:
@@ -348,7 +350,7 @@ class Runner:
             ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note,
                           lockstep=self.lockstep, warm_engine=self.s.initial_state is not None)
             ecu.sim_clock = lambda: clock.t_s
-            raw: list[tuple[int, bytes]] = []
+            frames: list[can.Message] = []  # every data frame as received: the bus files and the recording
             ticks: list[tuple[float, int, list[float]]] = []
             bench_counter = [0]
             sim_out = self.out / "sim"
@@ -387,10 +389,10 @@ class Runner:
                     while (msg := record_bus.recv(timeout=0)) is not None:
                         if not is_data_frame(msg):
                             continue
-                        raw.append((msg.arbitration_id, bytes(msg.data)))
+                        frames.append(msg)
                         clock.raw_frame(msg.arbitration_id, bytes(msg.data))
                     if clock.started:
-                        ticks.append((clock.t_s, len(raw), internal_values(ecu)))
+                        ticks.append((clock.t_s, len(frames), internal_values(ecu)))
 
                 cpu0, wall0 = time.process_time(), time.monotonic()
                 if tick_clock is not None:
@@ -418,10 +420,16 @@ class Runner:
         finally:
             for b in buses:
                 b.shutdown()
-        report_path = sim_out / "report.json"
-        report = json.loads(report_path.read_text()) if report_path.exists() else None
+        try:
+            report = load_report(sim_out)
+        except RunFolderError as e:
+            # A simulator that died writes no report (or, before hilsim wrote
+            # its files whole, half of one): the run is judged without it.
+            report = None
+            note(str(e))
+        raw = [(m.arbitration_id, bytes(m.data)) for m in frames]
         result = RunResult(self.s, decode_recording(self.codec, raw, ticks), report, rc, log, ecu.watchdog_trips_s,
-                           timed_out=watch.killed)
+                           timed_out=watch.killed, frames=frames)
         result.outcomes = judge(result, self.with_ecu, self.emulated)
         return result
 

@@ -1,17 +1,22 @@
 """What a scenario run leaves in its folder besides the simulator's own
-(sim/): scenario.csv, junit.xml, verdict.json, verdict.txt, ecu.log and
-scenario.png. One function for `ecu-stub scenario` and a campaign's runs."""
+(sim/): scenario.csv, junit.xml, verdict.json, verdict.txt, ecu.log,
+scenario.png, the bus as bus.blf and bus.asc, the measurement file run.mf4
+and report.html. One function for `ecu-stub scenario` and a campaign's runs."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from .bus_files import write_bus_files
 from .frames import FrameCodec
+from .mdf_file import write_mdf
+from .report_page import write_report_page
 from .scenario import RunResult, units, verdict_table, write_junit, write_verdict_json
 from .scenario_plots import plot_scenario
 
 
 def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: bool = True) -> list[Path]:
+    """`plot`: draw scenario.png and the engine plots (a campaign skips them for passing runs)."""
     (out / "ecu.log").write_text("\n".join(result.ecu_log) + "\n")
     result.recording.write_csv(out / "scenario.csv", units(codec))
     write_junit(result, out / "junit.xml")
@@ -20,4 +25,7 @@ def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: 
     written = [out / "scenario.csv", out / "junit.xml", out / "verdict.json", out / "verdict.txt", out / "ecu.log"]
     if plot and result.recording.rows:
         written.append(plot_scenario(result.recording, result.scenario.name, out / "scenario.png"))
+    written += write_bus_files(result.frames, out)
+    if (out / "sim/report.json").is_file():  # a simulator that died before its report leaves nothing to measure
+        written += [write_mdf(out, codec.path), write_report_page(out, plots=plot)]
     return written

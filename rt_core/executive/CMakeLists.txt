@@ -5,6 +5,7 @@ add_library(hilsim_executive
   src/clock.cpp
   src/coupling.cpp
   src/executive.cpp
+  src/output_file.cpp
   src/rt_thread.cpp
   src/run_plugin.cpp
   src/state_file.cpp

@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <stdexcept>
+#include <vector>
 
 #include "config_dir.hpp"
 #include "source_tree.hpp"
@@ -192,6 +195,32 @@ TEST_F(RunConfigTest, WorkerMistakesAreNamed) {
   EXPECT_NE(msg.find("no partition called 'lag7'"), std::string::npos) << msg;
   msg = error_of(config("  workers:\n    - {partitions: [lag2, lag1]}\n"));
   EXPECT_NE(msg.find("in executive.order"), std::string::npos) << msg;
+}
+
+// A worker's CPU must be one this process may run on, not just one below the
+// count: under `taskset -c 1` (a campaign's slot) CPU 1 is the one to accept.
+TEST_F(RunConfigTest, WorkerCpusAreCheckedAgainstTheAffinityMask) {
+  cpu_set_t all;
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "needs two CPUs to narrow the mask to one";
+  std::vector<int> cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+    if (CPU_ISSET(cpu, &all)) cpus.push_back(cpu);
+  const int first = cpus.front(), last = cpus.back();
+  cpu_set_t only_last;
+  CPU_ZERO(&only_last);
+  CPU_SET(last, &only_last);
+  ASSERT_EQ(sched_setaffinity(0, sizeof only_last, &only_last), 0);
+  const std::string on_last = error_of(
+      config("  workers:\n    - {cpu: " + std::to_string(last) + ", partitions: [lag1, lag2]}\n"));
+  const std::string on_first = error_of(
+      config("  workers:\n    - {cpu: " + std::to_string(first) + ", partitions: [lag1, lag2]}\n"));
+  ASSERT_EQ(sched_setaffinity(0, sizeof all, &all), 0);
+  EXPECT_EQ(on_last, "");
+  EXPECT_NE(on_first.find("CPU " + std::to_string(first) + " does not exist here or is outside this process's "
+                          "affinity (it may use CPUs " + std::to_string(last) + ";"),
+            std::string::npos)
+      << on_first;
 }
 
 TEST_F(RunConfigTest, OverrunPolicyStopAfterNeedsN) {

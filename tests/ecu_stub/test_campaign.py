@@ -25,7 +25,7 @@ import pytest
 from ecu_stub.campaign import Campaign, RunSpec, load_campaign
 from ecu_stub.campaign_dask import RECORD, Progress, fan_out, finished
 from ecu_stub.campaign_results import plot, write_csv, write_junit
-from ecu_stub.campaign_run import (ERROR, FAIL, PASS, RunRecord, cpu_slot, judged, pinned_workers,
+from ecu_stub.campaign_run import (ERROR, FAIL, PASS, RunRecord, cpu_slot, judged, pinned, pinned_workers,
                                    simulator_settings)
 from ecu_stub.cli import main
 from ecu_stub.frames import FrameCodec
@@ -153,6 +153,28 @@ def test_a_run_is_pinned_to_its_slot(hilsim: Path, tmp_path: Path) -> None:
     assert simulator_settings(spec, [1]) == ("inputs.cyl1.injector_flow_fraction=1.05",
                                              pinned_workers(spec.partitions, [1]), "can.cpu=1",
                                              "can.lockstep_timeout_s=30")
+
+
+def test_a_runs_thread_and_the_simulator_it_starts_stay_on_its_slot(hilsim: Path, tmp_path: Path) -> None:
+    """The bench and ECU's thread takes the slot's CPUs, the simulator inherits them, and hilsim
+    takes a worker on the slot's CPU (not CPU 0) under that mask."""
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) < 2:
+        pytest.skip("needs two CPUs: a slot that is not all of them")
+    before, slot, outside = os.sched_getaffinity(0), cpus[-1], cpus[0]
+
+    def sim(cpu: int) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--duration", "0.01",
+                               "--set", f"executive.workers=[{{cpu: {cpu}, partitions: [lag1, lag2]}}]",
+                               "--out", tmp_path / f"cpu{cpu}"], capture_output=True, text=True)
+
+    with pinned([slot]):
+        assert os.sched_getaffinity(0) == {slot}
+        inside, other = sim(slot), sim(outside)
+    assert os.sched_getaffinity(0) == before
+    assert inside.returncode == 0, inside.stderr
+    assert other.returncode == 2 and f"CPU {outside} does not exist here or is outside this process's affinity " \
+        f"(it may use CPUs {slot};" in other.stderr, other.stderr
 
 
 def test_runs_on_one_host_never_share_a_cpu_whatever_their_cpus_per_run() -> None:

@@ -2,11 +2,14 @@
 runs; without an ECU the simulator's fail-safes engage and the scenario
 fails saying so; a killed simulator trips the ECU's watchdog; the ECU's
 frames leave on their period (candump timestamps); lock-step gives the
-paced run's verdicts. One guest boot runs them all; the tests read what
-they left. The guest paces the runs at x0.1 with a 100 us step."""
+paced run's verdicts; the measurement files hold what was on the bus (bus.blf
+and bus.asc against candump, run.mf4's bus logging against scenario.csv) and
+report.html renders. One guest boot runs them all; the tests read what they
+left, on the host. The guest paces the runs at x0.1 with a 100 us step."""
 
 from __future__ import annotations
 
+import csv
 import json
 import re
 import statistics
@@ -15,6 +18,7 @@ from collections import defaultdict
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ecu_stub.lcm_log import event_values, read_log
@@ -38,7 +42,7 @@ SCRIPT = f"""
 set -u
 out={OUT}
 rm -rf $out && mkdir -p $out
-candump -L vcan0,200:7F0 > $out/ecu_frames.log & dump=$!
+candump -L vcan0 > $out/bus_frames.log & dump=$!
 {RUN.format(scenario=PACED, out="$out/default")} > $out/default.txt 2>&1
 echo $? > $out/default.rc
 kill $dump
@@ -53,7 +57,9 @@ for i in $(seq 600); do grep -q "waiting for engine frames" $out/ecu_alone.txt &
 build/hilsim run configs/engine_can.yaml --realtime-factor {FACTOR} --duration 1 --set executive.communication_step_s=1e-4 \
   --set solver.step_s=1e-4 --out $out/ecu_alone > $out/ecu_alone_sim.txt 2>&1
 sleep 2; kill $ecu; wait $ecu; echo $? > $out/ecu_alone.rc
-(while ! pgrep -x hilsim > /dev/null; do sleep 0.2; done; sleep 20; pkill -9 -x hilsim) &
+# Killed 3 s into its run (30 s of wall clock at x0.1, however slow the guest),
+# not at a time after its start: the header is printed once the run is built.
+(while ! grep -qs "s simulated" $out/killed/sim/stdout.txt; do sleep 0.2; done; sleep 3; pkill -9 -x hilsim) &
 {RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/killed")} > $out/killed.txt 2>&1
 echo $? > $out/killed.rc
 true
@@ -159,7 +165,7 @@ def test_the_ecu_frames_leave_one_per_period(runs: Path) -> None:
     goes out once per period, its rolling counter (bits 52-55) stepping by one, none lost or doubled.
     The gaps between candump timestamps are printed as figures."""
     frames: dict[str, list[tuple[float, int]]] = defaultdict(list)
-    for line in (runs / "ecu_frames.log").read_text().splitlines():
+    for line in (runs / "bus_frames.log").read_text().splitlines():
         m = re.match(r"\((\d+\.\d+)\) vcan0 (\w+)#([0-9A-Fa-f]{16})$", line.strip())
         if m:
             frames[m.group(2)].append((float(m.group(1)), bytes.fromhex(m.group(3))[6] >> 4))
@@ -172,3 +178,65 @@ def test_the_ecu_frames_leave_one_per_period(runs: Path) -> None:
         gaps = [b - a for (a, _), (b, _) in zip(got, got[1:])]
         print(f"0x{frame_id}: {len(got)} frames, candump gap mean {statistics.mean(gaps) * 1e3:.1f} ms, median "
               f"{statistics.median(gaps) * 1e3:.1f} ms (nominal {nominal * 1e3:.0f} ms)")
+
+
+def candump_frames(path: Path) -> list[tuple[int, bytes]]:
+    out = []
+    for line in path.read_text().splitlines():
+        m = re.match(r"\((\d+\.\d+)\) vcan0 (\w+)#([0-9A-Fa-f]*)$", line.strip())
+        if m:
+            out.append((int(m.group(2), 16), bytes.fromhex(m.group(3))))
+    return out
+
+
+def test_bus_blf_and_asc_hold_every_frame_candump_saw(runs: Path) -> None:
+    """python-can's readers against an independent capture of the same bus: candump, running beside
+    the paced scenario. The scenario's recorder starts after candump and stops before it, so its
+    frames are one unbroken stretch of candump's, in the order they were on the bus."""
+    import can
+
+    dumped = candump_frames(runs / "bus_frames.log")
+    with can.BLFReader(runs / "default/bus.blf") as r:
+        blf = [(m.arbitration_id, bytes(m.data)) for m in r]
+    with can.ASCReader(runs / "default/bus.asc") as r:
+        asc = [(m.arbitration_id, bytes(m.data)) for m in r]
+    assert blf == asc and len(blf) > 1000
+    start = dumped.index(blf[0])
+    assert dumped[start:start + len(blf)] == blf
+    # The engine's, the ECU's and the bench's frames, as they were on the bus.
+    ids = {f[0] for f in blf}
+    assert {0x100, 0x101, 0x200, 0x201, 0x202} <= ids and any(i >= 0x300 for i in ids), sorted(map(hex, ids))
+
+
+def test_run_mf4_bus_logging_decodes_the_map_of_the_scenario_csv(runs: Path) -> None:
+    """asammdf's bus-logging extraction with configs/engine.dbc against the scenario's own decoding
+    (scenario.csv). In lock-step every cycle's ENG_Intake lands before the tick that reads it, so the
+    two give the same sequence of MAP values."""
+    from asammdf import MDF
+
+    folder = runs / "lockstep"
+    with MDF(folder / "run.mf4") as mdf:
+        assert "airpath.p_im" in mdf.channels_db and "w0.execution" in mdf.channels_db
+        decoded = mdf.extract_bus_logging({"CAN": [(str(ROOT / "configs/engine.dbc"), 0)]})
+    with decoded:
+        from_mdf = [round(v, 2) for v in decoded.get("MAP").samples]
+    with (folder / "scenario.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    from_csv = [round(float(r["MAP [kPa]"]), 2) for r in rows if r["MAP [kPa]"] != "nan"]
+
+    def runs_of(values: list[float]) -> list[float]:
+        return [v for i, v in enumerate(values) if i == 0 or v != values[i - 1]]
+
+    assert len(from_csv) > 200
+    mdf_runs, csv_runs = runs_of(from_mdf), runs_of(from_csv)
+    assert mdf_runs[:len(csv_runs)] == csv_runs
+    assert len(mdf_runs) - len(csv_runs) <= 2  # frames after the last tick
+
+
+def test_report_html_of_a_scenario_renders_its_verdict_in_chromium(
+        runs: Path, render: Callable[[Path], tuple[np.ndarray, str]]) -> None:
+    pixels, dom = render(runs / "lockstep/report.html")
+    assert pixels.std() > 0.01, "a blank screenshot"
+    assert "<title>hilsim run: part load at 2500 rpm: PASS</title>" in dom
+    assert re.search(r"Verdict: <span[^>]*>PASS</span>", dom) and "lambda at part load" in dom
+    assert "CAN on vcan0" in dom and "scenario.png" in dom

@@ -100,12 +100,17 @@ MachineContext read_machine_context() {
   return m;
 }
 
-int usable_cpu_count() {
+std::vector<int> usable_cpus() {
   cpu_set_t set;
   CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return 1;
-  return CPU_COUNT(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return {0};
+  std::vector<int> cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
+  return cpus;
 }
+
+int usable_cpu_count() { return static_cast<int>(usable_cpus().size()); }
 
 CpuLatencyRequest::CpuLatencyRequest(int max_latency_us, const std::string& device) {
   obtained_.requested_us = max_latency_us;

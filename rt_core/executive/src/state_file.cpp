@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hilsim/executive/environment_error.hpp"
+#include "hilsim/executive/output_file.hpp"
 
 namespace hilsim::executive {
 
@@ -26,10 +27,10 @@ void write_state(const std::string& path, const RunState& s) {
                     {"steps", s.steps},
                     {"t_s", static_cast<double>(s.steps) * s.communication_step_s},
                     {"partitions", parts}};
-  std::ofstream out(path);
   // nlohmann writes doubles in their shortest exact form: they read back bit for bit.
-  out << doc.dump(1) << "\n";
-  if (!out) throw EnvironmentError("cannot write the run's state to " + path + " (is its folder writable?)");
+  OutputFile out(path);
+  out.stream() << doc.dump(1) << "\n";
+  out.commit();
 }
 
 RunState read_state(const std::string& path) {

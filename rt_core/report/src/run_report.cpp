@@ -1,8 +1,7 @@
 #include "hilsim/report/run_report.hpp"
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
+#include "hilsim/executive/output_file.hpp"
+
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -280,8 +279,8 @@ void print_summary(std::ostream& out, const RunRecord& r) {
 }
 
 void write_step_timing_csv(const std::string& path, const executive::RunResult& result) {
-  std::ofstream f(path);
-  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
+  executive::OutputFile file(path);
+  std::ostream& f = file.stream();
   f << "step";
   for (std::size_t w = 0; w < result.workers.size(); ++w)
     f << ",w" << w << " wake_latency [us],w" << w << " execution [us],w" << w << " turnaround [us]";
@@ -298,14 +297,13 @@ void write_step_timing_csv(const std::string& path, const executive::RunResult& 
     }
     f << "\n";
   }
-  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
+  file.commit();
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream f(path);
-  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
-  f << std::setw(2) << j << "\n";
-  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
+  executive::OutputFile file(path);
+  file.stream() << std::setw(2) << j << "\n";
+  file.commit();
 }
 
 }  // namespace hilsim::report

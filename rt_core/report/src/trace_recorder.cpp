@@ -1,12 +1,11 @@
 #include "hilsim/report/trace_recorder.hpp"
 
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/output_file.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -33,11 +32,11 @@ void TraceRecorder::on_step_end(std::int64_t k, const executive::CoupledSystem& 
 }
 
 void TraceRecorder::write_csv(const std::string& path) const {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
-  std::fprintf(f, "t [s]");
-  for (const auto& c : columns_) std::fprintf(f, ",%s", c.c_str());
-  std::fprintf(f, "\n");
+  executive::OutputFile file(path);
+  std::ostream& f = file.stream();
+  f << "t [s]";
+  for (const auto& c : columns_) f << "," << c;
+  f << "\n";
   // The text of printf's %.9g (time) and %.17g (values: round trip), by
   // std::to_chars: glibc's printf takes a multi-precision path per number,
   // which made writing a 2 s trace at every other 50 us step most of a run.
@@ -51,9 +50,9 @@ void TraceRecorder::write_csv(const std::string& path) const {
       p = std::to_chars(p, end, value(r, c), std::chars_format::general, 17).ptr;
     }
     *p++ = '\n';
-    std::fwrite(line.data(), 1, static_cast<std::size_t>(p - line.data()), f);
+    f.write(line.data(), p - line.data());
   }
-  if (std::fclose(f) != 0) throw executive::EnvironmentError("cannot write '" + path + "': " + std::strerror(errno));
+  file.commit();
 }
 
 void TraceRecorder::stop(const executive::RunResult& result) {

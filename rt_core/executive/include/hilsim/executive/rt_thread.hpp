@@ -39,7 +39,9 @@ struct MachineContext {
 };
 MachineContext read_machine_context();
 
-// Number of CPUs this process may run on.
+// The CPUs this process may run on (its affinity mask: under `taskset -c 2,3`
+// those two, whatever the machine has), and how many.
+std::vector<int> usable_cpus();
 int usable_cpu_count();
 
 // What a PM QoS CPU latency request obtained.

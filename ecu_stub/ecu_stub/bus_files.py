@@ -1,0 +1,50 @@
+"""The bus of a closed-loop run in Vector's formats: bus.blf (binary logging)
+and bus.asc (its text twin), written by python-can's writers from every data
+frame the scenario's recorder received (engine, ECU, bench and tick frames, as
+they were on the bus, with the kernel's receive timestamps)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import can
+import numpy as np
+
+from .frames import FrameCodec
+
+BLF, ASC = "bus.blf", "bus.asc"
+
+
+def write_bus_files(frames: Sequence[can.Message], out: Path) -> list[Path]:
+    paths = [out / BLF, out / ASC]
+    for path, writer in zip(paths, (can.BLFWriter, can.ASCWriter)):
+        with writer(path) as w:
+            for m in frames:
+                w.on_message_received(m)
+    return paths
+
+
+def read_bus(folder: Path) -> list[can.Message] | None:
+    """The frames of `folder`/bus.blf; None when the folder has none (not a closed-loop run)."""
+    path = folder / BLF
+    if not path.is_file():
+        return None
+    with can.BLFReader(path) as reader:
+        return list(reader)
+
+
+def simulated_times(codec: FrameCodec, frames: Sequence[can.Message]) -> np.ndarray:
+    """The simulated time [s] at each frame, as the scenario's clock read it
+    from the frames themselves (the engine's and the tick's): the same replay
+    gives the same times after the run."""
+    from .scenario import SimClock
+
+    clock = SimClock(codec)
+    t_s = np.empty(len(frames))
+    for i, m in enumerate(frames):
+        clock.raw_frame(m.arbitration_id, bytes(m.data))
+        t_s[i] = clock.t_s
+    # A frame can carry a time a cycle behind the one before it (an ENG_Status
+    # after a tick); a time base runs forward.
+    return np.maximum.accumulate(t_s)

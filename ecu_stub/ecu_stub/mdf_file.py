@@ -1,0 +1,154 @@
+"""run.mf4: a run folder as ASAM MDF 4.10, the measurement format asammdf,
+CANape, INCA and CANalyzer open. Written after the run from the folder's
+files, never on the real-time path:
+
+- one channel group per partition: every output of outputs.csv at the trace
+  rate, its unit, a comment naming the partition and the port;
+- one channel group per worker: its step timing of step_timing.csv;
+- `wall_time`: the wall clock against simulated time, from the LCM log;
+- in a scenario folder, the bus of bus.blf as MDF4 bus logging
+  (CAN_DataFrame, the DBC attached), which a tool decodes with the DBC.
+
+The time base of every group is the simulated time."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numpy as np
+from asammdf import MDF, Signal
+from asammdf.blocks.source_utils import Source
+from asammdf.blocks.v4_constants import BUS_TYPE_CAN, SOURCE_BUS, SOURCE_OTHER
+
+from .bus_files import read_bus, simulated_times
+from .frames import FrameCodec
+from .lcm_log import wall_clock
+from .run_folder import RunFolderError, load_report, load_trace, split_column
+
+MDF_VERSION = "4.10"
+
+# ASAM MDF 4 bus logging, CAN data frames: the record layout the standard
+# names (CAN_DataFrame.<member>), classic CAN's 8 data bytes.
+CAN_DATA_FRAME = np.dtype([
+    ("CAN_DataFrame.BusChannel", "<u1"),
+    ("CAN_DataFrame.ID", "<u4"),
+    ("CAN_DataFrame.IDE", "<u1"),
+    ("CAN_DataFrame.DLC", "<u1"),
+    ("CAN_DataFrame.DataLength", "<u1"),
+    ("CAN_DataFrame.DataBytes", "(8,)u1"),
+    ("CAN_DataFrame.Dir", "<u1"),
+])
+
+
+def simulator_folder(folder: Path) -> Path:
+    """The hilsim run folder in `folder`: itself, or a scenario folder's sim/."""
+    for candidate in (folder, folder / "sim"):
+        if (candidate / "report.json").is_file():
+            return candidate
+    raise RunFolderError(f"{folder}: no report.json here or in {folder / 'sim'} "
+                         "(expected a hilsim run folder or an ecu-stub scenario folder)")
+
+
+def _source(name: str, path: str, bus: bool = False) -> Source:
+    return Source(name=name, path=path, comment="", source_type=SOURCE_BUS if bus else SOURCE_OTHER,
+                  bus_type=BUS_TYPE_CAN if bus else 0)
+
+
+def _outputs(mdf: MDF, sim: Path) -> None:
+    trace = load_trace(sim)
+    by_partition: dict[str, list[Signal]] = {}
+    for i, column in enumerate(trace.columns):
+        label, unit = split_column(column)
+        partition, _, port = label.partition("/")
+        by_partition.setdefault(partition, []).append(Signal(
+            samples=trace.values[:, i], timestamps=trace.time_s, name=port, unit=unit,
+            comment=f"output {port} of partition {partition} (outputs.csv column '{column}')"))
+    for partition, signals in by_partition.items():
+        mdf.append(signals, acq_name=f"partition {partition}",
+                   acq_source=_source(partition, f"hilsim partition {partition}"),
+                   comment=f"partition {partition}: its outputs at the trace rate, simulated time")
+
+
+def _step_timing(mdf: MDF, sim: Path, report: dict) -> None:
+    import pandas as pd
+
+    path = sim / "step_timing.csv"
+    if not path.is_file():
+        return
+    table = pd.read_csv(path)
+    h_s = float(report["communication_step_s"])
+    # A run started from a saved state begins after step 0.
+    t0_s = float(report["sim_time_s"]) - int(report["steps_done"]) * h_s
+    t_s = t0_s + table["step"].to_numpy(dtype=float) * h_s
+    for w, worker in enumerate(report.get("workers", [])):
+        parts = ", ".join(worker.get("partitions", []))
+        signals = []
+        for what, meaning in (("wake_latency", "release to wake-up"), ("execution", "wake-up to end of step"),
+                              ("turnaround", "release to end of step")):
+            column = table[f"w{w} {what} [us]"].to_numpy(dtype=float)
+            done = ~np.isnan(column)  # a worker that ended early has no more steps
+            signals.append(Signal(samples=column[done], timestamps=t_s[done], name=f"w{w}.{what}", unit="us",
+                                  comment=f"worker {w} (core {worker.get('core')}, partitions {parts}): "
+                                          f"{meaning} of each communication step"))
+        mdf.append(signals, acq_name=f"worker {w} step timing", acq_source=_source(f"w{w}", "hilsim executive"),
+                   comment=f"worker {w}: its step timing of step_timing.csv, at the step's simulated time")
+
+
+def _wall_time(mdf: MDF, sim: Path, report: dict) -> None:
+    log = sim / "run.lcmlog"
+    if not log.is_file():
+        return
+    t_s, wall_s = wall_clock(log)
+    if not len(t_s):
+        return
+    drain = report.get("logging", {}).get("drain_period_s")
+    mdf.append([Signal(samples=wall_s, timestamps=t_s, name="wall_time", unit="s",
+                       comment="wall-clock time since the run's first logged step, as the LCM log stamped "
+                               f"worker 0's step records (good to the logger's drain period, {drain} s)")],
+               acq_name="wall clock", acq_source=_source("lcm log", str(log.name)),
+               comment="wall-clock time against simulated time")
+
+
+def _bus(mdf: MDF, folder: Path, dbc: Path) -> None:
+    frames = read_bus(folder)
+    if frames is None:
+        return
+    records = np.zeros(len(frames), dtype=CAN_DATA_FRAME)
+    for r, m in zip(records, frames):
+        r["CAN_DataFrame.ID"] = m.arbitration_id
+        r["CAN_DataFrame.IDE"] = int(m.is_extended_id)
+        r["CAN_DataFrame.DLC"] = r["CAN_DataFrame.DataLength"] = len(m.data)
+        r["CAN_DataFrame.DataBytes"][:len(m.data)] = list(m.data)
+        r["CAN_DataFrame.Dir"] = 0 if m.is_rx else 1
+    data = dbc.read_bytes()
+    mdf.append(Signal(samples=records, timestamps=simulated_times(FrameCodec(dbc), frames), name="CAN_DataFrame",
+                      comment=f"every data frame on the bus as the scenario's recorder received it (bus.blf), "
+                              f"decoded by {dbc.name}",
+                      attachment=(data, dbc.name, hashlib.md5(data).digest()),
+                      source=_source(frames[0].channel or "can", str(frames[0].channel or "can"), bus=True)),
+               acq_name="CAN bus", comment="CAN bus logging (ASAM MDF4 CAN_DataFrame), simulated time")
+
+
+def write_mdf(folder: Path, dbc: Path) -> Path:
+    """Writes `folder`/run.mf4 (whole or not at all) and returns its path."""
+    sim = simulator_folder(folder)
+    report = load_report(sim)
+    mdf = MDF(version=MDF_VERSION)
+    model = report.get("model", {})
+    mdf.header.comment = (f"hilsim run of {report.get('config')}: model {model.get('name')} "
+                          f"({model.get('layout')}), coupling {report.get('coupling')}, mode {report.get('mode')}, "
+                          f"communication step {report.get('communication_step_s')} s, ended {report.get('end')}")
+    _outputs(mdf, sim)
+    _step_timing(mdf, sim, report)
+    _wall_time(mdf, sim, report)
+    _bus(mdf, folder, dbc)
+    path = folder / "run.mf4"
+    try:
+        # asammdf gives the file the suffix .mf4 whatever it was asked for.
+        part = mdf.save(path.with_name("run.part.mf4"), overwrite=True, compression=2)
+    finally:
+        mdf.close()
+    os.replace(part, path)
+    return path

@@ -1,0 +1,160 @@
+"""run.mf4, bus.blf, bus.asc and report.html, read back with the readers users
+have: asammdf, python-can's BLFReader and ASCReader, headless Chromium. The
+bus here is a stand-in (frames encoded with the DBC, beside the guest's real
+capture in tests/guest/test_closed_loop_guest.py); the simulator's files are
+real runs."""
+
+from __future__ import annotations
+
+import csv
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import can
+import numpy as np
+import pytest
+from asammdf import MDF
+
+from ecu_stub.bus_files import read_bus, simulated_times, write_bus_files
+from ecu_stub.cli import main
+from ecu_stub.frames import FrameCodec
+from ecu_stub.run_folder import load_trace, split_column
+
+ROOT = Path(__file__).resolve().parents[2]
+DBC = ROOT / "configs/engine.dbc"
+CODEC = FrameCodec(DBC)
+Render = Callable[[Path], tuple[np.ndarray, str]]  # the fixture in tests/conftest.py
+
+
+@pytest.fixture()
+def engine_folder(engine_run: Path, tmp_path: Path) -> Path:
+    folder = tmp_path / "engine"
+    shutil.copytree(engine_run, folder)
+    return folder
+
+
+def test_run_mf4_holds_every_output_with_its_unit_partition_and_samples(engine_folder: Path) -> None:
+    assert main(["mdf", str(engine_folder)]) == 0
+    trace = load_trace(engine_folder)
+    with MDF(engine_folder / "run.mf4") as mdf:
+        assert mdf.version >= "4.10"
+        for i, column in enumerate(trace.columns):
+            label, unit = split_column(column)
+            partition, port = label.split("/", 1)
+            s = mdf.get(port)
+            assert s.unit == unit, column
+            assert f"partition {partition}" in s.comment and port in s.comment, s.comment
+            assert np.array_equal(s.samples, trace.values[:, i]), column  # %.17g in the CSV: exact
+            assert np.array_equal(s.timestamps, trace.time_s), column
+        names = {name for name in mdf.channels_db if name != "time"}
+        assert names >= {split_column(c)[0].split("/", 1)[1] for c in trace.columns}
+
+
+def test_run_mf4_holds_each_workers_step_timing_and_the_wall_clock(engine_folder: Path) -> None:
+    main(["mdf", str(engine_folder)])
+    with (engine_folder / "step_timing.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    with MDF(engine_folder / "run.mf4") as mdf:
+        for w in (0, 1):
+            for what in ("wake_latency", "execution", "turnaround"):
+                s = mdf.get(f"w{w}.{what}")
+                assert s.unit == "us" and f"worker {w}" in s.comment
+                assert s.samples == pytest.approx([float(r[f"w{w} {what} [us]"]) for r in rows])
+                assert s.timestamps == pytest.approx([int(r["step"]) * 50e-6 for r in rows])
+        wall = mdf.get("wall_time")
+        assert wall.unit == "s" and len(wall.samples) == len(rows)
+        assert np.all(np.diff(wall.samples) >= 0) and wall.samples[0] == 0.0
+        assert np.all(np.diff(wall.timestamps) > 0)
+
+
+def stand_in_bus(n_cycles: int = 50) -> tuple[list[can.Message], list[float]]:
+    """A closed loop's bus, 10 ms cycles: ENG_Speed, ENG_Status with the
+    simulated time, ENG_Intake with a MAP that changes each cycle, an ECU frame."""
+    frames, map_kpa = [], []
+    for k in range(n_cycles):
+        t = 1.8e9 + 0.01 * k  # wall clock [s since the epoch]
+        mapk = 40.0 + 0.5 * k
+        map_kpa.append(mapk)
+        for i, (name, values) in enumerate((
+                ("ENG_Speed", {"EngineSpeed": 2500, "CrankAngle": 0}),
+                ("ENG_Status", {"SimTime": 0.01 * k, "OverrunCount": 0, "FailsafeFlags": 0}),
+                ("ENG_Intake", {"MAP": mapk, "IntakeTemp": 300.0, "BoostPressure": 100.0, "Throttle": 12.0}),
+                ("ECU_Airpath", {"ThrottleCmd": 12.0, "WastegateCmd": 100.0, "CamIntakeCmd": 0.0,
+                                 "CamExhaustCmd": 0.0}))):
+            m = CODEC.db.get_message_by_name(name)
+            values = {s.name: values.get(s.name, 0) for s in m.signals if s.name in CODEC.payload_signals(name)}
+            frames.append(can.Message(timestamp=t + 1e-4 * i, arbitration_id=m.frame_id, is_extended_id=False,
+                                      data=CODEC.encode(name, values, k), channel="vcan0"))
+    return frames, map_kpa
+
+
+def scenario_folder(engine_run: Path, tmp_path: Path, frames: list[can.Message]) -> Path:
+    folder = tmp_path / "scenario"
+    shutil.copytree(engine_run, folder / "sim")
+    write_bus_files(frames, folder)
+    return folder
+
+
+def test_bus_blf_and_asc_give_back_every_frame(engine_run: Path, tmp_path: Path) -> None:
+    frames, _ = stand_in_bus()
+    folder = scenario_folder(engine_run, tmp_path, frames)
+    with can.BLFReader(folder / "bus.blf") as r:
+        blf = list(r)
+    with can.ASCReader(folder / "bus.asc") as r:
+        asc = list(r)
+    for read in (blf, asc):
+        assert [(m.arbitration_id, bytes(m.data)) for m in read] == [(m.arbitration_id, bytes(m.data)) for m in frames]
+    # BLF keeps the absolute receive time; ASC its offsets from the first frame.
+    assert [m.timestamp for m in blf] == pytest.approx([m.timestamp for m in frames], abs=1e-6)
+    assert [m.timestamp - asc[0].timestamp for m in asc] == pytest.approx(
+        [m.timestamp - frames[0].timestamp for m in frames], abs=1e-5)
+
+
+def test_bus_logging_in_run_mf4_decodes_with_the_dbc(engine_run: Path, tmp_path: Path) -> None:
+    frames, map_kpa = stand_in_bus()
+    folder = scenario_folder(engine_run, tmp_path, frames)
+    assert main(["mdf", str(folder)]) == 0
+    with MDF(folder / "run.mf4") as mdf:
+        raw = mdf.get("CAN_DataFrame")
+        assert len(raw.samples) == len(frames)
+        # The time base is the simulated time the frames tell (ENG_Status), not the wall clock.
+        assert raw.timestamps == pytest.approx(simulated_times(CODEC, frames))
+        assert raw.timestamps[-1] == pytest.approx(0.49)
+        # The simulator's own channels are in the same file.
+        assert "airpath.p_im" in mdf.channels_db and "w0.execution" in mdf.channels_db
+        decoded = mdf.extract_bus_logging({"CAN": [(str(DBC), 0)]})
+    with decoded:
+        intake = decoded.get("MAP")
+        assert intake.samples == pytest.approx(map_kpa, abs=0.005)  # the DBC's 0.01 kPa resolution
+        assert intake.timestamps == pytest.approx([0.01 * k for k in range(len(map_kpa))])
+
+
+def test_reading_the_bus_of_a_folder_without_one_says_none(engine_run: Path) -> None:
+    assert read_bus(engine_run) is None
+
+
+def test_report_html_renders_in_chromium_without_the_network(two_lags_realtime_run: Path, tmp_path: Path,
+                                                             render: Render) -> None:
+    folder = tmp_path / "run"
+    shutil.copytree(two_lags_realtime_run, folder)
+    assert main(["report", str(folder)]) == 0
+    page = folder / "report.html"
+    text = page.read_text()
+    assert "http://" not in text.replace('xmlns="http://www.w3.org/2000/svg"', "") and "https://" not in text
+    pixels, dom = render(page)
+    assert pixels.shape[0] > 100 and pixels.std() > 0.01, "a blank screenshot"
+    assert "<title>hilsim run: two_lags: completed</title>" in dom
+    assert "wake latency histogram" in dom and "Deadlines" in dom and "Solvers" in dom
+
+
+def test_report_of_an_engine_run_draws_the_engine_plots_inline(engine_folder: Path) -> None:
+    assert main(["report", str(engine_folder)]) == 0
+    text = (engine_folder / "report.html").read_text()
+    assert text.count('src="data:image/png;base64,') == 3 and "engine_pv.png" in text
+
+
+def test_a_folder_that_is_no_run_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["mdf", str(tmp_path / "nothing")]) == 2
+    assert f"{tmp_path / 'nothing'}: no report.json here or in" in capsys.readouterr().err
+    assert not (tmp_path / "nothing").exists()
