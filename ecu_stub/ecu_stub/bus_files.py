@@ -45,6 +45,6 @@ def simulated_times(codec: FrameCodec, frames: Sequence[can.Message]) -> np.ndar
     for i, m in enumerate(frames):
         clock.raw_frame(m.arbitration_id, bytes(m.data))
         t_s[i] = clock.t_s
-    # A frame can carry a time a cycle behind the one before it (an ENG_Status
-    # after a tick); a time base runs forward.
+    # The tick's time and the one counted on from ENG_Status can differ in the
+    # last bit; a time base must not run backwards.
     return np.maximum.accumulate(t_s)

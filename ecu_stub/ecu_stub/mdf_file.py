@@ -111,7 +111,7 @@ def _wall_time(mdf: MDF, sim: Path, report: dict) -> None:
                comment="wall-clock time against simulated time")
 
 
-def _bus(mdf: MDF, folder: Path, dbc: Path) -> None:
+def _bus(mdf: MDF, folder: Path, dbc: Path, interface: str) -> None:
     frames = read_bus(folder)
     if frames is None:
         return
@@ -127,7 +127,7 @@ def _bus(mdf: MDF, folder: Path, dbc: Path) -> None:
                       comment=f"every data frame on the bus as the scenario's recorder received it (bus.blf), "
                               f"decoded by {dbc.name}",
                       attachment=(data, dbc.name, hashlib.md5(data).digest()),
-                      source=_source(frames[0].channel or "can", str(frames[0].channel or "can"), bus=True)),
+                      source=_source(interface, f"SocketCAN {interface}", bus=True)),
                acq_name="CAN bus", comment="CAN bus logging (ASAM MDF4 CAN_DataFrame), simulated time")
 
 
@@ -143,7 +143,8 @@ def write_mdf(folder: Path, dbc: Path) -> Path:
     _outputs(mdf, sim)
     _step_timing(mdf, sim, report)
     _wall_time(mdf, sim, report)
-    _bus(mdf, folder, dbc)
+    # BLF keeps a channel number, not the interface's name: the simulator's report has that.
+    _bus(mdf, folder, dbc, report.get("can", {}).get("interface", "can"))
     path = folder / "run.mf4"
     try:
         # asammdf gives the file the suffix .mf4 whatever it was asked for.

@@ -7,6 +7,7 @@ real runs."""
 from __future__ import annotations
 
 import csv
+import json
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -24,6 +25,7 @@ from ecu_stub.run_folder import load_trace, split_column
 ROOT = Path(__file__).resolve().parents[2]
 DBC = ROOT / "configs/engine.dbc"
 CODEC = FrameCodec(DBC)
+BUS = "hcamp1"  # a campaign run's: BLF keeps it as channel 1
 Render = Callable[[Path], tuple[np.ndarray, str]]  # the fixture in tests/conftest.py
 
 
@@ -85,13 +87,16 @@ def stand_in_bus(n_cycles: int = 50) -> tuple[list[can.Message], list[float]]:
             m = CODEC.db.get_message_by_name(name)
             values = {s.name: values.get(s.name, 0) for s in m.signals if s.name in CODEC.payload_signals(name)}
             frames.append(can.Message(timestamp=t + 1e-4 * i, arbitration_id=m.frame_id, is_extended_id=False,
-                                      data=CODEC.encode(name, values, k), channel="vcan0"))
+                                      data=CODEC.encode(name, values, k), channel=BUS))
     return frames, map_kpa
 
 
 def scenario_folder(engine_run: Path, tmp_path: Path, frames: list[can.Message]) -> Path:
+    """A scenario folder: the engine run as its sim/ (on the bus BUS, as a CAN run says), the bus files."""
     folder = tmp_path / "scenario"
     shutil.copytree(engine_run, folder / "sim")
+    report = json.loads((folder / "sim/report.json").read_text())
+    (folder / "sim/report.json").write_text(json.dumps({**report, "can": {"interface": BUS}}))
     write_bus_files(frames, folder)
     return folder
 
@@ -117,7 +122,7 @@ def test_bus_logging_in_run_mf4_decodes_with_the_dbc(engine_run: Path, tmp_path:
     assert main(["mdf", str(folder)]) == 0
     with MDF(folder / "run.mf4") as mdf:
         raw = mdf.get("CAN_DataFrame")
-        assert len(raw.samples) == len(frames)
+        assert len(raw.samples) == len(frames) and raw.source.name == BUS
         # The time base is the simulated time the frames tell (ENG_Status), not the wall clock.
         assert raw.timestamps == pytest.approx(simulated_times(CODEC, frames))
         assert raw.timestamps[-1] == pytest.approx(0.49)

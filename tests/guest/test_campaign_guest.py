@@ -76,12 +76,15 @@ def test_a_campaign_on_two_workers_records_each_run_and_the_one_made_to_fail(run
     records = [json.loads((runs / "four" / r["run"] / "campaign_run.json").read_text()) for r in rows]
     assert all(len(r["cpus"]) == 1 and r["cpus"][0] in (0, 1) for r in records)  # a slot of the guest's two CPUs
     assert all(r["channel"] == f"hcamp{r['cpus'][0]}" for r in records)
-    for r in rows:  # each run a scenario folder of its own, on a bus of its own
+    for r, record in zip(rows, records):  # each run a scenario folder of its own, on a bus of its own
         folder = runs / "four" / r["run"]
         report = json.loads((folder / "sim/report.json").read_text())
         assert report["mode"] == "lockstep" and report["end"] == "completed"
-        assert len(report["workers"]) == 1 and (folder / "scenario.csv").exists()
+        # The simulator started under the slot's mask took its worker there.
+        assert len(report["workers"]) == 1 and report["workers"][0]["core"] == record["cpus"][0]
         assert "hcamp" in (folder / "run.log").read_text().splitlines()[0]
+        for name in ("scenario.csv", "run.mf4", "bus.blf", "bus.asc", "report.html"):
+            assert (folder / name).is_file(), (folder, name)
     assert "offset_deg: 3.0" in (runs / "four" / rows[1]["run"] / "calibration.yaml").read_text()
     # run_plots: failed (the default): only the failed run has its scenario plot.
     assert [(runs / "four" / r["run"] / "scenario.png").exists() for r in rows] == [False, False, False, True]
