@@ -9,8 +9,6 @@ from pathlib import Path
 
 from .bus_files import write_bus_files
 from .frames import FrameCodec
-from .mdf_file import write_mdf
-from .report_page import write_report_page
 from .scenario import RunResult, units, verdict_table, write_junit, write_verdict_json
 from .scenario_plots import plot_scenario
 
@@ -27,5 +25,10 @@ def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: 
         written.append(plot_scenario(result.recording, result.scenario.name, out / "scenario.png"))
     written += write_bus_files(result.frames, out)
     if (out / "sim/report.json").is_file():  # a simulator that died before its report leaves nothing to measure
+        # Imported here: asammdf and pandas take half a minute in the qemu guest, and a campaign's
+        # client, which imports this module to hand its runs to the workers, writes no run's files.
+        from .mdf_file import write_mdf
+        from .report_page import write_report_page
+
         written += [write_mdf(out, codec.path), write_report_page(out, plots=plot)]
     return written
