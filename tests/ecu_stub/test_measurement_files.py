@@ -9,6 +9,8 @@ from __future__ import annotations
 import csv
 import json
 import shutil
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -168,9 +170,6 @@ def test_a_folder_that_is_no_run_is_named(tmp_path: Path, capsys: pytest.Capture
 def test_the_bus_side_does_not_load_asammdf_until_it_writes_a_file() -> None:
     """python-can would import asammdf and pandas at `import can` (37 s in the qemu guest, per
     process): the ECU and the scenario's bus load without it, and run.mf4 is still written."""
-    import subprocess
-    import sys
-
     code = ("import sys, ecu_stub.ecu, ecu_stub.scenario; assert 'asammdf' not in sys.modules, 'loaded'; "
             "import ecu_stub.mdf_file; assert 'asammdf' in sys.modules")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT / "build")
