@@ -6,23 +6,28 @@ they were on the bus, with the kernel's receive timestamps)."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 
 import can
 import numpy as np
 
 from .frames import FrameCodec
+from .run_folder import write_whole
+from .scenario import SimClock
 
 BLF, ASC = "bus.blf", "bus.asc"
 
 
+def _log(writer: type[can.io.generic.MessageWriter], frames: Sequence[can.Message], path: Path) -> None:
+    with writer(path) as w:
+        for m in frames:
+            w.on_message_received(m)
+
+
 def write_bus_files(frames: Sequence[can.Message], out: Path) -> list[Path]:
-    paths = [out / BLF, out / ASC]
-    for path, writer in zip(paths, (can.BLFWriter, can.ASCWriter)):
-        with writer(path) as w:
-            for m in frames:
-                w.on_message_received(m)
-    return paths
+    return [write_whole(out / name, partial(_log, writer, frames)) for name, writer in ((BLF, can.BLFWriter),
+                                                                                      (ASC, can.ASCWriter))]
 
 
 def read_bus(folder: Path) -> list[can.Message] | None:
@@ -38,8 +43,6 @@ def simulated_times(codec: FrameCodec, frames: Sequence[can.Message]) -> np.ndar
     """The simulated time [s] at each frame, as the scenario's clock read it
     from the frames themselves (the engine's and the tick's): the same replay
     gives the same times after the run."""
-    from .scenario import SimClock
-
     clock = SimClock(codec)
     t_s = np.empty(len(frames))
     for i, m in enumerate(frames):

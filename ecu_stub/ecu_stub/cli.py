@@ -12,7 +12,7 @@ from . import __version__
 from .engine_plots import plot_engine
 from .lcm_log import LcmLogError, gap_report, read_log, signal_series, write_csvs
 from .plotting import PANELS_PER_PAGE, plot_series, plot_timing, trace_series
-from .run_folder import RunFolderError, load_report, load_trace
+from .run_folder import RunFolderError, load_report, load_trace, simulator_folder
 from .summary import deadline_table
 from .yaml_file import ConfigError
 
@@ -85,18 +85,16 @@ def _engine_plots(args: argparse.Namespace) -> int:
     return 0
 
 
-def _measured_folder(path: Path) -> Path:
+def _check_run_folder_to_add_to(path: Path) -> None:
     """A run folder to add files to: checked to be one, and writable, before any work."""
-    from .mdf_file import simulator_folder
-
     simulator_folder(path)
-    return output_dir(path)
+    output_dir(path)
 
 
 def _mdf(args: argparse.Namespace) -> int:
     from .mdf_file import write_mdf
 
-    _measured_folder(args.run_dir)
+    _check_run_folder_to_add_to(args.run_dir)
     print(f"wrote {write_mdf(args.run_dir, args.dbc)}")
     return 0
 
@@ -104,7 +102,7 @@ def _mdf(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from .report_page import write_report_page
 
-    _measured_folder(args.run_dir)
+    _check_run_folder_to_add_to(args.run_dir)
     print(f"wrote {write_report_page(args.run_dir, plots=not args.no_plots)}")
     return 0
 

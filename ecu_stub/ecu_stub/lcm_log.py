@@ -112,10 +112,8 @@ def find_gaps(seqs: list[int], offered: int | None) -> list[Gap]:
     return gaps
 
 
-def read_log(path: Path) -> RunLog:
-    """Reads an LCM log; `path` may be a run folder (its run.lcmlog)."""
-    import lcm
-
+def log_path(path: Path) -> Path:
+    """The LCM log at `path` (or a run folder's run.lcmlog), checked to be one."""
     path = Path(path)
     if path.is_dir():
         path = path / "run.lcmlog"
@@ -124,6 +122,14 @@ def read_log(path: Path) -> RunLog:
     with path.open("rb") as f:
         if f.read(4) != SYNC_WORD:
             raise LcmLogError(f"{path}: not an LCM log (it does not start with LCM's sync word)")
+    return path
+
+
+def read_log(path: Path) -> RunLog:
+    """Reads an LCM log; `path` may be a run folder (its run.lcmlog)."""
+    import lcm
+
+    path = log_path(path)
     t = lcm_types()
     decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "events": t.run_event_t,
                 "messages": t.model_message_t}
@@ -283,12 +289,14 @@ def wall_clock(path: Path) -> tuple[np.ndarray, np.ndarray]:
     import lcm
 
     step = lcm_types().step_timing_t
-    t_s, utime = [], []
-    events = lcm.EventLog(str(path), "r")
-    for ev in events:
-        if ev.channel == TIMING_PREFIX + "0":
-            t_s.append(step.decode(ev.data).t_s)
-            utime.append(ev.timestamp)
-    events.close()
-    wall = (np.array(utime, dtype=np.int64) - (utime[0] if utime else 0)) / 1e6
-    return np.array(t_s), wall
+    t_s, utime_us = [], []
+    events = lcm.EventLog(str(log_path(path)), "r")
+    try:
+        for ev in events:
+            if ev.channel == TIMING_PREFIX + "0":
+                t_s.append(step.decode(ev.data).t_s)
+                utime_us.append(ev.timestamp)
+    finally:
+        events.close()
+    wall_s = (np.array(utime_us, dtype=np.int64) - (utime_us[0] if utime_us else 0)) / 1e6
+    return np.array(t_s), wall_s

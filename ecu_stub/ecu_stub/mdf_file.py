@@ -14,7 +14,6 @@ The time base of every group is the simulated time."""
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,7 @@ from asammdf.blocks.v4_constants import BUS_TYPE_CAN, SOURCE_BUS, SOURCE_OTHER
 from .bus_files import read_bus, simulated_times
 from .frames import FrameCodec
 from .lcm_log import wall_clock
-from .run_folder import RunFolderError, load_report, load_trace, split_column
+from .run_folder import RunFolderError, load_report, load_trace, simulator_folder, split_column, write_whole
 
 MDF_VERSION = "4.10"
 
@@ -42,15 +41,6 @@ CAN_DATA_FRAME = np.dtype([
 ])
 
 
-def simulator_folder(folder: Path) -> Path:
-    """The hilsim run folder in `folder`: itself, or a scenario folder's sim/."""
-    for candidate in (folder, folder / "sim"):
-        if (candidate / "report.json").is_file():
-            return candidate
-    raise RunFolderError(f"{folder}: no report.json here or in {folder / 'sim'} "
-                         "(expected a hilsim run folder or an ecu-stub scenario folder)")
-
-
 def _source(name: str, path: str, bus: bool = False) -> Source:
     return Source(name=name, path=path, comment="", source_type=SOURCE_BUS if bus else SOURCE_OTHER,
                   bus_type=BUS_TYPE_CAN if bus else 0)
@@ -58,12 +48,16 @@ def _source(name: str, path: str, bus: bool = False) -> Source:
 
 def _outputs(mdf: MDF, sim: Path) -> None:
     trace = load_trace(sim)
+    labels = [split_column(c)[0] for c in trace.columns]
+    ports = [label.partition("/")[2] for label in labels]
     by_partition: dict[str, list[Signal]] = {}
-    for i, column in enumerate(trace.columns):
-        label, unit = split_column(column)
-        partition, _, port = label.partition("/")
+    for i, (column, label, port) in enumerate(zip(trace.columns, labels, ports)):
+        partition = label.partition("/")[0]
+        # A port's name carries its component ("airpath.p_im"), so it names the channel; one that
+        # two partitions share takes the partition's name too, as tools look channels up by name.
+        name = port if ports.count(port) == 1 else f"{partition}.{port}"
         by_partition.setdefault(partition, []).append(Signal(
-            samples=trace.values[:, i], timestamps=trace.time_s, name=port, unit=unit,
+            samples=trace.values[:, i], timestamps=trace.time_s, name=name, unit=split_column(column)[1],
             comment=f"output {port} of partition {partition} (outputs.csv column '{column}')"))
     for partition, signals in by_partition.items():
         mdf.append(signals, acq_name=f"partition {partition}",
@@ -71,27 +65,43 @@ def _outputs(mdf: MDF, sim: Path) -> None:
                    comment=f"partition {partition}: its outputs at the trace rate, simulated time")
 
 
+# step_timing.csv's columns per worker: what each measures. Without releases (as fast as possible,
+# lock-step) there is no wake latency and the turnaround is the execution: only that is written.
+TIMING = {"wake_latency": "release to wake-up", "execution": "wake-up to end of step",
+          "turnaround": "release to end of step"}
+
+
 def _step_timing(mdf: MDF, sim: Path, report: dict) -> None:
-    import pandas as pd
+    import pandas as pd  # asammdf's own dependency: a C parser for a table of every step
 
     path = sim / "step_timing.csv"
     if not path.is_file():
         return
-    table = pd.read_csv(path)
-    h_s = float(report["communication_step_s"])
-    # A run started from a saved state begins after step 0.
-    t0_s = float(report["sim_time_s"]) - int(report["steps_done"]) * h_s
-    t_s = t0_s + table["step"].to_numpy(dtype=float) * h_s
+    kinds = list(TIMING) if report.get("mode") == "realtime" else ["execution"]
+    columns = {(w, k): f"w{w} {k} [us]" for w in range(len(report.get("workers", []))) for k in kinds}
+    try:
+        table = pd.read_csv(path)  # a worker that ended early leaves its later cells empty: NaN
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
+        raise RunFolderError(f"{path}: not a step timing table ({e})") from None
+    missing = [c for c in ("step", *columns.values()) if c not in table.columns]
+    if missing:
+        raise RunFolderError(f"{path}:1: expected the columns step, {', '.join(columns.values())}; "
+                             f"missing {', '.join(missing)}")
+    try:
+        numbers = {c: table[c].to_numpy(dtype=float) for c in ("step", *columns.values())}
+    except ValueError as e:
+        raise RunFolderError(f"{path}: expected numbers in every column ({e})") from None
+    # Steps count from the run's start, as outputs.csv's time does (a run from a saved state too).
+    t_s = numbers["step"] * float(report["communication_step_s"])
     for w, worker in enumerate(report.get("workers", [])):
-        parts = ", ".join(worker.get("partitions", []))
         signals = []
-        for what, meaning in (("wake_latency", "release to wake-up"), ("execution", "wake-up to end of step"),
-                              ("turnaround", "release to end of step")):
-            column = table[f"w{w} {what} [us]"].to_numpy(dtype=float)
-            done = ~np.isnan(column)  # a worker that ended early has no more steps
-            signals.append(Signal(samples=column[done], timestamps=t_s[done], name=f"w{w}.{what}", unit="us",
-                                  comment=f"worker {w} (core {worker.get('core')}, partitions {parts}): "
-                                          f"{meaning} of each communication step"))
+        for kind in kinds:
+            values = numbers[columns[(w, kind)]]
+            done = ~np.isnan(values)
+            signals.append(Signal(samples=values[done], timestamps=t_s[done], name=f"w{w}.{kind}", unit="us",
+                                  comment=f"worker {w} (core {worker.get('core')}, partitions "
+                                          f"{', '.join(worker.get('partitions', []))}): {TIMING[kind]} of each "
+                                          "communication step"))
         mdf.append(signals, acq_name=f"worker {w} step timing", acq_source=_source(f"w{w}", "hilsim executive"),
                    comment=f"worker {w}: its step timing of step_timing.csv, at the step's simulated time")
 
@@ -103,10 +113,10 @@ def _wall_time(mdf: MDF, sim: Path, report: dict) -> None:
     t_s, wall_s = wall_clock(log)
     if not len(t_s):
         return
-    drain = report.get("logging", {}).get("drain_period_s")
+    drain_s = report.get("logging", {}).get("drain_period_s")
     mdf.append([Signal(samples=wall_s, timestamps=t_s, name="wall_time", unit="s",
                        comment="wall-clock time since the run's first logged step, as the LCM log stamped "
-                               f"worker 0's step records (good to the logger's drain period, {drain} s)")],
+                               f"worker 0's step records (good to the logger's drain period, {drain_s} s)")],
                acq_name="wall clock", acq_source=_source("lcm log", str(log.name)),
                comment="wall-clock time against simulated time")
 
@@ -135,21 +145,15 @@ def write_mdf(folder: Path, dbc: Path) -> Path:
     """Writes `folder`/run.mf4 (whole or not at all) and returns its path."""
     sim = simulator_folder(folder)
     report = load_report(sim)
-    mdf = MDF(version=MDF_VERSION)
     model = report.get("model", {})
-    mdf.header.comment = (f"hilsim run of {report.get('config')}: model {model.get('name')} "
-                          f"({model.get('layout')}), coupling {report.get('coupling')}, mode {report.get('mode')}, "
-                          f"communication step {report.get('communication_step_s')} s, ended {report.get('end')}")
-    _outputs(mdf, sim)
-    _step_timing(mdf, sim, report)
-    _wall_time(mdf, sim, report)
-    # BLF keeps a channel number, not the interface's name: the simulator's report has that.
-    _bus(mdf, folder, dbc, report.get("can", {}).get("interface", "can"))
-    path = folder / "run.mf4"
-    try:
-        # asammdf gives the file the suffix .mf4 whatever it was asked for.
-        part = mdf.save(path.with_name("run.part.mf4"), overwrite=True, compression=2)
-    finally:
-        mdf.close()
-    os.replace(part, path)
-    return path
+    with MDF(version=MDF_VERSION) as mdf:
+        mdf.header.comment = (f"hilsim run of {report.get('config')}: model {model.get('name')} "
+                              f"({model.get('layout')}), coupling {report.get('coupling')}, mode "
+                              f"{report.get('mode')}, communication step {report.get('communication_step_s')} s, "
+                              f"ended {report.get('end')}")
+        _outputs(mdf, sim)
+        _step_timing(mdf, sim, report)
+        _wall_time(mdf, sim, report)
+        # BLF keeps a channel number, not the interface's name: the simulator's report has that.
+        _bus(mdf, folder, dbc, report.get("can", {}).get("interface", "can"))
+        return write_whole(folder / "run.mf4", lambda part: mdf.save(part, overwrite=True, compression=2))

@@ -10,11 +10,9 @@ import base64
 import html
 import json
 import math
-import os
 from pathlib import Path
 
-from .mdf_file import simulator_folder
-from .run_folder import RunFolderError, load_report, load_trace
+from .run_folder import RunFolderError, load_report, load_trace, simulator_folder, write_whole
 
 STYLE = """
 body { font-family: sans-serif; margin: 2em auto; max-width: 70em; color: #222; }
@@ -40,12 +38,14 @@ def _e(value: object) -> str:
     return html.escape(str(value))
 
 
-def _table(head: list[str] | None, rows: list[list[object]], numeric_from: int = 1) -> str:
+def _table(head: list[str] | None, rows: list[list[object]], numeric_from: int | None = None) -> str:
+    """Rows as an HTML table; numbers from column `numeric_from` on align right (None: no such columns)."""
     out = ["<table>" + ("<tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>" if head else "")]
     for row in rows:
         cells = []
         for i, v in enumerate(row):
-            klass = ' class="n"' if i >= numeric_from and isinstance(v, (int, float)) else ""
+            numeric = numeric_from is not None and i >= numeric_from and isinstance(v, (int, float))
+            klass = ' class="n"' if numeric else ""
             text = (f"{v:.0f}" if v.is_integer() else f"{v:.4g}") if isinstance(v, float) else _e(v)
             if v in ("PASS", "FAIL", "WARN", "OK", "reported"):
                 klass = f' class="{v}"'
@@ -104,10 +104,10 @@ def _run_section(report: dict) -> str:
     rows += [["machine", f"{m.get('cpu_model')}, {m.get('online_cpus')} CPUs online, kernel "
                          f"{m.get('kernel_release')}{' (PREEMPT_RT)' if m.get('preempt_rt') else ''}"],
              ["isolated CPUs", m.get("isolated_cpus") or "none"]]
-    out = "<h2>The run</h2>" + _table(None, rows, numeric_from=9)
+    out = "<h2>The run</h2>" + _table(None, rows)
     checks = [[c["item"], c["status"], c["detail"]] for c in m.get("host_check", [])]
     if checks:
-        out += "<h3>Host check</h3>" + _table(["item", "status", "detail"], checks, numeric_from=9)
+        out += "<h3>Host check</h3>" + _table(["item", "status", "detail"], checks)
     for warning in report.get("warnings", []):
         out += f"<p class=\"WARN\">warning: {_e(warning)}</p>"
     return out
@@ -123,9 +123,11 @@ def _verdict_section(verdict: dict) -> str:
 
 def _deadline_section(report: dict) -> str:
     realtime = report.get("mode") == "realtime"
-    period = report["communication_step_s"] / report.get("realtime_factor", 1.0) * 1e6
-    pacing = (f"period {period:.1f} us, overrun policy {report.get('overrun_policy')}" if realtime
-              else "not real time: no releases, hence no deadlines; execution only")
+    if realtime:
+        period_us = report["communication_step_s"] / report["realtime_factor"] * 1e6
+        pacing = f"period {period_us:.1f} us, overrun policy {report.get('overrun_policy')}"
+    else:
+        pacing = "not real time: no releases, hence no deadlines; execution only"
     out = ["<h2>Deadlines</h2>", f"<p>{_e(pacing)}</p>"]
     kinds = ("wake_latency", "execution", "turnaround") if realtime else ("execution",)
     rows = []
@@ -169,12 +171,17 @@ def _can_section(report: dict) -> str:
            _us(f["latency"]["p99_ns"]) if f.get("latency", {}).get("count") else ""] for f in can["transmit"]]
     rx = [[f["frame"], f["id"], f["cycle_ms"], f["accepted"], f["timeouts"], f["bad_checksum"], f["counter_jumps"],
            f["wrong_length"], f["out_of_range"], f["failsafe_entries"], f["first_fault"]] for f in can["receive"]]
+    faults = [[f["fault"], f["target"], f["at_s"], "" if f.get("until_s") is None else f["until_s"], f["applied"],
+               "" if f.get("first_s") is None or f["first_s"] < 0 else f["first_s"],
+               "" if f.get("last_s") is None or f["last_s"] < 0 else f["last_s"]] for f in can.get("faults", [])]
     bus = can.get("bus", {})
     return (f"<h2>CAN on {_e(can['interface'])}</h2><h3>Sent by the simulator</h3>"
             + _table(["frame", "id", "cycle [ms]", "sent", "failed", "clamped", "latency p99 [us]"], tx, 2)
             + "<h3>Received by the simulator</h3>"
             + _table(["frame", "id", "cycle [ms]", "accepted", "timeouts", "bad checksum", "counter jumps",
                       "wrong length", "out of range", "fail-safe entries", "first fault"], rx, 2)
+            + ("<h3>Inserted faults</h3>" + _table(["fault", "target", "from [s]", "until [s]", "applied",
+                                                     "first [s]", "last [s]"], faults, 2) if faults else "")
             + "<p>bus: " + ", ".join(f"{_e(k.replace('_', ' '))} {v}" for k, v in bus.items()) + "</p>")
 
 
@@ -222,8 +229,4 @@ def write_report_page(folder: Path, plots: bool = True) -> Path:
     body += [f"<p>{_e(n)}</p>" for n in notes]
     page = (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>'
             f"<style>{STYLE}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
-    path = folder / "report.html"
-    part = folder / "report.html.part"
-    part.write_text(page)
-    os.replace(part, path)
-    return path
+    return write_whole(folder / "report.html", lambda part: part.write_text(page, encoding="utf-8"))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,6 +47,27 @@ class Trace:
             if split_column(c)[0].split("/", 1)[-1] == name:
                 return self.values[:, i]
         raise KeyError(f"no port {name!r} in this run")
+
+
+def simulator_folder(folder: Path) -> Path:
+    """The hilsim run folder in `folder`: itself, or a scenario folder's sim/."""
+    for candidate in (folder, folder / "sim"):
+        if (candidate / "report.json").is_file():
+            return candidate
+    raise RunFolderError(f"{folder}: no report.json here or in {folder / 'sim'} "
+                         "(expected a hilsim run folder or an ecu-stub scenario folder)")
+
+
+def write_whole(path: Path, write: Callable[[Path], object]) -> Path:
+    """`path` whole or not at all, as hilsim writes its files: `write` fills a part file beside it
+    (NAME.part.SUFFIX: asammdf gives what it saves the suffix .mf4), renamed over `path` once done."""
+    part = path.with_name(f"{path.stem}.part{path.suffix}")
+    try:
+        write(part)
+        os.replace(part, path)
+    finally:
+        part.unlink(missing_ok=True)
+    return path
 
 
 def load_report(folder: Path) -> dict:

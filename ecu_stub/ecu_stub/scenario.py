@@ -355,6 +355,8 @@ class Runner:
             bench_counter = [0]
             sim_out = self.out / "sim"
             sim_out.mkdir(exist_ok=True)
+            # hilsim clears an earlier run's files only once it is set up: the run is judged on its own.
+            (sim_out / "report.json").unlink(missing_ok=True)
             with (sim_out / "stdout.txt").open("w") as stdout:
                 tick_clock = TickClock(self.channel, self.codec) if self.lockstep else None
                 pace = ["--mode", "lockstep"] if self.lockstep else ["--realtime-factor", repr(self.factor)]
@@ -426,7 +428,7 @@ class Runner:
             # A simulator that died writes no report (or, before hilsim wrote
             # its files whole, half of one): the run is judged without it.
             report = None
-            note(str(e))
+            note(f"no simulator report to judge the run by: {e}")
         raw = [(m.arbitration_id, bytes(m.data)) for m in frames]
         result = RunResult(self.s, decode_recording(self.codec, raw, ticks), report, rc, log, ecu.watchdog_trips_s,
                            timed_out=watch.killed, frames=frames)

@@ -5,10 +5,13 @@ and report.html. One function for `ecu-stub scenario` and a campaign's runs."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from .bus_files import write_bus_files
 from .frames import FrameCodec
+from .lcm_log import LcmLogError
+from .run_folder import RunFolderError
 from .scenario import RunResult, units, verdict_table, write_junit, write_verdict_json
 from .scenario_plots import plot_scenario
 
@@ -24,11 +27,15 @@ def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: 
     if plot and result.recording.rows:
         written.append(plot_scenario(result.recording, result.scenario.name, out / "scenario.png"))
     written += write_bus_files(result.frames, out)
-    if (out / "sim/report.json").is_file():  # a simulator that died before its report leaves nothing to measure
-        # Imported here: asammdf and pandas take half a minute in the qemu guest, and a campaign's
-        # client, which imports this module to hand its runs to the workers, writes no run's files.
-        from .mdf_file import write_mdf
-        from .report_page import write_report_page
+    if result.report is None:  # a simulator that died before its report left nothing to measure
+        return written
+    # Imported here: asammdf and pandas take half a minute in the qemu guest, and a campaign's
+    # client, which imports this module to hand its runs to the workers, writes no run's files.
+    from .mdf_file import write_mdf
+    from .report_page import write_report_page
 
+    try:
         written += [write_mdf(out, codec.path), write_report_page(out, plots=plot)]
+    except (RunFolderError, LcmLogError) as e:  # e.g. killed between its report and its trace: the verdict stands
+        print(f"ecu-stub: no run.mf4 or report.html: {e}", file=sys.stderr)
     return written

@@ -50,6 +50,17 @@ def test_an_earlier_runs_files_are_cleared_and_named(hilsim: Path, tmp_path: Pat
     assert (tmp_path / "notes.txt").read_text() == "mine"  # not a run's file: left alone
 
 
+def test_what_a_run_killed_while_writing_left_is_cleared_too(hilsim: Path, tmp_path: Path) -> None:
+    """A run writes each file as NAME.part and renames it when whole: a run killed in between
+    leaves the part, which the next run into the folder clears with the rest."""
+    (tmp_path / "report.json.part").write_text('{"half of a re')
+    r = run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--out", tmp_path, "--duration", "0.1")
+    assert r.returncode == 0, r.stderr
+    assert f"cleared the earlier run's report.json.part in {tmp_path}" in r.stdout
+    assert not (tmp_path / "report.json.part").exists() and not list(tmp_path.glob("*.part"))
+    assert json.loads((tmp_path / "report.json").read_text())["steps_done"] == 100
+
+
 def test_a_run_refused_at_set_up_keeps_the_earlier_runs_files(hilsim: Path, tmp_path: Path) -> None:
     assert run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "afap", "--out", tmp_path).returncode == 0
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file() and p.name != ".hilsim.lock"}

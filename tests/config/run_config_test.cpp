@@ -1,4 +1,5 @@
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/rt_thread.hpp"
 
 #include <gtest/gtest.h>
 
@@ -200,23 +201,25 @@ TEST_F(RunConfigTest, WorkerMistakesAreNamed) {
 // A worker's CPU must be one this process may run on, not just one below the
 // count: under `taskset -c 1` (a campaign's slot) CPU 1 is the one to accept.
 TEST_F(RunConfigTest, WorkerCpusAreCheckedAgainstTheAffinityMask) {
+  const std::vector<int> cpus = executive::usable_cpus();
+  if (cpus.size() < 2) GTEST_SKIP() << "needs two CPUs to narrow the mask to one";
+  const int first = cpus.front(), last = cpus.back();
   cpu_set_t all;
   ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
-  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "needs two CPUs to narrow the mask to one";
-  std::vector<int> cpus;
-  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-    if (CPU_ISSET(cpu, &all)) cpus.push_back(cpu);
-  const int first = cpus.front(), last = cpus.back();
+  // The whole mask again however the test ends: the tests after it run in this thread.
+  struct Restore {
+    cpu_set_t set;
+    ~Restore() { sched_setaffinity(0, sizeof set, &set); }
+  } restore{all};
   cpu_set_t only_last;
   CPU_ZERO(&only_last);
   CPU_SET(last, &only_last);
   ASSERT_EQ(sched_setaffinity(0, sizeof only_last, &only_last), 0);
-  const std::string on_last = error_of(
-      config("  workers:\n    - {cpu: " + std::to_string(last) + ", partitions: [lag1, lag2]}\n"));
-  const std::string on_first = error_of(
-      config("  workers:\n    - {cpu: " + std::to_string(first) + ", partitions: [lag1, lag2]}\n"));
-  ASSERT_EQ(sched_setaffinity(0, sizeof all, &all), 0);
-  EXPECT_EQ(on_last, "");
+  ASSERT_EQ(executive::usable_cpus(), std::vector<int>{last});
+  EXPECT_EQ(error_of(config("  workers:\n    - {cpu: " + std::to_string(last) + ", partitions: [lag1, lag2]}\n")),
+            "");
+  const std::string on_first =
+      error_of(config("  workers:\n    - {cpu: " + std::to_string(first) + ", partitions: [lag1, lag2]}\n"));
   EXPECT_NE(on_first.find("CPU " + std::to_string(first) + " does not exist here or is outside this process's "
                           "affinity (it may use CPUs " + std::to_string(last) + ";"),
             std::string::npos)

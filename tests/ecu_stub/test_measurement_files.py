@@ -19,10 +19,12 @@ import numpy as np
 import pytest
 from asammdf import MDF
 
-from ecu_stub.bus_files import read_bus, simulated_times, write_bus_files
+from ecu_stub.bus_files import read_bus, write_bus_files
 from ecu_stub.cli import main
 from ecu_stub.frames import FrameCodec
 from ecu_stub.run_folder import load_trace, split_column
+from ecu_stub.scenario import Outcome, Recording, RunResult, Scenario
+from ecu_stub.scenario_files import write_scenario_files
 
 ROOT = Path(__file__).resolve().parents[2]
 DBC = ROOT / "configs/engine.dbc"
@@ -55,21 +57,58 @@ def test_run_mf4_holds_every_output_with_its_unit_partition_and_samples(engine_f
         assert names >= {split_column(c)[0].split("/", 1)[1] for c in trace.columns}
 
 
-def test_run_mf4_holds_each_workers_step_timing_and_the_wall_clock(engine_folder: Path) -> None:
+def step_timing(folder: Path) -> list[dict[str, str]]:
+    with (folder / "step_timing.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_run_mf4_holds_each_workers_step_timing_and_the_wall_clock(two_lags_realtime_run: Path,
+                                                                   tmp_path: Path) -> None:
+    folder = tmp_path / "run"
+    shutil.copytree(two_lags_realtime_run, folder)
+    assert main(["mdf", str(folder)]) == 0
+    rows = step_timing(folder)
+    with MDF(folder / "run.mf4") as mdf:
+        for what in ("wake_latency", "execution", "turnaround"):  # real time: releases, deadlines
+            s = mdf.get(f"w0.{what}")
+            assert s.unit == "us" and "worker 0" in s.comment
+            assert s.samples == pytest.approx([float(r[f"w0 {what} [us]"]) for r in rows])
+            assert s.timestamps == pytest.approx([int(r["step"]) * 1e-3 for r in rows])  # configs/two_lags.yaml
+        wall = mdf.get("wall_time")
+        assert wall.unit == "s" and len(wall.samples) == len(rows) and wall.samples[0] == 0.0
+        assert np.all(np.diff(wall.samples) >= 0) and np.all(np.diff(wall.timestamps) > 0)
+        # Paced at 1 ms, 0.1 s: the wall clock follows the simulated one, to the logger's drain period.
+        assert wall.samples[-1] == pytest.approx(wall.timestamps[-1] - wall.timestamps[0], abs=0.03)
+
+
+def test_as_fast_as_possible_only_execution_is_measured(engine_folder: Path) -> None:
     main(["mdf", str(engine_folder)])
-    with (engine_folder / "step_timing.csv").open() as f:
-        rows = list(csv.DictReader(f))
+    rows = step_timing(engine_folder)
     with MDF(engine_folder / "run.mf4") as mdf:
         for w in (0, 1):
-            for what in ("wake_latency", "execution", "turnaround"):
-                s = mdf.get(f"w{w}.{what}")
-                assert s.unit == "us" and f"worker {w}" in s.comment
-                assert s.samples == pytest.approx([float(r[f"w{w} {what} [us]"]) for r in rows])
-                assert s.timestamps == pytest.approx([int(r["step"]) * 50e-6 for r in rows])
-        wall = mdf.get("wall_time")
-        assert wall.unit == "s" and len(wall.samples) == len(rows)
-        assert np.all(np.diff(wall.samples) >= 0) and wall.samples[0] == 0.0
-        assert np.all(np.diff(wall.timestamps) > 0)
+            s = mdf.get(f"w{w}.execution")
+            assert s.samples == pytest.approx([float(r[f"w{w} execution [us]"]) for r in rows])
+            assert s.timestamps == pytest.approx([int(r["step"]) * 50e-6 for r in rows])
+        assert "w0.wake_latency" not in mdf.channels_db and "w0.turnaround" not in mdf.channels_db
+
+
+def test_a_folder_without_timing_or_log_gets_its_outputs(engine_folder: Path) -> None:
+    (engine_folder / "step_timing.csv").unlink()
+    (engine_folder / "run.lcmlog").unlink()
+    assert main(["mdf", str(engine_folder)]) == 0
+    with MDF(engine_folder / "run.mf4") as mdf:
+        assert "airpath.p_im" in mdf.channels_db
+        assert "w0.execution" not in mdf.channels_db and "wall_time" not in mdf.channels_db
+
+
+def test_a_bad_step_timing_table_is_named_and_leaves_no_file(engine_folder: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    path = engine_folder / "step_timing.csv"
+    path.write_text(path.read_text().replace("w1 execution [us]", "w1 exec [us]"))
+    assert main(["mdf", str(engine_folder)]) == 2
+    assert f"{path}:1: expected the columns step, w0 execution [us], w1 execution [us]; missing w1 execution [us]" \
+        in capsys.readouterr().err
+    assert not list(engine_folder.glob("run*.mf4"))
 
 
 def stand_in_bus(n_cycles: int = 50) -> tuple[list[can.Message], list[float]]:
@@ -125,9 +164,9 @@ def test_bus_logging_in_run_mf4_decodes_with_the_dbc(engine_run: Path, tmp_path:
     with MDF(folder / "run.mf4") as mdf:
         raw = mdf.get("CAN_DataFrame")
         assert len(raw.samples) == len(frames) and raw.source.name == BUS
-        # The time base is the simulated time the frames tell (ENG_Status), not the wall clock.
-        assert raw.timestamps == pytest.approx(simulated_times(CODEC, frames))
-        assert raw.timestamps[-1] == pytest.approx(0.49)
+        # The time base is the simulated time the frames tell (ENG_Status), not the wall clock:
+        # every frame of cycle k at 10 k ms.
+        assert raw.timestamps == pytest.approx([0.01 * (i // 4) for i in range(len(frames))])
         # The simulator's own channels are in the same file.
         assert "airpath.p_im" in mdf.channels_db and "w0.execution" in mdf.channels_db
         decoded = mdf.extract_bus_logging({"CAN": [(str(DBC), 0)]})
@@ -174,3 +213,29 @@ def test_the_bus_side_does_not_load_asammdf_until_it_writes_a_file() -> None:
             "import ecu_stub.mdf_file; assert 'asammdf' in sys.modules")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT / "build")
     assert r.returncode == 0, r.stderr
+
+
+def scenario_result(report: dict | None) -> RunResult:
+    """A scenario run's result with the stand-in bus: `report` None as a killed simulator leaves it."""
+    s = Scenario.load(ROOT / "configs/scenarios/part_load_2500rpm.yaml", CODEC)
+    return RunResult(s, Recording(["t"], [[0.0]]), report, -9 if report is None else 0, [], [],
+                     [Outcome("simulator run", report is not None, "as the test says")], frames=stand_in_bus(5)[0])
+
+
+def test_a_simulator_that_died_leaves_the_bus_and_the_verdict_and_no_measurement_file(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    (out / "sim").mkdir(parents=True)
+    names = {p.name for p in write_scenario_files(scenario_result(None), CODEC, out, plot=False)}
+    assert {"bus.blf", "bus.asc", "verdict.json", "verdict.txt", "scenario.csv"} <= names
+    assert not (out / "run.mf4").exists() and not (out / "report.html").exists()
+
+
+def test_a_trace_lost_after_the_report_costs_the_measurement_files_not_the_verdict(
+        engine_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    shutil.copytree(engine_run, out / "sim")
+    (out / "sim/outputs.csv").unlink()  # killed between writing its report and its trace
+    report = json.loads((out / "sim/report.json").read_text())
+    names = {p.name for p in write_scenario_files(scenario_result(report), CODEC, out, plot=False)}
+    assert {"bus.blf", "verdict.json"} <= names and not (out / "run.mf4").exists()
+    assert f"ecu-stub: no run.mf4 or report.html: {out / 'sim/outputs.csv'}: no outputs trace" in capsys.readouterr().err

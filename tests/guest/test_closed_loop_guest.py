@@ -160,15 +160,23 @@ def test_the_ecu_alone_closes_the_loop_with_a_simulator_started_by_hand(runs: Pa
     assert "watchdog: no engine frame" in log  # the simulator's end, seen by the ECU
 
 
+def candump_frames(path: Path) -> list[tuple[float, int, bytes]]:
+    """(timestamp, ID, data) of each frame of a `candump -L` log."""
+    out = []
+    for line in path.read_text().splitlines():
+        m = re.match(r"\((\d+\.\d+)\) vcan0 (\w+)#([0-9A-Fa-f]*)$", line.strip())
+        if m:
+            out.append((float(m.group(1)), int(m.group(2), 16), bytes.fromhex(m.group(3))))
+    return out
+
+
 def test_the_ecu_frames_leave_one_per_period(runs: Path) -> None:
     """Checked from the frames (the guest's pace under TCG is no test of timing): each command frame
     goes out once per period, its rolling counter (bits 52-55) stepping by one, none lost or doubled.
     The gaps between candump timestamps are printed as figures."""
     frames: dict[str, list[tuple[float, int]]] = defaultdict(list)
-    for line in (runs / "bus_frames.log").read_text().splitlines():
-        m = re.match(r"\((\d+\.\d+)\) vcan0 (\w+)#([0-9A-Fa-f]{16})$", line.strip())
-        if m:
-            frames[m.group(2)].append((float(m.group(1)), bytes.fromhex(m.group(3))[6] >> 4))
+    for t, frame_id, data in candump_frames(runs / "bus_frames.log"):
+        frames[f"{frame_id:X}"].append((t, data[6] >> 4))
     nominal = ECU_PERIOD_S / FACTOR
     for frame_id in ("200", "201", "202"):
         got = frames[frame_id]
@@ -180,22 +188,13 @@ def test_the_ecu_frames_leave_one_per_period(runs: Path) -> None:
               f"{statistics.median(gaps) * 1e3:.1f} ms (nominal {nominal * 1e3:.0f} ms)")
 
 
-def candump_frames(path: Path) -> list[tuple[int, bytes]]:
-    out = []
-    for line in path.read_text().splitlines():
-        m = re.match(r"\((\d+\.\d+)\) vcan0 (\w+)#([0-9A-Fa-f]*)$", line.strip())
-        if m:
-            out.append((int(m.group(2), 16), bytes.fromhex(m.group(3))))
-    return out
-
-
 def test_bus_blf_and_asc_hold_every_frame_candump_saw(runs: Path) -> None:
     """python-can's readers against an independent capture of the same bus: candump, running beside
     the paced scenario. The scenario's recorder starts after candump and stops before it, so its
     frames are one unbroken stretch of candump's, in the order they were on the bus."""
     import can
 
-    dumped = candump_frames(runs / "bus_frames.log")
+    dumped = [(frame_id, data) for _, frame_id, data in candump_frames(runs / "bus_frames.log")]
     with can.BLFReader(runs / "default/bus.blf") as r:
         blf = [(m.arbitration_id, bytes(m.data)) for m in r]
     with can.ASCReader(runs / "default/bus.asc") as r:

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "hilsim/executive/environment_error.hpp"
 
@@ -10,8 +11,9 @@ namespace hilsim::executive {
 
 namespace {
 
+// iostreams do not promise errno: 0 after a failure says nothing, so say that much.
 EnvironmentError cannot_write(const std::string& path, int err) {
-  return EnvironmentError("cannot write '" + path + "': " + std::strerror(err));
+  return EnvironmentError("cannot write '" + path + "': " + (err ? std::strerror(err) : "the write failed"));
 }
 
 }  // namespace

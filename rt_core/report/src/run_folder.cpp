@@ -51,11 +51,14 @@ std::vector<std::string> RunFolder::clear() const {
   std::vector<std::string> cleared;
   std::error_code ec;
   for (const auto& name : run_files()) {
-    const fs::path p = fs::path(dir_) / name;
-    if (!fs::exists(p, ec)) continue;
-    if (!fs::remove(p, ec) || ec)
-      throw RunFolderError("cannot clear the earlier run's '" + p.string() + "': " + ec.message());
-    cleared.push_back(name);
+    // NAME.part: what a run killed while writing NAME left (executive::OutputFile).
+    for (const std::string& file : {name, name + ".part"}) {
+      const fs::path p = fs::path(dir_) / file;
+      if (!fs::exists(p, ec)) continue;
+      if (!fs::remove(p, ec) || ec)
+        throw RunFolderError("cannot clear the earlier run's '" + p.string() + "': " + ec.message());
+      cleared.push_back(file);
+    }
   }
   return cleared;
 }
