@@ -215,7 +215,7 @@ def _scenario(args: argparse.Namespace) -> int:
     print((out / "sim/stdout.txt").read_text(), end="")
     if result.ecu_log:
         print("ECU log:\n" + "\n".join("  " + line for line in result.ecu_log))
-    written = write_scenario_files(result, codec, out)
+    written = write_scenario_files(result, codec, out, measurement_files=not args.no_measurement_files)
     print(verdict_table(result))
     print("Scenario files: " + ", ".join(str(p) for p in written) + f"; simulator report in {out / 'sim'}")
     return 0 if result.passed else 1
@@ -358,6 +358,9 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--lockstep", action="store_true",
                     help="deterministic and as fast as the machine allows: the simulator in run.mode lockstep, "
                          "the bench and the ECU answering each HIL_Tick (--realtime-factor unused)")
+    sc.add_argument("--no-measurement-files", action="store_true",
+                    help="skip run.mf4 and report.html (a batch whose runs are judged by their verdicts; "
+                         "`ecu-stub mdf` and `ecu-stub report` write them later)")
     sc.set_defaults(func=_scenario)
 
     cp = sub.add_parser("campaign", help="many lock-step scenario runs over a grid of variations, on Dask: "

@@ -16,8 +16,10 @@ from .scenario import RunResult, units, verdict_table, write_junit, write_verdic
 from .scenario_plots import plot_scenario
 
 
-def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: bool = True) -> list[Path]:
-    """`plot`: draw scenario.png and the engine plots (a campaign skips them for passing runs)."""
+def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: bool = True,
+                         measurement_files: bool = True) -> list[Path]:
+    """`plot`: draw scenario.png and the engine plots (a campaign skips them for passing runs);
+    `measurement_files`: write run.mf4 and report.html."""
     (out / "ecu.log").write_text("\n".join(result.ecu_log) + "\n")
     result.recording.write_csv(out / "scenario.csv", units(codec))
     write_junit(result, out / "junit.xml")
@@ -27,7 +29,7 @@ def write_scenario_files(result: RunResult, codec: FrameCodec, out: Path, plot: 
     if plot and result.recording.rows:
         written.append(plot_scenario(result.recording, result.scenario.name, out / "scenario.png"))
     written += write_bus_files(result.frames, out)
-    if result.report is None:  # a simulator that died before its report left nothing to measure
+    if not measurement_files or result.report is None:  # a simulator that died left nothing to measure
         return written
     # Imported here: asammdf and pandas take half a minute in the qemu guest, and a campaign's
     # client, which imports this module to hand its runs to the workers, writes no run's files.

@@ -230,6 +230,16 @@ def test_a_simulator_that_died_leaves_the_bus_and_the_verdict_and_no_measurement
     assert not (out / "run.mf4").exists() and not (out / "report.html").exists()
 
 
+def test_a_batch_run_can_leave_the_measurement_files_out(engine_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    shutil.copytree(engine_run, out / "sim")
+    report = json.loads((out / "sim/report.json").read_text())
+    write_scenario_files(scenario_result(report), CODEC, out, plot=False, measurement_files=False)
+    assert (out / "bus.blf").exists() and not (out / "run.mf4").exists() and not (out / "report.html").exists()
+    write_scenario_files(scenario_result(report), CODEC, out, plot=False)
+    assert (out / "run.mf4").exists() and (out / "report.html").exists()
+
+
 def test_a_trace_lost_after_the_report_costs_the_measurement_files_not_the_verdict(
         engine_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "run"

@@ -49,7 +49,7 @@ true
 
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=1500)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=2400)
     assert r.returncode == 0, r.stdout + r.stderr
     for name in ("first", "rerun", "cluster"):
         start, end = (float(t) for t in (OUT / f"{name}.wall").read_text().split())

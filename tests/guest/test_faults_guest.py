@@ -50,7 +50,9 @@ def script() -> str:
   for name in "$@"; do
     s=configs/scenarios/faults/$name.yaml; [ -e $out/$name.rc ] && name=$name.again
     start=$(date +%s.%N)
-    .venv/bin/ecu-stub scenario $s --lockstep --emulated --channel $channel \\
+    # Judged by their verdicts and logs; run.mf4 and report.html (40-60 s a run in the guest) are
+    # the closed-loop guest test's to read.
+    .venv/bin/ecu-stub scenario $s --lockstep --emulated --channel $channel --no-measurement-files \\
       --sim-set "$workers" --out $out/$name > $out/$name.txt 2>&1
     echo $? > $out/$name.rc
     echo $start $(date +%s.%N) > $out/$name.wall
