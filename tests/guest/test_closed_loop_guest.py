@@ -3,7 +3,7 @@ runs; without an ECU the simulator's fail-safes engage and the scenario
 fails saying so; a killed simulator trips the ECU's watchdog; the ECU's
 frames leave on their period (candump timestamps); lock-step gives the
 paced run's verdicts; the measurement files hold what was on the bus (bus.blf
-and bus.asc against candump, run.mf4's bus logging against scenario.csv) and
+and bus.asc against candump's ECU frames, run.mf4's bus logging against scenario.csv) and
 report.html renders. One guest boot runs them all; the tests read what they
 left, on the host. The guest paces the runs at x0.1 with a 100 us step."""
 
@@ -42,7 +42,7 @@ SCRIPT = f"""
 set -u
 out={OUT}
 rm -rf $out && mkdir -p $out
-candump -L vcan0 > $out/bus_frames.log & dump=$!
+candump -L vcan0,200:7F0 > $out/ecu_frames.log & dump=$!
 {RUN.format(scenario=PACED, out="$out/default")} > $out/default.txt 2>&1
 echo $? > $out/default.rc
 kill $dump
@@ -175,7 +175,7 @@ def test_the_ecu_frames_leave_one_per_period(runs: Path) -> None:
     goes out once per period, its rolling counter (bits 52-55) stepping by one, none lost or doubled.
     The gaps between candump timestamps are printed as figures."""
     frames: dict[str, list[tuple[float, int]]] = defaultdict(list)
-    for t, frame_id, data in candump_frames(runs / "bus_frames.log"):
+    for t, frame_id, data in candump_frames(runs / "ecu_frames.log"):
         frames[f"{frame_id:X}"].append((t, data[6] >> 4))
     nominal = ECU_PERIOD_S / FACTOR
     for frame_id in ("200", "201", "202"):
@@ -188,21 +188,25 @@ def test_the_ecu_frames_leave_one_per_period(runs: Path) -> None:
               f"{statistics.median(gaps) * 1e3:.1f} ms (nominal {nominal * 1e3:.0f} ms)")
 
 
-def test_bus_blf_and_asc_hold_every_frame_candump_saw(runs: Path) -> None:
+def test_bus_blf_and_asc_hold_the_frames_candump_saw(runs: Path) -> None:
     """python-can's readers against an independent capture of the same bus: candump, running beside
-    the paced scenario. The scenario's recorder starts after candump and stops before it, so its
-    frames are one unbroken stretch of candump's, in the order they were on the bus."""
+    the paced scenario with the ECU's IDs (taking the whole bus, candump, a SCHED_OTHER process
+    beside the SCHED_FIFO workers, drops frames under TCG: its socket's queue overflows). The
+    scenario's recorder starts after candump and stops before it, so its ECU frames are one
+    unbroken stretch of candump's, in the order they were on the bus."""
     import can
 
-    dumped = [(frame_id, data) for _, frame_id, data in candump_frames(runs / "bus_frames.log")]
+    dumped = [(frame_id, data) for _, frame_id, data in candump_frames(runs / "ecu_frames.log")]
     with can.BLFReader(runs / "default/bus.blf") as r:
         blf = [(m.arbitration_id, bytes(m.data)) for m in r]
     with can.ASCReader(runs / "default/bus.asc") as r:
         asc = [(m.arbitration_id, bytes(m.data)) for m in r]
     assert blf == asc and len(blf) > 1000
-    start = dumped.index(blf[0])
-    assert dumped[start:start + len(blf)] == blf
-    # The engine's, the ECU's and the bench's frames, as they were on the bus.
+    ecu = [f for f in blf if f[0] & 0x7F0 == 0x200]
+    assert len(ecu) > 300
+    start = dumped.index(ecu[0])
+    assert dumped[start:start + len(ecu)] == ecu
+    # The engine's and the bench's frames are there too, as they were on the bus.
     ids = {f[0] for f in blf}
     assert {0x100, 0x101, 0x200, 0x201, 0x202} <= ids and any(i >= 0x300 for i in ids), sorted(map(hex, ids))
 
