@@ -2,6 +2,7 @@
 
 #include <linux/can/error.h>
 #include <poll.h>
+#include <sched.h>
 #include <sys/eventfd.h>
 #include <time.h>
 #include <unistd.h>
@@ -166,7 +167,13 @@ void CanBridge::start(const executive::Executive& exec, executive::EventSink* ev
   events_ = events;
   producer_ = producer;
   io_ = std::thread([this] {
-    stats_.io_thread = executive::make_current_thread_realtime(settings_.io_thread);
+    executive::RtRequest rt = settings_.io_thread;
+    // vcan delivers the frames sent from one CPU in order, but not those of two:
+    // a frame can wait in one CPU's backlog while a later one, sent after the
+    // thread moved, overtakes it (bench/results.md). Lock-step promises each
+    // tick's frames before its HIL_Tick, so an unpinned thread stays where it starts.
+    if (settings_.lockstep && rt.core < 0) rt.core = ::sched_getcpu();
+    stats_.io_thread = executive::make_current_thread_realtime(rt);
     io_loop();
   });
 }

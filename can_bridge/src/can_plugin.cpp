@@ -65,7 +65,8 @@ json can_json(const CanStats& c) {
 }
 
 void print_can(std::ostream& out, const CanStats& c) {
-  out << "CAN on " << c.interface_name << " (I/O thread " << c.io_thread.policy
+  out << "CAN on " << c.interface_name << " (I/O thread "
+      << (c.io_thread.core >= 0 ? "on CPU " + std::to_string(c.io_thread.core) + ", " : "") << c.io_thread.policy
       << (c.io_thread.priority ? " " + std::to_string(c.io_thread.priority) : "") << "):\n";
   out << "  " << std::left << std::setw(15) << "sent" << std::setw(7) << "id" << std::right << std::setw(7)
       << "cycle" << std::setw(9) << "frames" << std::setw(11) << "dropped" << std::setw(9) << "clamped"
@@ -110,7 +111,9 @@ const config::KeyTable kCan{"can", {
         .defaults_to("required when enabled"),
     config::integer("priority", 0, 0, 99, "SCHED_FIFO priority of the bridge's I/O thread (0: SCHED_OTHER)")
         .defaults_to("`executive.priority` - 1"),
-    config::integer("cpu", -1, -1, 4095, "CPU of the I/O thread; -1 leaves it unpinned"),
+    config::integer("cpu", -1, -1, 4095,
+                    "CPU of the I/O thread; -1 leaves it unpinned (in lock-step: worker 0's CPU, else the one it "
+                    "starts on, so that a tick's frames keep their order on vcan)"),
     config::integer("queue_ticks", 256, 2, 1 << 20,
                     "capacity of the ring between worker 0 and the I/O thread, in CAN ticks (a full ring drops "
                     "and counts)"),
@@ -159,10 +162,14 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   settings_.enabled = s.boolean("enabled");
   settings_.interface_name = s.text("interface");
   settings_.bindings_file = s.path("bindings", settings_.enabled ? std::nullopt : std::optional<std::string>(""));
+  settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
   settings_.bridge.io_thread.core = static_cast<int>(s.integer("cpu"));
+  // Lock-step: the I/O thread works only while the workers wait at the gate,
+  // so worker 0's CPU is free for it (and it must send from one CPU: CanBridge::start).
+  if (settings_.bridge.lockstep && settings_.bridge.io_thread.core < 0 && !run.executive.workers.empty())
+    settings_.bridge.io_thread.core = run.executive.workers.front().rt.core;
   settings_.bridge.io_thread.priority = static_cast<int>(s.integer("priority", std::max(run.priority - 1, 0)));
   settings_.bridge.queue_ticks = static_cast<std::size_t>(s.integer("queue_ticks"));
-  settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
   settings_.bridge.lockstep_timeout_s = s.number("lockstep_timeout_s");
   std::vector<std::string> inputs;
   for (const models::ExternalInput& e : run.assembly.externals) inputs.push_back(e.name);

@@ -105,6 +105,7 @@ class EcuNode:
         self.sim_clock: Callable[[], float] = lambda: 0.0
         self.counter = 0
         self.last_commands: Commands | None = None
+        self.sent: SentFrames | None = None  # lock-step: told of every frame it sends
 
     def silent_s(self, frame: str, now: float) -> float:
         """Simulated time since the engine frame's last valid one."""
@@ -177,8 +178,11 @@ class EcuNode:
             message = self.codec.db.get_message_by_name(name)
             clamped = {s.name: min(max(values[s.name], s.minimum), s.maximum)
                        for s in message.signals if s.name in values}
-            self.bus.send(can.Message(arbitration_id=message.frame_id, is_extended_id=False,
-                                      data=self.codec.encode(name, clamped, self.counter)))
+            msg = can.Message(arbitration_id=message.frame_id, is_extended_id=False,
+                              data=self.codec.encode(name, clamped, self.counter))
+            self.bus.send(msg)
+            if self.sent is not None:
+                self.sent.sent(msg)
         self.counter = (self.counter + 1) & 0x0F
         self.last_commands = c
 
@@ -194,9 +198,10 @@ def raise_to_fifo(priority: int) -> str:
 
 
 class TickClock:
-    """Lock-step: waits for each HIL_Tick on its own socket and knows its simulated time. The
-    kernel delivers a frame to every socket before the next frame is sent, so when the tick is
-    here, the tick's other frames are in every other socket's queue too."""
+    """Lock-step: waits for each HIL_Tick on its own socket and knows its simulated time. vcan
+    hands a frame to every socket at once, and the frames one CPU sends in the order sent; the
+    simulator sends a tick's frames from one CPU (in lock-step it pins its I/O thread), so when
+    the tick is here, the tick's other frames are in every other socket's queue too."""
 
     def __init__(self, channel: str, codec: FrameCodec) -> None:
         self.message = codec.db.get_message_by_name(TICK_FRAME)
@@ -216,6 +221,34 @@ class TickClock:
 
     def close(self) -> None:
         self.bus.shutdown()
+
+
+class SentFrames:
+    """Lock-step: the frames this process sent, until a socket of its own has them back. vcan
+    hands a frame to every socket at once, but only when the CPU it was sent on gets to it: its
+    backlog can wait behind a real-time thread (bench/results.md). The ECU reads the bench's
+    frames of a tick, and the recorder the ECU's, only once they are there."""
+
+    def __init__(self) -> None:
+        self.pending: list[tuple[int, bytes]] = []
+
+    def sent(self, msg: can.Message) -> None:
+        self.pending.append((msg.arbitration_id, bytes(msg.data)))
+
+    def wait(self, bus: can.BusABC, take: Callable[[can.Message], None], timeout_s: float) -> bool:
+        """Reads `bus` (each frame to `take`) until every pending frame came back: True, or False
+        after timeout_s (wall) without them (they stay pending)."""
+        deadline = time.monotonic() + timeout_s
+        while self.pending:
+            msg = bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
+            if msg is None:
+                return False
+            take(msg)
+            try:
+                self.pending.remove((msg.arbitration_id, bytes(msg.data)))
+            except ValueError:
+                pass  # someone else's frame
+        return True
 
 
 def run_on_ticks(tasks: list[Callable[[float], None]], ticks: TickClock, done: Callable[[], bool]) -> int:

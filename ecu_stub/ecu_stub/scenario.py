@@ -21,12 +21,16 @@ import can
 
 from .control import Calibration
 from .diagnostics import CODES, cylinders_text, signal_name
-from .ecu import TICK_FRAME, BusView, EcuNode, TickClock, is_data_frame, raise_to_fifo, run_on_ticks, run_periodic
+from .ecu import (TICK_FRAME, BusView, EcuNode, SentFrames, TickClock, is_data_frame, raise_to_fifo, run_on_ticks,
+                  run_periodic)
 from .frames import FrameCodec
 from .run_folder import RunFolderError, load_report
 from .yaml_file import ConfigError, Node, load
 
 BENCH_PERIOD_S = 0.010  # the BENCH frames' GenMsgCycleTime
+# Lock-step: how long (wall) the recorder waits for the bench's and the ECU's frames to come back
+# (milliseconds even under TCG); past it the run goes on and the ECU log says so.
+SENT_FRAMES_TIMEOUT_S = 10.0
 
 
 @dataclass(frozen=True)
@@ -350,6 +354,8 @@ class Runner:
             ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note,
                           lockstep=self.lockstep, warm_engine=self.s.initial_state is not None)
             ecu.sim_clock = lambda: clock.t_s
+            sent = SentFrames()  # lock-step only: what the bench and the ECU sent in this tick
+            ecu.sent = sent if self.lockstep else None
             frames: list[can.Message] = []  # every data frame as received: the bus files and the recording
             ticks: list[tuple[float, int, list[float]]] = []
             bench_counter = [0]
@@ -382,26 +388,38 @@ class Runner:
                     for name, values in (("BENCH_Dyno", {"SpeedSetpoint": self.s.speed(t), "LoadTorque": self.s.load_torque(t)}),
                                          ("BENCH_Pedal", {"PedalPos": self.s.pedal(t)})):
                         m = self.codec.db.get_message_by_name(name)
-                        bench_bus.send(can.Message(arbitration_id=m.frame_id, is_extended_id=False,
-                                                   data=self.codec.encode(name, values, bench_counter[0])))
+                        msg = can.Message(arbitration_id=m.frame_id, is_extended_id=False,
+                                          data=self.codec.encode(name, values, bench_counter[0]))
+                        bench_bus.send(msg)
+                        if self.lockstep:
+                            sent.sent(msg)
                     bench_counter[0] = (bench_counter[0] + 1) & 0x0F
 
-                def record(now: float) -> None:
+                def keep(msg: can.Message) -> None:
                     # Raw frames only while running; decoded after the run.
-                    while (msg := record_bus.recv(timeout=0)) is not None:
-                        if not is_data_frame(msg):
-                            continue
+                    if is_data_frame(msg):
                         frames.append(msg)
                         clock.raw_frame(msg.arbitration_id, bytes(msg.data))
+
+                def record(now: float) -> None:
+                    while (msg := record_bus.recv(timeout=0)) is not None:
+                        keep(msg)
                     if clock.started:
                         ticks.append((clock.t_s, len(frames), internal_values(ecu)))
 
+                def settle(now: float) -> None:
+                    if not sent.wait(record_bus, keep, SENT_FRAMES_TIMEOUT_S):
+                        note(f"{len(sent.pending)} frames of the bench and ECU not back on the bus within "
+                             f"{SENT_FRAMES_TIMEOUT_S:g} s: this tick's reading of them is not deterministic")
+                        sent.pending.clear()
+
                 cpu0, wall0 = time.process_time(), time.monotonic()
                 if tick_clock is not None:
-                    # Per tick: what the tick brought, then the bench's and the ECU's answers to it.
+                    # Per tick: what the tick brought, then the bench's and the ECU's answers to it,
+                    # each on the bus before what comes next reads it.
                     try:
-                        answered = run_on_ticks([record, bench] + ([ecu.step] if self.with_ecu else []), tick_clock,
-                                                ended)
+                        answered = run_on_ticks([record, bench, settle] + ([ecu.step, settle] if self.with_ecu else []),
+                                                tick_clock, ended)
                     finally:
                         tick_clock.close()
                     note(f"bench and ECU: {time.process_time() - cpu0:.1f} s CPU in {time.monotonic() - wall0:.1f} s "

@@ -442,6 +442,17 @@ TEST_P(BridgeRun, TwoLockStepRunsGiveTheSameOutputsBitForBit) {
   EXPECT_TRUE(log_.steps == first);
 }
 
+TEST_P(BridgeRun, InLockStepAnUnpinnedIoThreadSendsFromTheCpuItStartsOn) {
+  open(GetParam(), lockstep(10.0));
+  {
+    TickController ecu(*peer_, 1000);
+    ASSERT_EQ(run(0.02, executive::Mode::lockstep).end, executive::RunResult::End::completed);
+  }
+  const std::vector<int> usable = executive::usable_cpus();
+  EXPECT_NE(std::find(usable.begin(), usable.end(), bridge_->stats().io_thread.core), usable.end())
+      << "I/O thread on CPU " << bridge_->stats().io_thread.core;
+}
+
 TEST_P(BridgeRun, ASilentControllerEndsALockStepRunNamingTheFrameAndTheTick) {
   open(GetParam(), lockstep(0.2));
   const executive::RunResult r = [&] {

@@ -52,6 +52,21 @@ TEST(CanSetup, ReadsItsSection) {
       << msg;
 }
 
+TEST(CanSetup, InLockStepTheIoThreadTakesWorkerZerosCpuUnlessItHasOneOfItsOwn) {
+  testing::ConfigDir files;
+  CanSetup can;
+  const std::string workers = "  workers:\n    - {cpu: 1, partitions: [lag1, lag2]}\n";
+  const std::string section = "can:\n  enabled: true\n  bindings: b.yaml\n";
+  config::Overrides lockstep;
+  lockstep.settings = {{"run.mode=lockstep", "--mode lockstep"}};
+  config::load_run_config(files.config(workers, section), lockstep, {&can});
+  EXPECT_EQ(can.settings().bridge.io_thread.core, 1);
+  config::load_run_config(files.config(workers, section + "  cpu: 0\n"), lockstep, {&can});
+  EXPECT_EQ(can.settings().bridge.io_thread.core, 0);
+  config::load_run_config(files.config(workers, section), {}, {&can});  // real time: left alone
+  EXPECT_EQ(can.settings().bridge.io_thread.core, -1);
+}
+
 // engine_can.yaml without the other plugins' sections, its paths absolute.
 std::string engine_can_config(const testing::ConfigDir& files, const std::string& interface_name) {
   std::ifstream in(testing::source_path("configs/engine_can.yaml"));

@@ -221,3 +221,46 @@ def test_the_ecu_node_sets_a_dtc_logs_it_with_its_fallback_and_sends_it() -> Non
     finally:
         engine_bus.shutdown()
         ecu_bus.shutdown()
+
+
+def test_lock_step_waits_until_the_frames_this_process_sent_are_back_on_the_bus() -> None:
+    """SentFrames on python-can's virtual bus: a frame that comes back late is waited for, a
+    stranger's frame read meanwhile is kept, and a frame that never comes back ends the wait at
+    its timeout with the frame still pending; the ECU node tells it of every frame it sends."""
+    import threading
+
+    import can
+
+    from ecu_stub.ecu import EcuNode, SentFrames
+    from ecu_stub.frames import FrameCodec
+
+    buses = [can.Bus(interface="virtual", channel="sent-test", receive_own_messages=False) for _ in range(3)]
+    sender, stranger, recorder = buses
+    try:
+        sent, taken = SentFrames(), []
+        first, late = (can.Message(arbitration_id=i, data=bytes([i & 0xFF]), is_extended_id=False)
+                       for i in (0x300, 0x301))
+        for msg in (first, late):
+            sent.sent(msg)
+        sender.send(first)
+        stranger.send(can.Message(arbitration_id=0x100, data=b"\x07", is_extended_id=False))
+        threading.Timer(0.3, sender.send, (late,)).start()
+        assert sent.wait(recorder, taken.append, timeout_s=10.0)
+        assert [(m.arbitration_id, bytes(m.data)) for m in taken] == [(0x300, b"\x00"), (0x100, b"\x07"), (0x301, b"\x01")]
+        assert sent.pending == []
+
+        sent.sent(can.Message(arbitration_id=0x302, data=b"", is_extended_id=False))  # never sent
+        stranger.send(can.Message(arbitration_id=0x101, data=b"", is_extended_id=False))
+        assert not sent.wait(recorder, taken.append, timeout_s=0.2)
+        assert sent.pending == [(0x302, b"")] and taken[-1].arbitration_id == 0x101
+
+        codec = FrameCodec(ROOT / "configs/engine.dbc")
+        node = EcuNode(sender, codec, Calibration.load(CAL), 1.0, lambda line: None, lockstep=True)
+        node.sent = SentFrames()
+        node.send(node.ecu.safe_commands())
+        names = [codec.db.get_message_by_frame_id(i).name for i, _ in node.sent.pending]
+        assert names == ["ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "ECU_Diag"]
+        assert node.sent.wait(recorder, lambda msg: None, timeout_s=10.0)
+    finally:
+        for bus in buses:
+            bus.shutdown()

@@ -86,6 +86,10 @@ def test_each_fault_scenario_passes_with_the_ecu_reacting_as_asserted(runs: Path
 def test_a_run_with_faults_is_identical_twice_in_lock_step(runs: Path) -> None:
     for name in ("scenario.csv", "sim/outputs.csv", "verdict.txt"):
         assert (runs / TWICE / name).read_bytes() == (runs / f"{TWICE}.again" / name).read_bytes(), name
+    # What keeps a tick's frames in order on vcan: they leave from one CPU, worker 0's.
+    cpu = next(c for (_, c), names in zip(QUEUES, queues()) if TWICE in names)
+    for folder in (TWICE, f"{TWICE}.again"):
+        assert json.loads((runs / folder / "sim/report.json").read_text())["can"]["io_thread"]["core"] == cpu
 
 
 def test_a_fault_is_in_the_report_the_lcm_log_and_on_the_bus(runs: Path) -> None:

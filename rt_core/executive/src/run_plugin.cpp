@@ -82,7 +82,7 @@ nlohmann::json to_json(const DurationStats& s) {
 }
 
 nlohmann::json to_json(const RtObtained& t) {
-  return {{"policy", t.policy}, {"priority", t.priority}, {"warnings", t.warnings}};
+  return {{"core", t.core}, {"policy", t.policy}, {"priority", t.priority}, {"warnings", t.warnings}};
 }
 
 }  // namespace hilsim::executive

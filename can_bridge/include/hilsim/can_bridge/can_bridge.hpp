@@ -113,7 +113,7 @@ inline constexpr const char* kEventValues[] = {"frames_sent", "frames_accepted",
 
 struct CanBridgeSettings {
   std::size_t queue_ticks = 256;   // ring capacity, in CAN ticks
-  executive::RtRequest io_thread{-1, 0, false};
+  executive::RtRequest io_thread{-1, 0, false};  // core -1 in lock-step: the CPU it starts on
   bool lockstep = false;
   double lockstep_timeout_s = 1.0;  // wall clock, per tick
   std::vector<Fault> faults;        // inserted at their simulated times (faults.hpp)
