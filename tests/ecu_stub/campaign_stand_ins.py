@@ -18,6 +18,8 @@ def stand_in(spec: RunSpec) -> RunRecord:
     Path(spec.folder).parent.mkdir(parents=True, exist_ok=True)
     with Path(spec.folder).with_suffix(".attempts").open("a") as f:  # each try of the run
         f.write("x")
+    import dask  # the worker process's settings, as its run sees them
+    Path(spec.folder).with_suffix(".profiler").write_text(str(dask.config.get("distributed.worker.profile.enabled")))
     if offset == 2.0:
         time.sleep(1.0)  # dies during its run, as a worker killed for memory would
         os._exit(7)

@@ -209,6 +209,8 @@ def test_the_fan_out_records_passes_failures_and_a_dead_worker_and_reruns_only_t
     assert "worker died" in by_id[c.runs[2].run_id].detail
     attempts = Path(c.runs[2].folder).with_suffix(".attempts")
     assert attempts.read_text() == "x"  # recorded at its worker's first death, not retried
+    # No profiler sampling the run's thread in the workers.
+    assert {Path(s.folder).with_suffix(".profiler").read_text() for s in c.runs} == {"False"}
     assert log.getvalue().count("\n") >= 4 and "4/4 done, 2 failed" in log.getvalue()
     for s in c.runs:  # each record in its run's folder, as it arrived
         assert RunRecord.from_json((Path(s.folder) / RECORD).read_text()) == by_id[s.run_id]
