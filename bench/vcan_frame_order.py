@@ -36,17 +36,20 @@ def neighbour(cpu: int) -> int:
     """A busy real-time process on `cpu`, 1 ms on and 1 ms off; its pid."""
     pid = os.fork()
     if pid == 0:
-        os.sched_setaffinity(0, {cpu})
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(70))
-        while True:
-            start = time.monotonic()
-            while time.monotonic() - start < 0.001:
-                pass
-            time.sleep(0.001)
+        try:
+            os.sched_setaffinity(0, {cpu})
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(70))
+            while True:
+                start = time.monotonic()
+                while time.monotonic() - start < 0.001:
+                    pass
+                time.sleep(0.001)
+        finally:
+            os._exit(1)  # never back into the parent's code
     return pid
 
 
-def count_out_of_order(channel: str, frames: int, pinned: bool) -> list[tuple[int, int]]:
+def count_out_of_order(channel: str, frames: int, cpus: list[int], pinned: bool) -> list[tuple[int, int]]:
     """Per socket: (frames received, times a frame came after a later one)."""
     readers = [open_socket(channel) for _ in range(2)]
     for r in readers:
@@ -62,9 +65,9 @@ def count_out_of_order(channel: str, frames: int, pinned: bool) -> list[tuple[in
                 except BlockingIOError:
                     break
 
-    neighbours = [neighbour(cpu) for cpu in sorted(os.sched_getaffinity(0))]
+    neighbours = [neighbour(cpu) for cpu in cpus]
     try:
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))} if pinned else set(range(os.cpu_count() or 1)))
+        os.sched_setaffinity(0, cpus[:1] if pinned else cpus)
         for n in range(frames):
             os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(69))
             sender.send(struct.pack(CAN_FRAME, 0x100, 8, struct.pack("=Q", n)))
@@ -75,6 +78,8 @@ def count_out_of_order(channel: str, frames: int, pinned: bool) -> list[tuple[in
         time.sleep(0.5)
         drain()
     finally:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        os.sched_setaffinity(0, cpus)
         for pid in neighbours:
             os.kill(pid, 9)
             os.waitpid(pid, 0)
@@ -96,13 +101,14 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as e:
         raise SystemExit(f"vcan_frame_order: needs SocketCAN with {args.channel} up and SCHED_FIFO ({e}); run it "
                          "in the guest: tools/vcan_guest.sh -- python3 bench/vcan_frame_order.py") from None
+    cpus = sorted(os.sched_getaffinity(0))
     print(f"Machine: {platform.node()}: {os.cpu_count()} CPUs, {platform.release()}")
-    print(f"{args.frames} frames in bursts of {BURST}, real-time neighbours on CPUs {sorted(os.sched_getaffinity(0))}")
+    print(f"{args.frames} frames in bursts of {BURST}, real-time neighbours on CPUs {cpus}")
     print("\n| sender | round | socket | frames received | out of order |")
     print("|---|---|---|---|---|")
     for round_no in range(1, args.rounds + 1):
         for pinned in (True, False):
-            for i, (got, late) in enumerate(count_out_of_order(args.channel, args.frames, pinned)):
+            for i, (got, late) in enumerate(count_out_of_order(args.channel, args.frames, cpus, pinned)):
                 print(f"| {'pinned' if pinned else 'free to move'} | {round_no} | {i} | {got} | {late} |", flush=True)
     return 0
 

@@ -164,9 +164,11 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   settings_.bindings_file = s.path("bindings", settings_.enabled ? std::nullopt : std::optional<std::string>(""));
   settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
   settings_.bridge.io_thread.core = static_cast<int>(s.integer("cpu"));
+  if (const std::string why = executive::unusable_cpu_reason(settings_.bridge.io_thread.core); !why.empty())
+    s.fail("cpu", why);
   // Lock-step: the I/O thread works only while the workers wait at the gate,
   // so worker 0's CPU is free for it (and it must send from one CPU: CanBridge::start).
-  if (settings_.bridge.lockstep && settings_.bridge.io_thread.core < 0 && !run.executive.workers.empty())
+  if (settings_.bridge.lockstep && settings_.bridge.io_thread.core < 0)
     settings_.bridge.io_thread.core = run.executive.workers.front().rt.core;
   settings_.bridge.io_thread.priority = static_cast<int>(s.integer("priority", std::max(run.priority - 1, 0)));
   settings_.bridge.queue_ticks = static_cast<std::size_t>(s.integer("queue_ticks"));

@@ -117,8 +117,8 @@ def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,
             # A run's simulator is a child process, so one thread per worker, holding one run at a time
             # (RESOURCE). A worker that dies has that run recorded, not retried elsewhere
             # (allowed-failures 0). No memory limit: a run's memory is mostly its simulator's. No
-            # profiler: it samples every thread's stack each 10 ms, taking the GIL from the run's
-            # bench and ECU, which answer the simulator at every tick (bench/results.md).
+            # profiler: it samples the task thread's stack each 10 ms under the GIL that the run's
+            # bench and ECU need at every tick (bench/results.md: a hint, one sample each way).
             with dask.config.set({"distributed.scheduler.allowed-failures": 0,
                                   "distributed.worker.profile.enabled": False}):
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,

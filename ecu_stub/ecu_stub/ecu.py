@@ -105,7 +105,7 @@ class EcuNode:
         self.sim_clock: Callable[[], float] = lambda: 0.0
         self.counter = 0
         self.last_commands: Commands | None = None
-        self.sent: SentFrames | None = None  # lock-step: told of every frame it sends
+        self.sent: SentFrames | None = None  # lock-step: every frame it sends goes through it
 
     def silent_s(self, frame: str, now: float) -> float:
         """Simulated time since the engine frame's last valid one."""
@@ -178,11 +178,8 @@ class EcuNode:
             message = self.codec.db.get_message_by_name(name)
             clamped = {s.name: min(max(values[s.name], s.minimum), s.maximum)
                        for s in message.signals if s.name in values}
-            msg = can.Message(arbitration_id=message.frame_id, is_extended_id=False,
-                              data=self.codec.encode(name, clamped, self.counter))
-            self.bus.send(msg)
-            if self.sent is not None:
-                self.sent.sent(msg)
+            send(self.bus, can.Message(arbitration_id=message.frame_id, is_extended_id=False,
+                                       data=self.codec.encode(name, clamped, self.counter)), self.sent)
         self.counter = (self.counter + 1) & 0x0F
         self.last_commands = c
 
@@ -199,9 +196,9 @@ def raise_to_fifo(priority: int) -> str:
 
 class TickClock:
     """Lock-step: waits for each HIL_Tick on its own socket and knows its simulated time. vcan
-    hands a frame to every socket at once, and the frames one CPU sends in the order sent; the
-    simulator sends a tick's frames from one CPU (in lock-step it pins its I/O thread), so when
-    the tick is here, the tick's other frames are in every other socket's queue too."""
+    hands a frame to every socket at once and delivers the frames one CPU sends in the order
+    sent; the simulator sends a tick's frames from one CPU (in lock-step it pins its I/O thread),
+    so when the tick is here, the tick's other frames are in every other socket's queue too."""
 
     def __init__(self, channel: str, codec: FrameCodec) -> None:
         self.message = codec.db.get_message_by_name(TICK_FRAME)
@@ -232,23 +229,34 @@ class SentFrames:
     def __init__(self) -> None:
         self.pending: list[tuple[int, bytes]] = []
 
-    def sent(self, msg: can.Message) -> None:
+    def send(self, bus: can.BusABC, msg: can.Message) -> None:
+        bus.send(msg)
         self.pending.append((msg.arbitration_id, bytes(msg.data)))
 
-    def wait(self, bus: can.BusABC, take: Callable[[can.Message], None], timeout_s: float) -> bool:
-        """Reads `bus` (each frame to `take`) until every pending frame came back: True, or False
-        after timeout_s (wall) without them (they stay pending)."""
+    def wait(self, bus: can.BusABC, take: Callable[[can.Message], None], timeout_s: float) -> int:
+        """Reads `bus` (each frame to `take`) until every frame sent came back or timeout_s (wall)
+        passed; returns how many did not, and forgets them."""
         deadline = time.monotonic() + timeout_s
-        while self.pending:
-            msg = bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
+        while self.pending and (left := deadline - time.monotonic()) > 0:
+            msg = bus.recv(timeout=left)
             if msg is None:
-                return False
+                break
             take(msg)
             try:
                 self.pending.remove((msg.arbitration_id, bytes(msg.data)))
             except ValueError:
                 pass  # someone else's frame
-        return True
+        missed = len(self.pending)
+        self.pending.clear()
+        return missed
+
+
+def send(bus: can.BusABC, msg: can.Message, sent: SentFrames | None) -> None:
+    """Sends; in lock-step through `sent`, which then waits for it to come back."""
+    if sent is None:
+        bus.send(msg)
+    else:
+        sent.send(bus, msg)
 
 
 def run_on_ticks(tasks: list[Callable[[float], None]], ticks: TickClock, done: Callable[[], bool]) -> int:

@@ -22,14 +22,15 @@ import can
 from .control import Calibration
 from .diagnostics import CODES, cylinders_text, signal_name
 from .ecu import (TICK_FRAME, BusView, EcuNode, SentFrames, TickClock, is_data_frame, raise_to_fifo, run_on_ticks,
-                  run_periodic)
+                  run_periodic, send)
 from .frames import FrameCodec
 from .run_folder import RunFolderError, load_report
 from .yaml_file import ConfigError, Node, load
 
 BENCH_PERIOD_S = 0.010  # the BENCH frames' GenMsgCycleTime
 # Lock-step: how long (wall) the recorder waits for the bench's and the ECU's frames to come back
-# (milliseconds even under TCG); past it the run goes on and the ECU log says so.
+# (milliseconds even under TCG). A frame that never does never reached the simulator either, which
+# ends the run at its own can.lockstep_timeout_s; the ECU log says how many.
 SENT_FRAMES_TIMEOUT_S = 10.0
 
 
@@ -354,8 +355,8 @@ class Runner:
             ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note,
                           lockstep=self.lockstep, warm_engine=self.s.initial_state is not None)
             ecu.sim_clock = lambda: clock.t_s
-            sent = SentFrames()  # lock-step only: what the bench and the ECU sent in this tick
-            ecu.sent = sent if self.lockstep else None
+            sent = SentFrames() if self.lockstep else None  # what the bench and the ECU sent in this tick
+            ecu.sent = sent
             frames: list[can.Message] = []  # every data frame as received: the bus files and the recording
             ticks: list[tuple[float, int, list[float]]] = []
             bench_counter = [0]
@@ -388,11 +389,8 @@ class Runner:
                     for name, values in (("BENCH_Dyno", {"SpeedSetpoint": self.s.speed(t), "LoadTorque": self.s.load_torque(t)}),
                                          ("BENCH_Pedal", {"PedalPos": self.s.pedal(t)})):
                         m = self.codec.db.get_message_by_name(name)
-                        msg = can.Message(arbitration_id=m.frame_id, is_extended_id=False,
-                                          data=self.codec.encode(name, values, bench_counter[0]))
-                        bench_bus.send(msg)
-                        if self.lockstep:
-                            sent.sent(msg)
+                        send(bench_bus, can.Message(arbitration_id=m.frame_id, is_extended_id=False,
+                                                    data=self.codec.encode(name, values, bench_counter[0])), sent)
                     bench_counter[0] = (bench_counter[0] + 1) & 0x0F
 
                 def keep(msg: can.Message) -> None:
@@ -408,10 +406,9 @@ class Runner:
                         ticks.append((clock.t_s, len(frames), internal_values(ecu)))
 
                 def settle(now: float) -> None:
-                    if not sent.wait(record_bus, keep, SENT_FRAMES_TIMEOUT_S):
-                        note(f"{len(sent.pending)} frames of the bench and ECU not back on the bus within "
-                             f"{SENT_FRAMES_TIMEOUT_S:g} s: this tick's reading of them is not deterministic")
-                        sent.pending.clear()
+                    if sent is not None and (missed := sent.wait(record_bus, keep, SENT_FRAMES_TIMEOUT_S)):
+                        note(f"{missed} frames of the bench and ECU not back on the bus within "
+                             f"{SENT_FRAMES_TIMEOUT_S:g} s")
 
                 cpu0, wall0 = time.process_time(), time.monotonic()
                 if tick_clock is not None:

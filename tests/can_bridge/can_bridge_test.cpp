@@ -442,7 +442,7 @@ TEST_P(BridgeRun, TwoLockStepRunsGiveTheSameOutputsBitForBit) {
   EXPECT_TRUE(log_.steps == first);
 }
 
-TEST_P(BridgeRun, InLockStepAnUnpinnedIoThreadSendsFromTheCpuItStartsOn) {
+TEST_P(BridgeRun, InLockStepAnUnpinnedIoThreadIsPinnedToAUsableCpu) {
   open(GetParam(), lockstep(10.0));
   {
     TickController ecu(*peer_, 1000);

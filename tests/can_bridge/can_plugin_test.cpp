@@ -12,6 +12,7 @@
 #include "hilsim/can_bridge/dbc.hpp"
 #include "hilsim/can_bridge/memory_bus.hpp"
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/rt_thread.hpp"
 #include "config_dir.hpp"
 #include "source_tree.hpp"
 #include "vcan.hpp"
@@ -53,18 +54,36 @@ TEST(CanSetup, ReadsItsSection) {
 }
 
 TEST(CanSetup, InLockStepTheIoThreadTakesWorkerZerosCpuUnlessItHasOneOfItsOwn) {
+  const std::vector<int> usable = executive::usable_cpus();
+  if (usable.size() < 2) GTEST_SKIP() << "needs two usable CPUs";
+  const int worker_cpu = usable.back(), own_cpu = usable.front();
   testing::ConfigDir files;
   CanSetup can;
-  const std::string workers = "  workers:\n    - {cpu: 1, partitions: [lag1, lag2]}\n";
+  const auto workers = [](const std::string& cpu) {
+    return "  workers:\n    - {cpu: " + cpu + ", partitions: [lag1, lag2]}\n";
+  };
   const std::string section = "can:\n  enabled: true\n  bindings: b.yaml\n";
   config::Overrides lockstep;
   lockstep.settings = {{"run.mode=lockstep", "--mode lockstep"}};
-  config::load_run_config(files.config(workers, section), lockstep, {&can});
-  EXPECT_EQ(can.settings().bridge.io_thread.core, 1);
-  config::load_run_config(files.config(workers, section + "  cpu: 0\n"), lockstep, {&can});
-  EXPECT_EQ(can.settings().bridge.io_thread.core, 0);
-  config::load_run_config(files.config(workers, section), {}, {&can});  // real time: left alone
+  const std::string pinned = workers(std::to_string(worker_cpu));
+  config::load_run_config(files.config(pinned, section), lockstep, {&can});
+  EXPECT_EQ(can.settings().bridge.io_thread.core, worker_cpu);
+  config::load_run_config(files.config(pinned, section + "  cpu: " + std::to_string(own_cpu) + "\n"), lockstep,
+                          {&can});
+  EXPECT_EQ(can.settings().bridge.io_thread.core, own_cpu);
+  // Worker 0 unpinned: the bridge pins its thread where it starts (CanBridge::start).
+  config::load_run_config(files.config(workers("-1"), section), lockstep, {&can});
   EXPECT_EQ(can.settings().bridge.io_thread.core, -1);
+  config::load_run_config(files.config(pinned, section), {}, {&can});  // real time: left alone
+  EXPECT_EQ(can.settings().bridge.io_thread.core, -1);
+}
+
+TEST(CanSetup, RefusesACpuThisProcessCannotUse) {
+  testing::ConfigDir files;
+  CanSetup can;
+  const std::string msg = error_of(files.config("", "can:\n  enabled: true\n  bindings: b.yaml\n  cpu: 4095\n"), can);
+  EXPECT_NE(msg.find("'can.cpu': CPU 4095 does not exist here or is outside this process's affinity (it may use CPUs "),
+            std::string::npos) << msg;
 }
 
 // engine_can.yaml without the other plugins' sections, its paths absolute.

@@ -240,19 +240,18 @@ def test_lock_step_waits_until_the_frames_this_process_sent_are_back_on_the_bus(
         sent, taken = SentFrames(), []
         first, late = (can.Message(arbitration_id=i, data=bytes([i & 0xFF]), is_extended_id=False)
                        for i in (0x300, 0x301))
-        for msg in (first, late):
-            sent.sent(msg)
-        sender.send(first)
+        sent.send(sender, first)
         stranger.send(can.Message(arbitration_id=0x100, data=b"\x07", is_extended_id=False))
+        sent.pending.append((late.arbitration_id, bytes(late.data)))  # sent, but it comes late:
         threading.Timer(0.3, sender.send, (late,)).start()
-        assert sent.wait(recorder, taken.append, timeout_s=10.0)
+        assert sent.wait(recorder, taken.append, timeout_s=10.0) == 0
         assert [(m.arbitration_id, bytes(m.data)) for m in taken] == [(0x300, b"\x00"), (0x100, b"\x07"), (0x301, b"\x01")]
         assert sent.pending == []
 
-        sent.sent(can.Message(arbitration_id=0x302, data=b"", is_extended_id=False))  # never sent
+        sent.pending.append((0x302, b""))  # sent, and lost
         stranger.send(can.Message(arbitration_id=0x101, data=b"", is_extended_id=False))
-        assert not sent.wait(recorder, taken.append, timeout_s=0.2)
-        assert sent.pending == [(0x302, b"")] and taken[-1].arbitration_id == 0x101
+        assert sent.wait(recorder, taken.append, timeout_s=0.2) == 1
+        assert sent.pending == [] and taken[-1].arbitration_id == 0x101
 
         codec = FrameCodec(ROOT / "configs/engine.dbc")
         node = EcuNode(sender, codec, Calibration.load(CAL), 1.0, lambda line: None, lockstep=True)
@@ -260,7 +259,7 @@ def test_lock_step_waits_until_the_frames_this_process_sent_are_back_on_the_bus(
         node.send(node.ecu.safe_commands())
         names = [codec.db.get_message_by_frame_id(i).name for i, _ in node.sent.pending]
         assert names == ["ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "ECU_Diag"]
-        assert node.sent.wait(recorder, lambda msg: None, timeout_s=10.0)
+        assert node.sent.wait(recorder, lambda msg: None, timeout_s=10.0) == 0
     finally:
         for bus in buses:
             bus.shutdown()

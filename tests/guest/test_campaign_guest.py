@@ -36,7 +36,7 @@ step first .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --
 cp $out/four/campaign.csv $out/first.csv
 step rerun .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --emulated --out $out/four
 .venv/bin/dask scheduler --host 127.0.0.1 --port 8786 --no-dashboard > $out/scheduler.txt 2>&1 & scheduler=$!
-.venv/bin/dask worker tcp://127.0.0.1:8786 --nworkers 2 --nthreads 1 --resources hilsim_run=1 --memory-limit 0 \\
+DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False .venv/bin/dask worker tcp://127.0.0.1:8786 --nworkers 2 --nthreads 1 --resources hilsim_run=1 --memory-limit 0 \\
   --no-dashboard \\
   > $out/worker.txt 2>&1 & worker=$!
 step cluster .venv/bin/ecu-stub campaign {CAMPAIGNS}/two_runs.yaml --scheduler tcp://127.0.0.1:8786 --emulated \\

@@ -222,17 +222,13 @@ void read_workers(RunConfig& c, executive::RtRequest rt, const YAML::Node& node,
   }
   if (!node.IsSequence() || node.size() == 0)
     throw ConfigError(where + ": 'executive.workers': expected a list of {cpu: N, partitions: [names]}");
-  const std::vector<int> usable = executive::usable_cpus();
-  std::vector<std::string> usable_names;
-  for (int cpu : usable) usable_names.push_back(std::to_string(cpu));
   std::vector<std::string> owner(order.size());
   std::vector<long> cpus_used;
   for (std::size_t w = 0; w < node.size(); ++w) {
     Section ws(node[w], c.file, "executive.workers[" + std::to_string(w) + "]", origins);
     long cpu = ws.integer("cpu", -1, -1, 1023);
-    if (cpu >= 0 && std::find(usable.begin(), usable.end(), cpu) == usable.end())
-      ws.fail("cpu", "CPU " + std::to_string(cpu) + " does not exist here or is outside this process's affinity "
-                         "(it may use CPUs " + join(usable_names) + "; or -1 for no pinning)");
+    if (const std::string why = executive::unusable_cpu_reason(static_cast<int>(cpu)); !why.empty())
+      ws.fail("cpu", why);
     if (cpu >= 0 && std::count(cpus_used.begin(), cpus_used.end(), cpu))
       ws.fail("cpu", "CPU " + std::to_string(cpu) + " already has a worker: workers spin while they wait for "
                      "each other, so two on one CPU would stall; put both lists in one worker");

@@ -8,6 +8,7 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -111,6 +112,15 @@ std::vector<int> usable_cpus() {
 }
 
 int usable_cpu_count() { return static_cast<int>(usable_cpus().size()); }
+
+std::string unusable_cpu_reason(int cpu) {
+  const std::vector<int> usable = usable_cpus();
+  if (cpu < 0 || std::find(usable.begin(), usable.end(), cpu) != usable.end()) return "";
+  std::string names;
+  for (int c : usable) names += (names.empty() ? "" : ", ") + std::to_string(c);
+  return "CPU " + std::to_string(cpu) + " does not exist here or is outside this process's affinity (it may use CPUs " +
+         names + "; or -1 for no pinning)";
+}
 
 CpuLatencyRequest::CpuLatencyRequest(int max_latency_us, const std::string& device) {
   obtained_.requested_us = max_latency_us;

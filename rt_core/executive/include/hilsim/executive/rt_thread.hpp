@@ -43,6 +43,9 @@ MachineContext read_machine_context();
 // those two, whatever the machine has), and how many.
 std::vector<int> usable_cpus();
 int usable_cpu_count();
+// Why a thread of this process cannot be pinned to `cpu`, for a config error
+// ("" when it can, or for -1: no pinning).
+std::string unusable_cpu_reason(int cpu);
 
 // What a PM QoS CPU latency request obtained.
 struct CpuLatencyObtained {
