@@ -172,11 +172,10 @@ void CanBridge::start(const executive::Executive& exec, executive::EventSink* ev
     // a frame can wait in one CPU's backlog while a later one, sent after the
     // thread moved, overtakes it (bench/results.md). Lock-step promises each
     // tick's frames before its HIL_Tick, so an unpinned thread stays where it starts.
-    const int here = settings_.lockstep && rt.core < 0 ? ::sched_getcpu() : rt.core;
+    if (settings_.lockstep && rt.core < 0) rt.core = ::sched_getcpu();
     const int err = errno;
-    rt.core = here;
     stats_.io_thread = executive::make_current_thread_realtime(rt);
-    if (settings_.lockstep && here < 0)
+    if (settings_.lockstep && rt.core < 0)
       stats_.io_thread.warnings.push_back(std::string("sched_getcpu failed (") + std::strerror(err) +
                                           "): the I/O thread is not pinned, so a tick's frames may reach the "
                                           "controller out of order; set can.cpu");

@@ -28,6 +28,7 @@ InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conf
 OUT = ROOT / "build/guest_closed_loop"
 FACTOR = 0.1
 ECU_PERIOD_S = 0.010  # configs/ecu/ecu_stub.yaml period_ms, simulated
+ECU_IDS, ECU_MASK = 0x200, 0x7F0  # candump's filter: the ECU's command frames (0x200-0x202 in configs/engine.dbc)
 
 # Paced, the short scenario: the default one (20 s) is judged in lock-step (test_lockstep_guest.py),
 # and at x0.1 it would take 200 s of the test command's time for a verdict that the guest's pace
@@ -42,7 +43,7 @@ SCRIPT = f"""
 set -u
 out={OUT}
 rm -rf $out && mkdir -p $out
-candump -L vcan0,200:7F0 > $out/ecu_frames.log & dump=$!
+candump -L vcan0,{ECU_IDS:X}:{ECU_MASK:X} > $out/ecu_frames.log & dump=$!
 {RUN.format(scenario=PACED, out="$out/default")} > $out/default.txt 2>&1
 echo $? > $out/default.rc
 kill $dump
@@ -202,7 +203,7 @@ def test_bus_blf_and_asc_hold_the_frames_candump_saw(runs: Path) -> None:
     with can.ASCReader(runs / "default/bus.asc") as r:
         asc = [(m.arbitration_id, bytes(m.data)) for m in r]
     assert blf == asc and len(blf) > 1000
-    ecu = [f for f in blf if f[0] & 0x7F0 == 0x200]
+    ecu = [f for f in blf if f[0] & ECU_MASK == ECU_IDS]
     assert len(ecu) > 300
     start = dumped.index(ecu[0])
     assert dumped[start:start + len(ecu)] == ecu
