@@ -17,7 +17,7 @@ set(HILSIM_TEST_LIBS hilsim_solvers)
 hilsim_test(solvers_test solvers/fixed_step_test.cpp solvers/integrator_test.cpp solvers/cvode_test.cpp
   solvers/linearly_implicit_test.cpp solvers/finite_difference_jacobian_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_executive)
-hilsim_test(executive_test executive/coupling_test.cpp executive/executive_test.cpp executive/timing_stats_test.cpp
+hilsim_test(executive_test executive/clock_test.cpp executive/coupling_test.cpp executive/executive_test.cpp executive/timing_stats_test.cpp
   executive/spsc_ring_test.cpp executive/run_plugin_test.cpp executive/output_file_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_host)
 hilsim_test(host_test host/host_check_test.cpp)

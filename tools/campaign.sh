@@ -4,7 +4,7 @@
 # campaign.png in runs/campaigns/<campaign>/ (or --out). Each run makes a vcan
 # of its own, so the workers need root; on a host whose kernel has no
 # SocketCAN the whole campaign, its Dask cluster included, goes inside the
-# qemu guest (tools/vcan_guest.sh), where it is root.
+# guest harness (tools/vcan_guest.sh), where it is root.
 #
 #   tools/campaign.sh [CAMPAIGN.yaml] [ecu-stub campaign options: --workers N, --out DIR, --list, ...]
 set -euo pipefail
@@ -20,6 +20,6 @@ source tools/socketcan.sh
 if has_socketcan || [[ " $* " == *" --scheduler "* ]]; then
   exec "${run[@]}"
 fi
-echo "campaign: this kernel has no SocketCAN, so the campaign and its Dask cluster run inside the qemu guest (tools/vcan_guest.sh)"
+echo "campaign: this kernel has no SocketCAN, so the campaign and its Dask cluster run inside a guest with a real vcan0 (tools/vcan_guest.sh)"
 echo "campaign: runs in lock-step as fast as the guest allows; deadlines there are reported, not judged"
 exec tools/vcan_guest.sh --timeout "${HILSIM_CAMPAIGN_TIMEOUT_S:-14400}" -- "${run[@]}" --emulated

@@ -3,7 +3,7 @@
 # with the engine on vcan0, the stub ECU and the bench (ecu-stub scenario),
 # the default scenario's verdict and the deadline summary on screen, the
 # report folder in runs/<scenario>/. On a host whose kernel has no SocketCAN
-# the same scenario goes inside the qemu guest (tools/vcan_guest.sh), in
+# the same scenario goes inside the guest harness (tools/vcan_guest.sh), in
 # lock-step.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,11 +27,15 @@ if has_socketcan; then
   exec "${run[@]}"
 fi
 
-# TCG emulation runs the engine several times slower than this machine and
-# says nothing about real time, so there the closed loop runs in lock-step:
-# as fast as the guest allows, the bench and the ECU answering each CAN tick,
-# the same verdict every time (`ecu-stub scenario --realtime-factor 0.1
-# --emulated` inside tools/vcan_guest.sh paces it instead).
-echo "main: this kernel has no SocketCAN, so the closed loop runs inside the qemu guest (tools/vcan_guest.sh)"
-echo "main: in lock-step (deterministic, as fast as the guest allows); deadlines there are reported, not judged"
-exec tools/vcan_guest.sh --timeout 1800 -- "${run[@]}" --lockstep --emulated
+# Inside the guest (User-Mode Linux: one CPU; qemu TCG where UML cannot
+# boot) timing says nothing about real time, so there the closed loop runs
+# in lock-step: as fast as the guest allows, the bench and the ECU answering
+# each CAN tick, the same verdict every time; and the engine runs on the one
+# CPU the guest has, one worker holding every partition (its results are
+# those of the shipped two-worker layout: tests/cli/test_worker_layout.py).
+# `ecu-stub scenario --realtime-factor 0.1 --emulated` inside
+# tools/vcan_guest.sh paces it instead.
+one_cpu='executive.workers=[{cpu: 0, partitions: [airpath, cyl1, cyl2, cyl3, cyl4]}]'
+echo "main: this kernel has no SocketCAN, so the closed loop runs inside a guest with a real vcan0 (tools/vcan_guest.sh)"
+echo "main: in lock-step (deterministic, as fast as the guest allows) on the guest's one CPU; deadlines there are reported, not judged"
+exec tools/vcan_guest.sh --timeout 1800 -- "${run[@]}" --lockstep --emulated --sim-set "$one_cpu"

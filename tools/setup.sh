@@ -6,14 +6,15 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
-# Everything the build, the tests and the qemu guest harness use
+# Everything the build, the tests and the guest harness (User-Mode Linux, qemu
+# TCG its fallback) use
 # (../shared/docs/test-environment.md lists why each is here; chromium
 # renders report.html in the tests, headless).
 packages=(
   build-essential cmake ninja-build pkg-config git
   libsundials-dev libsuitesparse-dev libeigen3-dev liblcm-dev liblcm-bin libglib2.0-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libzip-dev libpugixml-dev
-  can-utils rt-tests iproute2 cpio qemu-system-x86 linux-image-amd64 busybox-static
+  can-utils rt-tests iproute2 cpio user-mode-linux qemu-system-x86 linux-image-amd64 busybox-static
   python3 python3-venv chromium
 )
 missing=()

@@ -1,63 +1,117 @@
 #!/usr/bin/env bash
-# Runs a command inside a throw-away qemu (TCG) guest that has a real
-# SocketCAN vcan0, for hosts whose kernel has no SocketCAN.
+# Runs a command inside a throw-away Linux guest that has a real SocketCAN
+# vcan0, for hosts whose kernel has no SocketCAN (these machines' has none).
 #
-#   tools/vcan_guest.sh [--timeout SECONDS] -- COMMAND [ARG...]
+#   tools/vcan_guest.sh [--timeout SECONDS] [--guest auto|uml|qemu] -- COMMAND [ARG...]
 #
-# The guest boots the host's Debian kernel with a tiny initramfs (busybox
-# and the virtio, 9p and CAN modules), mounts the host's root file system
-# over virtio-9p and chroots into it, so COMMAND runs on the same files at
-# the same paths, in the current directory, as root. vcan0 (and the loopback,
-# for Dask on localhost) is up before it
-# starts. Prints COMMAND's output, exits with its exit code; 125 when the
-# guest could not run it (the console log is printed then). KVM hangs at
-# boot on these machines: always TCG, so timing inside says nothing.
+# The guest mounts the host's root file system, so COMMAND runs on the same
+# files at the same paths, in the current directory, as root, with lo and
+# vcan0 up and /dev/shm mounted (Dask's semaphores). Prints COMMAND's output
+# and exits with its exit code; 125 when the guest could not run it (its
+# console is printed then). A line on stderr says which guest ran it, and
+# the command sees it as HILSIM_IN_GUEST (uml or qemu).
+#
+# Two guests, the first that boots here (--guest, or HILSIM_GUEST, picks one):
+# - uml: User-Mode Linux (Debian's user-mode-linux, /usr/bin/linux.uml), a
+#   Linux kernel that is an ordinary process of the host. The guest's code
+#   runs on the host's CPU unemulated (Python 1.7x the host's time); only
+#   system calls and page faults go through the UML kernel, and they are
+#   slow there (clock_gettime ~20 us against 32 ns). It boots in about 2 s
+#   with the host's root over hostfs and loads can, can-raw, can-dev and
+#   vcan from the package's modules (tools/uml_init.sh is its init). One
+#   CPU: the tests run one-CPU layouts in it.
+# - qemu: the host's Debian kernel under qemu TCG (KVM hangs at boot on
+#   these machines) with a tiny initramfs that mounts the host's root over
+#   virtio-9p: 2 CPUs, but every instruction emulated (Python 28x slower).
+#   The fallback where UML cannot boot (it crashed at start on an earlier,
+#   Intel machine of this kind); auto probes UML once per UML build and
+#   remembers the answer in build/guest/uml-probe.
+# Timing inside either guest says nothing about real time: deadlines there
+# are reported, never judged.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage="usage: $0 [--timeout S] [--guest auto|uml|qemu] -- COMMAND [ARG...]"
 timeout_s=120
+guest="${HILSIM_GUEST:-auto}"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --timeout) timeout_s="$2"; shift 2 ;;
+    --guest) guest="$2"; shift 2 ;;
     --) shift; break ;;
-    *) echo "vcan_guest: unknown option '$1'; usage: $0 [--timeout S] -- COMMAND [ARG...]" >&2; exit 125 ;;
+    *) echo "vcan_guest: unknown option '$1'; $usage" >&2; exit 125 ;;
   esac
 done
 if [[ $# -eq 0 ]]; then
-  echo "vcan_guest: no command; usage: $0 [--timeout S] -- COMMAND [ARG...]" >&2
+  echo "vcan_guest: no command; $usage" >&2
   exit 125
 fi
-
-kver="${HILSIM_GUEST_KERNEL:-$(ls /boot/vmlinuz-* 2>/dev/null | sed 's|/boot/vmlinuz-||' | sort -V | tail -1)}"
-kernel="/boot/vmlinuz-$kver"
-modules_dir="/lib/modules/$kver/kernel"
-for need in "$kernel" "$modules_dir" /bin/busybox "$(command -v qemu-system-x86_64 || echo /nonexistent)"; do
-  if [[ ! -e "$need" ]]; then
-    echo "vcan_guest: '$need' is missing: run tools/setup.sh (linux-image-amd64, busybox-static, qemu-system-x86)" >&2
-    exit 125
-  fi
-done
-
-# The initramfs, built once per kernel (and again when this script changes).
+case "$guest" in
+  auto|uml|qemu) ;;
+  *) echo "vcan_guest: unknown guest '$guest' (from --guest or HILSIM_GUEST): expected auto, uml or qemu" >&2; exit 125 ;;
+esac
 cache="$ROOT/build/guest"
-initrd="$cache/initramfs-$kver.cpio.gz"
-if [[ ! -f "$initrd" || "$initrd" -ot "${BASH_SOURCE[0]}" ]]; then
-  mkdir -p "$cache"
-  staging="$(mktemp -d)"
-  trap 'rm -rf "$staging"' EXIT
-  mkdir -p "$staging"/{bin,modules,proc,sys,dev,mnt}
-  cp /bin/busybox "$staging/bin/busybox"
-  ln -s busybox "$staging/bin/sh"
-  # Dependency order (docs: test-environment.md).
-  order="virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci netfs fscache 9pnet
-         9pnet_virtio 9p can can-raw can-dev vcan"
-  for m in $order; do
-    f="$(find "$modules_dir" -name "$m.ko" | head -1)"
-    if [[ -z "$f" ]]; then echo "vcan_guest: module $m.ko not found under $modules_dir" >&2; exit 125; fi
-    cp "$f" "$staging/modules/"
+mkdir -p "$cache"
+
+job="$(mktemp -d /tmp/vcan_guest.XXXXXX)"
+trap 'rm -rf "$job"' EXIT
+pwd > "$job/cwd"
+# bash quoting (printf %q); the guest runs the job with bash.
+printf "%q " "$@" > "$job/job.sh"
+echo >> "$job/job.sh"
+
+# Each runner: 0 when the command ran to its end ($job/rc written), 1 when
+# the guest never reached it (it cannot boot here), 2 when it started the
+# command but did not finish (a timeout or a crash).
+uml="${HILSIM_GUEST_UML:-/usr/bin/linux.uml}"  # another UML kernel (the tests' stand-in for one that cannot boot)
+run_uml() {
+  if [[ ! -x "$uml" ]]; then
+    echo "vcan_guest: $uml is missing: run tools/setup.sh (user-mode-linux)" > "$job/console.log"
+    return 1
+  fi
+  # Its memory is a file mapped by the UML process: on tmpfs, not the disk.
+  local tmp=/dev/shm
+  [[ -w $tmp ]] || tmp=/tmp
+  local rc=0
+  TMPDIR=$tmp timeout -k 10 "$timeout_s" "$uml" mem="${HILSIM_GUEST_MEM_MB:-2048}M" root=/dev/root rootfstype=hostfs \
+    rootflags=/ rw init="$ROOT/tools/uml_init.sh" con=null con0=null,fd:1 umid="vcan_guest_$$" uml_dir="$job" \
+    hilsim_job="$job" quiet < /dev/null > "$job/console.log" 2>&1 || rc=$?
+  [[ -f "$job/rc" ]] && return 0
+  if [[ ! -f "$job/started" ]]; then return 1; fi
+  [[ $rc -eq 124 ]] && echo "vcan_guest: the guest did not finish within ${timeout_s} s" >&2
+  echo "vcan_guest: User-Mode Linux started the command but did not finish it (exit $rc); its console:" >&2
+  return 2
+}
+
+run_qemu() {
+  local kver kernel modules_dir need initrd staging order m f rc
+  kver="${HILSIM_GUEST_KERNEL:-$(ls /boot/vmlinuz-* 2>/dev/null | sed 's|/boot/vmlinuz-||' | sort -V | tail -1)}"
+  kernel="/boot/vmlinuz-$kver"
+  modules_dir="/lib/modules/$kver/kernel"
+  for need in "$kernel" "$modules_dir" /bin/busybox "$(command -v qemu-system-x86_64 || echo /nonexistent)"; do
+    if [[ ! -e "$need" ]]; then
+      echo "vcan_guest: '$need' is missing: run tools/setup.sh (linux-image-amd64, busybox-static, qemu-system-x86)" \
+        > "$job/console.log"
+      return 1
+    fi
   done
-  echo $order > "$staging/modules/order"
-  cat > "$staging/init" <<'INIT'
+  # The initramfs, built once per kernel (and again when this script changes).
+  initrd="$cache/initramfs-$kver.cpio.gz"
+  if [[ ! -f "$initrd" || "$initrd" -ot "${BASH_SOURCE[0]}" ]]; then
+    staging="$job/initramfs"
+    mkdir -p "$staging"/{bin,modules,proc,sys,dev,mnt}
+    cp /bin/busybox "$staging/bin/busybox"
+    ln -s busybox "$staging/bin/sh"
+    # Dependency order (docs: test-environment.md).
+    order="virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci netfs fscache 9pnet
+           9pnet_virtio 9p can can-raw can-dev vcan"
+    for m in $order; do
+      f="$(find "$modules_dir" -name "$m.ko" | head -1)"
+      if [[ -z "$f" ]]; then echo "vcan_guest: module $m.ko not found under $modules_dir" > "$job/console.log"; return 1; fi
+      cp "$f" "$staging/modules/"
+    done
+    echo $order > "$staging/modules/order"
+    cat > "$staging/init" <<'INIT'
 #!/bin/busybox sh
 bb=/bin/busybox
 $bb mount -t proc proc /proc
@@ -70,40 +124,73 @@ if $bb mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 hostroot /mnt; 
   $bb mount --bind /sys /mnt/sys
   $bb mount --bind /dev /mnt/dev
   $bb mkdir -p /mnt/dev/shm && $bb mount -t tmpfs -o mode=1777 shm /mnt/dev/shm  # POSIX semaphores (Dask's processes)
-  $bb chroot /mnt /bin/sh -c "ip link set up lo && ip link add dev vcan0 type vcan && ip link set up vcan0 && cd \"\$(cat $job/cwd)\" && bash $job/job.sh > $job/output 2>&1; echo \$? > $job/rc"
+  $bb chroot /mnt /bin/sh -c "ip link set up lo && ip link add dev vcan0 type vcan && ip link set up vcan0 && cd \"\$(cat $job/cwd)\" && : > $job/started && HILSIM_IN_GUEST=qemu bash $job/job.sh > $job/output 2>&1; echo \$? > $job/rc"
 else
   echo "vcan_guest: mounting the host file system failed"
 fi
 $bb sync
 echo o > /proc/sysrq-trigger
 INIT
-  chmod +x "$staging/init"
-  (cd "$staging" && find . | cpio -o -H newc --quiet | gzip -1) > "$initrd.$$"
-  mv "$initrd.$$" "$initrd"  # atomic: a harness running beside this one sees old or new, never half
-  rm -rf "$staging"
-  trap - EXIT
+    chmod +x "$staging/init"
+    (cd "$staging" && find . | cpio -o -H newc --quiet | gzip -1) > "$initrd.$$"
+    mv "$initrd.$$" "$initrd"  # atomic: a harness running beside this one sees old or new, never half
+  fi
+  rc=0
+  timeout -k 10 "$timeout_s" qemu-system-x86_64 -accel tcg -cpu Nehalem -m 1024 -smp 2 -nographic -no-reboot -nic none \
+    -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 quiet panic=-1 hilsim_job=$job" \
+    -fsdev "local,id=hostroot,path=/,security_model=passthrough" \
+    -device "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot" > "$job/console.log" 2>&1 || rc=$?
+  [[ -f "$job/rc" ]] && return 0
+  [[ -f "$job/started" ]] || return 1
+  [[ $rc -eq 124 ]] && echo "vcan_guest: the guest did not finish within ${timeout_s} s" >&2
+  echo "vcan_guest: the qemu guest started the command but did not finish it (exit $rc); its console:" >&2
+  return 2
+}
+
+# auto: UML unless it failed to boot here before (probed once per UML build and CPU model).
+probe_key="$(stat -L -c '%n %s %Y' "$uml" 2>/dev/null || echo "$uml missing") $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
+probe="$cache/uml-probe-$(echo "$probe_key" | sha256sum | cut -c1-12)"
+if [[ $guest == auto ]]; then
+  guest=uml
+  if [[ -f $probe && "$(head -1 "$probe")" == "failed $probe_key" ]]; then
+    echo "vcan_guest: User-Mode Linux did not boot on this machine ($probe); using qemu TCG" >&2
+    guest=qemu
+  fi
+  fallback=qemu
+else
+  fallback=
 fi
 
-job="$(mktemp -d /tmp/vcan_guest.XXXXXX)"
-trap 'rm -rf "$job"' EXIT
-pwd > "$job/cwd"
-# bash quoting (printf %q); the guest runs the job with bash.
-printf "%q " "$@" > "$job/job.sh"
-echo >> "$job/job.sh"
-
-set +e
-timeout "$timeout_s" qemu-system-x86_64 -accel tcg -cpu Nehalem -m 1024 -smp 2 -nographic -no-reboot -nic none \
-  -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 quiet panic=-1 hilsim_job=$job" \
-  -fsdev "local,id=hostroot,path=/,security_model=passthrough" \
-  -device "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot" > "$job/console.log" 2>&1
-qemu_rc=$?
-set -e
-
-if [[ ! -f "$job/rc" ]]; then
-  if [[ $qemu_rc -eq 124 ]]; then echo "vcan_guest: the guest did not finish within ${timeout_s} s" >&2; fi
-  echo "vcan_guest: the guest could not run the command (qemu exit $qemu_rc); its console:" >&2
-  tail -n 40 "$job/console.log" >&2
-  exit 125
+status=0
+if [[ $guest == uml ]]; then
+  run_uml || status=$?
+  if [[ $status -eq 1 ]]; then
+    { echo "failed $probe_key"; tail -n 40 "$job/console.log"; } > "$probe"
+    echo "vcan_guest: User-Mode Linux could not boot here; its console:" >&2
+    tail -n 20 "$job/console.log" >&2
+    if [[ -n $fallback ]]; then
+      echo "vcan_guest: falling back to qemu TCG (remembered in $probe)" >&2
+      guest=qemu status=0
+    fi
+  elif [[ $status -eq 0 && ! -f $probe ]]; then
+    echo "ok $probe_key" > "$probe"
+  fi
 fi
-cat "$job/output"
-exit "$(cat "$job/rc")"
+if [[ $guest == qemu ]]; then
+  run_qemu || status=$?
+fi
+
+case $status in
+  0)
+    if [[ $guest == uml ]]; then echo "vcan_guest: ran in User-Mode Linux $("$uml" --version 2>/dev/null | head -1 | grep -o '[0-9][0-9.]*$') (1 CPU, native speed)" >&2
+    else echo "vcan_guest: ran in qemu TCG (2 CPUs, emulated)" >&2; fi
+    cat "$job/output"
+    exit "$(cat "$job/rc")" ;;
+  1)
+    echo "vcan_guest: the $guest guest could not boot:" >&2
+    tail -n 40 "$job/console.log" >&2
+    exit 125 ;;
+  *)
+    tail -n 40 "$job/console.log" >&2
+    exit 125 ;;
+esac

@@ -47,6 +47,7 @@ using app::pointers;
 struct BuiltRun {
   std::unique_ptr<report::RunFolder> folder;
   std::vector<std::string> cleared;  // the earlier run's files, removed
+  std::unique_ptr<executive::Clock> clock;  // the executive's; outlives it
   std::unique_ptr<executive::CoupledSystem> system;
   executive::RunPlugins plugins;
   std::unique_ptr<executive::Executive> exec;
@@ -98,6 +99,8 @@ BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<c
   if (!cleared) b.cleared = b.folder->clear();
 
   executive::ExecutiveSettings settings = cfg.executive;
+  b.clock = executive::make_clock(cfg.clock);
+  settings.clock = b.clock.get();
   settings.probes = b.plugins.probes();
   settings.gate = b.plugins.gate();
   if (settings.mode == executive::Mode::lockstep && !settings.gate)  // the CAN setup refuses that when it reads

@@ -151,6 +151,15 @@ def _worker_groups(config: Path, settings: tuple[str, ...]) -> tuple[tuple[str, 
     return tuple(tuple(w["partitions"]) for w in workers)
 
 
+def pinned_workers(groups: tuple[tuple[str, ...], ...], cpus: list[int]) -> str:
+    """The simulator's worker groups on the slot's CPUs; more groups than CPUs share them in turn."""
+    merged: list[list[str]] = [[] for _ in range(min(len(groups), len(cpus)))]
+    for i, g in enumerate(groups):
+        merged[i % len(merged)] += g
+    return "executive.workers=[" + ", ".join(f"{{cpu: {cpus[i]}, partitions: [{', '.join(p)}]}}"
+                                             for i, p in enumerate(merged)) + "]"
+
+
 Where = dict[str, tuple[Node, str]]  # a variation's keys -> the map and key they are written at
 
 
@@ -248,15 +257,16 @@ def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc
                     _set_path(doc, k, x)
                 calibration = yaml.safe_dump(doc, sort_keys=False)
                 _check_calibration(calibration, ecu, where)
+            groups = _worker_groups(scenario.simulator_config, settings)
             # The scenario's own settings (its faults, its state) are in the check too.
             if (scenario.file, settings) not in checked:
-                _check_simulator(scenario, codec, hilsim, settings, v, where)
+                _check_simulator(scenario, codec, hilsim, settings, groups, v, where)
                 checked.add((scenario.file, settings))
             digest = inputs_hash(scenario, dbc, settings, calibration, emulated, build)
             # Named by its inputs: a rerun finds a result wherever the run now is in the campaign.
             run_id = f"{scenario.file.stem}-{digest[:10]}"
             runs.append(RunSpec(len(runs), run_id, str(scenario.file.resolve()), v, settings, calibration,
-                                _worker_groups(scenario.simulator_config, settings), str((out / run_id).resolve()),
+                                groups, str((out / run_id).resolve()),
                                 str(hilsim.resolve()), str(dbc.resolve()), emulated, timeout_s, cpus_per_run, run_plots,
                                 digest))
     if len({r.run_id for r in runs}) < len(runs):
@@ -287,10 +297,13 @@ def _check_calibration(text: str, ecu: dict[str, Any], where: Where) -> None:
 
 
 def _check_simulator(scenario: Scenario, codec: FrameCodec, hilsim: Path, settings: tuple[str, ...],
-                     variation: dict[str, Any], where: Where) -> None:
-    """The simulator reads the run's config with the variation's settings and names what it refuses."""
+                     groups: tuple[tuple[str, ...], ...], variation: dict[str, Any], where: Where) -> None:
+    """The simulator reads the run's config with the variation's settings and names what it refuses.
+    Its workers are checked unpinned: a run pins them to its slot's CPUs (simulator_settings), so
+    the CPUs written in the config need not exist here (the one-CPU guest has no CPU 1)."""
+    unpinned = pinned_workers(groups, [-1] * len(groups))
     runner = Runner(scenario, codec, Path(), channel="", realtime_factor=1.0, hilsim=hilsim,
-                    simulator_settings=settings, lockstep=True)
+                    simulator_settings=(*settings, unpinned), lockstep=True)
     try:
         runner.check_simulator()
     except ConfigError as e:
@@ -306,4 +319,4 @@ def _check_simulator(scenario: Scenario, codec: FrameCodec, hilsim: Path, settin
         raise node.fail(k, f"the simulator refuses this variation of {scenario.file.name}: {text}") from None
 
 
-__all__ = ["Campaign", "RunSpec", "load_campaign", "build_hash", "KEYS"]
+__all__ = ["Campaign", "RunSpec", "load_campaign", "build_hash", "pinned_workers", "KEYS"]

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TextIO
 
-from .campaign import RunSpec
+from .campaign import RunSpec, pinned_workers
 from .frames import FrameCodec
 from .scenario import Runner, RunResult, Scenario, verdict_table
 from .scenario_files import write_scenario_files
@@ -146,15 +146,6 @@ def pinned(cpus: list[int]) -> Iterator[None]:
         yield
     finally:
         os.sched_setaffinity(0, before)
-
-
-def pinned_workers(groups: tuple[tuple[str, ...], ...], cpus: list[int]) -> str:
-    """The simulator's worker groups on the slot's CPUs; more groups than CPUs share them in turn."""
-    merged: list[list[str]] = [[] for _ in range(min(len(groups), len(cpus)))]
-    for i, g in enumerate(groups):
-        merged[i % len(merged)] += g
-    return "executive.workers=[" + ", ".join(f"{{cpu: {cpus[i]}, partitions: [{', '.join(p)}]}}"
-                                             for i, p in enumerate(merged)) + "]"
 
 
 # How long the simulator waits at a tick for the ECU's answer. The ECU is this worker's own, not a

@@ -478,7 +478,7 @@ def judge(r: RunResult, with_ecu: bool, emulated: bool = False) -> list[Outcome]
         o = _judge_one(a, r, t)
         if emulated and a.kind == "overruns_below":
             o.judged = False
-            o.detail += "; not judged: emulated machine (qemu TCG), timing says nothing about real time"
+            o.detail += "; not judged: a guest machine (--emulated), timing says nothing about real time"
         out.append(o)
     return out
 

@@ -8,6 +8,7 @@
 #include <regex>
 
 #include "hilsim/config/run_config.hpp"
+#include "engine_can_config.hpp"
 #include "source_tree.hpp"
 
 namespace hilsim::can_bridge {
@@ -31,7 +32,7 @@ TEST(UnitConversion, ConvertsWithinAQuantityAndRefusesAcross) {
 class BindingsTest : public ::testing::Test {
  protected:
   BindingsTest()
-      : cfg_(config::load_core_config(testing::source_path("configs/engine_can.yaml"))),
+      : cfg_(testing::engine_can_core_config()),
         system_(cfg_.assembly, cfg_.partitions, cfg_.coupling, cfg_.communication_step_s, cfg_.inputs) {}
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("hilsim_bind_" + std::to_string(::getpid()) + "_" +

@@ -23,6 +23,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hilsim/config/run_config.hpp"
+#include "engine_can_config.hpp"
 #include "source_tree.hpp"
 #include "vcan.hpp"
 
@@ -104,7 +105,7 @@ class BridgeFixture : public ::testing::Test {
   void open(Transport transport, CanBridgeSettings settings = {}) {
     if (transport == Transport::socketcan && !testing::kernel_has_socketcan())
       GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
-    cfg_ = config::load_core_config(testing::source_path("configs/engine_can.yaml"));
+    cfg_ = testing::engine_can_core_config();
     system_ = std::make_unique<executive::CoupledSystem>(cfg_.assembly, cfg_.partitions, cfg_.coupling,
                                                          cfg_.communication_step_s, cfg_.inputs);
     Bindings b = load_bindings(testing::source_path("configs/can/engine_bindings.yaml"), compiled_dbc(), *system_);
@@ -472,7 +473,7 @@ const std::vector<std::string>& engine_inputs() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
     for (const models::ExternalInput& e :
-         config::load_core_config(testing::source_path("configs/engine_can.yaml")).assembly.externals)
+         testing::engine_can_core_config().assembly.externals)
       v.push_back(e.name);
     return v;
   }();

@@ -86,14 +86,17 @@ TEST(CanSetup, RefusesACpuThisProcessCannotUse) {
             std::string::npos) << msg;
 }
 
-// engine_can.yaml without the other plugins' sections, its paths absolute.
+// engine_can.yaml without the other plugins' sections, its paths absolute,
+// its engine on the default worker (one, unpinned: the one-CPU guest has no
+// CPU 1).
 std::string engine_can_config(const testing::ConfigDir& files, const std::string& interface_name) {
   std::ifstream in(testing::source_path("configs/engine_can.yaml"));
   std::string text, line;
-  bool skipping = false;
+  bool skipping = false, workers = false;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] != ' ' && line[0] != '#') skipping = line == "logging:" || line == "trace:";
-    if (skipping) continue;
+    if (line.rfind("    ", 0) != 0) workers = line == "  workers:";  // the key, then its list's lines
+    if (skipping || workers) continue;
     for (const char* rel : {"params/engine.yaml", "can/engine_bindings.yaml"})
       if (auto at = line.find(rel); at != std::string::npos)
         line.replace(at, std::string(rel).size(), testing::source_path(std::string("configs/") + rel));

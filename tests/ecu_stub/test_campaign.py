@@ -155,6 +155,19 @@ def test_a_run_is_pinned_to_its_slot(hilsim: Path, tmp_path: Path) -> None:
                                              "can.lockstep_timeout_s=30")
 
 
+def test_the_check_holds_not_the_configs_cpus_but_its_workers_against_this_host(hilsim: Path, tmp_path: Path) -> None:
+    """A run pins its workers to its slot, so the campaign's check of the simulator does not refuse
+    CPUs in the config that this host lacks (the one-CPU guest has no CPU 1); the workers' partitions
+    it still checks."""
+    far = "[{cpu: 4000, partitions: [airpath, cyl1]}, {cpu: 4001, partitions: [cyl2, cyl3, cyl4]}]"
+    spec = load(write_campaign(tmp_path, f"runs:\n  - {{sim.executive.workers: '{far}'}}\n"), hilsim, tmp_path).runs[0]
+    assert spec.partitions == (("airpath", "cyl1"), ("cyl2", "cyl3", "cyl4"))
+    missing = "[{cpu: 4000, partitions: [airpath, cyl1]}, {cpu: 4001, partitions: [cyl2, cyl3]}]"
+    with pytest.raises(ConfigError, match=r"c\.yaml:4: 'runs\[0\]\.sim\.executive\.workers': the simulator "
+                       r"refuses .*partition 'cyl4' is mapped to no worker"):
+        load(write_campaign(tmp_path, f"runs:\n  - {{sim.executive.workers: '{missing}'}}\n"), hilsim, tmp_path)
+
+
 def test_a_runs_thread_and_the_simulator_it_starts_stay_on_its_slot(hilsim: Path, tmp_path: Path) -> None:
     """The bench and ECU's thread takes the slot's CPUs, the simulator inherits them, and hilsim
     takes a worker on the slot's CPU (not CPU 0) under that mask."""

@@ -412,6 +412,7 @@ TEST(Executive, CountsEveryOverrunOfASpinningPartitionExactly) {
   EXPECT_EQ(w.wake_latency.min_ns(), 0);
   EXPECT_EQ(r.end, RunResult::End::completed);
   EXPECT_NEAR(r.wall_time_s, 25 * 20e-3, 1e-9);  // continue: late steps catch up, the run keeps its length
+  EXPECT_EQ(r.clock.source, "custom");  // the run's clock's own account, for the report
 }
 
 TEST(Executive, SkipPolicyDropsTheMissedReleasesAndCountsThem) {

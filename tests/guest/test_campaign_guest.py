@@ -1,4 +1,4 @@
-"""Campaigns in the qemu guest, where a run can have a vcan of its own: a 4-run campaign on a
+"""Campaigns in the guest, where a run can have a vcan of its own: a 4-run campaign on a
 LocalCluster of 2 workers (one run made to fail) writes a row, a JUnit suite and a record per
 run, and a rerun of the same folder skips all four; a campaign through a Dask scheduler and a
 worker started as separate processes on localhost runs through `--scheduler`, every run's vcan
@@ -49,7 +49,7 @@ true
 
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=2400)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=2400, suite="campaigns")
     assert r.returncode == 0, r.stdout + r.stderr
     for name in ("first", "rerun", "cluster"):
         start, end = (float(t) for t in (OUT / f"{name}.wall").read_text().split())

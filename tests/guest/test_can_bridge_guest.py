@@ -1,10 +1,10 @@
-"""The simulator on a real vcan0 in the qemu guest, checked with the tools a
+"""The simulator on a real vcan0 in the guest, checked with the tools a
 bench engineer would use: candump captures, `cantools decode` decodes with
 the same DBC, cansend injects bad frames. One guest boot runs four
 simulator runs (as fast as possible; real time x0.05 with no ECU; real time
 x0.05 with a small ECU and bad frames; a user's FMU as the plant, in closed
 loop in lock-step with a controller that speaks only CAN), the tests then
-read what they left."""
+read what they left. The engine runs on the guest's one CPU (ENGINE_ON_ONE_CPU, conftest.py)."""
 
 from __future__ import annotations
 
@@ -28,8 +28,8 @@ InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conf
 DBC = ROOT / "configs/engine.dbc"
 CONFIG = "configs/engine_can.yaml"
 FMU = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests/fmus/fmi2/Manifold.fmu"
-# TCG runs the engine several times slower than the host: real-time runs go
-# at x0.05 with a 100 us step, where the guest keeps its deadlines.
+# Real-time runs go at x0.05 with a 100 us step, where even the qemu fallback
+# (TCG, several times slower than the host) keeps its deadlines.
 FACTOR = 0.05
 SLOW = f"--realtime-factor {FACTOR} --set executive.communication_step_s=1e-4 --set solver.step_s=1e-4"
 
@@ -123,13 +123,13 @@ run() {{  # NAME CONFIG ARGS...: candump around one simulator run
   echo $? > $out/$name.rc
   sleep 0.3; kill $dump
 }}
-run afap {CONFIG} --mode afap --duration 0.3
-run silent {CONFIG} {SLOW} --duration 0.5
+run afap {CONFIG} --mode afap --duration 0.3 --set "$HILSIM_ENGINE_ON_ONE_CPU"
+run silent {CONFIG} {SLOW} --duration 0.5 --set "$HILSIM_ENGINE_ON_ONE_CPU"
 {sys.executable} build/guest_can_ecu.py 120 $out/ecu.ready {0.010 / FACTOR} & ecu=$!
 for i in $(seq 300); do [ -e $out/ecu.ready ] && break; sleep 0.1; done
 (sleep 5; cansend vcan0 200#0011; cansend vcan0 201#0000000000000000; cansend vcan0 202#R
  cansend vcan0 7FF#DEADBEEF; cansend vcan0 12345678#00) &
-run bad_frames {CONFIG} {SLOW} --duration 0.4
+run bad_frames {CONFIG} {SLOW} --duration 0.4 --set "$HILSIM_ENGINE_ON_ONE_CPU"
 kill $ecu 2>/dev/null
 {sys.executable} {FMU_DIR}/controller.py {TARGET_KPA} {KI} $out/controller.ready > $out/controller.txt 2>&1 & ctl=$!
 for i in $(seq 300); do [ -e $out/controller.ready ] && break; sleep 0.1; done
@@ -148,7 +148,7 @@ def guest_runs(in_guest: InGuest) -> Path:
     (FMU_DIR / "controller.py").write_text(CONTROLLER)
     (FMU_DIR / "manifold.yaml").write_text(FMU_CONFIG.format(fmu=FMU))
     (FMU_DIR / "bindings.yaml").write_text(FMU_BINDINGS.format(dbc=os.path.relpath(DBC, FMU_DIR)))
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=300)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=600, suite="simulator on vcan0")
     assert r.returncode == 0, r.stdout + r.stderr
     assert (OUT / "controller.rc").read_text().strip() == "0", (OUT / "controller.txt").read_text()
     for name in ("afap", "silent", "bad_frames", "fmu"):

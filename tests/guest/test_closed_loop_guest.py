@@ -1,11 +1,12 @@
-"""The closed loop in the qemu guest: the part-load scenario paced with the stub ECU
+"""The closed loop in the guest: the part-load scenario paced with the stub ECU
 runs; without an ECU the simulator's fail-safes engage and the scenario
 fails saying so; a killed simulator trips the ECU's watchdog; the ECU's
 frames leave on their period (candump timestamps); lock-step gives the
 paced run's verdicts; the measurement files hold what was on the bus (bus.blf
 and bus.asc against candump's ECU frames, run.mf4's bus logging against scenario.csv) and
 report.html renders. One guest boot runs them all; the tests read what they
-left, on the host. The guest paces the runs at x0.1 with a 100 us step."""
+left, on the host. The guest paces the runs at x0.1 with a 100 us step, the engine on its one CPU
+(ENGINE_ON_ONE_CPU, conftest.py)."""
 
 from __future__ import annotations
 
@@ -35,7 +36,8 @@ ECU_IDS, ECU_MASK = 0x200, 0x7F0  # candump's filter: the ECU's command frames (
 # decides.
 PACED = "configs/scenarios/part_load_2500rpm.yaml"
 # The guest's settings, shared by the runs: paced at x0.1, a 100 us step.
-STEP = "--sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4"
+STEP = ('--sim-set executive.communication_step_s=1e-4 --sim-set solver.step_s=1e-4 '
+        '--sim-set "$HILSIM_ENGINE_ON_ONE_CPU"')
 RUN = (f".venv/bin/ecu-stub scenario {{scenario}} --realtime-factor {FACTOR} --priority 85 --emulated "
        f"{STEP} --out {{out}}")
 
@@ -56,7 +58,7 @@ echo $? > $out/no_ecu.rc
 # Its imports take seconds under TCG: start the simulator once it listens.
 for i in $(seq 600); do grep -q "waiting for engine frames" $out/ecu_alone.txt && break; sleep 0.1; done
 build/hilsim run configs/engine_can.yaml --realtime-factor {FACTOR} --duration 1 --set executive.communication_step_s=1e-4 \
-  --set solver.step_s=1e-4 --out $out/ecu_alone > $out/ecu_alone_sim.txt 2>&1
+  --set solver.step_s=1e-4 --set "$HILSIM_ENGINE_ON_ONE_CPU" --out $out/ecu_alone > $out/ecu_alone_sim.txt 2>&1
 sleep 2; kill $ecu; wait $ecu; echo $? > $out/ecu_alone.rc
 # Killed 3 s into its run (30 s of wall clock at x0.1, however slow the guest),
 # not at a time after its start: the header is printed once the run is built.
@@ -69,7 +71,7 @@ true
 
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=1200)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=1200, suite="closed loop")
     assert r.returncode == 0, r.stdout + r.stderr
     return OUT
 

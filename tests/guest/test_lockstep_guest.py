@@ -1,9 +1,10 @@
-"""Lock-step in the qemu guest, on its real vcan0: the default scenario (tools/main.sh's, the
+"""Lock-step in the guest, on its real vcan0: the default scenario (tools/main.sh's, the
 tip-in) run twice in lock-step (`ecu-stub scenario --lockstep`) passes and gives byte-identical
 scenario.csv, outputs.csv and verdicts; a controller written against python-can and the DBC alone (a dozen lines, below)
 closes the loop; a silent controller ends the run with exit 1, naming the frame and the tick.
 One guest boot runs them all; the tests read what they left. Wall times are printed as
-figures, never judged (TCG says nothing about speed)."""
+figures, never judged (a guest's speed says nothing). The engine runs on the guest's one CPU
+(ENGINE_ON_ONE_CPU, conftest.py): tools/main.sh's layout there."""
 
 from __future__ import annotations
 
@@ -55,17 +56,19 @@ out={OUT}
 rm -rf $out && mkdir -p $out
 for run in first second; do
   date +%s.%N > $out/$run.wall
-  .venv/bin/ecu-stub scenario {SCENARIO} --lockstep --emulated --out $out/$run > $out/$run.txt 2>&1
+  .venv/bin/ecu-stub scenario {SCENARIO} --lockstep --emulated --sim-set "$HILSIM_ENGINE_ON_ONE_CPU" --out $out/$run \\
+    > $out/$run.txt 2>&1
   echo $? > $out/$run.rc
   date +%s.%N >> $out/$run.wall
 done
 {sys.executable} build/guest_lockstep_controller.py $out/controller.ready > $out/controller.txt 2>&1 & ctl=$!
 for i in $(seq 600); do [ -e $out/controller.ready ] && break; sleep 0.1; done
-build/hilsim run configs/engine_can.yaml --mode lockstep --duration 0.5 --out $out/own > $out/own.txt 2>&1
+build/hilsim run configs/engine_can.yaml --mode lockstep --duration 0.5 --set "$HILSIM_ENGINE_ON_ONE_CPU" --out $out/own \\
+  > $out/own.txt 2>&1
 echo $? > $out/own.rc
 kill $ctl 2>/dev/null
 build/hilsim run configs/engine_can.yaml --mode lockstep --duration 0.1 --set can.lockstep_timeout_s=0.5 \\
-  --out $out/silent > $out/silent.txt 2>&1
+  --set "$HILSIM_ENGINE_ON_ONE_CPU" --out $out/silent > $out/silent.txt 2>&1
 echo $? > $out/silent.rc
 true
 """
@@ -74,7 +77,7 @@ true
 @pytest.fixture(scope="module")
 def runs(in_guest: InGuest) -> Path:
     (ROOT / "build/guest_lockstep_controller.py").write_text(CONTROLLER)
-    r = in_guest("bash", "-c", SCRIPT, timeout_s=1500)
+    r = in_guest("bash", "-c", SCRIPT, timeout_s=1500, suite="lock-step")
     assert r.returncode == 0, r.stdout + r.stderr
     return OUT
 

@@ -78,6 +78,11 @@ const KeyTable kExecutive{"executive", {
             "SCHED_FIFO priority of every worker (0: SCHED_OTHER); refused permission falls back to SCHED_OTHER "
             "with a warning in the summary and report"),
     boolean("lock_memory", true, "`mlockall` before the run"),
+    choice("clock", "auto", {"auto", "tsc", "monotonic"},
+           "the workers' time base: the TSC (read without a system call; its rate calibrated against "
+           "CLOCK_MONOTONIC over 20 ms at start, its drift from it at the end in the report), or CLOCK_MONOTONIC. "
+           "auto takes the TSC where the CPU reports `constant_tsc` and `nonstop_tsc`; tsc where it does not is "
+           "refused (exit 3). Sleeping to a release always goes through CLOCK_MONOTONIC"),
     choice("pacing", "sleep", {"sleep", "spin", "hybrid"},
            "how a worker waits for its release: `clock_nanosleep` to it (the CPU is free between steps); poll the "
            "clock (wakes within a microsecond, holds the CPU); or sleep until `spin_margin_us` before it, then "
@@ -352,6 +357,10 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   c.input_hold = ex.choice("input_hold") == "first" ? executive::InputHold::first : executive::InputHold::zero;
   c.priority = static_cast<int>(ex.integer("priority"));
   const bool lock_memory = ex.boolean("lock_memory");
+  const std::string clock = ex.choice("clock");
+  c.clock = clock == "tsc"         ? executive::ClockChoice::tsc
+            : clock == "monotonic" ? executive::ClockChoice::monotonic
+                                   : executive::ClockChoice::automatic;
   const std::string pacing = ex.choice("pacing");
   ex_settings.pacing = pacing == "spin"     ? executive::Pacing::spin
                        : pacing == "hybrid" ? executive::Pacing::hybrid
@@ -441,6 +450,8 @@ RunConfig load_run_config(const std::string& path, const Overrides& overrides, c
   return load(path, overrides, plugins, true);
 }
 
-RunConfig load_core_config(const std::string& path) { return load(path, {}, {}, false); }
+RunConfig load_core_config(const std::string& path, const Overrides& overrides) {
+  return load(path, overrides, {}, false);
+}
 
 }  // namespace hilsim::config

@@ -250,6 +250,7 @@ RunResult Executive::run(const std::atomic<bool>& stop, const std::function<void
   }
   result.sim_time_s = static_cast<double>(result.steps_done) * system_.communication_step_s();
   result.wall_time_s = static_cast<double>(end_ns_.load() - t0) / kNsPerS;
+  result.clock = clock_.report();
   return result;
 }
 

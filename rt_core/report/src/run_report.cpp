@@ -92,6 +92,19 @@ std::vector<std::string> partition_messages(const models::Subsystem& partition) 
   return lines;
 }
 
+// "clock: tsc at 2994.351 MHz (why), +0.8 us from CLOCK_MONOTONIC after 2.104 s (0.38 ppm)"
+void print_clock(std::ostream& out, const executive::ClockReport& c) {
+  out << "  clock: " << c.source;
+  if (c.counter_hz > 0) out << " at " << std::setprecision(3) << c.counter_hz / 1e6 << " MHz";
+  if (!c.reason.empty()) out << " (" << c.reason << ")";
+  if (c.counter_hz > 0) {
+    out << ", " << std::showpos << std::setprecision(1) << c.drift_s * 1e6 << std::noshowpos
+        << " us from CLOCK_MONOTONIC after " << std::setprecision(3) << c.checked_after_s << " s";
+    if (c.checked_after_s > 0) out << " (" << std::setprecision(2) << c.drift_s / c.checked_after_s * 1e6 << " ppm)";
+  }
+  out << std::setprecision(3) << "\n";
+}
+
 }  // namespace
 
 json to_json(const RunRecord& r) {
@@ -164,6 +177,13 @@ json to_json(const RunRecord& r) {
        {{"requested_us", res.cpu_latency.requested_us},
         {"held", res.cpu_latency.held},
         {"warning", res.cpu_latency.warning}}},
+      {"clock",
+       {{"source", res.clock.source},
+        {"reason", res.clock.reason},
+        {"counter_hz", res.clock.counter_hz},
+        {"calibration_s", res.clock.calibration_s},
+        {"checked_after_s", res.clock.checked_after_s},
+        {"drift_s", res.clock.drift_s}}},
       {"warnings", res.warnings},
       {"workers", workers},
       {"partitions", parts},
@@ -191,6 +211,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
   out << std::fixed << std::setprecision(3) << "  " << res.steps_done << " steps, " << res.sim_time_s
       << " s simulated in " << res.wall_time_s << " s wall (";
   out << (res.wall_time_s > 0 ? res.sim_time_s / res.wall_time_s : 0.0) << "x real time)\n";
+  print_clock(out, res.clock);
   if (realtime) {
     out << "  pacing " << executive::to_string(r.config.executive.pacing);
     if (r.config.executive.pacing == executive::Pacing::hybrid)

@@ -46,6 +46,7 @@ struct RunConfig {
   executive::Coupling coupling = executive::Coupling::relaxed;
   executive::InputHold input_hold = executive::InputHold::zero;
   int priority = 80;  // every worker's; the plugins' threads default below it
+  executive::ClockChoice clock = executive::ClockChoice::automatic;  // made at build (make_clock)
   executive::ExecutiveSettings executive;
 
   // solver: (defaults) and partitions: (per-partition overrides), resolved
@@ -92,7 +93,7 @@ RunConfig load_run_config(const std::string& path, const Overrides& overrides = 
 // but none of the plugins (benchmarks, test cells): the other sections are
 // left unread, so a mistake in them is not found here (hilsim's own load
 // finds it).
-RunConfig load_core_config(const std::string& path);
+RunConfig load_core_config(const std::string& path, const Overrides& overrides = {});
 
 // Reads a parameter file: nested maps whose leaves are
 // {value: <number>, unit: <text>, source: <text>}.

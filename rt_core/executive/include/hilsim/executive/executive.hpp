@@ -90,7 +90,7 @@ struct ExecutiveSettings {
   // -1 leaves the machine's idle states alone.
   int cpu_latency_us = -1;
   bool record_step_timing = true;    // keep each step's figures for plots
-  Clock* clock = nullptr;            // not owned; null: monotonic_clock()
+  Clock* clock = nullptr;            // not owned; null: monotonic_clock() (hilsim: make_clock)
   std::vector<StepProbe*> probes;    // not owned; each sees every step of every worker
   StepGate* gate = nullptr;          // not owned; lockstep only
 };
@@ -143,6 +143,7 @@ struct WorkerResult {
 struct RunResult {
   CpuLatencyObtained cpu_latency;
   std::vector<std::string> warnings;  // pacing hazards (pacing_hazards), for the report
+  ClockReport clock;                  // the clock's own account, taken after the workers ended
   std::int64_t steps_done = 0;
   // The latest step whose outputs every partition has published: steps_done
   // when the run ended cleanly (completed or stopped: y at its end time,
