@@ -5,8 +5,9 @@ workers, each into a fresh folder: the runs per minute over the whole
 command (Dask's start and the imports of its workers included) and the
 mean wall time of one run as its worker measured it. The runs pass, so none
 plots (run_plots: failed). Without SocketCAN here, it runs
-itself inside the qemu guest (tools/vcan_guest.sh), where TCG sets the pace:
-figures from there say what the guest does, not what a host would.
+itself inside the qemu guest (tools/vcan_guest.sh --guest qemu: two workers
+need two CPUs, and User-Mode Linux has one), where TCG sets the pace: figures
+from there say what the guest does, not what a host would.
 
 Usage: bench/campaign_throughput.py [--runs 4] [--scenario tests/guest/campaign/part_load_short.yaml] [--workers 1,2]
 """
@@ -70,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.in_guest:
             raise SystemExit("no SocketCAN inside the guest either")
         print("campaign_throughput: no SocketCAN here: running inside the qemu guest (TCG)", flush=True)
-        cmd = [str(ROOT / "tools/vcan_guest.sh"), "--timeout", "3600", "--", str(ROOT / ".venv/bin/python"),
+        cmd = [str(ROOT / "tools/vcan_guest.sh"), "--guest", "qemu", "--timeout", "3600", "--", str(ROOT / ".venv/bin/python"),
                str(Path(__file__).resolve()), "--in-guest", "--runs", str(args.runs), "--scenario",
                str(args.scenario.resolve()), "--workers", args.workers]
         return subprocess.run(cmd).returncode

@@ -6,9 +6,10 @@ every CPU a SCHED_FIFO 70 neighbour (as the lock-step workers of a run beside
 it) computes 1 ms and sleeps 1 ms; two raw sockets read the frames between
 bursts. Counted per socket: how often a frame arrived after a later one, with
 the sender pinned to one CPU and free to move. Needs SocketCAN (vcan0 up) and
-permission for SCHED_FIFO: run it in the qemu guest,
+permission for SCHED_FIFO, and two CPUs in one kernel (the question is what
+happens across them): run it in the qemu guest, not User-Mode Linux (one CPU),
 
-    tools/vcan_guest.sh --timeout 900 -- python3 bench/vcan_frame_order.py [--frames 20000] [--rounds 2]
+    tools/vcan_guest.sh --guest qemu --timeout 900 -- python3 bench/vcan_frame_order.py [--frames 20000] [--rounds 2]
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
         os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
     except OSError as e:
         raise SystemExit(f"vcan_frame_order: needs SocketCAN with {args.channel} up and SCHED_FIFO ({e}); run it "
-                         "in the guest: tools/vcan_guest.sh -- python3 bench/vcan_frame_order.py") from None
+                         "in the guest: tools/vcan_guest.sh --guest qemu -- python3 bench/vcan_frame_order.py") from None
     cpus = sorted(os.sched_getaffinity(0))
     print(f"Machine: {platform.node()}: {os.cpu_count()} CPUs, {platform.release()}")
     print(f"{args.frames} frames in bursts of {BURST}, real-time neighbours on CPUs {cpus}")

@@ -24,8 +24,10 @@
 #   these machines) with a tiny initramfs that mounts the host's root over
 #   virtio-9p: 2 CPUs, but every instruction emulated (Python 28x slower).
 #   The fallback where UML cannot boot (it crashed at start on an earlier,
-#   Intel machine of this kind); auto probes UML once per UML build and
-#   remembers the answer in build/guest/uml-probe.
+#   Intel machine of this kind); auto probes UML once per UML build and CPU
+#   model and remembers a failure in build/guest/uml-probe-*.
+# HILSIM_GUEST_MEM_MB sizes UML's memory (2048 MB, taken from /dev/shm as it
+# is touched); qemu's is 1024 MB.
 # Timing inside either guest says nothing about real time: deadlines there
 # are reported, never judged.
 set -euo pipefail

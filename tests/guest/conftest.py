@@ -29,10 +29,11 @@ def in_guest() -> InGuest:
     cap, never a verdict on the guest's speed: hitting it fails naming the suite, the cap and the
     time it ran."""
 
-    def run(*command: object, timeout_s: int = 180, suite: str = "a guest test") -> subprocess.CompletedProcess[str]:
+    def run(*command: object, timeout_s: int = 180, suite: str = "a guest test",
+            env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
         start = time.monotonic()
         r = subprocess.run([HARNESS, "--timeout", str(timeout_s), "--", "env", f"HILSIM_ENGINE_ON_ONE_CPU={ENGINE_ON_ONE_CPU}",
-                            *command], capture_output=True, text=True, timeout=timeout_s + 120, cwd=ROOT)
+                            *command], capture_output=True, text=True, timeout=timeout_s + 120, cwd=ROOT, env=env)
         elapsed = time.monotonic() - start
         print(f"{suite}: one guest boot, {elapsed:.1f} s wall ({guest_line(r.stderr)})")
         if times := os.environ.get("HILSIM_TEST_TIMES"):  # tools/test.sh's table of suite times

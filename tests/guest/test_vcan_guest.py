@@ -29,14 +29,14 @@ def test_output_exit_code_and_working_folder_come_back(in_guest: InGuest) -> Non
     assert "vcan_guest: ran in User-Mode Linux" in r.stderr, r.stderr
 
 
-def test_where_uml_cannot_boot_the_command_runs_in_qemu_and_the_probe_remembers(tmp_path: Path) -> None:
+def test_where_uml_cannot_boot_the_command_runs_in_qemu_and_the_probe_remembers(in_guest: InGuest,
+                                                                               tmp_path: Path) -> None:
     crashing = tmp_path / "linux.uml"
     crashing.write_text("#!/bin/sh\necho 'Kernel panic - not syncing: a stand-in for a UML that cannot start here'\nexit 1\n")
     crashing.chmod(0o755)
     env = {**os.environ, "HILSIM_GUEST_UML": str(crashing)}
     env.pop("HILSIM_GUEST", None)
-    r = subprocess.run([HARNESS, "--timeout", "600", "--", "sh", "-c", CHECK], capture_output=True, text=True,
-                       timeout=720, cwd=ROOT, env=env)
+    r = in_guest("sh", "-c", CHECK, timeout_s=600, suite="qemu fallback", env=env)
     probe = re.search(r"falling back to qemu TCG \(remembered in (\S+)\)", r.stderr)
     try:
         assert r.returncode == 3, r.stdout + r.stderr
