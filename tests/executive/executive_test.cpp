@@ -485,5 +485,74 @@ TEST(Executive, ASolverFailureEndsTheRunNamingPartitionTimeAndFlag) {
   std::printf("end reason: %s\n", r.end_reason.c_str());
 }
 
+// A fixed-step solver does not fail by itself: RK4 on the same escape
+// steps on to infinity and NaN. A value the step left non-finite ends the
+// run through the solver-failure path all the same, naming the partition,
+// the state, the step and the time; the observers saw only finite steps.
+TEST(Executive, ADivergedStateEndsTheRunAsASolverFailureNamingTheState) {
+  models::Model m;
+  m.components = {std::make_shared<testing::FiniteEscape>(),
+                  std::make_shared<models::FirstOrderLag>("lag", 0.5, 0.0)};
+  CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)),
+                    {{"escape", {"rk4", 0.05}}, {"lag", {"rk4", 0.01}}}, Coupling::relaxed, 0.05, {{"lag.u", 1.0}});
+  struct Finite final : Observer {
+    void on_step_end(std::int64_t k, const CoupledSystem& s) override {
+      for (std::size_t i = 0; i < s.num_partitions(); ++i)
+        for (double y : s.outputs(i, k)) all_finite = all_finite && std::isfinite(y);
+      last = k;
+    }
+    bool all_finite = true;
+    std::int64_t last = -1;
+  } seen;
+  std::atomic<bool> stop{false};
+  RunResult r = Executive(sys, settings(Mode::afap, 100, {{0}, {1}}), {&seen}).run(stop);
+  EXPECT_EQ(r.end, RunResult::End::solver_failed);
+  EXPECT_GT(r.steps_done, 19);  // RK4 passes t = 1 before it overflows
+  EXPECT_LT(r.steps_done, 100);
+  const std::string step = "(step " + std::to_string(r.steps_done) + "): state 'escape.x' is ";
+  EXPECT_NE(r.end_reason.find("solver failed in partition 'escape' at t = "), std::string::npos) << r.end_reason;
+  EXPECT_NE(r.end_reason.find(step), std::string::npos) << r.end_reason;
+  EXPECT_NE(r.end_reason.find("the integration diverged"), std::string::npos) << r.end_reason;
+  EXPECT_TRUE(seen.all_finite);
+  EXPECT_EQ(r.outputs_step, r.steps_done - 1);
+}
+
+// An output that is not finite from finite states (here NaN from t = 0.5 s
+// on) ends the run at the step that computed it.
+class NanOutputFrom final : public models::Subsystem {
+ public:
+  std::string_view name() const override { return "nan_out"; }
+  std::span<const models::Port> states() const override { return states_; }
+  std::span<const models::Port> inputs() const override { return {}; }
+  std::span<const models::Port> outputs() const override { return outputs_; }
+  bool has_direct_feedthrough() const override { return false; }
+  void initial_state(std::span<double> x) const override { x[0] = 0.0; }
+  void derivatives(double, std::span<const double>, std::span<const double>, std::span<double> dx) const override {
+    dx[0] = 1.0;
+  }
+  void outputs(double t, std::span<const double> x, std::span<const double>, std::span<double> y) const override {
+    y[0] = x[0];
+    y[1] = t < 0.5 - 1e-9 ? 0.0 : std::nan("");
+  }
+
+ private:
+  std::array<models::Port, 1> states_{{{"t", "s"}}};
+  std::array<models::Port, 2> outputs_{{{"t", "s"}, {"ratio", "1"}}};
+};
+
+TEST(Executive, ANonFiniteOutputEndsTheRunAtTheStepThatComputedIt) {
+  models::Model m;
+  m.components = {std::make_shared<NanOutputFrom>()};
+  CoupledSystem sys(models::assemble(m, models::one_partition_per_component(m)), {{"nan_out", {"euler", 0.1}}},
+                    Coupling::relaxed, 0.1, {});
+  std::atomic<bool> stop{false};
+  RunResult r = Executive(sys, settings(Mode::afap, 10)).run(stop);
+  EXPECT_EQ(r.end, RunResult::End::solver_failed);
+  EXPECT_EQ(r.steps_done, 5);
+  EXPECT_NE(r.end_reason.find("partition 'nan_out' at t = 0.5 s (step 5): output 'nan_out.ratio' is nan at t = 0.5 s"),
+            std::string::npos)
+      << r.end_reason;
+}
+
 }  // namespace
 }  // namespace hilsim::executive

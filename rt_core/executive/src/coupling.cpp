@@ -157,11 +157,32 @@ bool CoupledSystem::publish(std::size_t i, std::int64_t k, const std::atomic<boo
   return true;
 }
 
+namespace {
+
+// The first value that is NaN or infinite, as a NonFinite of `kind`.
+NonFinite first_non_finite(std::span<const double> values, NonFinite::Kind kind) {
+  const auto bad = std::find_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); });
+  if (bad == values.end()) return {};
+  return {kind, static_cast<std::size_t>(bad - values.begin()), *bad};
+}
+
+constexpr solvers::StepResult kDiverged{false, 0, "the step left a value that is not finite (the integration diverged)",
+                                        false};
+
+}  // namespace
+
 StepOutcome CoupledSystem::step(std::size_t i, std::int64_t k, const std::atomic<bool>* abort) {
-  if (!publish(i, k, abort)) return {true, {}};
+  if (!publish(i, k, abort)) return {true, {}, {}};
   Part& p = parts_[i];
+  if (NonFinite y = first_non_finite(p.y[k & 1], NonFinite::Kind::output); y.kind != NonFinite::Kind::none)
+    return {false, kDiverged, y};
   const std::span<const double> rates = hold_ == InputHold::first ? std::span<const double>(p.du) : std::span<const double>();
-  return {false, p.integrator->advance(model_time(k), model_time(k + 1), p.u, p.x, rates)};
+  StepOutcome out{false, p.integrator->advance(model_time(k), model_time(k + 1), p.u, p.x, rates), {}};
+  if (out.solver.ok) {
+    out.non_finite = first_non_finite(p.x, NonFinite::Kind::state);
+    if (out.non_finite.kind != NonFinite::Kind::none) out.solver = kDiverged;
+  }
+  return out;
 }
 
 std::vector<PartitionState> CoupledSystem::state_after(std::int64_t steps_done) const {

@@ -300,6 +300,29 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
     clock_.sleep_until_ns(pace.t0 + (settings_.steps + pace.skipped) * period_ns_);
 }
 
+// Off the periodic path: the run ends here.
+std::string Executive::failure_reason(std::size_t i, std::int64_t k, const StepOutcome& step) const {
+  const double h = system_.communication_step_s();
+  std::ostringstream why;
+  why << "solver failed in partition '" << system_.partition_name(i) << "' at t = " << static_cast<double>(k) * h
+      << " s (step " << k << "): ";
+  const NonFinite& bad = step.non_finite;
+  if (bad.kind == NonFinite::Kind::none) {
+    why << step.solver.message << " (flag " << step.solver.flag << ")";
+    return why.str();
+  }
+  const models::Subsystem& sys = system_.partition_system(i);
+  if (bad.kind == NonFinite::Kind::output)
+    why << "output '" << sys.outputs()[bad.index].name << "' is " << bad.value << " at t = " << static_cast<double>(k) * h
+        << " s";
+  else
+    why << "state '" << sys.states()[bad.index].name << "' is " << bad.value << " after the step to t = "
+        << static_cast<double>(k + 1) * h << " s";
+  why << ": the integration diverged (a shorter solver.step_s, or an implicit method: linearly_implicit_euler, "
+         "cvode_bdf); the outputs are written up to the last step every partition completed";
+  return why.str();
+}
+
 bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t wake,
                                 std::span<std::int64_t> partition_ns, RunResult& r) {
   const WorkerSetup& setup = settings_.workers[w];
@@ -318,11 +341,7 @@ bool Executive::step_partitions(std::size_t w, std::int64_t k, std::int64_t rele
       std::int64_t expected = failed_step_.load();
       while (k < expected && !failed_step_.compare_exchange_weak(expected, k)) {
       }
-      std::ostringstream why;
-      why << "solver failed in partition '" << system_.partition_name(i) << "' at t = "
-          << static_cast<double>(k) * system_.communication_step_s() << " s: " << step.solver.message << " (flag "
-          << step.solver.flag << ")";
-      end_run(r, RunResult::End::solver_failed, why.str());
+      end_run(r, RunResult::End::solver_failed, failure_reason(i, k, step));
       return false;
     }
     if (step.solver.terminated) {

@@ -56,6 +56,12 @@ void TraceRecorder::write_csv(const std::string& path) const {
 }
 
 void TraceRecorder::stop(const executive::RunResult& result) {
+  // A run that failed may have recorded the step that failed it (another
+  // worker's partition can fail after worker 0 saw it published, with the
+  // values that failed it): the file ends at the last step every partition
+  // completed.
+  const double last_s = static_cast<double>(result.outputs_step) * h_s_;
+  while (rows_ > 0 && time_s_[rows_ - 1] > last_s) --rows_;
   if (result.outputs_step == result.steps_done) on_step_end(result.outputs_step, system_);
 }
 

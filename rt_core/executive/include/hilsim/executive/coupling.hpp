@@ -78,11 +78,21 @@ struct PartitionState {
   std::vector<double> input_samples;
 };
 
+// A value a step made NaN or infinite: an output of y_k, or a state of
+// x_{k+1} (a derivative that is not finite leaves its state so), by index.
+struct NonFinite {
+  enum class Kind { none, output, state } kind = Kind::none;
+  std::size_t index = 0;
+  double value = 0.0;
+};
+
 // What one step() did: gave up waiting for another partition (nothing was
-// stepped), or stepped with the solver's result.
+// stepped), or stepped with the solver's result. A diverged step is a
+// failed one: solver.ok false, and non_finite names the value.
 struct StepOutcome {
   bool aborted = false;
   solvers::StepResult solver;
+  NonFinite non_finite;
 };
 
 class CoupledSystem {

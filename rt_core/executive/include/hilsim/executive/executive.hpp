@@ -213,6 +213,8 @@ class Executive {
   void record_step(WorkerResult& me, std::int64_t k, std::int64_t release, std::int64_t wake, std::int64_t end) const;
   bool after_overrun(std::size_t w, std::int64_t k, std::int64_t release, std::int64_t end, Pace& pace, RunResult& r);
   void end_run(RunResult& r, RunResult::End end, std::string reason);
+  // Why partition i's step k failed: the solver's message, or the value it left NaN or infinite.
+  std::string failure_reason(std::size_t i, std::int64_t k, const StepOutcome& step) const;
   void wait_for_release(std::int64_t release_ns) const;
   // Whether worker w, about to start step k, ends here because of `stop`.
   // The first to see a stop (a signal, or a model asking to end the run)
