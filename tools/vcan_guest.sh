@@ -53,18 +53,21 @@ case "$guest" in
   *) echo "vcan_guest: unknown guest '$guest' (from --guest or HILSIM_GUEST): expected auto, uml or qemu" >&2; exit 125 ;;
 esac
 cache="$ROOT/build/guest"
-mkdir -p "$cache"
-
-job="$(mktemp -d /tmp/vcan_guest.XXXXXX)"
+mkdir -p "$cache" || { echo "vcan_guest: cannot create $cache" >&2; exit 125; }
+job="$(mktemp -d /tmp/vcan_guest.XXXXXX)" || { echo "vcan_guest: cannot create a job folder in /tmp" >&2; exit 125; }
+# A harness that is stopped takes its guest with it (timeout runs it in a
+# process group of its own).
+guest_pid=
 trap 'rm -rf "$job"' EXIT
+trap '[[ -n $guest_pid ]] && kill -TERM -- "-$guest_pid" 2>/dev/null; exit 125' INT TERM HUP
 pwd > "$job/cwd"
 # bash quoting (printf %q); the guest runs the job with bash.
 printf "%q " "$@" > "$job/job.sh"
 echo >> "$job/job.sh"
 
 # Each runner: 0 when the command ran to its end ($job/rc written), 1 when
-# the guest never reached it (it cannot boot here), 2 when it started the
-# command but did not finish (a timeout or a crash).
+# the guest ended by itself before it reached the command (it cannot boot
+# here), 2 when it timed out or started the command but did not finish it.
 uml="${HILSIM_GUEST_UML:-/usr/bin/linux.uml}"  # another UML kernel (the tests' stand-in for one that cannot boot)
 run_uml() {
   if [[ ! -x "$uml" ]]; then
@@ -75,13 +78,26 @@ run_uml() {
   local tmp=/dev/shm
   [[ -w $tmp ]] || tmp=/tmp
   local rc=0
+  # The init from the job folder: the kernel's command line takes no path with a space in it.
+  cp "$ROOT/tools/uml_init.sh" "$job/init"
   TMPDIR=$tmp timeout -k 10 "$timeout_s" "$uml" mem="${HILSIM_GUEST_MEM_MB:-2048}M" root=/dev/root rootfstype=hostfs \
-    rootflags=/ rw init="$ROOT/tools/uml_init.sh" con=null con0=null,fd:1 umid="vcan_guest_$$" uml_dir="$job" \
-    hilsim_job="$job" quiet < /dev/null > "$job/console.log" 2>&1 || rc=$?
+    rootflags=/ rw init="$job/init" con=null con0=null,fd:1 umid="vcan_guest_$$" uml_dir="$job" \
+    hilsim_job="$job" quiet < /dev/null > "$job/console.log" 2>&1 &
+  guest_pid=$!
+  wait "$guest_pid" || rc=$?
+  guest_pid=
+  finished "User-Mode Linux" "$rc"
+}
+
+# What a runner returns once its guest has ended with exit code RC.
+finished() {  # NAME RC
   [[ -f "$job/rc" ]] && return 0
-  if [[ ! -f "$job/started" ]]; then return 1; fi
-  [[ $rc -eq 124 ]] && echo "vcan_guest: the guest did not finish within ${timeout_s} s" >&2
-  echo "vcan_guest: User-Mode Linux started the command but did not finish it (exit $rc); its console:" >&2
+  if [[ $2 -eq 124 || $2 -eq 137 ]]; then
+    echo "vcan_guest: the guest did not finish within ${timeout_s} s" >&2
+  elif [[ ! -f "$job/started" ]]; then
+    return 1
+  fi
+  echo "vcan_guest: $1 started the command but did not finish it (exit $2); its console:" >&2
   return 2
 }
 
@@ -134,23 +150,26 @@ $bb sync
 echo o > /proc/sysrq-trigger
 INIT
     chmod +x "$staging/init"
-    (cd "$staging" && find . | cpio -o -H newc --quiet | gzip -1) > "$initrd.$$"
+    if ! (set -o pipefail; cd "$staging" && find . | cpio -o -H newc --quiet | gzip -1) > "$initrd.$$"; then
+      echo "vcan_guest: building the initramfs failed" > "$job/console.log"
+      rm -f "$initrd.$$"
+      return 1
+    fi
     mv "$initrd.$$" "$initrd"  # atomic: a harness running beside this one sees old or new, never half
   fi
   rc=0
   timeout -k 10 "$timeout_s" qemu-system-x86_64 -accel tcg -cpu Nehalem -m 1024 -smp 2 -nographic -no-reboot -nic none \
     -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 quiet panic=-1 hilsim_job=$job" \
     -fsdev "local,id=hostroot,path=/,security_model=passthrough" \
-    -device "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot" > "$job/console.log" 2>&1 || rc=$?
-  [[ -f "$job/rc" ]] && return 0
-  [[ -f "$job/started" ]] || return 1
-  [[ $rc -eq 124 ]] && echo "vcan_guest: the guest did not finish within ${timeout_s} s" >&2
-  echo "vcan_guest: the qemu guest started the command but did not finish it (exit $rc); its console:" >&2
-  return 2
+    -device "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot" > "$job/console.log" 2>&1 &
+  guest_pid=$!
+  wait "$guest_pid" || rc=$?
+  guest_pid=
+  finished "the qemu guest" "$rc"
 }
 
 # auto: UML unless it failed to boot here before (probed once per UML build and CPU model).
-probe_key="$(stat -L -c '%n %s %Y' "$uml" 2>/dev/null || echo "$uml missing") $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
+probe_key="$(stat -L -c '%n %s %Y' "$uml" 2>/dev/null || echo "$uml missing") $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 || true)"
 probe="$cache/uml-probe-$(echo "$probe_key" | sha256sum | cut -c1-12)"
 if [[ $guest == auto ]]; then
   guest=uml
@@ -166,16 +185,15 @@ fi
 status=0
 if [[ $guest == uml ]]; then
   run_uml || status=$?
-  if [[ $status -eq 1 ]]; then
-    { echo "failed $probe_key"; tail -n 40 "$job/console.log"; } > "$probe"
+  # Only auto remembers, and only a UML that ended by itself before the command: not a timeout.
+  if [[ $status -eq 1 && -n $fallback ]]; then
+    { echo "failed $probe_key"; tail -n 40 "$job/console.log"; } > "$probe.$$" && mv "$probe.$$" "$probe"
     echo "vcan_guest: User-Mode Linux could not boot here; its console:" >&2
     tail -n 20 "$job/console.log" >&2
-    if [[ -n $fallback ]]; then
-      echo "vcan_guest: falling back to qemu TCG (remembered in $probe)" >&2
-      guest=qemu status=0
-    fi
-  elif [[ $status -eq 0 && ! -f $probe ]]; then
-    echo "ok $probe_key" > "$probe"
+    echo "vcan_guest: falling back to qemu TCG (remembered in $probe)" >&2
+    guest=qemu status=0
+  elif [[ $status -eq 0 ]]; then
+    rm -f "$probe"  # it boots here (again)
   fi
 fi
 if [[ $guest == qemu ]]; then
@@ -184,6 +202,11 @@ fi
 
 case $status in
   0)
+    if [[ ! "$(cat "$job/rc")" =~ ^[0-9]+$ ]]; then
+      echo "vcan_guest: the guest left no exit code for the command; its console:" >&2
+      tail -n 40 "$job/console.log" >&2
+      exit 125
+    fi
     if [[ $guest == uml ]]; then echo "vcan_guest: ran in User-Mode Linux $("$uml" --version 2>/dev/null | head -1 | grep -o '[0-9][0-9.]*$') (1 CPU, native speed)" >&2
     else echo "vcan_guest: ran in qemu TCG (2 CPUs, emulated)" >&2; fi
     cat "$job/output"

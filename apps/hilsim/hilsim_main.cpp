@@ -83,6 +83,8 @@ void restore_state(const config::RunConfig& cfg, executive::CoupledSystem& syste
 
 BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<config::PluginSetup>>& setups) {
   BuiltRun b;
+  // First: a clock this machine cannot keep is refused before the earlier run's files go.
+  b.clock = executive::make_clock(cfg.clock);
   b.folder = std::make_unique<report::RunFolder>(cfg.output_dir);
   b.system = std::make_unique<executive::CoupledSystem>(cfg.assembly, cfg.partitions, cfg.coupling,
                                                          cfg.communication_step_s, cfg.inputs, cfg.input_hold);
@@ -99,7 +101,6 @@ BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<c
   if (!cleared) b.cleared = b.folder->clear();
 
   executive::ExecutiveSettings settings = cfg.executive;
-  b.clock = executive::make_clock(cfg.clock);
   settings.clock = b.clock.get();
   settings.probes = b.plugins.probes();
   settings.gate = b.plugins.gate();
@@ -290,7 +291,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"realtime", "afap", "lockstep"}));
   run_cmd->add_option("--out", out, "output folder (overrides run.output_dir)");
   run_cmd->add_option("--realtime-factor", realtime_factor,
-                      "simulated s per wall s, e.g. 0.1 in the qemu guest (overrides run.realtime_factor)")
+                      "simulated s per wall s, e.g. 0.1 in a guest (overrides run.realtime_factor)")
       ->check(CLI::Range(1e-3, 1e3));
   run_cmd->add_option("--can-interface", can_interface, "CAN interface (overrides can.interface)");
   run_cmd->add_option("--set", settings, "KEY=VALUE: any configuration key, dotted (executive.coupling=strict)");

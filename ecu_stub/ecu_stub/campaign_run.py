@@ -128,7 +128,7 @@ def vcan(name: str) -> Iterator[str]:
     if r.returncode != 0:
         raise RunError(f"cannot create the run's CAN interface {name} on {socket.gethostname()}: {r.stderr.strip()}. "
                        "A campaign's workers make a vcan per run: they need root (CAP_NET_ADMIN) and the vcan "
-                       "module; a host without SocketCAN runs the campaign in the qemu guest (tools/campaign.sh)")
+                       "module; a host without SocketCAN runs the campaign in the guest harness (tools/campaign.sh)")
     _ip("link", "set", "up", name)
     try:
         yield name
@@ -149,7 +149,7 @@ def pinned(cpus: list[int]) -> Iterator[None]:
 
 
 # How long the simulator waits at a tick for the ECU's answer. The ECU is this worker's own, not a
-# controller that may fall silent; under load (a worker starting beside another, the qemu guest)
+# controller that may fall silent; under load (a worker starting beside another, a guest)
 # its thread can wait longer than the 1 s default for a CPU.
 LOCKSTEP_TIMEOUT_S = 30
 

@@ -144,7 +144,7 @@ def _socketcan_or_explain(what_to_do: str) -> socket.socket:
 
 def _open_bus_or_explain(channel: str) -> None:
     """Fails early, in words, where the kernel or the interface is missing."""
-    s = _socketcan_or_explain("Run it inside the qemu guest harness, tools/vcan_guest.sh -- COMMAND, or on a Linux "
+    s = _socketcan_or_explain("Run it inside the guest harness, tools/vcan_guest.sh -- COMMAND, or on a Linux "
                               f"host: 'modprobe vcan && ip link add dev {channel} type vcan && ip link set up {channel}'")
     try:
         s.bind((channel,))
@@ -244,7 +244,7 @@ def _campaign(args: argparse.Namespace) -> int:
             print(f"{s.index:3d}  {s.run_id}  {'done ' if s.run_id in kept else 'to do'}  {what}")
     if not args.scheduler and not args.list:
         # The local workers make each run's vcan on this machine (campaign_run.py): fail once, here.
-        _socketcan_or_explain("tools/campaign.sh runs the campaign inside the qemu guest, with its Dask cluster "
+        _socketcan_or_explain("tools/campaign.sh runs the campaign inside the guest harness, with its Dask cluster "
                               "there; or give --scheduler of a cluster whose hosts have SocketCAN").close()
         from .campaign_run import RunError, vcan
 
@@ -344,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--channel", default="vcan0", help="SocketCAN interface (default vcan0)")
     sc.add_argument("--dbc", type=Path, default=DBC, help="frame contract (default configs/engine.dbc)")
     sc.add_argument("--realtime-factor", type=float, default=1.0,
-                    help="slower than real time where the machine cannot keep up (the qemu guest: 0.1)")
+                    help="slower than real time where the machine cannot keep up (a guest: 0.1)")
     sc.add_argument("--hilsim", type=Path, default=REPO / "build/hilsim", help="the simulator binary")
     sc.add_argument("--sim-set", action="append", default=[], metavar="KEY=VALUE",
                     help="passed to the simulator as --set (e.g. executive.communication_step_s=1e-4)")
@@ -352,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="SCHED_FIFO priority for the bench and ECU (0: leave SCHED_OTHER); above the "
                          "simulator's workers where they share CPUs")
     sc.add_argument("--emulated", action="store_true",
-                    help="this machine is an emulator (the qemu guest): deadline assertions are reported, not judged")
+                    help="this machine is a guest (tools/vcan_guest.sh: User-Mode Linux or qemu): deadline assertions are reported, not judged")
     sc.add_argument("--no-ecu", action="store_true",
                     help="do not run the stub ECU (another controller drives the engine, or none)")
     sc.add_argument("--lockstep", action="store_true",
@@ -374,7 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="an existing Dask scheduler (tcp://HOST:8786) instead of a local cluster; its workers "
                          "need this checkout at the same path, root for the vcan, and --out on a shared file system")
     cp.add_argument("--emulated", action="store_true",
-                    help="the workers run in an emulator (the qemu guest): deadline assertions reported, not judged")
+                    help="the workers run in a guest (tools/vcan_guest.sh): deadline assertions reported, not judged")
     cp.add_argument("--list", action="store_true", help="print the runs (done or to do) and exit")
     cp.add_argument("--dbc", type=Path, default=DBC, help="frame contract (default configs/engine.dbc)")
     cp.add_argument("--hilsim", type=Path, default=REPO / "build/hilsim", help="the simulator binary")

@@ -454,7 +454,7 @@ class Runner:
 def judge(r: RunResult, with_ecu: bool, emulated: bool = False) -> list[Outcome]:
     """Every assertion, plus the run itself: the simulator must complete and
     (with the stub) the ECU's watchdog must never trip while it runs. Under
-    an emulator (the qemu guest) deadline figures say nothing about the
+    a guest (tools/vcan_guest.sh) deadline figures say nothing about the
     machine, so they are reported, not judged."""
     out: list[Outcome] = []
     rep = r.report

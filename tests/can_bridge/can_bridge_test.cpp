@@ -1,6 +1,6 @@
 // The bridge over each transport: the in-memory bus everywhere (so its
 // timeouts, malformed frames, fail-safes and recovery are checked on every
-// host), and a real interface (vcan0 in the qemu guest, tests/guest/; on a
+// host), and a real interface (vcan0 in the guest harness, tests/guest/; on a
 // host without SocketCAN those skip). The engine runs as fast as possible
 // with the bridge as an observer, and a peer on the same bus plays the ECU.
 #include "hilsim/can_bridge/can_bridge.hpp"
@@ -104,7 +104,7 @@ class BridgeFixture : public ::testing::Test {
  protected:
   void open(Transport transport, CanBridgeSettings settings = {}) {
     if (transport == Transport::socketcan && !testing::kernel_has_socketcan())
-      GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
+      GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the guest harness";
     cfg_ = testing::engine_can_core_config();
     system_ = std::make_unique<executive::CoupledSystem>(cfg_.assembly, cfg_.partitions, cfg_.coupling,
                                                          cfg_.communication_step_s, cfg_.inputs);

@@ -14,6 +14,7 @@
 #include "hilsim/config/run_config.hpp"
 #include "hilsim/executive/rt_thread.hpp"
 #include "config_dir.hpp"
+#include "engine_can_config.hpp"
 #include "source_tree.hpp"
 #include "vcan.hpp"
 
@@ -86,17 +87,15 @@ TEST(CanSetup, RefusesACpuThisProcessCannotUse) {
             std::string::npos) << msg;
 }
 
-// engine_can.yaml without the other plugins' sections, its paths absolute,
-// its engine on the default worker (one, unpinned: the one-CPU guest has no
-// CPU 1).
+// engine_can.yaml without the other plugins' sections, its paths absolute
+// (loaded with testing::engine_on_one_worker(): the one-CPU guest has no CPU 1).
 std::string engine_can_config(const testing::ConfigDir& files, const std::string& interface_name) {
   std::ifstream in(testing::source_path("configs/engine_can.yaml"));
   std::string text, line;
-  bool skipping = false, workers = false;
+  bool skipping = false;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] != ' ' && line[0] != '#') skipping = line == "logging:" || line == "trace:";
-    if (line.rfind("    ", 0) != 0) workers = line == "  workers:";  // the key, then its list's lines
-    if (skipping || workers) continue;
+    if (skipping) continue;
     for (const char* rel : {"params/engine.yaml", "can/engine_bindings.yaml"})
       if (auto at = line.find(rel); at != std::string::npos)
         line.replace(at, std::string(rel).size(), testing::source_path(std::string("configs/") + rel));
@@ -110,7 +109,7 @@ TEST(CanSetup, WithoutTheInterfaceTheRunIsRefusedByTheEnvironment) {
   testing::ConfigDir files;
   CanSetup can;
   const config::RunConfig cfg =
-      config::load_run_config(engine_can_config(files, "hilsim_none0"), {}, {&can});
+      config::load_run_config(engine_can_config(files, "hilsim_none0"), testing::engine_on_one_worker(), {&can});
   executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling, cfg.communication_step_s, cfg.inputs);
   try {
     can.build({cfg, system, {}});
@@ -125,7 +124,7 @@ TEST(CanSetup, WithoutTheInterfaceTheRunIsRefusedByTheEnvironment) {
 TEST(CanPlugin, DescribesAndReportsTheBridge) {
   testing::ConfigDir files;
   CanSetup can;
-  const config::RunConfig cfg = config::load_run_config(engine_can_config(files, "vcan0"), {}, {&can});
+  const config::RunConfig cfg = config::load_run_config(engine_can_config(files, "vcan0"), testing::engine_on_one_worker(), {&can});
   executive::CoupledSystem system(cfg.assembly, cfg.partitions, cfg.coupling, cfg.communication_step_s, cfg.inputs);
   Bindings bindings = load_bindings(can.settings().bindings_file, compiled_dbc(), system);
   MemoryBus bus;

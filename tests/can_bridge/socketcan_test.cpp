@@ -30,7 +30,7 @@ TEST(CanSocket, FailureSaysWhatIsMissingAndWhatToDo) {
     EXPECT_NE(msg.find("no network interface 'hilsimnone0'"), std::string::npos) << msg;
   } else {
     EXPECT_NE(msg.find("this kernel has no SocketCAN"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("qemu guest harness"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("inside the guest harness, tools/vcan_guest.sh"), std::string::npos) << msg;
   }
   EXPECT_NE(msg.find("ip link add dev hilsimnone0 type vcan"), std::string::npos) << msg;
 }
@@ -40,11 +40,11 @@ TEST(CanSocket, RejectsBadInterfaceNames) {
   EXPECT_NE(error_of("a_name_far_too_long_for_linux").find("is empty or longer"), std::string::npos);
 }
 
-// On a real interface (vcan0 inside the qemu guest, tests/guest/): two
+// On a real interface (vcan0 inside the guest harness, tests/guest/): two
 // sockets, a frame from one reaches the other, and an empty socket does not
 // block. On a host without SocketCAN there is nothing to test here.
 TEST(CanSocket, OnARealInterfaceAFrameGoesFromOneSocketToAnother) {
-  if (!testing::kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the qemu guest";
+  if (!testing::kernel_has_socketcan()) GTEST_SKIP() << "no SocketCAN in this kernel: tests/guest runs this in the guest harness";
   const std::string ifname = testing::test_can_interface();
   CanSocket tx = CanSocket::open(ifname), rx = CanSocket::open(ifname);
   can_frame none{};

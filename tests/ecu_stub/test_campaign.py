@@ -291,7 +291,7 @@ def test_the_command_without_socketcan_says_to_use_the_guest(hilsim: Path, tmp_p
     if os.path.exists("/proc/net/can"):
         pytest.skip("this kernel has SocketCAN")
     assert main(["campaign", str(FOUR), "--out", str(tmp_path), "--hilsim", str(hilsim)]) == 3
-    assert "tools/campaign.sh runs the campaign inside the qemu guest" in capsys.readouterr().err
+    assert "tools/campaign.sh runs the campaign inside the guest harness" in capsys.readouterr().err
     assert main(["campaign", str(FOUR), "--out", str(tmp_path), "--hilsim", str(hilsim), "--list"]) == 0
     out = capsys.readouterr().out
     assert re.search(r"^  3  part_load_short-[0-9a-f]{10}  to do  ecu\.lambda\.target=1\.15$", out, re.M), out

@@ -4,8 +4,6 @@
 // flags, and the real TSC clock against CLOCK_MONOTONIC.
 #include <gtest/gtest.h>
 
-#include <time.h>
-
 #include <cmath>
 
 #include "fake_clock.hpp"
@@ -90,25 +88,25 @@ TEST_F(CounterClockTest, ReportsHowFarItDriftedFromTheReference) {
   EXPECT_NEAR(r.drift_s, 1e-4, 1e-7);
 }
 
-TEST_F(CounterClockTest, SleepReturnsAtOrAfterItsTimeOnThisClockWhenTheCounterIsSlow) {
-  CounterClock<FakeCounter> clock(reference, kWindowNs, "fake counter", "");
-  skew_from_now(-1e-3);  // 1000 ppm slow: at the reference's t, this clock is behind
-  const std::int64_t t = clock.now_ns() + 1'000'000'000;
-  const int polls_before = reference.fake.polls.load();
-  clock.sleep_until_ns(t);
-  EXPECT_GE(clock.now_ns(), t);
-  EXPECT_GE(reference.fake.now_ns(), t);       // slept on the reference ...
-  EXPECT_EQ(reference.fake.polls.load(), polls_before);  // ... and polled this clock itself, not the reference
-  EXPECT_LT(clock.now_ns() - t, 1'100'000);    // ... for the ~1 ms it was behind, not longer
-}
-
-TEST_F(CounterClockTest, SleepReturnsAtOnceOnTheReferenceWhenTheCounterIsFast) {
-  CounterClock<FakeCounter> clock(reference, kWindowNs, "fake counter", "");
-  skew_from_now(+1e-3);
-  const std::int64_t t = clock.now_ns() + 1'000'000'000;
-  clock.sleep_until_ns(t);
-  EXPECT_GE(clock.now_ns(), t);
-  EXPECT_LT(reference.fake.now_ns() - t, 10);  // woke at t on the reference: late by the drift on this clock
+// 1000 ppm off either way, after 100 s of drift (100 ms): a sleep of 1 s
+// wakes at its time on this clock, neither late by the drift (the counter
+// fast) nor polling it out (the counter slow).
+TEST_F(CounterClockTest, SleepWakesAtItsTimeOnThisClockWhicheverWayTheCounterDrifts) {
+  for (const double skew : {-1e-3, +1e-3}) {
+    CounterClock<FakeCounter> clock(reference, kWindowNs, "fake counter", "");
+    skew_from_now(skew);
+    reference.fake.advance(100'000'000'000);
+    const std::int64_t drift = clock.now_ns() - reference.fake.now_ns();
+    EXPECT_NEAR(drift, skew * 100e9, 1e6) << skew;
+    const std::int64_t t = clock.now_ns() + 1'000'000'000;
+    const int polls_before = reference.fake.polls.load();
+    clock.sleep_until_ns(t);
+    EXPECT_GE(clock.now_ns(), t) << skew;
+    EXPECT_LT(clock.now_ns() - t, 1'100'000) << skew;  // at most the 1 s sleep's own 1 ms of drift, polled
+    EXPECT_NEAR(reference.fake.now_ns(), t - drift, 1.1e6) << skew;  // slept on the reference to its time of t
+    EXPECT_EQ(reference.fake.polls.load(), polls_before) << skew;    // and polled this clock, not the reference
+    FakeCounter::skew = 0.0;
+  }
 }
 
 constexpr const char* kWithBoth =
@@ -132,13 +130,12 @@ TEST(TscChoice, NeedsConstantAndNonstopTsc) {
 TEST(TscChoice, AutoFallsBackToMonotonicAndTscIsRefusedWhereTheCpuCannotKeepIt) {
   const std::string without = "flags\t: fpu tsc constant_tsc\n";
   EXPECT_EQ(make_clock(ClockChoice::automatic, without)->report().source, "CLOCK_MONOTONIC");
-  EXPECT_EQ(make_clock(ClockChoice::automatic, without)->report().reason,
-            "auto: the CPU does not report nonstop_tsc in /proc/cpuinfo");
+  EXPECT_EQ(make_clock(ClockChoice::automatic, without)->report().reason, "auto: " + tsc_unusable_reason(without));
   try {
     make_clock(ClockChoice::tsc, without);
     FAIL() << "tsc accepted without nonstop_tsc";
   } catch (const EnvironmentError& e) {
-    EXPECT_NE(std::string(e.what()).find("executive.clock: tsc cannot be used here: the CPU does not report nonstop_tsc"),
+    EXPECT_NE(std::string(e.what()).find("executive.clock: tsc cannot be used here: " + tsc_unusable_reason(without)),
               std::string::npos)
         << e.what();
   }
@@ -146,12 +143,6 @@ TEST(TscChoice, AutoFallsBackToMonotonicAndTscIsRefusedWhereTheCpuCannotKeepIt) 
 #if defined(__x86_64__)
   EXPECT_EQ(make_clock(ClockChoice::automatic, kWithBoth)->report().source, "tsc");
 #endif
-}
-
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 // The real TSC, where this CPU keeps one: it never runs backwards, tells
@@ -170,7 +161,7 @@ TEST(TscClock, TellsMonotonicTimeOnThisMachine) {
   const std::int64_t t = clock->now_ns() + 50'000'000;
   clock->sleep_until_ns(t);
   EXPECT_GE(clock->now_ns(), t);
-  EXPECT_LT(std::abs(clock->now_ns() - monotonic_ns()), 1'000'000);
+  EXPECT_LT(std::abs(clock->now_ns() - monotonic_clock().now_ns()), 1'000'000);
   EXPECT_LT(std::abs(clock->report().drift_s), 1e-3);
 }
 

@@ -32,8 +32,16 @@ def in_guest() -> InGuest:
     def run(*command: object, timeout_s: int = 180, suite: str = "a guest test",
             env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
         start = time.monotonic()
-        r = subprocess.run([HARNESS, "--timeout", str(timeout_s), "--", "env", f"HILSIM_ENGINE_ON_ONE_CPU={ENGINE_ON_ONE_CPU}",
-                            *command], capture_output=True, text=True, timeout=timeout_s + 120, cwd=ROOT, env=env)
+        with subprocess.Popen([HARNESS, "--timeout", str(timeout_s), "--", "env",
+                               f"HILSIM_ENGINE_ON_ONE_CPU={ENGINE_ON_ONE_CPU}", *command],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env) as p:
+            try:
+                out, err = p.communicate(timeout=timeout_s + 120)
+            except subprocess.TimeoutExpired:
+                p.terminate()  # the harness stops its guest on SIGTERM
+                out, err = p.communicate(timeout=60)
+                pytest.fail(f"{suite}: the harness outlived its cap of {timeout_s} s by 120 s; it said:\n{err[-4000:]}")
+        r = subprocess.CompletedProcess(p.args, p.returncode, out, err)
         elapsed = time.monotonic() - start
         print(f"{suite}: one guest boot, {elapsed:.1f} s wall ({guest_line(r.stderr)})")
         if times := os.environ.get("HILSIM_TEST_TIMES"):  # tools/test.sh's table of suite times

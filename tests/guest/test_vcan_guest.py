@@ -24,15 +24,19 @@ def test_output_exit_code_and_working_folder_come_back(in_guest: InGuest) -> Non
     assert "from-the-guest" in r.stdout
     assert "vcan" in r.stdout and "UP" in r.stdout
     assert re.search(r"^\S+ on /dev/shm type tmpfs", r.stdout, re.M), r.stdout
-    # auto takes UML where it boots (it does on the machines this project is tested on).
-    assert "guest=uml cpus=1" in r.stdout, r.stdout + r.stderr
-    assert "vcan_guest: ran in User-Mode Linux" in r.stderr, r.stderr
+    # auto takes UML where it boots (it does on the machines this project is tested on), else qemu, saying why.
+    if "vcan_guest: ran in User-Mode Linux" in r.stderr:
+        assert "guest=uml cpus=1" in r.stdout, r.stdout + r.stderr
+    else:
+        assert "guest=qemu cpus=2" in r.stdout and "User-Mode Linux did" in r.stderr, r.stdout + r.stderr
 
 
 def test_where_uml_cannot_boot_the_command_runs_in_qemu_and_the_probe_remembers(in_guest: InGuest,
                                                                                tmp_path: Path) -> None:
     crashing = tmp_path / "linux.uml"
-    crashing.write_text("#!/bin/sh\necho 'Kernel panic - not syncing: a stand-in for a UML that cannot start here'\nexit 1\n")
+    tries = tmp_path / "tries"
+    crashing.write_text(f"#!/bin/sh\necho tried >> {tries}\n"
+                        "echo 'Kernel panic - not syncing: a stand-in for a UML that cannot start here'\nexit 1\n")
     crashing.chmod(0o755)
     env = {**os.environ, "HILSIM_GUEST_UML": str(crashing)}
     env.pop("HILSIM_GUEST", None)
@@ -48,6 +52,11 @@ def test_where_uml_cannot_boot_the_command_runs_in_qemu_and_the_probe_remembers(
         assert "vcan" in r.stdout and "UP" in r.stdout and "guest=qemu cpus=2" in r.stdout, r.stdout
         assert re.search(r"^\S+ on /dev/shm type tmpfs", r.stdout, re.M), r.stdout
         assert Path(probe.group(1)).read_text().startswith(f"failed {crashing}")
+        # Remembered: the next auto run goes to qemu without trying that UML again.
+        again = in_guest("sh", "-c", "echo guest=$HILSIM_IN_GUEST", timeout_s=600, suite="qemu, remembered", env=env)
+        assert again.returncode == 0 and "guest=qemu" in again.stdout, again.stdout + again.stderr
+        assert f"User-Mode Linux did not boot on this machine ({probe.group(1)}); using qemu TCG" in again.stderr
+        assert tries.read_text() == "tried\n"  # once, by the first run
     finally:
         if probe:
             Path(probe.group(1)).unlink(missing_ok=True)

@@ -19,7 +19,8 @@ namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 // The TSC's rate is measured over this much of CLOCK_MONOTONIC: against the
-// ~30 ns spread of a bracketed read on the host, a rate within a few ppm.
+// ~30 ns spread of a bracketed read on the host, a rate within a ppm or so
+// (in UML, whose reads trap for ~18 us, within about a thousand).
 constexpr std::int64_t kTscCalibrationNs = 20'000'000;
 
 class MonotonicClock final : public Clock {
@@ -53,12 +54,14 @@ struct Tsc {
 };
 #endif
 
+#if defined(__x86_64__)
 std::string cpu_flags(const std::string& cpuinfo) {
   std::istringstream in(cpuinfo);
   for (std::string line; std::getline(in, line);)
     if (line.rfind("flags", 0) == 0) return line.substr(line.find(':') + 1) + " ";
   return "";
 }
+#endif
 
 }  // namespace
 
@@ -98,21 +101,17 @@ std::string read_cpuinfo() {
 std::unique_ptr<Clock> make_clock(ClockChoice choice, const std::string& cpuinfo) {
   if (choice == ClockChoice::monotonic) return std::make_unique<MonotonicClock>("executive.clock: monotonic");
   const std::string why_not = tsc_unusable_reason(cpuinfo);
-  if (!why_not.empty()) {
-    if (choice == ClockChoice::tsc)
-      throw EnvironmentError("executive.clock: tsc cannot be used here: " + why_not +
-                             " (its rate could change with the CPU's frequency or stop in idle states); "
-                             "use auto or monotonic");
-    return std::make_unique<MonotonicClock>("auto: " + why_not);
-  }
 #if defined(__x86_64__)
-  return std::make_unique<CounterClock<Tsc>>(
-      monotonic_clock(), kTscCalibrationNs, "tsc",
-      choice == ClockChoice::tsc ? "executive.clock: tsc"
-                                 : "auto: the CPU reports constant_tsc and nonstop_tsc");
-#else
-  return std::make_unique<MonotonicClock>("auto: " + why_not);
+  if (why_not.empty())
+    return std::make_unique<CounterClock<Tsc>>(
+        monotonic_clock(), kTscCalibrationNs, "tsc",
+        choice == ClockChoice::tsc ? "executive.clock: tsc" : "auto: the CPU reports constant_tsc and nonstop_tsc");
 #endif
+  if (choice == ClockChoice::tsc)
+    throw EnvironmentError("executive.clock: tsc cannot be used here: " + why_not +
+                           " (its rate could change with the CPU's frequency or stop in idle states); "
+                           "use auto or monotonic");
+  return std::make_unique<MonotonicClock>("auto: " + why_not);
 }
 
 }  // namespace hilsim::executive

@@ -46,10 +46,12 @@ Clock& monotonic_clock();
 // clock (CLOCK_MONOTONIC for the TSC): ns = origin + (ticks - origin
 // ticks) * ns per tick, the rate measured against the reference over
 // `window_ns` when it is made. Reading it costs what reading the counter
-// costs: no system call, where the reference's read may trap (about 20 us a
-// clock_gettime in User-Mode Linux against 13 ns a rdtsc). Sleeping goes to
-// the reference, then polls out the drift the rate's error has built up, so
-// that sleep_until_ns still returns at or after t_ns on this clock.
+// costs: no system call, where the reference's read may trap (about 18 us a
+// clock_gettime in User-Mode Linux against 12 ns a rdtsc). Sleeping goes to
+// the reference, at the time the reference has when this clock reaches
+// t_ns (the drift the rate's error has built up is measured there, at each
+// sleep), then polls the rest, so that sleep_until_ns returns at or after
+// t_ns on this clock, neither late by the drift nor spinning it out.
 // Counter::read() returns the ticks; a test gives a counter of its own.
 template <typename Counter>
 class CounterClock final : public Clock {
@@ -65,7 +67,8 @@ class CounterClock final : public Clock {
   }
   std::int64_t now_ns() override { return to_ns(Counter::read()); }
   void sleep_until_ns(std::int64_t t_ns) override {
-    reference_.sleep_until_ns(t_ns);
+    const std::int64_t ahead_ns = now_ns() - reference_.now_ns();
+    reference_.sleep_until_ns(t_ns - ahead_ns);
     poll_until_ns(t_ns);
   }
   void poll_until_ns(std::int64_t t_ns) override {
