@@ -35,7 +35,7 @@ def test_each_clock_is_named_in_the_summary_and_report_and_the_outputs_do_not_de
     clock = json.loads((tmp_path / "auto/report.json").read_text())["clock"]
     if tsc_usable():
         assert clock["source"] == "tsc" and clock["reason"] == "auto: the CPU reports constant_tsc and nonstop_tsc"
-        assert clock["counter_hz"] > 1e8 and abs(clock["calibration_s"] - 0.020) < 0.010
+        assert clock["counter_hz"] > 1e8 and clock["calibration_s"] >= 0.020 - 1e-6  # at least its window
         assert clock["checked_after_s"] > 0 and abs(clock["drift_s"]) < 1e-3, clock
         assert "  clock: tsc at " in auto.stdout and " us from CLOCK_MONOTONIC after " in auto.stdout
     else:

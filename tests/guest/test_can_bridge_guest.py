@@ -45,7 +45,7 @@ commands = {
     'ECU_Fuel': {f'FuelMassCyl{c}': 15.4 for c in range(1, 5)},
 }
 with can.Bus(interface='socketcan', channel='vcan0') as bus:
-    open(sys.argv[2], 'w').close()  # ready: imports take seconds under TCG
+    open(sys.argv[2], 'w').close()  # ready: imports take seconds in a guest
     start, n = time.monotonic(), 0
     while time.monotonic() - start < float(sys.argv[1]):
         for name, values in commands.items():

@@ -55,7 +55,7 @@ echo $? > $out/lockstep.rc
 {RUN.format(scenario="configs/scenarios/part_load_2500rpm.yaml", out="$out/no_ecu")} --no-ecu > $out/no_ecu.txt 2>&1
 echo $? > $out/no_ecu.rc
 .venv/bin/ecu-stub ecu --realtime-factor {FACTOR} --priority 85 --duration 120 > $out/ecu_alone.txt 2>&1 & ecu=$!
-# Its imports take seconds under TCG: start the simulator once it listens.
+# Its imports take seconds in a guest: start the simulator once it listens.
 for i in $(seq 600); do grep -q "waiting for engine frames" $out/ecu_alone.txt && break; sleep 0.1; done
 build/hilsim run configs/engine_can.yaml --realtime-factor {FACTOR} --duration 1 --set executive.communication_step_s=1e-4 \
   --set solver.step_s=1e-4 --set "$HILSIM_ENGINE_ON_ONE_CPU" --out $out/ecu_alone > $out/ecu_alone_sim.txt 2>&1
