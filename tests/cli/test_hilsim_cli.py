@@ -60,6 +60,9 @@ def test_missing_config_and_bad_options_exit_2(hilsim: Path, tmp_path: Path) -> 
     r = run(hilsim, "run", tmp_path / "nope.yaml")
     assert r.returncode == 2
     assert "nope.yaml: cannot open the file" in r.stderr
+    r = run(hilsim, "run", ROOT / "configs")  # a folder: a configuration error, not the C++ library's text
+    assert r.returncode == 2, r.stderr
+    assert f"{ROOT / 'configs'}: is a folder; expected a YAML file" in r.stderr and "basic_filebuf" not in r.stderr
     assert run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--mode", "fast").returncode == 2
     assert run(hilsim, "frobnicate").returncode == 2
 

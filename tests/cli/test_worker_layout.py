@@ -31,6 +31,8 @@ def test_outputs_are_the_same_on_every_worker_layout(hilsim: Path, tmp_path: Pat
                            capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stdout + r.stderr
         assert r.stdout.count("Deadline summary, worker ") == count, r.stdout
+        # "unpinned", not "on CPU -1", where a layout leaves a worker free to move
+        assert (" unpinned (" in r.stdout) == (workers is not None) and "on CPU -1" not in r.stdout, r.stdout
         outputs[name] = (out / "outputs.csv").read_bytes()
     assert len(outputs["shipped, two workers"].splitlines()) > 100
     for name, data in outputs.items():

@@ -38,6 +38,10 @@ std::string location(const std::string& file, const YAML::Mark& mark) {
 }
 
 YAML::Node load_yaml_file(const std::string& path) {
+  // An ifstream opens a folder and fails only when read, with the C++ library's words.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path + ": is a folder; expected a YAML file (a run config such as configs/engine_2500rpm.yaml)");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the file (does it exist and is it readable?)");
   try {

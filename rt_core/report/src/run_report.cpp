@@ -260,7 +260,8 @@ void print_summary(std::ostream& out, const RunRecord& r) {
   const double period_us = r.config.communication_step_s / r.config.executive.realtime_factor * 1e6;
   for (std::size_t w = 0; w < res.workers.size(); ++w) {
     const auto& wr = res.workers[w];
-    out << "Deadline summary, worker " << w << " on CPU " << wr.rt.core << " (" << wr.rt.policy
+    out << "Deadline summary, worker " << w << (wr.rt.core < 0 ? " unpinned" : " on CPU " + std::to_string(wr.rt.core))
+        << " (" << wr.rt.policy
         << (wr.rt.priority ? " " + std::to_string(wr.rt.priority) : "")
         << (wr.rt.memory_locked ? ", memory locked" : ", memory not locked") << "), period " << std::setprecision(1)
         << period_us << " us:\n";
