@@ -54,8 +54,18 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
   // 500 rows unless told, a whole number of them in the duration.
   const double interval = o.output_interval_s.value_or(duration / 500.0);
   const double steps = std::round(duration / interval);
+  // As `run` asks of its communication step: the run ends at its duration, not a row short of it.
+  if (steps < 1 || std::abs(steps * interval - duration) > 1e-9 * duration)
+    throw config::ConfigError("--output-interval " + config::exact(interval) + ": the " + config::exact(duration) +
+                              " s to simulate (" + (o.duration_s ? "--duration" : "the FMU's stopTime") +
+                              ") is not a whole number of output intervals (" + config::exact(duration / interval) +
+                              "); give an interval that divides it");
   const bool fixed_step = o.solver == "euler" || o.solver == "rk4" || o.solver == "linearly_implicit_euler";
   const double step = o.step_s.value_or(fixed_step ? interval / 10.0 : interval);
+  std::vector<std::string> notes;
+  if (step > interval)
+    notes.push_back("--step " + config::exact(step) + " s is longer than the output interval: the solver steps at most " +
+                    config::exact(interval) + " s (a step never spans two output rows)");
 
   YAML::Node params(YAML::NodeType::Map);
   for (const std::string& s : o.start_values) {
@@ -102,7 +112,7 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
        << "# hilsim run " << path << "\n"
        << YAML::Dump(root) << "\n";
   if (!file) throw executive::EnvironmentError("cannot write " + path);
-  return {path, f};
+  return {path, f, notes};
 }
 
 namespace {

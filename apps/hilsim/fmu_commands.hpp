@@ -35,6 +35,7 @@ struct SimulateOptions {
 struct SimulateRun {
   std::string config;
   std::shared_ptr<const fmu::Fmu> fmu;
+  std::vector<std::string> notes;  // what it made of the options other than as given, for stdout
 };
 
 // Writes <out>/simulate.yaml. Throws fmu::FmuError, and config::ConfigError

@@ -360,6 +360,7 @@ int main(int argc, char** argv) {
     sim.realtime = sim_mode == "realtime";
     return exit_code_of([&] {
       const hilsim::app::SimulateRun simulate = hilsim::app::write_simulate_config(sim);
+      for (const std::string& note : simulate.notes) std::cout << "hilsim simulate: " << note << "\n";
       return run(simulate.config, {});
     });
   }

@@ -63,6 +63,20 @@ def test_lag_agrees_with_fmpy(hilsim: Path, tmp_path: Path, version: int, solver
     np.testing.assert_allclose(ours["y"], theirs["y"], rtol=0, atol=1e-6)
 
 
+def test_simulate_keeps_the_duration_and_says_when_it_shortens_the_step(hilsim: Path, tmp_path: Path) -> None:
+    path = fmu("Lag", 2)
+    r = simulate(hilsim, path, tmp_path / "a", "--duration", "1", "--output-interval", "0.3")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "--output-interval 0.3: the 1 s to simulate (--duration) is not a whole number of output intervals" in r.stderr
+    assert not (tmp_path / "a/outputs.csv").exists()  # not 0.9 s without a word
+    r = simulate(hilsim, path, tmp_path / "b", "--duration", "1", "--output-interval", "0.01", "--step", "0.1",
+                 "--solver", "rk4")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert ("hilsim simulate: --step 0.1 s is longer than the output interval: the solver steps at most 0.01 s"
+            in r.stdout), r.stdout
+    assert table(tmp_path / "b/outputs.csv")["time"][-1] == 1.0
+
+
 @pytest.mark.parametrize("version", VERSIONS)
 def test_bouncing_ball_agrees_with_fmpy_event_aware(hilsim: Path, tmp_path: Path, version: int) -> None:
     path = fmu("BouncingBall", version)
