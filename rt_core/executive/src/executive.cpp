@@ -303,9 +303,9 @@ void Executive::worker(std::size_t w, const std::atomic<bool>& stop, RunResult& 
 // Off the periodic path: the run ends here.
 std::string Executive::failure_reason(std::size_t i, std::int64_t k, const StepOutcome& step) const {
   const double h = system_.communication_step_s();
+  const double t = static_cast<double>(k) * h;
   std::ostringstream why;
-  why << "solver failed in partition '" << system_.partition_name(i) << "' at t = " << static_cast<double>(k) * h
-      << " s (step " << k << "): ";
+  why << "solver failed in partition '" << system_.partition_name(i) << "' at t = " << t << " s (step " << k << "): ";
   const NonFinite& bad = step.non_finite;
   if (bad.kind == NonFinite::Kind::none) {
     why << step.solver.message << " (flag " << step.solver.flag << ")";
@@ -313,8 +313,7 @@ std::string Executive::failure_reason(std::size_t i, std::int64_t k, const StepO
   }
   const models::Subsystem& sys = system_.partition_system(i);
   if (bad.kind == NonFinite::Kind::output)
-    why << "output '" << sys.outputs()[bad.index].name << "' is " << bad.value << " at t = " << static_cast<double>(k) * h
-        << " s";
+    why << "output '" << sys.outputs()[bad.index].name << "' is " << bad.value << " at t = " << t << " s";
   else
     why << "state '" << sys.states()[bad.index].name << "' is " << bad.value << " after the step to t = "
         << static_cast<double>(k + 1) * h << " s";

@@ -1,6 +1,6 @@
 // The executive's time base: the TSC where the CPU keeps it at a constant
-// rate (tsc_clock(): no system call to read it), CLOCK_MONOTONIC otherwise
-// or on request (monotonic_clock()), a clock of their own for tests that
+// rate (no system call to read it), CLOCK_MONOTONIC otherwise or on request
+// (make_clock() picks one; monotonic_clock()), a clock of their own for tests that
 // must judge pacing and overrun policies exactly, or for runs paced by
 // something else. Workers call it in their periodic path: an implementation
 // must not allocate, take locks or do I/O (sleep_until_ns may block in the
