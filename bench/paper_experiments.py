@@ -131,11 +131,22 @@ class Section:
     def add(self, *text: str) -> None:
         self.lines.extend(text)
 
+    @staticmethod
+    def link(name: str) -> str:
+        return f"![{name}](figures/{name}.png)"
+
     def figure(self, fig: "plt.Figure", name: str) -> None:
         """Keeps bench/figures/<name>.png for main to write, and links it."""
         fig.tight_layout()
         self.figures[name] = fig
-        self.add(f"![{name}](figures/{name}.png)", "")
+        self.add(self.link(name), "")
+
+    def printed(self, figures_written: bool) -> list[str]:
+        """The lines as printed: a figure that is not written is named, not linked."""
+        if figures_written:
+            return self.lines
+        unlinked = {self.link(n): f"(figure {n}: not written (--no-write))" for n in self.figures}
+        return [unlinked.get(line, line) for line in self.lines]
 
     def table(self, header: list[str], rows: list[list[str]]) -> None:
         self.add("| " + " | ".join(header) + " |", "|" + "---|" * len(header))
@@ -649,7 +660,7 @@ def main(argv: list[str] | None = None) -> int:
             section = {"1": lambda: experiment_1(tmp), "2": lambda: experiment_2(tmp, args.repeats),
                        "3": lambda: experiment_3(tmp, args.repeats), "4": lambda: experiment_4(tmp, args.repeats),
                        "5": lambda: experiment_5(tmp), "rt": lambda: experiment_rt(tmp, args.rt_seconds)}[key]()
-            print(f"\n### {section.title}\n" + "\n".join(section.lines), flush=True)
+            print(f"\n### {section.title}\n" + "\n".join(section.printed(not args.no_write)), flush=True)
             sections.append(section)
     if not args.no_write:
         write_results(sections, "bench/paper_experiments.py " + " ".join(sys.argv[1:] if argv is None else argv),

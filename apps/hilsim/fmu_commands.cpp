@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include "hilsim/executive/environment_error.hpp"
 #include "hilsim/fmu/fmu.hpp"
 #include "hilsim/fmu_export/package.hpp"
+#include "hilsim/report/run_folder.hpp"
 
 namespace hilsim::app {
 
@@ -34,15 +37,37 @@ void inspect(const std::string& path) {
             << "  completedIntegratorStep " << (md.needs_completed_integrator_step ? "needed" : "not needed")
             << "; " << (md.instantiate_once_per_process ? "one instance per process" : "several instances per process") << "\n";
   if (md.default_stop_s) std::cout << "  default experiment: stop at " << *md.default_stop_s << " s\n";
-  std::cout << "  " << std::left << std::setw(28) << "variable" << std::setw(21) << "causality" << std::setw(12)
-            << "variability" << std::setw(14) << "type" << std::setw(10) << "unit" << "start\n";
+  // The type as hilsim sees it: an array's dimensions, "(no port)" for what it cannot exchange.
+  auto type_of = [](const fmu::Variable& v) {
+    return v.type_name + (v.dimensions.empty() ? "" : "[" + v.dimensions + "]") +
+           (fmu::unusable_reason(v).empty() ? "" : " (no port)");
+  };
+  // Columns as wide as their longest entry, two spaces beyond it.
+  std::size_t name_w = 8, type_w = 4, unit_w = 4;
+  for (const fmu::Variable& v : md.variables) {
+    name_w = std::max(name_w, v.name.size());
+    type_w = std::max(type_w, type_of(v).size());
+    unit_w = std::max(unit_w, v.unit.size());
+  }
+  auto row = [&](const std::string& name, const std::string& causality, const std::string& variability,
+                 const std::string& type, const std::string& unit, const std::string& start) {
+    std::cout << "  " << std::left << std::setw(static_cast<int>(name_w + 2)) << name << std::setw(21) << causality
+              << std::setw(13) << variability << std::setw(static_cast<int>(type_w + 2)) << type
+              << std::setw(static_cast<int>(unit_w + 2)) << unit << start << "\n";
+  };
+  row("variable", "causality", "variability", "type", "unit", "start");
+  std::vector<std::string> unusable;
   for (const fmu::Variable& v : md.variables) {
     std::ostringstream start;
     if (v.start) start << *v.start;
-    std::cout << "  " << std::setw(28) << v.name << std::setw(21) << fmu::to_string(v.causality) << std::setw(12)
-              << fmu::to_string(v.variability) << std::setw(14)
-              << (v.type_name + (v.type == fmu::Type::other ? " (no port)" : "")) << std::setw(10)
-              << (v.unit.empty() ? "-" : v.unit) << start.str() << "\n";
+    row(v.name, fmu::to_string(v.causality), fmu::to_string(v.variability), type_of(v), v.unit.empty() ? "-" : v.unit,
+        start.str());
+    if (const std::string why = fmu::unusable_reason(v); !why.empty()) unusable.push_back(v.name + ": " + why);
+  }
+  if (!unusable.empty()) {
+    std::cout << "  hilsim cannot use " << unusable.size() << (unusable.size() == 1 ? " variable" : " variables")
+              << " (a run needs none of them unless it is an input or a state, or given a value):\n";
+    for (const std::string& u : unusable) std::cout << "    " << u << "\n";
   }
 }
 
@@ -67,17 +92,26 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
     notes.push_back("--step " + config::exact(step) + " s is longer than the output interval: the solver steps at most " +
                     config::exact(interval) + " s (a step never spans two output rows)");
 
+  // Numbers as their shortest round trip (0.006, not 0.0060000000000000001).
+  auto number = [](double v) { return YAML::Node(config::exact(v)); };
   YAML::Node params(YAML::NodeType::Map);
   for (const std::string& s : o.start_values) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw config::ConfigError("--set '" + s + "': expected VARIABLE=VALUE");
-    const std::string value = s.substr(eq + 1);
-    if (value == "true" || value == "false") params[s.substr(0, eq)] = value == "true" ? 1 : 0;
-    else params[s.substr(0, eq)] = YAML::Load(value);
+    const std::string var = s.substr(0, eq), text = s.substr(eq + 1);
+    double value = 0;
+    if (text == "true" || text == "false") {
+      value = text == "true" ? 1 : 0;
+    } else {
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+      if (ec != std::errc() || end != text.data() + text.size())
+        throw config::ConfigError("--set " + s + ": '" + text + "' is not a number (or true/false)");
+    }
+    if (const std::string problem = fmu::start_value_problem(md, var, value); !problem.empty())
+      throw config::ConfigError("--set " + s + ": " + o.fmu + ": " + problem);
+    params[var] = number(value);
   }
   YAML::Node root;
-  // Numbers as their shortest round trip (0.006, not 0.0060000000000000001).
-  auto number = [](double v) { return YAML::Node(config::exact(v)); };
   root["run"]["duration_s"] = number(steps * interval);
   root["run"]["mode"] = o.realtime ? "realtime" : "afap";
   root["run"]["output_dir"] = ".";
@@ -104,15 +138,34 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
   if (inputs.size()) root["inputs"] = inputs;
   root["logging"]["enabled"] = false;
 
+  // The keys the options set, again as settings: an error about one names the option, not simulate.yaml.
+  config::Overrides overrides;
+  auto given = [&](const std::string& key, const YAML::Node& value, const std::string& option) {
+    overrides.settings.push_back({key + "=" + value.Scalar(), option, true});
+  };
+  if (o.duration_s) given("run.duration_s", root["run"]["duration_s"], "--duration " + config::exact(*o.duration_s));
+  else if (md.default_stop_s)
+    given("run.duration_s", root["run"]["duration_s"],
+          "the FMU's stopTime " + config::exact(*md.default_stop_s) + " s (give --duration to simulate another time)");
+  if (o.output_interval_s)
+    given("executive.communication_step_s", root["executive"]["communication_step_s"],
+          "--output-interval " + config::exact(*o.output_interval_s));
+  given("solver.method", root["solver"]["method"], "--solver " + o.solver);
+  if (o.step_s) given("solver.step_s", root["solver"]["step_s"], "--step " + config::exact(*o.step_s));
+  if (o.rtol) {
+    given("solver.rtol", root["solver"]["rtol"], "--rtol " + config::exact(*o.rtol));
+    given("solver.atol", root["solver"]["atol"], "--rtol " + config::exact(*o.rtol));
+  }
+
   const std::string out = o.out.empty() ? "runs/" + name : o.out;
-  fs::create_directories(out);
+  report::create_output_folder(out, "choose another with --out");
   const std::string path = (fs::path(out) / "simulate.yaml").string();
   std::ofstream file(path);
   file << "# Written by hilsim simulate " << o.fmu << ": the run it made. Edit it and run it with\n"
        << "# hilsim run " << path << "\n"
        << YAML::Dump(root) << "\n";
   if (!file) throw executive::EnvironmentError("cannot write " + path);
-  return {path, f, notes};
+  return {path, f, notes, overrides};
 }
 
 namespace {
@@ -152,7 +205,9 @@ void export_fmus(const ExportOptions& o) {
   if (parts.empty()) parts.push_back("");
   // Several FMUs go into a folder, each named after its part.
   const bool several = parts.size() > 1 || (o.partitions.size() == 1 && o.partitions[0] == "*");
-  if (several) fs::create_directories(o.out);
+  // Its folder made as --out's are (a missing one is created).
+  const fs::path folder = several ? fs::path(o.out) : fs::absolute(o.out).parent_path();
+  report::create_output_folder(folder.string(), "choose another with -o");
   for (const std::string& partition : parts) {
     spec.partition = partition;
     const std::string part = partition.empty() ? "monolithic" : partition;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "hilsim/config/run_config.hpp"
+
 namespace hilsim::fmu {
 class Fmu;
 }
@@ -36,6 +38,7 @@ struct SimulateRun {
   std::string config;
   std::shared_ptr<const fmu::Fmu> fmu;
   std::vector<std::string> notes;  // what it made of the options other than as given, for stdout
+  config::Overrides overrides;     // the keys its options set, so that their errors name the option
 };
 
 // Writes <out>/simulate.yaml. Throws fmu::FmuError, and config::ConfigError

@@ -11,7 +11,9 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +21,7 @@
 #include <unistd.h>
 
 #include "hilsim/config/run_config.hpp"
+#include "hilsim/executive/environment_error.hpp"
 #include "hilsim/executive/state_file.hpp"
 #include "hilsim/host/host_check.hpp"
 #include "hilsim/report/run_folder.hpp"
@@ -146,6 +149,7 @@ void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRu
                                                              : "as fast as possible");
   if (realtime) out << " x" << cfg.executive.realtime_factor << ", pacing " << executive::to_string(cfg.executive.pacing);
   out << ", " << cfg.duration_s << " s simulated\n";
+  for (const auto& warn : cfg.warnings) out << "  warning: " << warn << "\n";
   for (const auto& warn : b.exec->warnings()) out << "  warning: " << warn << "\n";
   for (const auto& p : b.plugins.all()) p->describe(out);
   if (!b.cleared.empty())
@@ -154,15 +158,32 @@ void print_header(std::ostream& out, const config::RunConfig& cfg, const BuiltRu
   out << std::flush;
 }
 
+// --save-state FILE (relative to the working folder): its folder made and
+// found writable before the run, not after it.
+void prepare_save_state(const std::string& file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw config::ConfigError("--save-state " + file + ": is a folder; expected a file to write, e.g. " +
+                              (fs::path(file) / "state.json").string());
+  const fs::path folder = fs::absolute(file).parent_path();
+  fs::create_directories(folder, ec);
+  if (ec) throw executive::EnvironmentError("--save-state " + file + ": cannot create its folder " + folder.string() + ": " + ec.message());
+  if (access(folder.c_str(), W_OK | X_OK) != 0)
+    throw executive::EnvironmentError("--save-state " + file + ": cannot write in " + folder.string() + ": " + std::strerror(errno));
+}
+
 // parse (main) -> load -> build -> run -> report.
 int run(const std::string& config_path, const config::Overrides& overrides, const std::string& save_state = "",
         bool check_only = false) {
   const auto setups = plugin_setups();
   const config::RunConfig cfg = config::load_run_config(config_path, overrides, pointers(setups));
   if (check_only) {
-    std::cout << "configuration OK: " << cfg.file << "\n";
+    for (const std::string& w : cfg.warnings) std::cout << "warning: " << w << "\n";
+    std::cout << "configuration OK: " << cfg.file << (cfg.warnings.empty() ? "" : " (with the warnings above)") << "\n";
     return 0;
   }
+  if (!save_state.empty()) prepare_save_state(save_state);
   BuiltRun b = build(cfg, setups);
   print_header(std::cout, cfg, b);
 
@@ -337,6 +358,14 @@ int main(int argc, char** argv) {
   CLI::App* reference_cmd = app.add_subcommand(
       "config-reference", "every configuration key with its type, default and meaning (README's reference)");
 
+  // An unknown command, or an option its command does not have: said with the closest name.
+  std::vector<std::string> commands;
+  for (const CLI::App* c : app.get_subcommands({})) commands.push_back(c->get_name());
+  if (argc > 1 && argv[1][0] != '-' && std::find(commands.begin(), commands.end(), argv[1]) == commands.end()) {
+    std::cerr << "hilsim: '" << argv[1] << "' is not a command" << config::did_you_mean(argv[1], commands)
+              << "; the commands: " << config::join(commands) << " (hilsim --help)\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -345,6 +374,15 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    for (const CLI::App* c : app.get_subcommands()) {
+      std::vector<std::string> options;
+      for (const CLI::Option* o : c->get_options())
+        for (const std::string& name : o->get_lnames()) options.push_back("--" + name);
+      for (const std::string& extra : c->remaining())
+        if (extra.rfind("--", 0) == 0)
+          if (const std::string hint = config::did_you_mean(extra.substr(0, extra.find('=')), options); !hint.empty())
+            std::cerr << "hilsim " << c->get_name() << ": no option " << extra.substr(0, extra.find('=')) << hint << "\n";
+    }
     return 2;
   }
 
@@ -361,7 +399,7 @@ int main(int argc, char** argv) {
     return exit_code_of([&] {
       const hilsim::app::SimulateRun simulate = hilsim::app::write_simulate_config(sim);
       for (const std::string& note : simulate.notes) std::cout << "hilsim simulate: " << note << "\n";
-      return run(simulate.config, {});
+      return run(simulate.config, simulate.overrides);
     });
   }
 

@@ -159,9 +159,18 @@ const config::KeyTable& CanSetup::keys() const { return kCan; }
 
 void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   settings_ = {};
+  warnings_.clear();
   settings_.enabled = s.boolean("enabled");
+  // With the bridge off, every other key of the section (--can-interface too) does nothing.
+  if (!settings_.enabled && s.node().IsMap())
+    for (const auto& kv : s.node()) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "enabled")
+        warnings_.push_back(s.where(key.c_str()) + ": '" + s.key_path(key.c_str()) +
+                            "' does nothing: the CAN bridge is off (can.enabled: false)");
+    }
   settings_.interface_name = s.text("interface");
-  settings_.bindings_file = s.path("bindings", settings_.enabled ? std::nullopt : std::optional<std::string>(""));
+  settings_.bindings_file = s.input_file("bindings", settings_.enabled ? std::nullopt : std::optional<std::string>(""));
   settings_.bridge.lockstep = run.executive.mode == executive::Mode::lockstep;
   settings_.bridge.io_thread.core = static_cast<int>(s.integer("cpu"));
   if (const std::string why = executive::unusable_cpu_reason(settings_.bridge.io_thread.core); !why.empty())
@@ -177,7 +186,7 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
   for (const models::ExternalInput& e : run.assembly.externals) inputs.push_back(e.name);
   settings_.bridge.faults =
       read_faults(s.raw("faults"), s.file(), s.key_path("faults"), compiled_dbc(), inputs, s.origins());
-  if (const std::string file = s.path("faults_file"); !file.empty()) {
+  if (const std::string file = s.input_file("faults_file"); !file.empty()) {
     const YAML::Node doc = config::load_yaml_file(file);
     if (!doc.IsMap() || !doc["faults"])
       s.fail("faults_file", file + " has no 'faults:' list");

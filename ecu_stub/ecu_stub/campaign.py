@@ -22,7 +22,7 @@ import yaml
 from .control import Calibration
 from .frames import FrameCodec
 from .scenario import Runner, Scenario
-from .yaml_file import ConfigError, Node, load
+from .yaml_file import ConfigError, Node, beside, load
 
 KEYS = {"name", "scenarios", "grid", "runs", "figure", "timeout_s", "cpus_per_run", "run_plots"}
 # Which runs get their scenario.png: a plot costs about what a short run does (in the qemu guest
@@ -214,15 +214,14 @@ def load_campaign(path: Path, codec: FrameCodec, *, out: Path, hilsim: Path, dbc
     calibration and (through `hilsim run --check`) the simulator, before anything runs."""
     n = load(path)
     n.check_keys(KEYS)
-    base = path.parent
     names = n.get("scenarios")
     if not isinstance(names, list) or not names or not all(isinstance(s, str) for s in names):
         raise n.fail("scenarios", "expected a list of scenario files (relative to this file)")
     scenarios = []
-    for name in names:
-        if not (base / name).is_file():
-            raise n.fail("scenarios", f"no scenario file '{base / name}'")
-        scenarios.append(Scenario.load(base / name, codec))
+    for file in (beside(path, name) for name in names):
+        if not file.is_file():
+            raise n.fail("scenarios", f"no scenario file '{file}'")
+        scenarios.append(Scenario.load(file, codec))
     variations, keys = _variations(n)
     timeout_s = n.number("timeout_s", 3600.0, lo=1, hi=1e6)
     cpus_per_run = n.get("cpus_per_run", 1)

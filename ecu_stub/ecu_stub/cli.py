@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import socket
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from . import __version__
@@ -19,6 +22,7 @@ from .yaml_file import ConfigError
 # Defaults inside the source tree (the package is installed editable from it).
 REPO = Path(__file__).resolve().parents[2]
 DBC = REPO / "configs/engine.dbc"
+RUN_DIR_HELP = "a hilsim run folder or an ecu-stub scenario folder (its sim/)"
 
 
 class UsageError(Exception):
@@ -32,8 +36,8 @@ class OutputError(Exception):
 def output_dir(path: Path) -> Path:
     """Creates the folder `path` (and its parents) and checks that it can be written,
     before any work that would be lost."""
-    if path.exists() and not path.is_dir():
-        raise UsageError(f"{path}: not a folder (expected a folder for the output files)")
+    if path.exists() and not path.is_dir():  # exit 3, as a file further up is (mkdir's ENOTDIR below)
+        raise OutputError(f"cannot create the output folder {path}: a file is there")
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -41,6 +45,23 @@ def output_dir(path: Path) -> Path:
     if not os.access(path, os.W_OK | os.X_OK):
         raise OutputError(f"cannot write in the output folder {path}: permission denied")
     return path
+
+
+@contextmanager
+def output_dir_left_only_if_used(path: Path) -> Iterator[Path]:
+    """output_dir(path) for a command that may yet be refused (no SocketCAN, a bad campaign): the
+    folders it made are removed again when the command fails before it wrote into them."""
+    made = [p for p in (path, *path.parents) if not p.exists()]  # the deepest first
+    output_dir(path)
+    try:
+        yield path
+    except BaseException:
+        for folder in made:
+            try:
+                folder.rmdir()
+            except OSError:  # the command wrote there: what it left stays, and the folders above it
+                break
+        raise
 
 
 def output_file(path: Path) -> Path:
@@ -55,22 +76,22 @@ def output_file(path: Path) -> Path:
 
 
 def _summary(args: argparse.Namespace) -> int:
-    print(deadline_table(load_report(args.run_dir)))
+    print(deadline_table(load_report(simulator_folder(args.run_dir))))
     return 0
 
 
 def _plot(args: argparse.Namespace) -> int:
-    trace = load_trace(args.run_dir)
+    sim = simulator_folder(args.run_dir, "outputs.csv")
     try:
-        series = trace_series(trace, args.column or None)
+        series = trace_series(load_trace(sim), args.column or None)
     except KeyError as e:
         raise UsageError(e.args[0]) from None
     out = output_file(args.output or args.run_dir / "outputs.png")
     pages = plot_series(series, out)
     written = list(pages)
-    timing_csv = args.run_dir / "step_timing.csv"
+    timing_csv = sim / "step_timing.csv"
     if timing_csv.exists():
-        written.append(plot_timing(load_report(args.run_dir), timing_csv, out.with_name("timing.png")))
+        written.append(plot_timing(load_report(sim), timing_csv, out.with_name("timing.png")))
     print("wrote " + ", ".join(str(p) for p in written))
     if len(pages) > 1:
         print(f"the outputs take {len(pages)} pages of at most {PANELS_PER_PAGE} panels; "
@@ -79,7 +100,7 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _engine_plots(args: argparse.Namespace) -> int:
-    trace = load_trace(args.run_dir)
+    trace = load_trace(simulator_folder(args.run_dir, "outputs.csv"))
     paths = plot_engine(trace, output_dir(args.output or args.run_dir))
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
@@ -92,10 +113,15 @@ def _check_run_folder_to_add_to(path: Path) -> None:
 
 
 def _mdf(args: argparse.Namespace) -> int:
+    from .bus_files import BLF
     from .mdf_file import write_mdf
 
     _check_run_folder_to_add_to(args.run_dir)
-    print(f"wrote {write_mdf(args.run_dir, args.dbc)}")
+    if args.dbc is not None and not (args.run_dir / BLF).is_file():
+        # The outputs and timing are still worth the file; the user learns that the bus is not in it.
+        print(f"ecu-stub: warning: --dbc {args.dbc} unused: {args.run_dir} has no {BLF} (a hilsim run folder, "
+              "not a scenario folder): run.mf4 holds no bus logging", file=sys.stderr)
+    print(f"wrote {write_mdf(args.run_dir, args.dbc or DBC)}")
     return 0
 
 
@@ -156,7 +182,6 @@ def _open_bus_or_explain(channel: str) -> None:
 
 
 def _ecu(args: argparse.Namespace) -> int:
-    import signal
     import time
 
     import can
@@ -166,13 +191,16 @@ def _ecu(args: argparse.Namespace) -> int:
     from .frames import FrameCodec
 
     cal = Calibration.load(args.calibration)
+    codec = FrameCodec(args.dbc)
+    if args.check:
+        print(f"ecu-stub: ECU OK: calibration {args.calibration}, frames of {args.dbc}")
+        return 0
     _open_bus_or_explain(args.channel)
     stop = [False]
     signal.signal(signal.SIGTERM, lambda *_: stop.__setitem__(0, True))
     if args.priority:
         print(f"ecu-stub: {raise_to_fifo(args.priority)}", flush=True)
     with can.Bus(interface="socketcan", channel=args.channel) as bus:
-        codec = FrameCodec(args.dbc)
         node = EcuNode(bus, codec, cal, args.realtime_factor, lambda line: print(f"ecu-stub: {line}", flush=True),
                        lockstep=args.lockstep, warm_engine=args.warm_engine)
         end = time.monotonic() + args.duration if args.duration else float("inf")
@@ -204,14 +232,21 @@ def _scenario(args: argparse.Namespace) -> int:
     scenario = Scenario.load(args.scenario, codec)
     if not args.hilsim.exists():
         raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
-    out = output_dir(args.out or REPO / "runs" / scenario.file.stem)
-    _open_bus_or_explain(args.channel)
-    pace = "in lock-step" if args.lockstep else f"at x{args.realtime_factor:g}"
-    print(f"ecu-stub: scenario '{scenario.name}' ({scenario.duration_s:g} s simulated {pace} "
-          f"on {args.channel}, {'stub ECU' if not args.no_ecu else 'no ECU from this process'})", flush=True)
-    result = Runner(scenario, codec, out, channel=args.channel, realtime_factor=args.realtime_factor,
+    out = args.out or REPO / "runs" / scenario.file.stem
+    runner = Runner(scenario, codec, out, channel=args.channel, realtime_factor=args.realtime_factor,
                     hilsim=args.hilsim, with_ecu=not args.no_ecu, simulator_settings=tuple(args.sim_set),
-                    priority=args.priority, emulated=args.emulated, lockstep=args.lockstep).run()
+                    priority=args.priority, emulated=args.emulated, lockstep=args.lockstep)
+    runner.check()  # what the run reads, as `hilsim run --check` does, before any folder or bus
+    if args.check:
+        print(f"ecu-stub: scenario OK: {scenario.file} (calibration {scenario.calibration}, "
+              f"simulator config {scenario.simulator_config})")
+        return 0
+    with output_dir_left_only_if_used(out):
+        _open_bus_or_explain(args.channel)
+        pace = "in lock-step" if args.lockstep else f"at x{args.realtime_factor:g}"
+        print(f"ecu-stub: scenario '{scenario.name}' ({scenario.duration_s:g} s simulated {pace} "
+              f"on {args.channel}, {'stub ECU' if not args.no_ecu else 'no ECU from this process'})", flush=True)
+        result = runner.run()
     print((out / "sim/stdout.txt").read_text(), end="")
     if result.ecu_log:
         print("ECU log:\n" + "\n".join("  " + line for line in result.ecu_log))
@@ -221,15 +256,24 @@ def _scenario(args: argparse.Namespace) -> int:
     return 0 if result.passed else 1
 
 
+def _count(n: int, thing: str) -> str:
+    """'1 run', '4 runs'."""
+    return f"{n} {thing}{'' if n == 1 else 's'}"
+
+
 def _campaign(args: argparse.Namespace) -> int:
+    if not args.hilsim.exists():
+        raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
+    with output_dir_left_only_if_used(args.out or REPO / "runs/campaigns" / args.campaign.stem) as out:
+        return _run_campaign(args, out)
+
+
+def _run_campaign(args: argparse.Namespace, out: Path) -> int:
     from .campaign import load_campaign
     from .campaign_dask import ClusterError, fan_out, finished
     from .campaign_results import plot, write_csv, write_junit
     from .frames import FrameCodec
 
-    if not args.hilsim.exists():
-        raise ConfigError(f"{args.hilsim}: the simulator is not built (run tools/setup.sh)")
-    out = output_dir(args.out or REPO / "runs/campaigns" / args.campaign.stem)
     try:
         campaign = load_campaign(args.campaign, FrameCodec(args.dbc), out=out, hilsim=args.hilsim, dbc=args.dbc,
                                  emulated=args.emulated)
@@ -254,9 +298,9 @@ def _campaign(args: argparse.Namespace) -> int:
         except RunError as e:
             raise CanUnavailable(str(e)) from None
     workers = args.workers or max(1, (os.cpu_count() or 1) // campaign.runs[0].cpus_per_run)
-    where = f"on the scheduler at {args.scheduler}" if args.scheduler else f"on {workers} local Dask workers"
-    print(f"ecu-stub: campaign '{campaign.name}': {len(campaign.runs)} runs, {len(kept)} already done with the "
-          f"same inputs, {len(todo)} to run {where}; results in {out}", flush=True)
+    where = f"on the scheduler at {args.scheduler}" if args.scheduler else f"on {_count(workers, 'local Dask worker')}"
+    print(f"ecu-stub: campaign '{campaign.name}': {_count(len(campaign.runs), 'run')}, {len(kept)} already done with "
+          f"the same inputs, {len(todo)} to run {where}; results in {out}", flush=True)
     if args.list:
         return 0
     try:
@@ -268,8 +312,9 @@ def _campaign(args: argparse.Namespace) -> int:
     write_junit(campaign, records, out / "junit.xml")
     plot(campaign, records, out / "campaign.png")
     counts = {k: sum(r.status == k for r in records.values()) for k in ("PASS", "FAIL", "ERROR")}
-    print(f"ecu-stub: {counts['PASS']} passed, {counts['FAIL']} failed, {counts['ERROR']} errors of "
-          f"{len(campaign.runs)} runs; wrote {out / 'campaign.csv'}, {out / 'junit.xml'}, {out / 'campaign.png'}")
+    print(f"ecu-stub: {counts['PASS']} passed, {counts['FAIL']} failed, {_count(counts['ERROR'], 'error')} of "
+          f"{_count(len(campaign.runs), 'run')}; wrote {out / 'campaign.csv'}, {out / 'junit.xml'}, "
+          f"{out / 'campaign.png'}")
     if interrupted:
         print(f"ecu-stub: interrupted: {len(records)} of {len(campaign.runs)} runs have results (kept); "
               "the same command again runs the rest", file=sys.stderr)
@@ -277,44 +322,51 @@ def _campaign(args: argparse.Namespace) -> int:
     return 0 if counts["PASS"] == len(campaign.runs) else 1
 
 
+def _at_least_one(text: str) -> int:
+    """A count of workers: argparse names the option and exits 2 with this message."""
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of local Dask workers, at least 1, got '{text}'")
+    return int(text)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ecu-stub", description=__doc__)
     p.add_argument("--version", action="version", version=f"ecu-stub {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("summary", help="print the deadline summary of a run folder")
-    s.add_argument("run_dir", type=Path)
+    s.add_argument("run_dir", type=Path, help=RUN_DIR_HELP)
     s.set_defaults(func=_summary)
     pl = sub.add_parser("plot", help="plot a run's outputs (and its step timing) to PNG")
-    pl.add_argument("run_dir", type=Path)
+    pl.add_argument("run_dir", type=Path, help=RUN_DIR_HELP)
     pl.add_argument("-o", "--output", type=Path, help="PNG path (default RUN_DIR/outputs.png)")
     pl.add_argument("-c", "--column", action="append", help="column to plot (repeatable)")
     pl.set_defaults(func=_plot)
     ep = sub.add_parser("engine-plots",
                         help="plot an engine run: p over crank angle, p-V, MAP and torque over two cycles")
-    ep.add_argument("run_dir", type=Path)
+    ep.add_argument("run_dir", type=Path, help=RUN_DIR_HELP)
     ep.add_argument("-o", "--output", type=Path, help="folder for the PNGs (default RUN_DIR)")
     ep.set_defaults(func=_engine_plots)
 
     md = sub.add_parser("mdf", help="write RUN_DIR/run.mf4 (ASAM MDF 4.10): outputs, step timing, wall clock "
                                      "and, in a scenario folder, the CAN bus as MDF4 bus logging")
-    md.add_argument("run_dir", type=Path, help="a hilsim run folder or an ecu-stub scenario folder")
-    md.add_argument("--dbc", type=Path, default=DBC, help="the bus's DBC, attached to the bus logging "
-                                                          "(default configs/engine.dbc)")
+    md.add_argument("run_dir", type=Path, help=RUN_DIR_HELP)
+    md.add_argument("--dbc", type=Path, help="the bus's DBC, attached to the bus logging of a scenario folder "
+                                             "(default configs/engine.dbc)")
     md.set_defaults(func=_mdf)
     rp = sub.add_parser("report", help="write RUN_DIR/report.html: the run on one self-contained page")
-    rp.add_argument("run_dir", type=Path, help="a hilsim run folder or an ecu-stub scenario folder")
+    rp.add_argument("run_dir", type=Path, help=RUN_DIR_HELP)
     rp.add_argument("--no-plots", action="store_true", help="do not draw the engine plots the folder lacks")
     rp.set_defaults(func=_report)
 
     lc = sub.add_parser("lcm-csv", help="an LCM log (hilsim's or lcm-logger's) to one CSV per channel, "
                                          "with its sequence gaps")
-    lc.add_argument("log", type=Path, help="the log, or a run folder (its run.lcmlog)")
+    lc.add_argument("log", type=Path, help="the log, or a run or scenario folder (its run.lcmlog)")
     lc.add_argument("-o", "--output", type=Path, help="folder for the CSVs (default LOG_csv beside the log)")
     lc.add_argument("--strict", action="store_true",
                     help="exit 1 when a record is missing or the log has no summary")
     lc.set_defaults(func=_lcm_csv)
     lp = sub.add_parser("lcm-plot", help="plot signals of an LCM log to PNG")
-    lp.add_argument("log", type=Path, help="the log, or a run folder (its run.lcmlog)")
+    lp.add_argument("log", type=Path, help="the log, or a run or scenario folder (its run.lcmlog)")
     lp.add_argument("-s", "--signal", action="append", required=True,
                     help="PARTITION/PORT, as in outputs.csv (repeatable), e.g. airpath/intake.p")
     lp.add_argument("-o", "--output", type=Path, help="PNG path (default: the log's name with .png)")
@@ -336,6 +388,8 @@ def build_parser() -> argparse.ArgumentParser:
     ecu.add_argument("--warm-engine", action="store_true",
                      help="the simulator starts from a saved, settled state (run.initial_state): start the "
                           "wall-film estimate in balance, not empty")
+    ecu.add_argument("--check", action="store_true",
+                     help="check the calibration and the DBC and exit (no CAN interface needed)")
     ecu.set_defaults(func=_ecu)
 
     sc = sub.add_parser("scenario", help="run a closed-loop scenario: simulator, bench, ECU, verdict")
@@ -361,6 +415,9 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--no-measurement-files", action="store_true",
                     help="skip run.mf4 and report.html (a batch whose runs are judged by their verdicts; "
                          "`ecu-stub mdf` and `ecu-stub report` write them later)")
+    sc.add_argument("--check", action="store_true",
+                    help="check the scenario, its faults, its calibration and the simulator config (hilsim run "
+                         "--check, with --sim-set) and exit: no folder written, no CAN interface needed")
     sc.set_defaults(func=_scenario)
 
     cp = sub.add_parser("campaign", help="many lock-step scenario runs over a grid of variations, on Dask: "
@@ -368,7 +425,7 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("campaign", type=Path, help="campaign file (configs/campaigns/*.yaml)")
     cp.add_argument("--out", type=Path, help="output folder (default runs/campaigns/<campaign file name>); "
                                              "runs already there with the same inputs are skipped")
-    cp.add_argument("--workers", type=int, default=0, metavar="N",
+    cp.add_argument("--workers", type=_at_least_one, metavar="N",
                     help="local Dask worker processes (default: this machine's CPUs / cpus_per_run)")
     cp.add_argument("--scheduler", metavar="ADDRESS",
                     help="an existing Dask scheduler (tcp://HOST:8786) instead of a local cluster; its workers "
@@ -394,7 +451,14 @@ EXIT_CODES: tuple[tuple[type[Exception], int], ...] = (
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)  # bad usage: argparse exits 2 itself
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()  # a reader gone shows here, not as a message at the interpreter's exit
+        return code
+    except BrokenPipeError:
+        # The reader (head, a pager) has what it wanted: end quietly, with the shell's status of a
+        # Unix tool that SIGPIPE ended; what is still buffered goes nowhere.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
     except tuple(kind for kind, _ in EXIT_CODES) as e:
         code = next(code for kind, code in EXIT_CODES if isinstance(e, kind))
         what = f"{e.filename}: {e.strerror}" if isinstance(e, OSError) and e.filename else str(e)

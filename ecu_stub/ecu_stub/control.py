@@ -68,6 +68,19 @@ class PI:
         self.at_limit = False
 
 
+# The keys of each section but diagnostics (diagnostics.py checks its own), checked before any is
+# read: a mistyped key is named where it is, not taken for a missing one or passed over.
+SECTIONS: dict[str, tuple[str, ...]] = {
+    "engine": ("cylinders", "afr_stoich", "film_fraction", "film_tau_s", "boost_volume_L", "R_air_J_kgK"),
+    "throttle": ("pedal_pct", "throttle_pct"),
+    "boost": ("pedal_pct", "target_kPa", "feedforward_pct", "kp_pct_per_kPa", "ki_pct_per_kPa_s"),
+    "lambda": ("target", "kp", "ki_per_s", "trim_limit", "maf_filter_s", "pressure_filter_s"),
+    "spark": ("map_kPa", "advance_deg", "offset_deg"),
+    "cams": ("map_kPa", "intake_deg", "exhaust_deg"),
+    "safe_state": ("throttle_pct", "wastegate_pct", "spark_deg", "fuel_mg"),
+}
+
+
 @dataclass(frozen=True)
 class Calibration:
     period_s: float
@@ -99,8 +112,9 @@ class Calibration:
     @staticmethod
     def load(path: str | Path) -> Calibration:
         n = load(path)
-        n.check_keys({"period_ms", "engine", "watchdog_ms", "throttle", "boost", "lambda", "spark", "cams", "safe_state",
-                      "diagnostics"})
+        n.check_keys({"period_ms", "watchdog_ms", "diagnostics", *SECTIONS})
+        for section, keys in SECTIONS.items():
+            n.section(section).check_keys(keys)
         eng, boost, lam, safe = n.section("engine"), n.section("boost"), n.section("lambda"), n.section("safe_state")
         cylinders = int(eng.number("cylinders", lo=1, hi=16))
         return Calibration(
@@ -127,7 +141,7 @@ class Calibration:
             spark_offset_deg=n.section("spark").number("offset_deg", 0.0, lo=-30, hi=30),
             cam_intake=_map(n, "cams", "map_kPa", "intake_deg"),
             cam_exhaust=_map(n, "cams", "map_kPa", "exhaust_deg"),
-            safe={k: safe.number(k) for k in ("throttle_pct", "wastegate_pct", "spark_deg", "fuel_mg")},
+            safe={k: safe.number(k) for k in SECTIONS["safe_state"]},
             diagnostics=DiagnosticsCalibration.load(n.section("diagnostics"), cylinders),
         )
 

@@ -32,6 +32,12 @@ def last_cycles(trace: Trace, cycles: int) -> tuple[np.ndarray, np.ndarray]:
     return rows, np.degrees(theta[rows] - start)
 
 
+def _point(trace: Trace, rows: np.ndarray, over: str) -> str:
+    """The operating point of the plotted rows: their mean speed and MAP."""
+    return (f"{np.mean(trace.port('sensors.engine_speed')[rows]):.0f} rpm, "
+            f"MAP {np.mean(trace.port('sensors.map')[rows]) / 1e5:.2f} bar (means over {over})")
+
+
 def engine_figures(trace: Trace) -> dict[str, Figure]:
     """The three figures by file name. The speed and MAP in the titles are
     means over the plotted cycles: at a dynamometer point the speed the
@@ -43,8 +49,7 @@ def engine_figures(trace: Trace) -> dict[str, Figure]:
         raise RunFolderError("no cylinder pressure in this run: is it a run of the engine model?") from None
     figs: dict[str, Figure] = {}
     rows, deg = last_cycles(trace, 1)
-    point = (f"{np.mean(trace.port('sensors.engine_speed')[rows]):.0f} rpm, "
-             f"MAP {np.mean(trace.port('sensors.map')[rows]) / 1e5:.2f} bar (means over the cycle)")
+    point = _point(trace, rows, "the cycle")
 
     fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     for cyl in CYLINDERS:
@@ -81,8 +86,7 @@ def engine_figures(trace: Trace) -> dict[str, Figure]:
     ax2.set_xticks(range(0, 1441, 180))
     ax2.grid(True, alpha=0.3)
     ax2.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, frameon=False)  # between the panels
-    ax1.set_title(f"MAP and brake torque over two cycles, "
-                  f"{np.mean(trace.port('sensors.engine_speed')[rows]):.0f} rpm (mean over them)")
+    ax1.set_title(f"MAP and brake torque over two cycles, {_point(trace, rows, 'them')}")
     figs["engine_map_torque.png"] = fig
     return figs
 

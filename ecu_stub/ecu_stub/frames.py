@@ -12,6 +12,8 @@ from pathlib import Path
 
 import cantools
 
+from .yaml_file import ConfigError
+
 COUNTER, CHECKSUM = "Counter", "Checksum"
 
 
@@ -38,7 +40,17 @@ class FrameCodec:
 
     def __init__(self, dbc_path: str | Path) -> None:
         self.path = Path(dbc_path)
-        self.db = cantools.database.load_file(str(dbc_path))
+        expected = "expected the CAN database of the bus's frames, as configs/engine.dbc"
+        try:
+            self.db = cantools.database.load_file(str(dbc_path), database_format="dbc")
+        except OSError as e:
+            raise ConfigError(f"{self.path}: cannot read the DBC file: {e.strerror} ({expected})") from None
+        except (cantools.database.Error, ValueError) as e:
+            # The parser's error (cantools wraps it) knows where the text stops being a DBC.
+            parse = getattr(e, "e_dbc", None)
+            where = f":{parse.line}:{parse.column}" if hasattr(parse, "line") else ""
+            what = "invalid syntax" if where else str(e)
+            raise ConfigError(f"{self.path}{where}: not a DBC file ({expected}): {what}") from None
 
     def payload_signals(self, name: str) -> list[str]:
         return [s.name for s in self.db.get_message_by_name(name).signals if s.name not in (COUNTER, CHECKSUM)]

@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from .run_folder import split_column
+from .run_folder import simulator_folder, split_column
 
+LOG = "run.lcmlog"  # hilsim's, in its run folder
 # Every LCM log event starts with it (LCM's file format; lcm-logger's too).
 SYNC_WORD = bytes.fromhex("EDA1DA01")
 RUN, CATALOG, SUMMARY = "HILSIM_RUN", "HILSIM_CATALOG", "HILSIM_SUMMARY"
@@ -113,12 +114,12 @@ def find_gaps(seqs: list[int], offered: int | None) -> list[Gap]:
 
 
 def log_path(path: Path) -> Path:
-    """The LCM log at `path` (or a run folder's run.lcmlog), checked to be one."""
+    """The LCM log at `path` (or a run or scenario folder's run.lcmlog), checked to be one."""
     path = Path(path)
     if path.is_dir():
-        path = path / "run.lcmlog"
+        path = simulator_folder(path, LOG) / LOG
     if not path.is_file():
-        raise LcmLogError(f"{path}: no such LCM log")
+        raise LcmLogError(f"{path}: no such file or folder (expected an LCM log or a run folder)")
     with path.open("rb") as f:
         if f.read(4) != SYNC_WORD:
             raise LcmLogError(f"{path}: not an LCM log (it does not start with LCM's sync word)")

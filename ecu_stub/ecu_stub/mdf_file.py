@@ -23,7 +23,7 @@ from asammdf.blocks.v4_constants import BUS_TYPE_CAN, SOURCE_BUS, SOURCE_OTHER
 
 from .bus_files import read_bus, simulated_times
 from .frames import FrameCodec
-from .lcm_log import wall_clock
+from .lcm_log import LOG, wall_clock
 from .run_folder import RunFolderError, load_report, load_trace, simulator_folder, split_column, write_whole
 
 MDF_VERSION = "4.10"
@@ -107,7 +107,7 @@ def _step_timing(mdf: MDF, sim: Path, report: dict) -> None:
 
 
 def _wall_time(mdf: MDF, sim: Path, report: dict) -> None:
-    log = sim / "run.lcmlog"
+    log = sim / LOG
     if not log.is_file():
         return
     t_s, wall_s = wall_clock(log)
@@ -132,8 +132,9 @@ def _bus(mdf: MDF, folder: Path, dbc: Path, interface: str) -> None:
         r["CAN_DataFrame.DLC"] = r["CAN_DataFrame.DataLength"] = len(m.data)
         r["CAN_DataFrame.DataBytes"][:len(m.data)] = list(m.data)
         r["CAN_DataFrame.Dir"] = 0 if m.is_rx else 1
+    codec = FrameCodec(dbc)  # a bad DBC named as such, before its bytes are read for the attachment
     data = dbc.read_bytes()
-    mdf.append(Signal(samples=records, timestamps=simulated_times(FrameCodec(dbc), frames), name="CAN_DataFrame",
+    mdf.append(Signal(samples=records, timestamps=simulated_times(codec, frames), name="CAN_DataFrame",
                       comment=f"every data frame on the bus as the scenario's recorder received it (bus.blf), "
                               f"decoded by {dbc.name}",
                       attachment=(data, dbc.name, hashlib.md5(data).digest()),

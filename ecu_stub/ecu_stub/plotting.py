@@ -151,7 +151,8 @@ def plot_series(series: list[tuple[str, str, np.ndarray, np.ndarray]], path: Pat
     """(label, unit, t, y) curves, each on its own time base; returns the pages
     written, each drawn and closed in turn (a large model has many)."""
     all_pages = pages([Series(*s) for s in series])
-    paths = page_paths(path, len(all_pages))
+    # savefig gives a name without a suffix .png: the paths returned are the files written.
+    paths = page_paths(path if path.suffix else path.with_suffix(".png"), len(all_pages))
     for n, (page, p) in enumerate(zip(all_pages, paths), start=1):
         fig = page_figure(page, n, len(all_pages))
         fig.savefig(p, dpi=100)

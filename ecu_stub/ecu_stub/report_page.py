@@ -10,6 +10,7 @@ import base64
 import html
 import json
 import math
+import re
 from pathlib import Path
 
 from .run_folder import RunFolderError, load_report, load_trace, simulator_folder, write_whole
@@ -27,11 +28,13 @@ img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
 figure { margin: 0; } figcaption { font-size: 0.85em; color: #555; }
 """
 
-# The plots a run folder may hold, in the order the page shows them.
+# The plots the tools write into a run folder, in the order the page shows them, with what they show.
 PLOTS = {"scenario.png": "the scenario: bus signals and the ECU's internals over simulated time",
          "engine_pressure.png": "cylinder pressure against crank angle",
          "engine_pv.png": "cylinder 1's p-V diagram",
-         "engine_map_torque.png": "MAP and brake torque over the last two engine cycles"}
+         "engine_map_torque.png": "MAP and brake torque over the last two engine cycles",
+         "outputs.png": "the partitions' outputs over simulated time",
+         "timing.png": "each worker's step timing"}
 
 
 def _e(value: object) -> str:
@@ -185,16 +188,24 @@ def _can_section(report: dict) -> str:
             + "<p>bus: " + ", ".join(f"{_e(k.replace('_', ' '))} {v}" for k, v in bus.items()) + "</p>")
 
 
+def _natural(path: Path) -> list[int | str]:
+    """outputs-2.png before outputs-10.png."""
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", path.name)]
+
+
 def _plots_section(folders: list[Path]) -> str:
+    """Every PNG in the folders, each name once (the first folder's first): those of PLOTS in its
+    order, then the others (a large run's pages, an lcm-plot, a plot -o NAME.png) by name."""
+    found: dict[str, Path] = {}
+    for folder in folders:
+        for path in sorted(folder.glob("*.png"), key=_natural):
+            found.setdefault(path.name, path)
     figures = []
-    for name, caption in PLOTS.items():
-        for folder in folders:
-            path = folder / name
-            if path.is_file():
-                data = base64.b64encode(path.read_bytes()).decode("ascii")
-                figures.append(f'<figure><img alt="{_e(caption)}" src="data:image/png;base64,{data}">'
-                               f"<figcaption>{_e(name)}: {_e(caption)}</figcaption></figure>")
-                break
+    for name in [n for n in PLOTS if n in found] + [n for n in found if n not in PLOTS]:
+        caption = PLOTS.get(name, "a plot in this folder")
+        data = base64.b64encode(found[name].read_bytes()).decode("ascii")
+        figures.append(f'<figure><img alt="{_e(caption)}" src="data:image/png;base64,{data}">'
+                       f"<figcaption>{_e(name)}: {_e(caption)}</figcaption></figure>")
     return "<h2>Plots</h2>" + ("\n".join(figures) if figures else "<p>none in this folder</p>")
 
 

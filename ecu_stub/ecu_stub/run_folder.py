@@ -49,12 +49,16 @@ class Trace:
         raise KeyError(f"no port {name!r} in this run")
 
 
-def simulator_folder(folder: Path) -> Path:
-    """The hilsim run folder in `folder`: itself, or a scenario folder's sim/."""
+def simulator_folder(folder: Path, holding: str = "report.json") -> Path:
+    """The hilsim run folder in `folder` that holds the file `holding`: itself, or a scenario folder's
+    sim/. Every tool that reads a run takes either."""
+    if not folder.is_dir():
+        raise RunFolderError(f"{folder}: no such folder" if not folder.exists() else
+                             f"{folder}: not a folder (expected a hilsim run folder or an ecu-stub scenario folder)")
     for candidate in (folder, folder / "sim"):
-        if (candidate / "report.json").is_file():
+        if (candidate / holding).is_file():
             return candidate
-    raise RunFolderError(f"{folder}: no report.json here or in {folder / 'sim'} "
+    raise RunFolderError(f"{folder}: no {holding} here or in {folder / 'sim'} "
                          "(expected a hilsim run folder or an ecu-stub scenario folder)")
 
 

@@ -25,7 +25,7 @@ from .ecu import (TICK_FRAME, BusView, EcuNode, SentFrames, TickClock, is_data_f
                   run_periodic, send)
 from .frames import FrameCodec
 from .run_folder import RunFolderError, load_report
-from .yaml_file import ConfigError, Node, load
+from .yaml_file import ConfigError, Node, beside, load
 
 BENCH_PERIOD_S = 0.010  # the BENCH frames' GenMsgCycleTime
 # Lock-step: how long (wall) the recorder waits for the bench's and the ECU's frames to come back
@@ -160,7 +160,6 @@ class Scenario:
     def load(path: str | Path, codec: FrameCodec) -> Scenario:
         n = load(path)
         n.check_keys({"name", "simulator", "ecu", "initial_state", "duration_s", "profiles", "faults", "assertions"})
-        base = Path(path).parent
         prof = n.section("profiles")
         prof.check_keys({"pedal_pct", "speed_rpm", "load_Nm"})
         # Any signal on the bus: the engine's, and the ECU's own commands and codes (its reaction).
@@ -168,13 +167,16 @@ class Scenario:
         items = n.get("assertions")
         if not isinstance(items, list) or not all(isinstance(a, Node) for a in items):
             raise n.fail("assertions", "expected a list of assertions (maps)")
-        simulator = base / n.string("simulator")
+        simulator = beside(n.file, n.string("simulator"))
         if not simulator.exists():
             raise n.fail("simulator", f"no simulator config '{simulator}'")
-        state = base / n.string("initial_state") if n.get("initial_state", None) is not None else None
+        calibration = beside(n.file, n.string("ecu"))
+        if not calibration.is_file():
+            raise n.fail("ecu", f"no ECU calibration '{calibration}'")
+        state = beside(n.file, n.string("initial_state")) if n.get("initial_state", None) is not None else None
         if state is not None and not state.exists():
             raise n.fail("initial_state", f"no state file '{state}' (tools/make_states.sh writes the shipped ones)")
-        return Scenario(Path(path), n.string("name"), simulator, base / n.string("ecu"),
+        return Scenario(Path(path), n.string("name"), simulator, calibration,
                         n.number("duration_s", lo=0.01, hi=1e5), _profile(prof, "pedal_pct"),
                         _profile(prof, "speed_rpm"), _profile(prof, "load_Nm"),
                         [_assertion(a, bus_signals) for a in items], state, n.get("faults", None) is not None)
@@ -340,8 +342,15 @@ class Runner:
         if r.returncode != 0:
             raise ConfigError((r.stderr or r.stdout).strip().removeprefix("hilsim: configuration error: "))
 
-    def run(self) -> RunResult:
+    def check(self) -> Calibration:
+        """What the run reads, checked before any folder or bus: the ECU calibration (returned) and
+        the simulator's config with the scenario's faults and settings."""
+        calibration = Calibration.load(self.s.calibration)
         self.check_simulator()
+        return calibration
+
+    def run(self) -> RunResult:
+        calibration = self.check()
         self.out.mkdir(parents=True, exist_ok=True)
         log: list[str] = []
         clock = SimClock(self.codec)
@@ -352,7 +361,7 @@ class Runner:
         buses = [can.Bus(interface="socketcan", channel=self.channel) for _ in range(3)]
         bench_bus, record_bus, ecu_bus = buses
         try:
-            ecu = EcuNode(ecu_bus, self.codec, Calibration.load(self.s.calibration), self.factor, note,
+            ecu = EcuNode(ecu_bus, self.codec, calibration, self.factor, note,
                           lockstep=self.lockstep, warm_engine=self.s.initial_state is not None)
             ecu.sim_clock = lambda: clock.t_s
             sent = SentFrames() if self.lockstep else None  # what the bench and the ECU sent in this tick

@@ -4,6 +4,8 @@ file, the line, the key and what was expected."""
 from __future__ import annotations
 
 import difflib
+import os
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -66,12 +68,18 @@ class Node:
             raise self.fail(key, "expected a map of keys to values")
         return v
 
-    def check_keys(self, known: set[str]) -> None:
+    def check_keys(self, known: Collection[str]) -> None:
         for k in self.values:
             if k not in known:
                 close = difflib.get_close_matches(k, sorted(known), n=1)
                 raise self.fail(k, f"unknown key; expected one of: {', '.join(sorted(known))}"
                                 + (f"; did you mean '{close[0]}'?" if close else ""))
+
+
+def beside(file: Path, name: str) -> Path:
+    """The path `name` that `file` gives relative to itself, normalised as it is printed
+    (configs/scenarios/../engine_can.yaml is configs/engine_can.yaml)."""
+    return Path(os.path.normpath(file.parent / name))
 
 
 def _to_node(file: Path, path: str, node: yaml.Node) -> Any:

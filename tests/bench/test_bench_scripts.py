@@ -58,6 +58,18 @@ def test_paper_experiments_writes_its_figures_and_section_when_asked(
     assert f"wrote {tmp_path / 'results.md'}" in capsys.readouterr().out
 
 
+def test_paper_experiments_no_write_links_no_figure(hilsim: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    """With --no-write the figure is not written: the printed section must not link it."""
+    script = load_script("paper_experiments")
+    monkeypatch.setattr(script, "FIGURES", tmp_path / "figures")
+    monkeypatch.setattr(script, "RESULTS", tmp_path / "results.md")
+    assert script.main(["--only", "1", "--no-write"]) == 0
+    out = capsys.readouterr().out
+    assert "Experiment 1" in out and "](figures/" not in out
+    assert "paper_exp1_lags: not written (--no-write)" in out
+
+
 def test_the_multicore_text_speaks_of_the_machine() -> None:
     script = load_script("paper_experiments")
     assert script.multicore_note(2) == ("This script measures 1 and 2 cores; the paper's 4- and 5-core figures need "

@@ -30,6 +30,12 @@ TEST(CanSetup, ReadsItsSection) {
   CanSetup can;
   std::string msg = error_of(files.config("", "can:\n  enabled: true\n"), can);
   EXPECT_NE(msg.find("'can.bindings': missing"), std::string::npos) << msg;
+  // A bindings file that is not there: the key and its line, before anything is built.
+  msg = error_of(files.config("", "can:\n  enabled: true\n  bindings: true\n"), can);
+  EXPECT_EQ(msg, files.path().string() + "/run.yaml:15:3: 'can.bindings': '" + (files.path() / "true").string() +
+                     "' does not exist (a path in a configuration file is relative to the file's folder)");
+  files.write("b.yaml", "");
+  files.write("can/b.yaml", "");
   msg = error_of(files.config("", "can:\n  enabled: true\n  bindings: b.yaml\n  priority: 100\n"), can);
   EXPECT_NE(msg.find("'can.priority'"), std::string::npos) << msg;
   config::load_run_config(files.config("  priority: 70\n", "can:\n  enabled: true\n  bindings: can/b.yaml\n"), {},
@@ -44,6 +50,9 @@ TEST(CanSetup, ReadsItsSection) {
   config::load_run_config(files.config(), ov, {&can});
   EXPECT_EQ(can.settings().interface_name, "can1");
   EXPECT_FALSE(can.settings().enabled);
+  // ... where it does nothing, and says so.
+  ASSERT_EQ(can.warnings().size(), 1u);
+  EXPECT_EQ(can.warnings()[0], "--can-interface can1: 'can.interface' does nothing: the CAN bridge is off (can.enabled: false)");
   // A name is a name, whatever YAML would make of it.
   ov.settings = {{"can.interface=null", "--can-interface null", true}};
   config::load_run_config(files.config(), ov, {&can});
@@ -64,6 +73,7 @@ TEST(CanSetup, InLockStepTheIoThreadTakesWorkerZerosCpuUnlessItHasOneOfItsOwn) {
     return "  workers:\n    - {cpu: " + cpu + ", partitions: [lag1, lag2]}\n";
   };
   const std::string section = "can:\n  enabled: true\n  bindings: b.yaml\n";
+  files.write("b.yaml", "");
   config::Overrides lockstep;
   lockstep.settings = {{"run.mode=lockstep", "--mode lockstep"}};
   const std::string pinned = workers(std::to_string(worker_cpu));
@@ -82,6 +92,7 @@ TEST(CanSetup, InLockStepTheIoThreadTakesWorkerZerosCpuUnlessItHasOneOfItsOwn) {
 TEST(CanSetup, RefusesACpuThisProcessCannotUse) {
   testing::ConfigDir files;
   CanSetup can;
+  files.write("b.yaml", "");
   const std::string msg = error_of(files.config("", "can:\n  enabled: true\n  bindings: b.yaml\n  cpu: 4095\n"), can);
   EXPECT_NE(msg.find("'can.cpu': CPU 4095 does not exist here or is outside this process's affinity (it may use CPUs "),
             std::string::npos) << msg;

@@ -47,7 +47,7 @@ def test_check_host_rejects_a_bad_cpu_list(hilsim: Path) -> None:
     assert "--cpus '1-x': expected a CPU list" in r.stderr
     r = run(hilsim, "check-host", "--cpus", "4095")
     assert r.returncode == 1
-    assert "CPUs 4095 are not online" in r.stdout
+    assert "CPU 4095 is not online" in r.stdout
 
 
 def test_a_real_time_report_states_pacing_latency_request_and_host(hilsim: Path, tmp_path: Path) -> None:

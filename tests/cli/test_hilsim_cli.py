@@ -144,3 +144,62 @@ def test_trace_start_and_decimation_shape_outputs_csv(hilsim: Path, tmp_path: Pa
     assert times[0] == pytest.approx(1.5)
     assert times[1] - times[0] == pytest.approx(0.01)
     assert times[-1] == pytest.approx(2.0)  # the end time is on the grid
+
+
+def test_an_unknown_command_or_option_is_offered_the_closest_one(hilsim: Path) -> None:
+    r = run(hilsim, "simulat", "x.fmu")
+    assert r.returncode == 2
+    assert r.stderr.startswith("hilsim: 'simulat' is not a command (did you mean 'simulate'?); the commands: run,"), r.stderr
+    r = run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--durration", "1")
+    assert r.returncode == 2
+    assert "hilsim run: no option --durration (did you mean '--duration'?)" in r.stderr, r.stderr
+
+
+def test_save_state_is_checked_before_the_run(hilsim: Path, tmp_path: Path) -> None:
+    lags = ROOT / "configs/two_lags.yaml"
+    r = run(hilsim, "run", lags, "--duration", "0.1", "--out", tmp_path / "a", "--save-state", tmp_path)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"--save-state {tmp_path}: is a folder; expected a file to write" in r.stderr, r.stderr
+    (tmp_path / "file").write_text("")
+    r = run(hilsim, "run", lags, "--duration", "0.1", "--out", tmp_path / "b", "--save-state", tmp_path / "file/s.json")
+    assert r.returncode == 3, r.stdout + r.stderr
+    assert f"--save-state {tmp_path / 'file/s.json'}: cannot create its folder {tmp_path / 'file'}" in r.stderr
+    assert not (tmp_path / "b").exists()  # refused before the run made anything
+    # A missing folder is made; the relative path reads back the same way through --set.
+    r = subprocess.run([hilsim, "run", lags, "--duration", "0.1", "--out", "a", "--save-state", "states/s.json"],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (tmp_path / "states/s.json").is_file()
+    r = subprocess.run([hilsim, "run", lags, "--duration", "0.1", "--out", "b", "--set",
+                        "run.initial_state=states/s.json"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_the_reports_file_names_are_normal(hilsim: Path, tmp_path: Path) -> None:
+    r = run(hilsim, "run", ROOT / "configs/scenarios/../two_lags.yaml", "--duration", "0.1", "--out", f"{tmp_path}/")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f": {ROOT / 'configs/two_lags.yaml'}\n" in r.stdout, r.stdout  # not configs/scenarios/../
+    assert f"Report: {tmp_path}/report.json, {tmp_path}/outputs.csv" in r.stdout, r.stdout
+    assert "//" not in (tmp_path / "report.json").read_text().replace("file://", "")  # the LCM URL's scheme aside
+
+
+def test_settings_that_do_nothing_are_warned_of(hilsim: Path) -> None:
+    r = run(hilsim, "run", ROOT / "configs/two_lags.yaml", "--check", "--set", "partitions.lag1.rtol=1e-6",
+            "--can-interface", "can0")
+    assert r.returncode == 0, r.stderr
+    assert ("warning: --set partitions.lag1.rtol=1e-6: 'partitions.lag1.rtol' does nothing under rk4; it is read by "
+            "cvode_bdf, cvode_adams\n") in r.stdout, r.stdout
+    assert "warning: --can-interface can0: 'can.interface' does nothing: the CAN bridge is off" in r.stdout, r.stdout
+    assert r.stdout.endswith("(with the warnings above)\n"), r.stdout
+
+
+def test_export_fmu_makes_the_folder_it_writes_into(hilsim: Path, tmp_path: Path) -> None:
+    out = tmp_path / "new/folder/lags.fmu"
+    r = run(hilsim, "export-fmu", "--model", "two_lags", "--parameters", ROOT / "configs/params/two_lags.yaml", "-o", out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert out.is_file()
+    (tmp_path / "file").write_text("")
+    r = run(hilsim, "export-fmu", "--model", "two_lags", "--parameters", ROOT / "configs/params/two_lags.yaml",
+            "-o", tmp_path / "file/lags.fmu")
+    assert r.returncode == 3, r.stdout + r.stderr
+    assert f"cannot write the output folder '{tmp_path / 'file'}'" in r.stderr, r.stderr

@@ -296,6 +296,79 @@ TEST_F(RunConfigTest, OutputDirInTheFileIsRelativeToIt) {
   EXPECT_EQ(load_run_config(path, ov).output_dir, "elsewhere");
 }
 
+// On the command line (--set, --out) a path is the working folder's, as a
+// user types it next to --save-state; written in the file, the file's. A
+// folder is named as "a/b", never "a/b/" or "a/../b".
+TEST_F(RunConfigTest, PathsGivenOnTheCommandLineAreTheWorkingFoldersAndPrintedNormal) {
+  Overrides ov;
+  ov.settings = {set("run.output_dir=out/here/"), set("run.initial_state=runs/state.json")};
+  RunConfig c = load_run_config(config(), ov);
+  EXPECT_EQ(c.output_dir, "out/here");
+  EXPECT_EQ(c.initial_state, "runs/state.json");
+  ov = {};
+  ov.output_dir = "/tmp/x/../y/";
+  EXPECT_EQ(load_run_config(config(), ov).output_dir, "/tmp/y");
+  EXPECT_EQ(load_run_config((dir_ / "params/../run.yaml").string()).file, (dir_ / "run.yaml").string());
+  // A file to read that is not there names its key and how its path was read.
+  ov = {};
+  ov.settings = {set("model.parameters=params/none.yaml")};
+  EXPECT_EQ(error_of(config(), ov), "--set model.parameters=params/none.yaml: 'model.parameters': 'params/none.yaml' "
+                                    "does not exist (a path on the command line is relative to the working folder)");
+  write("run.yaml", "model:\n  name: two_lags\n  parameters: params\n");
+  EXPECT_EQ(error_of(dir_ / "run.yaml"), (dir_ / "run.yaml").string() + ":3:3: 'model.parameters': '" +
+                                             (dir_ / "params").string() + "' is a folder; expected a file (a path in a "
+                                             "configuration file is relative to the file's folder)");
+}
+
+// --duration replaces the file's value, which is still checked as the file's:
+// each mistake blamed on where it is.
+TEST_F(RunConfigTest, DurationMistakesAreBlamedOnTheFileOrTheOptionThatHasThem) {
+  const std::string text = [&] {
+    std::ifstream f(config());
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
+  write("run.yaml", "run:\n  duration_s: -1\n" + text.substr(text.find("model:")));
+  Overrides ov;
+  ov.duration_s = 0.002;
+  EXPECT_EQ(error_of(dir_ / "run.yaml", ov).rfind((dir_ / "run.yaml").string() + ":2:3: 'run.duration_s': is -1", 0), 0u)
+      << error_of(dir_ / "run.yaml", ov);
+  ov.duration_s = 1e8;
+  EXPECT_EQ(error_of(config(), ov), "--duration 1e+08: 'run.duration_s': is 1e+08, expected a number in [1e-06, 1e+06]");
+}
+
+// A scenario, campaign or ECU calibration given to `hilsim run` is named for what it is.
+TEST_F(RunConfigTest, AFileOfTheEcuSideIsNamedWithTheCommandThatRunsIt) {
+  const std::string scenario = write("s.yaml", "name: x\nsimulator: run.yaml\nduration_s: 1\n");
+  EXPECT_EQ(error_of(scenario), scenario + ": this is a closed-loop scenario (it has 'simulator:'), not a simulator "
+                                "configuration; run it with `ecu-stub scenario " + scenario + "`. `hilsim run` takes a "
+                                "file with a 'model:' section, such as configs/engine_2500rpm.yaml");
+  const std::string campaign = write("c.yaml", "scenarios: [s.yaml]\ngrid: {}\n");
+  EXPECT_NE(error_of(campaign).find("this is a campaign (it has 'scenarios:')"), std::string::npos);
+  EXPECT_NE(error_of(testing::source_path("configs/ecu/ecu_stub.yaml")).find("this is an ECU calibration"),
+            std::string::npos);
+}
+
+// A solver key that no partition's method reads does nothing: a warning
+// naming where it was written, not silence; the shipped configs have none.
+TEST_F(RunConfigTest, SolverKeysThatTheMethodDoesNotReadAreWarnedOf) {
+  Overrides ov;
+  ov.settings = {set("partitions.lag1.rtol=1e-3")};
+  RunConfig c = load_run_config(config(), ov);
+  ASSERT_EQ(c.warnings.size(), 1u);
+  EXPECT_EQ(c.warnings[0], "--set partitions.lag1.rtol=1e-3: 'partitions.lag1.rtol' does nothing under rk4; it is "
+                           "read by cvode_bdf, cvode_adams");
+  c = load_run_config(config("", "partitions:\n  lag2:\n    method: cvode_bdf\n    rtol: 1e-6\n    jacobian_refresh: 3\n"));
+  ASSERT_EQ(c.warnings.size(), 1u);  // rtol is read there; jacobian_refresh is linearly implicit Euler's
+  EXPECT_EQ(c.warnings[0].rfind((dir_ / "run.yaml").string() + ":17:5: 'partitions.lag2.jacobian_refresh' does nothing "
+                                "under cvode_bdf; it is read by linearly_implicit_euler", 0), 0u) << c.warnings[0];
+  // A default in solver: counts as read when one partition's method reads it.
+  c = load_run_config(config("", "partitions:\n  lag2:\n    method: cvode_adams\n"), {{}, {}, {}, {}, {set("solver.rtol=1e-6")}});
+  EXPECT_TRUE(c.warnings.empty()) << c.warnings[0];
+  for (const char* shipped : {"configs/two_lags.yaml", "configs/engine_2500rpm.yaml", "configs/engine_can.yaml",
+                              "configs/engine_full_load_3000rpm.yaml"})
+    EXPECT_TRUE(load_core_config(testing::source_path(shipped)).warnings.empty()) << shipped;
+}
+
 // --set reaches every kind of key the README lists, checked as if in the file.
 TEST_F(RunConfigTest, SetReachesEveryKindOfKey) {
   Overrides ov;

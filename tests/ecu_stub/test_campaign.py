@@ -298,6 +298,31 @@ def test_the_command_without_socketcan_says_to_use_the_guest(hilsim: Path, tmp_p
     assert "4 runs, 0 already done" in out
 
 
+def test_no_workers_is_refused_naming_the_option(hilsim: Path, tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    for n in ("0", "-2", "two"):
+        with pytest.raises(SystemExit) as e:
+            main(["campaign", str(FOUR), "--out", str(tmp_path), "--hilsim", str(hilsim), "--workers", n, "--list"])
+        assert e.value.code == 2
+        assert ("ecu-stub campaign: error: argument --workers: expected a whole number of local Dask workers, "
+                f"at least 1, got '{n}'") in capsys.readouterr().err
+
+
+def test_one_run_on_one_worker_is_said_in_the_singular(hilsim: Path, tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    path = write_campaign(tmp_path, "runs:\n  - {}\n")
+    assert main(["campaign", str(path), "--out", str(tmp_path / "out"), "--hilsim", str(hilsim), "--workers", "1",
+                 "--list"]) == 0
+    assert "1 run, 0 already done with the same inputs, 1 to run on 1 local Dask worker;" in capsys.readouterr().out
+
+
+def test_a_campaign_refused_for_want_of_socketcan_leaves_no_folder(hilsim: Path, tmp_path: Path) -> None:
+    if os.path.exists("/proc/net/can"):
+        pytest.skip("this kernel has SocketCAN")
+    assert main(["campaign", str(FOUR), "--out", str(tmp_path / "new/out"), "--hilsim", str(hilsim)]) == 3
+    assert not (tmp_path / "new").exists()
+
+
 def test_a_process_past_its_deadline_is_killed_and_one_within_it_is_not() -> None:
     slow = subprocess.Popen(["sleep", "30"])
     watch = Deadline(slow, 0.2)

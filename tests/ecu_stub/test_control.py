@@ -138,6 +138,31 @@ def test_calibration_errors_name_file_line_and_key(tmp_path: Path) -> None:
         Calibration.load(bad)
 
 
+# A typo in each section of the calibration: (the line as shipped, as mistyped, the key's path, the key meant).
+TYPOS = [("  cylinders: 4", "  cylindrs: 4", "engine.cylindrs", "cylinders"),
+         ("  offset_deg: 0.0", "  ofset_deg: 0.0", "spark.ofset_deg", "offset_deg"),
+         ("  throttle_pct: [0, 6", "  throtle_pct: [0, 6", "throttle.throtle_pct", "throttle_pct"),
+         ("  kp_pct_per_kPa: 0.8", "  kp_pct_per_kpa: 0.8", "boost.kp_pct_per_kpa", "kp_pct_per_kPa"),
+         ("  ki_per_s: 4.0", "  ki_per_sec: 4.0", "lambda.ki_per_sec", "ki_per_s"),
+         ("  intake_deg: [0", "  intake_dg: [0", "cams.intake_dg", "intake_deg"),
+         ("  fuel_mg: 0.0", "  fuel_mgs: 0.0", "safe_state.fuel_mgs", "fuel_mg")]
+
+
+@pytest.mark.parametrize("shipped, typo, key, meant", TYPOS, ids=[t[2] for t in TYPOS])
+def test_a_typo_inside_a_section_is_named_with_its_line_and_the_key_meant(tmp_path: Path, shipped: str, typo: str,
+                                                                         key: str, meant: str) -> None:
+    text = CAL.read_text()
+    assert text.count(shipped) == 1, shipped
+    bad = tmp_path / "cal.yaml"
+    bad.write_text(text.replace(shipped, typo))
+    line = text[:text.index(shipped)].count("\n") + 1
+    with pytest.raises(ConfigError) as e:
+        Calibration.load(bad)
+    message = str(e.value)
+    assert message.startswith(f"{bad}:{line}: '{key}': unknown key; expected one of: "), message
+    assert message.endswith(f"; did you mean '{meant}'?"), message
+
+
 def test_the_ecu_node_waits_for_every_signal_it_reads_then_sends_its_commands_and_diagnostics() -> None:
     """On python-can's in-process virtual bus (beside the guest's real vcan0 tests)."""
     import can

@@ -177,6 +177,32 @@ def test_bus_logging_in_run_mf4_decodes_with_the_dbc(engine_run: Path, tmp_path:
         assert intake.timestamps == pytest.approx([0.01 * k for k in range(len(map_kpa))])
 
 
+def test_a_dbc_that_is_none_or_missing_is_named_and_leaves_no_file(engine_run: Path, tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """As a missing or malformed scenario or calibration: exit 2, the file named with what was expected."""
+    folder = scenario_folder(engine_run, tmp_path, stand_in_bus(5)[0])
+    readme = ROOT / "README.md"
+    assert main(["mdf", str(folder), "--dbc", str(readme)]) == 2
+    assert capsys.readouterr().err.startswith(f"ecu-stub: {readme}:1:1: not a DBC file (expected the CAN database "
+                                              "of the bus's frames, as configs/engine.dbc): invalid syntax")
+    missing = tmp_path / "missing.dbc"
+    assert main(["mdf", str(folder), "--dbc", str(missing)]) == 2
+    assert capsys.readouterr().err == (f"ecu-stub: {missing}: cannot read the DBC file: No such file or directory "
+                                       "(expected the CAN database of the bus's frames, as configs/engine.dbc)\n")
+    assert not list(folder.glob("run*.mf4"))
+
+
+def test_a_dbc_for_a_folder_without_a_bus_is_said_to_be_unused(engine_folder: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["mdf", str(engine_folder), "--dbc", str(DBC)]) == 0
+    out, err = capsys.readouterr()
+    assert err == (f"ecu-stub: warning: --dbc {DBC} unused: {engine_folder} has no bus.blf (a hilsim run folder, "
+                   "not a scenario folder): run.mf4 holds no bus logging\n")
+    assert out == f"wrote {engine_folder / 'run.mf4'}\n"
+    assert main(["mdf", str(engine_folder)]) == 0  # the DBC not asked for: nothing to say
+    assert capsys.readouterr().err == ""
+
+
 def test_reading_the_bus_of_a_folder_without_one_says_none(engine_run: Path) -> None:
     assert read_bus(engine_run) is None
 
@@ -201,9 +227,24 @@ def test_report_of_an_engine_run_draws_the_engine_plots_inline(engine_folder: Pa
     assert text.count('src="data:image/png;base64,') == 3 and "engine_pv.png" in text
 
 
+def test_report_html_shows_the_plots_the_folder_holds(two_lags_run: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "run"
+    shutil.copytree(two_lags_run, folder)
+    assert main(["plot", str(folder)]) == 0  # outputs.png and timing.png
+    assert main(["lcm-plot", str(folder), "-s", "lag1/lag1.y"]) == 0  # run.png
+    assert main(["report", str(folder)]) == 0
+    text = (folder / "report.html").read_text()
+    assert "none in this folder" not in text
+    captions = [c.split(":")[0] for c in text.split("<figcaption>")[1:]]
+    assert captions == ["outputs.png", "timing.png", "run.png"]
+    assert text.count('src="data:image/png;base64,') == 3
+
+
 def test_a_folder_that_is_no_run_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["mdf", str(tmp_path / "nothing")]) == 2
-    assert f"{tmp_path / 'nothing'}: no report.json here or in" in capsys.readouterr().err
+    assert capsys.readouterr().err == f"ecu-stub: {tmp_path / 'nothing'}: no such folder\n"
+    assert main(["mdf", str(tmp_path)]) == 2
+    assert f"ecu-stub: {tmp_path}: no report.json here or in {tmp_path / 'sim'}" in capsys.readouterr().err
     assert not (tmp_path / "nothing").exists()
 
 

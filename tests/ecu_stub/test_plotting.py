@@ -149,7 +149,8 @@ def test_engine_figures_title_the_speed_of_the_plotted_cycles(engine_run: Path) 
     figs = engine_figures(trace)
     assert "2500 rpm, MAP" in figs["engine_pressure.png"].axes[0].get_title()
     assert "means over the cycle" in figs["engine_pv.png"].axes[0].get_title()
-    assert "2500 rpm (mean over them)" in figs["engine_map_torque.png"].axes[0].get_title()
+    assert "2500 rpm, MAP" in figs["engine_map_torque.png"].axes[0].get_title()
+    assert "bar (means over them)" in figs["engine_map_torque.png"].axes[0].get_title()
 
 
 def test_engine_figures_are_readable(engine_run: Path) -> None:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -65,9 +68,67 @@ def test_unknown_column_and_missing_folder_are_clear(two_lags_run: Path, tmp_pat
     assert main(["plot", str(two_lags_run), "-c", "lag3/lag3.y", "-o", str(tmp_path / "x.png")]) == 2
     assert "no column 'lag3/lag3.y'" in capsys.readouterr().err
     assert main(["summary", str(tmp_path)]) == 2
-    assert "no report (is this a hilsim run folder?)" in capsys.readouterr().err
+    assert f"ecu-stub: {tmp_path}: no report.json here or in {tmp_path / 'sim'}" in capsys.readouterr().err
     assert main(["plot", str(two_lags_run), "-o", str(tmp_path)]) == 2
     assert f"ecu-stub: {tmp_path}: a folder (expected a file name" in capsys.readouterr().err
+
+
+@pytest.fixture()
+def scenario_folder(two_lags_run: Path, tmp_path: Path) -> Path:
+    """A scenario folder's layout: the simulator's run in sim/."""
+    folder = tmp_path / "scenario"
+    shutil.copytree(two_lags_run, folder / "sim")
+    return folder
+
+
+def test_every_run_tool_takes_a_scenario_folder(scenario_folder: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["summary", str(scenario_folder)]) == 0
+    assert "completed, 2000 steps, afap" in capsys.readouterr().out
+    assert main(["plot", str(scenario_folder)]) == 0
+    assert capsys.readouterr().out == f"wrote {scenario_folder / 'outputs.png'}, {scenario_folder / 'timing.png'}\n"
+    assert main(["lcm-csv", str(scenario_folder)]) == 0
+    assert capsys.readouterr().out.endswith(f"to {scenario_folder / 'sim/run_csv'}\n")
+    assert main(["lcm-plot", str(scenario_folder), "-s", "lag1/lag1.y"]) == 0
+    assert capsys.readouterr().out == f"wrote {scenario_folder / 'sim/run.png'}\n"
+
+
+def test_engine_plots_take_a_scenario_folder(engine_run: Path, tmp_path: Path) -> None:
+    shutil.copytree(engine_run, tmp_path / "sim")
+    assert main(["engine-plots", str(tmp_path)]) == 0
+    assert (tmp_path / "engine_pv.png").read_bytes()[:8] == PNG
+
+
+@pytest.mark.parametrize("argv", [["summary"], ["plot"], ["engine-plots"], ["mdf"], ["report"], ["lcm-csv"],
+                                  ["lcm-plot", "-s", "lag1/lag1.y"]], ids=lambda a: a[0])
+def test_a_folder_that_does_not_exist_is_named_so(argv: list[str], tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    missing = tmp_path / "no_run"
+    assert main([argv[0], str(missing), *argv[1:]]) == 2
+    what = "no such file or folder (expected an LCM log or a run folder)" if argv[0].startswith("lcm") \
+        else "no such folder"
+    assert capsys.readouterr().err == f"ecu-stub: {missing}: {what}\n"
+    assert not missing.exists()
+
+
+def test_plot_says_the_path_it_wrote(two_lags_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """matplotlib adds .png to a name without a suffix: that is the file to name."""
+    assert main(["plot", str(two_lags_run), "-o", str(tmp_path / "x")]) == 0
+    assert capsys.readouterr().out == f"wrote {tmp_path / 'x.png'}, {tmp_path / 'timing.png'}\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["timing.png", "x.png"]
+
+
+def test_output_piped_into_head_ends_quietly(two_lags_run: Path) -> None:
+    """A reader that has gone (head, less quit early): no 'Broken pipe', no traceback, the shell's
+    status of a tool ended by SIGPIPE."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # gone before a byte is written: every write meets a closed pipe
+    try:
+        r = subprocess.run([Path(sys.executable).parent / "ecu-stub", "summary", two_lags_run], stdout=write_end,
+                           stderr=subprocess.PIPE, text=True)
+    finally:
+        os.close(write_end)
+    assert r.stderr == ""
+    assert r.returncode == 128 + signal.SIGPIPE
 
 
 # Every command that writes, with an output path under /proc (no folder can be made there).
@@ -94,6 +155,31 @@ def test_an_unwritable_output_path_exits_3_with_the_path(argv: list[str], messag
     assert main(args) == 3
     out, err = capsys.readouterr()
     assert err == f"ecu-stub: {message} No such file or directory\n"
+
+
+# Every command that writes, with its output place below a file (or the file itself where a folder is
+# expected): no folder can be made there, as under /proc, and it exits as hilsim's `--out FILE` does.
+BELOW_A_FILE = [
+    ("plot", ["plot", "{two_lags}", "-o", "{file}/a.png"], "cannot write {file}/a.png: cannot create the output "
+                                                          "folder {file}: a file is there"),
+    ("plot two below", ["plot", "{two_lags}", "-o", "{file}/x/a.png"],
+     "cannot write {file}/x/a.png: cannot create the output folder {file}/x: Not a directory"),
+    ("engine-plots", ["engine-plots", "{engine}", "-o", "{file}"], "cannot create the output folder {file}: "
+                                                                  "a file is there"),
+    ("lcm-csv", ["lcm-csv", "{two_lags}", "-o", "{file}"], "cannot create the output folder {file}: a file is there"),
+    ("lcm-plot", ["lcm-plot", "{two_lags}", "-s", "lag1/lag1.y", "-o", "{file}/a.png"],
+     "cannot write {file}/a.png: cannot create the output folder {file}: a file is there"),
+]
+
+
+@pytest.mark.parametrize("argv, message", [u[1:] for u in BELOW_A_FILE], ids=[u[0] for u in BELOW_A_FILE])
+def test_an_output_place_below_a_file_exits_3_with_the_path(argv: list[str], message: str, two_lags_run: Path,
+                                                           engine_run: Path, tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    file = tmp_path / "a_file"
+    file.write_text("")
+    assert main([a.format(two_lags=two_lags_run, engine=engine_run, file=file) for a in argv]) == 3
+    assert capsys.readouterr().err == f"ecu-stub: {message.format(file=file)}\n"
 
 
 def test_the_console_script_exits_3_without_a_traceback(two_lags_run: Path) -> None:

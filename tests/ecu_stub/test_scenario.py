@@ -4,11 +4,14 @@ verdicts (table, JUnit XML) on recorded traffic, without a bus."""
 from __future__ import annotations
 
 import json
+import os
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
 
+from ecu_stub.cli import main
 from ecu_stub.diagnostics import CODES as CODES_ALL
 from ecu_stub.frames import FrameCodec
 from ecu_stub.scenario import (Assertion, Profile, Recording, Runner, RunResult, Scenario, SimClock, judge,
@@ -24,7 +27,10 @@ def test_the_shipped_scenarios_load() -> None:
     for path in (ROOT / "configs/scenarios").glob("*.yaml"):
         s = Scenario.load(path, CODEC)
         assert s.assertions and s.duration_s > 0, path
-        assert s.initial_state == ROOT / "configs/scenarios/../states/engine_2500rpm_part_load.json", path
+        # Normalised, as they are printed: not configs/scenarios/../engine_can.yaml.
+        assert s.initial_state == ROOT / "configs/states/engine_2500rpm_part_load.json", path
+        assert (s.simulator_config, s.calibration) == (ROOT / "configs/engine_can.yaml",
+                                                       ROOT / "configs/ecu/ecu_stub.yaml"), path
     s = Scenario.load(DEFAULT, CODEC)
     assert s.pedal(6.99) == 20.0 and s.pedal(7.0) == 100.0 and s.pedal(14.0) == 20.0
 
@@ -60,6 +66,76 @@ def test_a_bad_fault_is_named_by_the_simulator_before_any_bus_opens(hilsim: Path
     with pytest.raises(ConfigError, match=r"s\.yaml:\d+:\d+: 'faults\[0\]\.signal': 'Lamda' .*did you mean 'Lambda'"):
         r.run()
     assert not (tmp_path / "out").exists()
+
+
+LAMBDA_STUCK = ROOT / "configs/scenarios/faults/lambda_stuck_lean.yaml"
+
+
+def copied_scenario(tmp_path: Path, old: str = "", new: str = "") -> Path:
+    """The lambda fault scenario and its own copy of the calibration, `old` replaced by `new` in both."""
+    cal = tmp_path / "ecu.yaml"
+    cal.write_text((ROOT / "configs/ecu/ecu_stub.yaml").read_text().replace(old, new))
+    text = LAMBDA_STUCK.read_text().replace("../../ecu/ecu_stub.yaml", str(cal)).replace("../../", f"{ROOT}/configs/")
+    path = tmp_path / "s.yaml"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+def test_scenario_check_reads_what_a_run_reads_without_socketcan(hilsim: Path, tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenario", str(DEFAULT), "--check", "--hilsim", str(hilsim), "--out", str(tmp_path / "out")]) == 0
+    assert capsys.readouterr().out == (f"ecu-stub: scenario OK: {DEFAULT} (calibration "
+                                       f"{ROOT}/configs/ecu/ecu_stub.yaml, simulator config "
+                                       f"{ROOT}/configs/engine_can.yaml)\n")
+    assert not (tmp_path / "out").exists()  # a check writes nothing
+    path = copied_scenario(tmp_path)  # with faults, which the simulator checks
+    assert main(["scenario", str(path), "--check", "--hilsim", str(hilsim)]) == 0
+    assert capsys.readouterr().out.startswith(f"ecu-stub: scenario OK: {path} (calibration {tmp_path / 'ecu.yaml'}")
+
+
+@pytest.mark.parametrize("old, new, error", [
+    ("signal: Lambda, kind: stuck", "signal: Lamda, kind: stuck",
+     r"s\.yaml:\d+:\d+: 'faults\[0\]\.signal': 'Lamda' .*did you mean 'Lambda'"),
+    ("  offset_deg: 0.0", "  ofset_deg: 0.0",
+     r"ecu\.yaml:\d+: 'spark\.ofset_deg': unknown key.*did you mean 'offset_deg'"),
+    ("duration_s: 2.0", "duration_s: -2.0", r"s\.yaml:\d+: 'duration_s': expected a number"),
+], ids=["fault", "calibration", "scenario"])
+def test_scenario_check_refuses_a_bad_fault_calibration_or_scenario(hilsim: Path, tmp_path: Path, old: str, new: str,
+                                                                   error: str,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    path = copied_scenario(tmp_path, old, new)
+    assert main(["scenario", str(path), "--check", "--hilsim", str(hilsim)]) == 2
+    assert re.match("ecu-stub: .*" + error, capsys.readouterr().err)
+
+
+def test_scenario_check_refuses_a_bad_simulator_setting(hilsim: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenario", str(DEFAULT), "--check", "--hilsim", str(hilsim),
+                 "--sim-set", "executive.coupling=loose"]) == 2
+    assert "'executive.coupling'" in capsys.readouterr().err
+
+
+def test_ecu_check_takes_the_calibration_and_the_dbc_without_socketcan(tmp_path: Path,
+                                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["ecu", "--check"]) == 0
+    assert capsys.readouterr().out == (f"ecu-stub: ECU OK: calibration {ROOT}/configs/ecu/ecu_stub.yaml, "
+                                       f"frames of {ROOT}/configs/engine.dbc\n")
+    bad = tmp_path / "cal.yaml"
+    bad.write_text((ROOT / "configs/ecu/ecu_stub.yaml").read_text().replace("  cylinders: 4", "  cylindrs: 4"))
+    assert main(["ecu", "--check", "--calibration", str(bad)]) == 2
+    assert re.match(rf"ecu-stub: {bad}:\d+: 'engine\.cylindrs': unknown key", capsys.readouterr().err)
+
+
+def test_a_scenario_refused_for_want_of_socketcan_leaves_no_folder(hilsim: Path, tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    if os.path.exists("/proc/net/can"):
+        pytest.skip("this kernel has SocketCAN")
+    out = tmp_path / "new/run"
+    assert main(["scenario", str(DEFAULT), "--hilsim", str(hilsim), "--out", str(out)]) == 3
+    assert "this kernel has no SocketCAN" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+    (tmp_path / "mine").mkdir()  # a folder that was there stays
+    assert main(["scenario", str(DEFAULT), "--hilsim", str(hilsim), "--out", str(tmp_path / "mine")]) == 3
+    assert (tmp_path / "mine").is_dir()
 
 
 def test_a_profile_steps_and_ramps() -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import shutil
 import subprocess
 import zipfile
@@ -172,10 +173,10 @@ def test_two_lag_fmus_on_two_workers_are_the_built_in_two_lags(hilsim: Path, tmp
     assert (fmus / "outputs.csv").read_bytes() == (built_in / "outputs.csv").read_bytes()
 
 
-def broken(tmp: Path, name: str, edit: dict[str, bytes | None]) -> Path:
-    """The FMI 2 Lag with entries replaced (bytes) or removed (None)."""
+def broken(tmp: Path, name: str, edit: dict[str, bytes | None], version: int = 2) -> Path:
+    """The Lag FMU (FMI 2 unless told) with entries replaced (bytes) or removed (None)."""
     out = tmp / f"{name}.fmu"
-    with zipfile.ZipFile(fmu("Lag", 2)) as src, zipfile.ZipFile(out, "w") as dst:
+    with zipfile.ZipFile(fmu("Lag", version)) as src, zipfile.ZipFile(out, "w") as dst:
         for item in src.infolist():
             if item.filename in edit:
                 if edit[item.filename] is not None:
@@ -185,8 +186,8 @@ def broken(tmp: Path, name: str, edit: dict[str, bytes | None]) -> Path:
     return out
 
 
-def description() -> str:
-    with zipfile.ZipFile(fmu("Lag", 2)) as z:
+def description(version: int = 2) -> str:
+    with zipfile.ZipFile(fmu("Lag", version)) as z:
         return z.read("modelDescription.xml").decode()
 
 
@@ -231,6 +232,98 @@ def test_every_error_before_the_run_is_exit_2_naming_the_fmu(hilsim: Path, tmp_p
     assert r.returncode == 2, r.stdout + r.stderr
     assert expected in r.stderr, r.stderr
     assert str(path) in r.stderr or path.name in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_state_takes_a_start_value_within_the_fmus_limits(hilsim: Path, tmp_path: Path, version: int) -> None:
+    # h is an output and a state with initial="exact" (as in the Reference FMUs' BouncingBall): dropped from
+    # 2 m it first lands at sqrt(2 h / g), as FMPy has it.
+    path = fmu("BouncingBall", version)
+    r = simulate(hilsim, path, tmp_path / "h", "--duration", "1", "--output-interval", "0.001", "--rtol", "1e-8",
+                 "--set", "h=2")
+    assert r.returncode == 0, r.stdout + r.stderr
+    ours = table(tmp_path / "h/outputs.csv")
+    assert ours["h"][0] == 2.0
+    theirs = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode", stop_time=1.0,
+                               output_interval=0.001, relative_tolerance=1e-8, start_values={"h": 2.0})
+    first_rise = ours["time"][int(np.argmax(ours["v"] > 0))]
+    assert first_rise == pytest.approx(np.sqrt(2 * 2.0 / 9.81), abs=1.5e-3)
+    assert first_rise == pytest.approx(theirs["time"][int(np.argmax(theirs["v"] > 0))], abs=1e-3)  # FMPy: event rows
+    # Outside the declared limits (e: min 0, max 1): refused, the limits named, nothing run.
+    r = simulate(hilsim, path, tmp_path / "e", "--set", "e=2")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert (f"hilsim: configuration error: --set e=2: {path}: 'e' = 2 is outside the FMU's limits: "
+            'min="0", max="1" in modelDescription.xml') in r.stderr, r.stderr
+    assert not (tmp_path / "e/outputs.csv").exists()
+    # What the FMU calculates takes none, and the message says why.
+    r = simulate(hilsim, path, tmp_path / "z", "--set", "z=1")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "'z' is a continuous local that the FMU calculates (initial=\"calculated\")" in r.stderr, r.stderr
+
+
+def with_variables(tmp: Path, name: str, variables: str) -> Path:
+    """The FMI 3 Lag with `variables` (XML) added to its ModelVariables."""
+    xml = description(3).replace("</ModelVariables>", variables + "\n  </ModelVariables>")
+    return broken(tmp, name, {"modelDescription.xml": xml.encode()}, version=3)
+
+
+def test_an_fmu_with_arrays_runs_where_they_are_not_needed(hilsim: Path, tmp_path: Path) -> None:
+    path = with_variables(tmp_path, "arrays", """
+    <Float64 name="A" valueReference="100" causality="parameter" variability="fixed" start="1 0 0">
+      <Dimension start="3"/>
+    </Float64>
+    <String name="label" valueReference="101" causality="parameter" variability="fixed"><Start value="x"/></String>""")
+    r = subprocess.run([hilsim, "inspect", path], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = {l.split()[0]: l for l in r.stdout.splitlines() if l.startswith("  ") and not l.startswith("    ")}
+    assert rows["A"].split()[1:4] == ["parameter", "fixed", "Float64[3]"], rows["A"]
+    assert re.search(r"String \(no port\) {2,}- ", rows["label"]), rows["label"]  # columns apart
+    assert "hilsim cannot use 2 variables" in r.stdout, r.stdout
+    assert "    A: an array [3]: arrays are not supported yet" in r.stdout, r.stdout
+    # The run needs neither.
+    r = simulate(hilsim, path, tmp_path / "run", "--duration", "1", "--set", "u=1")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert table(tmp_path / "run/outputs.csv")["y"][-1] == pytest.approx(1 - np.exp(-1 / 0.5), rel=1e-3)
+    r = simulate(hilsim, path, tmp_path / "set", "--set", "A=1")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "'A' is an array [3]: arrays are not supported yet, so it takes no start value from hilsim" in r.stderr
+
+
+def test_an_fmi3_input_without_variability_is_continuous(hilsim: Path, tmp_path: Path) -> None:
+    path = with_variables(tmp_path, "float32", """
+    <Float32 name="w" valueReference="100" causality="input" start="0"/>""")
+    r = subprocess.run([hilsim, "inspect", path], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stdout + r.stderr
+    row = next(l for l in r.stdout.splitlines() if l.split()[:1] == ["w"])
+    assert row.split()[1:3] == ["input", "continuous"], row
+
+
+def test_simulate_errors_name_the_option_not_its_generated_file(hilsim: Path, tmp_path: Path) -> None:
+    path = fmu("Lag", 2)
+    cases = [(["--solver", "rk5"], "--solver rk5: 'solver.method': is 'rk5', expected one of"),
+             (["--duration", "1e8"], "--duration 1e+08: 'run.duration_s': is 1e+08, expected a number in"),
+             (["--set", "uu=1"], f"--set uu=1: {path}: 'Lag' has no variable 'uu' (did you mean 'u'?)")]
+    for args, expected in cases:
+        r = simulate(hilsim, path, tmp_path / "out", *args)
+        assert r.returncode == 2, r.stdout + r.stderr
+        assert r.stderr.startswith("hilsim: configuration error: " + expected), r.stderr
+        assert "simulate.yaml" not in r.stderr, r.stderr
+    long = broken(tmp_path, "long", {"modelDescription.xml": description().replace(
+        'stopTime="5"', 'stopTime="1e8"').encode()})
+    r = simulate(hilsim, long, tmp_path / "long")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "the FMU's stopTime 1e+08 s (give --duration to simulate another time): 'run.duration_s'" in r.stderr
+    # An output folder that is a file: the environment's, exit 3, said as `run` says it.
+    (tmp_path / "a_file").write_text("")
+    r = simulate(hilsim, path, tmp_path / "a_file")
+    assert r.returncode == 3, r.stdout + r.stderr
+    assert f"cannot write the output folder '{tmp_path / 'a_file'}': Not a directory" in r.stderr, r.stderr
+
+
+def test_the_solver_table_keeps_a_long_partition_name_apart(hilsim: Path, tmp_path: Path) -> None:
+    r = simulate(hilsim, fmu("BouncingBall", 2), tmp_path, "--duration", "0.1")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert any(l.split()[:2] == ["BouncingBall", "cvode_bdf"] for l in r.stdout.splitlines()), r.stdout
 
 
 def test_inspect_lists_the_variables(hilsim: Path) -> None:

@@ -121,8 +121,9 @@ def test_export_errors_name_what_is_wrong(hilsim: Path, tmp_path: Path) -> None:
     assert r.returncode == 2 and "no partition 'cyl9'" in r.stderr and "cyl1" in r.stderr, r.stderr
     r = export(hilsim, tmp_path / "x.fmu", "--model", "engine")
     assert r.returncode == 2 and "--parameters" in r.stderr, r.stderr
-    r = export(hilsim, tmp_path / "no/such/folder/x.fmu", "--config", str(POINT))
-    assert r.returncode == 3 and "cannot write" in r.stderr, r.stderr
+    (tmp_path / "a_file").write_text("")
+    r = export(hilsim, tmp_path / "a_file/x.fmu", "--config", str(POINT))
+    assert r.returncode == 3 and f"cannot write the output folder '{tmp_path / 'a_file'}'" in r.stderr, r.stderr
     assert not (tmp_path / "x.fmu").exists()
 
 

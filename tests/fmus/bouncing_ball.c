@@ -1,4 +1,5 @@
-/* A ball dropped from h0 onto the ground: dh/dt = v, dv/dt = -g, a state
+/* A ball let go at height h with speed v (their starts: exact, settable, as
+ * in the FMI Reference FMUs' BouncingBall): dh/dt = v, dv/dt = -g, a state
  * event at h = 0 (indicator z = h) that reflects it, v := -e*v (h := 0 when
  * the crossing was located below the ground). A bounce that leaves it slower
  * than v_min puts it to rest: h = v = 0, zero derivatives, and a constant
@@ -6,7 +7,7 @@
 #include "model.h"
 
 typedef struct {
-  double g, e, h0, v_min;
+  double g, e, v_min;
   double h, v, der_h, der_v, z;
   bool resting;
 } ball;
@@ -19,9 +20,9 @@ static bool initialize(void* m, double time, const hs_log* log) {
                b->e, b->v_min);
     return false;
   }
-  b->h = b->h0 > 0.0 ? b->h0 : 0.0;
-  b->v = 0.0;
-  b->resting = !(b->h0 > 0.0);
+  // On the ground and not thrown up: at rest from the start.
+  b->resting = !(b->h > 0.0 || b->v > 0.0);
+  if (b->resting) b->h = b->v = 0.0;
   return true;
 }
 
@@ -58,17 +59,15 @@ static const hs_variable variables[] = {
     {.name = "g", .description = "gravity", .type = HS_REAL, .kind = HS_PARAMETER, .offset = offsetof(ball, g),
      .start = 9.81, .unit = "m/s2"},
     {.name = "e", .description = "coefficient of restitution", .type = HS_REAL, .kind = HS_PARAMETER,
-     .offset = offsetof(ball, e), .start = 0.7, .unit = "1"},
-    {.name = "h0", .description = "initial height", .type = HS_REAL, .kind = HS_PARAMETER,
-     .offset = offsetof(ball, h0), .start = 1.0, .unit = "m"},
+     .offset = offsetof(ball, e), .start = 0.7, .unit = "1", .min = "0", .max = "1"},
     {.name = "v_min", .description = "rebound speed below which the ball rests", .type = HS_REAL,
      .kind = HS_PARAMETER, .offset = offsetof(ball, v_min), .start = 0.1, .unit = "m/s"},
     {.name = "h", .description = "height", .type = HS_REAL, .kind = HS_OUTPUT, .offset = offsetof(ball, h),
-     .unit = "m", .state = 1, .reinit = true, .depends = "h"},
+     .start = 1.0, .unit = "m", .state = 1, .exact = true, .reinit = true, .depends = "h"},
     {.name = "der(h)", .description = "vertical speed", .type = HS_REAL, .kind = HS_LOCAL,
      .offset = offsetof(ball, der_h), .unit = "m/s", .derivative = 1, .depends = "v"},
     {.name = "v", .description = "vertical speed", .type = HS_REAL, .kind = HS_OUTPUT, .offset = offsetof(ball, v),
-     .unit = "m/s", .state = 2, .reinit = true, .depends = "v"},
+     .start = 0.0, .unit = "m/s", .state = 2, .exact = true, .reinit = true, .depends = "v"},
     {.name = "der(v)", .description = "vertical acceleration", .type = HS_REAL, .kind = HS_LOCAL,
      .offset = offsetof(ball, der_v), .unit = "m/s2", .derivative = 2, .depends = ""},
     {.name = "z", .description = "event indicator: h, constant at rest", .type = HS_REAL, .kind = HS_LOCAL,

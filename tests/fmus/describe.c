@@ -131,8 +131,11 @@ static const char* variability(const hs_variable* v) {
   return v->type == HS_REAL && !v->discrete ? "continuous" : "discrete";
 }
 
+/* Parameters, inputs and exact states have a start; the FMU calculates the rest. */
+static bool has_start(const hs_variable* v) { return v->kind == HS_PARAMETER || v->kind == HS_INPUT || v->exact; }
+
 static void start(const hs_variable* v) {
-  if (v->kind != HS_PARAMETER && v->kind != HS_INPUT) return;
+  if (!has_start(v)) return;
   if (v->type == HS_REAL) {
     attr_number("start", v->start);
   } else if (v->type == HS_INTEGER) {
@@ -144,9 +147,11 @@ static void start(const hs_variable* v) {
   }
 }
 
-/* The type's attributes: unit, nominal, start, derivative, reinit. */
+/* The type's attributes: unit, limits, nominal, start, derivative, reinit. */
 static void type_attributes(const hs_variable* v) {
   if (v->unit) attr("unit", v->unit);
+  if (v->min) attr("min", v->min);
+  if (v->max) attr("max", v->max);
   if (v->state) attr("nominal", "1");
   start(v);
   if (v->derivative) {
@@ -169,7 +174,7 @@ static void variable(const hs_variable* v, int vr) {
   attr("description", v->description);
   attr("causality", causality(v));
   attr("variability", variability(v));
-  if (v->kind != HS_INPUT) attr("initial", v->kind == HS_PARAMETER ? "exact" : "calculated");
+  if (v->kind != HS_INPUT) attr("initial", has_start(v) ? "exact" : "calculated");
   if (fmi == 2) {
     fprintf(out, ">\n      <%s", type_element(v->type));
     type_attributes(v);
@@ -219,7 +224,7 @@ static void model_structure(void) {
   bool initial_unknowns = false;
   for (size_t i = 0; i < n; ++i) {
     const hs_variable* v = &vars[i];
-    if (v->kind != HS_OUTPUT && !v->state && !v->derivative) continue;
+    if ((v->kind != HS_OUTPUT && !v->state && !v->derivative) || v->exact) continue;  /* exact: known, not calculated */
     if (fmi == 2 && !initial_unknowns) fputs("    <InitialUnknowns>\n", out);
     initial_unknowns = true;
     unknown(fmi == 2 ? "Unknown" : "InitialUnknown", i, false);

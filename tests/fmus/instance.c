@@ -126,7 +126,7 @@ static void apply_start_values(hs_instance* instance) {
   memset(instance->data, 0, instance->model->size);
   for (size_t i = 0; i < instance->model->n_variables; ++i) {
     const hs_variable* v = &instance->model->variables[i];
-    if (v->kind != HS_PARAMETER && v->kind != HS_INPUT) continue;
+    if (v->kind != HS_PARAMETER && v->kind != HS_INPUT && !v->exact) continue;
     void* p = member(instance, v);
     switch (v->type) {
       case HS_REAL: *(double*)p = v->start; break;
@@ -325,10 +325,10 @@ hs_status hs_get(hs_instance* instance, const char* fn, hs_type type, const uint
   return HS_STATUS_OK;
 }
 
-/* The modes a variable may be set in: parameters until initialization ends, continuous inputs always,
- * discrete inputs not in Continuous-Time Mode, calculated variables never. */
+/* The modes a variable may be set in: parameters and exact states until initialization ends, continuous
+ * inputs always, discrete inputs not in Continuous-Time Mode, calculated variables never. */
 static unsigned settable_in(const hs_variable* v) {
-  if (v->kind == HS_PARAMETER) return HS_INSTANTIATED | HS_INITIALIZATION;
+  if (v->kind == HS_PARAMETER || v->exact) return HS_INSTANTIATED | HS_INITIALIZATION;
   if (v->kind != HS_INPUT) return 0;
   unsigned discrete_modes = HS_INSTANTIATED | HS_INITIALIZATION | HS_EVENT_MODE;
   return v->type == HS_REAL ? discrete_modes | HS_CONTINUOUS_TIME : discrete_modes;

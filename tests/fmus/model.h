@@ -41,10 +41,15 @@ typedef struct {
   hs_type type;
   hs_kind kind;
   size_t offset;           /* offsetof(the model's struct, the member) */
-  double start;            /* parameters and inputs (Boolean: 0 or 1) */
+  double start;            /* parameters, inputs and exact states (Boolean: 0 or 1) */
   const char* unit;        /* Real only, one describe.c knows; NULL: none */
+  const char* min;         /* Real only: the declared limits, as written; NULL: none */
+  const char* max;
   bool discrete;           /* a Real output that changes only at events */
   int state;               /* k > 0: the continuous state x[k - 1] */
+  /* A state with initial="exact": `start` is its initial value, which the
+   * importer may set as it sets a parameter (the Reference FMUs' h and v). */
+  bool exact;
   int derivative;          /* k > 0: der(x[k - 1]) */
   int indicator;           /* k > 0: the event indicator z[k - 1] */
   bool reinit;             /* a state the event update may reset */

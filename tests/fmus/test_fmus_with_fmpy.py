@@ -6,7 +6,7 @@ forward Euler solver, match the analytic answer at the tolerances stated with ea
 
 * Lag: y = 1 + (y0 - 1) exp(-t/tau) for a unit step u = 1 (tau, y0, u set as start values); under
   Euler exactly the discrete recurrence y[n] = 1 + (y0 - 1) (1 - h/tau)^n.
-* BouncingBall: first impact at sqrt(2 h0 / g), rebound speed e sqrt(2 g h0) (read event-aware, at
+* BouncingBall: first impact at sqrt(2 h0 / g), rebound speed e sqrt(2 g h0), h0 the start of h (read event-aware, at
   the first rise of v), and at rest (h = v = 0, no more events) before the end.
 * Staircase: counter == floor(t/period) and y == counter at every output point away from a step,
   and each step taken at its time event (the rows just before and after t = k period).
@@ -48,7 +48,7 @@ FMUS = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests" / "fmu
 MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt", "Stepper", "Manifold"]
 VERSIONS = [2, 3]
 SOLVERS = ["CVode", "Euler"]
-G, E, H0 = 9.81, 0.7, 1.0  # BouncingBall's parameter starts
+G, E, H0 = 9.81, 0.7, 1.0  # BouncingBall: the starts of g, e (parameters) and h (a state)
 
 
 def fmu_path(model: str, version: int) -> Path:

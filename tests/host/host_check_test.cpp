@@ -153,7 +153,9 @@ TEST_F(FakeHost, AnUntunedHostGetsEachProblemNamedWithItsFix) {
   expect("PM QoS CPU latency", Status::ok, "a request of 0 us is held now", "");
   // A CPU that is not there fails, naming the ones that are.
   f = check({1, 7});
-  expect("worker CPUs", Status::fail, "CPUs 7 are not online (online: 0-3)", "choose CPUs among 0-3");
+  expect("worker CPUs", Status::fail, "CPU 7 is not online (online: 0-3)", "choose CPUs among 0-3");
+  f = check({1, 6, 7});
+  expect("worker CPUs", Status::fail, "CPUs 6-7 are not online (online: 0-3)", "choose CPUs among 0-3");
   // Capabilities lift the limits.
   limits("8388608", "0", "0000000000804000");  // CAP_IPC_LOCK, CAP_SYS_NICE
   f = check({1});

@@ -12,7 +12,6 @@
 #include <set>
 
 #include "hilsim/fmu/fmu.hpp"
-#include "hilsim/models/parameters.hpp"
 #include "instance.hpp"
 
 namespace hilsim::fmu {
@@ -57,19 +56,23 @@ class FmuSubsystem final : public models::Subsystem {
     if (md.instantiate_once_per_process && !claim_process_instance(md))
       throw FmuError(fmu_->path() + ": '" + md.model_name + "' can be instantiated only once per process "
                      "(canBeInstantiatedOnlyOncePerProcess), so '" + name + "' cannot be a second instance");
-    for (std::size_t s : md.states) states_.push_back(port_of(md.variables[s]));
+    for (std::size_t s : md.states) {
+      const Variable& v = md.variables[s];
+      if (const std::string why = unusable_reason(v); !why.empty())
+        throw FmuError(fmu_->path() + ": state '" + v.name + "' is " + why + ", so hilsim cannot integrate it");
+      states_.push_back(port_of(v));
+    }
     for (std::size_t i : md.with_causality(Causality::input)) {
       const Variable& v = md.variables[i];
-      if (v.type == Type::other)
-        throw FmuError(fmu_->path() + ": input '" + v.name + "' is of type " + v.type_name +
-                       ", which hilsim cannot connect (Real/Float64, Integer/Int32 and Boolean can be)");
+      if (const std::string why = unusable_reason(v); !why.empty())
+        throw FmuError(fmu_->path() + ": input '" + v.name + "' is " + why + ", so hilsim cannot connect it");
       // FMI lets discrete inputs (Integer, Boolean) change in event mode only.
       add(v.type == Type::real ? input_reals_ : input_discrete_, v, inputs_.size());
       inputs_.push_back(port_of(v));
     }
     for (std::size_t k = 0; k < md.outputs.size(); ++k) {
       const Variable& v = md.variables[md.outputs[k]];
-      if (v.type == Type::other) continue;  // not a port (a String output)
+      if (!unusable_reason(v).empty()) continue;  // not a port (a String output, an array)
       add(output_refs_, v, outputs_.size());
       outputs_.push_back(port_of(v));
       outputs_.back().held = v.variability != Variability::continuous;  // changes only at events
@@ -89,17 +92,11 @@ class FmuSubsystem final : public models::Subsystem {
                                           std::size_t{1}});
     instance_ = md.fmi_version == 2 ? make_fmi2_instance(*fmu_, name, log_, scratch)
                                     : make_fmi3_instance(*fmu_, name, log_, scratch);
-    // Start values, by name: a parameter or an input, anything else refused.
+    // Start values, by name, where FMI lets an importer set them, within the declared limits.
     for (const auto& [var, value] : options.start_values) {
-      const std::size_t i = md.find(var);
-      if (i == npos) throw FmuError(fmu_->path() + ": '" + md.model_name + "' has no variable '" + var + "'" + suggestion(md, var));
-      const Variable& v = md.variables[i];
-      // Parameters, inputs, and locals with a start value (a state's initial value).
-      const bool settable = v.causality == Causality::parameter || v.causality == Causality::input ||
-                            (v.causality == Causality::local && v.start);
-      if (!settable || v.type == Type::other || v.variability == Variability::constant)
-        throw FmuError(fmu_->path() + ": '" + var + "' is a " + to_string(v.variability) + " " + to_string(v.causality) + " " +
-                       v.type_name + " variable; a start value can be given to a parameter, an input or a state");
+      if (const std::string problem = start_value_problem(md, var, value); !problem.empty())
+        throw FmuError(fmu_->path() + ": " + problem);
+      const Variable& v = md.variables[md.find(var)];
       Refs one;
       add(one, v, 0);
       if (const Status s = instance_->set_values(one, std::span<const double>(&value, 1)); s >= error)
@@ -173,16 +170,6 @@ class FmuSubsystem final : public models::Subsystem {
   bool terminate_requested() const override { return terminate_; }
 
  private:
-  static std::string suggestion(const ModelDescription& md, const std::string& name) {
-    std::string best;
-    std::size_t best_d = 3;
-    for (const Variable& v : md.variables) {
-      const std::size_t d = models::edit_distance(name, v.name);
-      if (d < best_d) best_d = d, best = v.name;
-    }
-    return best.empty() ? "" : " (did you mean '" + best + "'?)";
-  }
-
   // Time, states and inputs to the instance; false once it has failed or
   // ended (it is then left alone).
   bool give(double t, std::span<const double> x, std::span<const double> u) const {

@@ -1,8 +1,11 @@
 #include "hilsim/fmu/model_description.hpp"
 
+#include "hilsim/models/parameters.hpp"
+
 #include <pugixml.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -31,6 +34,52 @@ const char* to_string(Variability v) {
     case Variability::continuous: return "continuous";
   }
   return "?";
+}
+
+std::string unusable_reason(const Variable& v) {
+  if (!v.dimensions.empty()) return "an array [" + v.dimensions + "]: arrays are not supported yet";
+  if (v.type == Type::other) return "of type " + v.type_name + ": hilsim exchanges Real/Float64, Integer/Int32 and Boolean";
+  return "";
+}
+
+bool takes_start_value(const Variable& v) {
+  if (v.variability == Variability::constant || !unusable_reason(v).empty()) return false;
+  return v.causality == Causality::parameter || v.causality == Causality::input || v.initial != Initial::calculated;
+}
+
+namespace {
+
+std::string shortest(double v) {  // the shortest text that reads back as v
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+}  // namespace
+
+std::string start_value_problem(const ModelDescription& md, const std::string& variable, double value) {
+  const std::size_t i = md.find(variable);
+  if (i == npos) {
+    std::string best;
+    std::size_t best_d = 3;
+    for (const Variable& v : md.variables)
+      if (const std::size_t d = models::edit_distance(variable, v.name); d < best_d) best_d = d, best = v.name;
+    return "'" + md.model_name + "' has no variable '" + variable + "'" + (best.empty() ? "" : " (did you mean '" + best + "'?)");
+  }
+  const Variable& v = md.variables[i];
+  if (const std::string why = unusable_reason(v); !why.empty())
+    return "'" + variable + "' is " + why + ", so it takes no start value from hilsim";
+  if (!takes_start_value(v))
+    return "'" + variable + "' is a " + to_string(v.variability) + " " + to_string(v.causality) + " that the FMU " +
+           (v.variability == Variability::constant ? "declares constant" : "calculates (initial=\"calculated\")") +
+           "; a start value can be given to a parameter, an input or a variable whose start is initial=\"exact\" or "
+           "\"approx\" (such as a state's)";
+  if ((v.min && value < *v.min) || (v.max && value > *v.max)) {
+    std::string limits;
+    if (v.min) limits += "min=\"" + shortest(*v.min) + "\"";
+    if (v.max) limits += (limits.empty() ? "" : ", ") + std::string("max=\"") + shortest(*v.max) + "\"";
+    return "'" + variable + "' = " + shortest(value) + " is outside the FMU's limits: " + limits + " in modelDescription.xml";
+  }
+  return "";
 }
 
 std::size_t ModelDescription::find(const std::string& name) const {
@@ -96,24 +145,54 @@ class Reader {
     if (it == names.end()) fail(n, "causality \"" + c + "\" is not one of FMI's");
     return it->second;
   }
-  Variability variability(const pugi::xml_node& n, Type type) const {
+  Variability variability(const pugi::xml_node& n, bool real) const {
     static const std::map<std::string, Variability> names{{"constant", Variability::constant},
                                                           {"fixed", Variability::fixed},
                                                           {"tunable", Variability::tunable},
                                                           {"discrete", Variability::discrete},
                                                           {"continuous", Variability::continuous}};
-    if (!n.attribute("variability")) return type == Type::real ? Variability::continuous : Variability::discrete;
+    // FMI's default: continuous for real numbers (FMI 3 Float32 too), discrete for the rest.
+    if (!n.attribute("variability")) return real ? Variability::continuous : Variability::discrete;
     auto it = names.find(n.attribute("variability").value());
     if (it == names.end()) fail(n, std::string("variability \"") + n.attribute("variability").value() + "\" is not one of FMI's");
     return it->second;
   }
 
-  // A start value as a double: numbers, booleans as 0/1; others stay empty.
-  std::optional<double> start(const pugi::xml_node& n, Type type) const {
-    if (!n.attribute("start") || type == Type::other) return std::nullopt;
-    if (type == Type::boolean) return flag(n, "start", false) ? 1.0 : 0.0;
-    // FMI 3 arrays list several values; a scalar has one.
+  // Declared, else FMI's default: exact for parameters and constants (and,
+  // as start values go, inputs), calculated for the rest.
+  Initial initial(const pugi::xml_node& n, Causality c, Variability v) const {
+    static const std::map<std::string, Initial> names{
+        {"exact", Initial::exact}, {"approx", Initial::approx}, {"calculated", Initial::calculated}};
+    if (!n.attribute("initial"))
+      return c == Causality::parameter || c == Causality::input || v == Variability::constant ? Initial::exact
+                                                                                               : Initial::calculated;
+    auto it = names.find(n.attribute("initial").value());
+    if (it == names.end()) fail(n, std::string("initial \"") + n.attribute("initial").value() + "\" is not one of FMI's");
+    return it->second;
+  }
+
+  // A scalar's start value as a double: numbers, booleans as 0/1; others
+  // (and arrays, whose start lists several values) stay empty.
+  std::optional<double> start(const pugi::xml_node& n, const Variable& v) const {
+    if (!n.attribute("start") || !unusable_reason(v).empty()) return std::nullopt;
+    if (v.type == Type::boolean) return flag(n, "start", false) ? 1.0 : 0.0;
     return number(n, "start");
+  }
+
+  // FMI 3 <Dimension start="3"/> or <Dimension valueReference="7"/> (a
+  // structural parameter's), "x" between them; "" for a scalar.
+  std::string dimensions(const pugi::xml_node& n, const pugi::xml_node& variables) const {
+    std::string out;
+    for (const pugi::xml_node d : n.children("Dimension")) {
+      if (!out.empty()) out += "x";
+      if (d.attribute("start")) {
+        out += d.attribute("start").value();
+      } else {
+        const pugi::xml_node p = variables.find_child_by_attribute("valueReference", d.attribute("valueReference").value());
+        out += p ? p.attribute("name").value() : std::string("?");
+      }
+    }
+    return out;
   }
 
  private:
@@ -184,14 +263,18 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
     const pugi::xml_node typed = md.fmi_version == 2 ? t.first_child() : t;  // FMI 2: <SimpleType><Real .../>
     declared[t.attribute("name").value()] = typed;
   }
-  auto attribute = [&](const pugi::xml_node& typed, const char* declared_type, const char* name) {
-    if (typed.attribute(name)) return typed.attribute(name);
+  // The node that gives a variable's attribute: its own, else its declared type's.
+  auto holder = [&](const pugi::xml_node& typed, const char* declared_type, const char* name) {
+    if (typed.attribute(name)) return typed;
     auto it = declared.find(declared_type);
-    return it == declared.end() ? pugi::xml_attribute() : it->second.attribute(name);
+    return it == declared.end() ? typed : it->second;
+  };
+  auto attribute = [&](const pugi::xml_node& typed, const char* declared_type, const char* name) {
+    return holder(typed, declared_type, name).attribute(name);
   };
 
   const pugi::xml_node vars = root.child("ModelVariables");
-  std::map<std::uint32_t, std::size_t> by_vr_real;  // FMI 3 refers to variables by value reference
+  std::map<std::uint32_t, std::size_t> by_vr;  // FMI 3 refers to variables by value reference
   std::vector<std::uint32_t> derivative_ref;  // as written, resolved below
   for (const pugi::xml_node v : vars.children()) {
     Variable var;
@@ -204,19 +287,25 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
     var.name = v.attribute("name").value();
     if (var.name.empty()) r.fail(v, "a variable without a name");
     var.type_name = typed.name();
-    var.type = type_of(md.fmi_version, var.type_name);
+    var.dimensions = md.fmi_version == 3 ? r.dimensions(typed, vars) : "";
+    var.type = var.dimensions.empty() ? type_of(md.fmi_version, var.type_name) : Type::other;
     var.value_reference = r.unsigned_int(v, "valueReference");
     var.causality = r.causality(v);
-    var.variability = r.variability(v, var.type);
-    var.start = r.start(typed, var.type);
+    var.variability = r.variability(v, var.type_name == "Real" || var.type_name.rfind("Float", 0) == 0);
+    var.initial = r.initial(v, var.causality, var.variability);
+    var.start = r.start(typed, var);
     const char* declared_type = typed.attribute("declaredType").value();
     var.unit = attribute(typed, declared_type, "unit").value();
+    if (var.type != Type::other) {
+      var.min = r.optional_number(holder(typed, declared_type, "min"), "min");
+      var.max = r.optional_number(holder(typed, declared_type, "max"), "max");
+    }
     if (const pugi::xml_attribute nominal = attribute(typed, declared_type, "nominal")) {
       var.nominal = nominal.as_double(1.0);
       if (!(var.nominal > 0)) r.fail(v, "nominal must be above 0");
     }
     derivative_ref.push_back(typed.attribute("derivative") ? r.unsigned_int(typed, "derivative") : 0);
-    if (var.type == Type::real) by_vr_real[var.value_reference] = md.variables.size();
+    by_vr[var.value_reference] = md.variables.size();
     md.variables.push_back(std::move(var));
   }
   auto fmi2_index = [&](const pugi::xml_node& n, std::uint32_t one_based) {
@@ -226,8 +315,8 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
     return static_cast<std::size_t>(one_based - 1);
   };
   auto fmi3_index = [&](const pugi::xml_node& n, std::uint32_t vr) {
-    auto it = by_vr_real.find(vr);
-    if (it == by_vr_real.end()) r.fail(n, "value reference " + std::to_string(vr) + " names no Float variable");
+    auto it = by_vr.find(vr);
+    if (it == by_vr.end()) r.fail(n, "value reference " + std::to_string(vr) + " names no variable");
     return it->second;
   };
   for (std::size_t i = 0; i < md.variables.size(); ++i) {

@@ -22,11 +22,11 @@ const KeyTable kRun{"run", {
     number("realtime_factor", 1.0, 1e-3, 1e3,
            "simulated seconds per wall second; below 1 slows the run down (`--realtime-factor`)"),
     path("output_dir", "",
-         "where report.json and outputs.csv go; written in the file (or with `--set`, which writes into the "
-         "file's tree) it is relative to the file, like every path in it; the default and `--out` are relative "
-         "to the working folder").defaults_to("`runs/<config name>`"),
+         "where report.json and outputs.csv go; written in the file it is relative to the file, like every path "
+         "in it; the default, `--out` and `--set` are relative to the working folder").defaults_to("`runs/<config name>`"),
     path("initial_state", "",
-         "a state file saved by `hilsim run --save-state FILE`: the run goes on from where that one stopped "
+         "a state file saved by `hilsim run --save-state FILE` (FILE relative to the working folder, as with "
+         "`--set run.initial_state=FILE`): the run goes on from where that one stopped "
          "(the same model, layout and coupling; at another communication step a warm start; its clock restarts at 0)").defaults_to("the model's initial state"),
 }};
 
@@ -187,6 +187,28 @@ void flatten(const YAML::Node& node, const std::string& file, const std::string&
   }
 }
 
+// The solver keys that some methods read and the others ignore.
+const std::map<std::string, std::vector<std::string>>& method_keys() {
+  static const std::vector<std::string> cvode{"cvode_bdf", "cvode_adams"}, bdf{"cvode_bdf"},
+      implicit{"cvode_bdf", "linearly_implicit_euler"}, lie{"linearly_implicit_euler"};
+  static const std::map<std::string, std::vector<std::string>> keys{
+      {"rtol", cvode},        {"atol", cvode},           {"max_order", cvode},
+      {"max_steps", cvode},   {"restart_events", cvode}, {"input_restart_threshold", cvode},
+      {"linear_solver", bdf}, {"jacobian_max_age", bdf}, {"jacobian", implicit},
+      {"jacobian_learn", implicit}, {"jacobian_check_every", implicit}, {"jacobian_refresh", lie}};
+  return keys;
+}
+
+// A key written in `s` that none of `methods` reads does nothing: a warning, not silence.
+void warn_unread_solver_keys(const Section& s, const std::set<std::string>& methods, std::vector<std::string>& warnings) {
+  for (const auto& [key, readers] : method_keys()) {
+    if (!s.has(key.c_str())) continue;
+    if (std::any_of(readers.begin(), readers.end(), [&](const std::string& m) { return methods.count(m) > 0; })) continue;
+    warnings.push_back(s.where(key.c_str()) + ": '" + s.key_path(key.c_str()) + "' does nothing under " +
+                       join({methods.begin(), methods.end()}) + "; it is read by " + join(readers));
+  }
+}
+
 // solver: or partitions.<name>: (over the solver: defaults). Every error
 // names the section and key: 'partitions.cyl1.rtol'.
 solvers::SolverSettings read_solver(Section s, const solvers::SolverSettings& defaults, double communication_step_s) {
@@ -307,22 +329,53 @@ YAML::Node with_settings(YAML::Node root, const std::vector<Assignment>& setting
 
 namespace {
 
+// A file of the ECU side given to `hilsim run` (no model: section, the keys
+// of a scenario, campaign or ECU calibration): what it is and what runs it.
+void refuse_other_kinds(const YAML::Node& root, const std::string& path) {
+  if (!root.IsMap() || root["model"]) return;
+  struct Kind {
+    const char* key;
+    const char* what;
+    std::string how;
+  };
+  const Kind kinds[] = {{"simulator", "a closed-loop scenario", "ecu-stub scenario " + path},
+                        {"scenarios", "a campaign", "ecu-stub campaign " + path},
+                        {"watchdog_ms", "an ECU calibration", "ecu-stub ecu --calibration " + path}};
+  for (const Kind& k : kinds)
+    if (root[k.key])
+      throw ConfigError(path + ": this is " + k.what + " (it has '" + k.key + ":'), not a simulator configuration; run it "
+                        "with `" + k.how + "`. `hilsim run` takes a file with a 'model:' section, such as "
+                        "configs/engine_2500rpm.yaml");
+}
+
 // Every section a plugin owns is read by it; `all_sections` refuses any
 // other top-level key.
-RunConfig load(const std::string& path, const Overrides& ov, const std::vector<PluginSetup*>& plugins,
+// a/b/../c/ as a/c: the form paths are printed and joined in (no "//" in the report's file names).
+std::string normal(const std::string& path) {
+  fs::path p = fs::path(path).lexically_normal();
+  if (!p.has_filename() && p.has_relative_path()) p = p.parent_path();
+  return p.string();
+}
+
+RunConfig load(const std::string& given_path, const Overrides& ov, const std::vector<PluginSetup*>& plugins,
                bool all_sections) {
+  const std::string path = normal(given_path);
   RunConfig c;
   c.file = path;
   auto origins = std::make_shared<Origins>();
-  YAML::Node root = with_settings(load_yaml_file(path), ov.settings, *origins);
-  if (ov.duration_s) (*origins)["run.duration_s"] = "--duration " + exact(*ov.duration_s);
+  YAML::Node root = load_yaml_file(path);
+  refuse_other_kinds(root, path);
+  root = with_settings(root, ov.settings, *origins);
   Section top(root, path, "", origins);
   executive::ExecutiveSettings& ex_settings = c.executive;
 
   Section run = top.section(kRun);
   // Read every key even when overridden, so a typo is still caught.
   c.duration_s = run.number("duration_s");
-  if (ov.duration_s) c.duration_s = *ov.duration_s;
+  if (ov.duration_s) {  // from here on the option is to blame, not the file
+    (*origins)["run.duration_s"] = "--duration " + exact(*ov.duration_s);
+    c.duration_s = run.number_given("duration_s", *ov.duration_s);
+  }
   const std::string mode = run.choice("mode");
   ex_settings.mode = ov.mode ? *ov.mode
                     : mode == "afap"     ? executive::Mode::afap
@@ -335,6 +388,7 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   c.output_dir = run.path("output_dir");
   if (c.output_dir.empty()) c.output_dir = "runs/" + fs::path(path).stem().string();
   if (ov.output_dir) c.output_dir = *ov.output_dir;
+  c.output_dir = normal(c.output_dir);
   c.initial_state = run.path("initial_state");
   c.initial_state_where = run.where("initial_state");
   run.finish();
@@ -342,9 +396,7 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
   Section model = top.section(kModel);
   c.model_name = model.choice("name");
   const bool system = c.model_name == "system";
-  c.parameters_file = model.path("parameters", system ? std::optional<std::string>("") : std::nullopt);
-  if (!system && !fs::is_regular_file(c.parameters_file))
-    model.fail("parameters", "file '" + c.parameters_file + "' does not exist");
+  c.parameters_file = model.input_file("parameters", system ? std::optional<std::string>("") : std::nullopt);
   c.layout = model.choice("layout");
   std::string model_where = model.where("name");
   std::optional<models::Model> built;
@@ -418,6 +470,13 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
                    : defaults});
   }
   parts.finish();  // unknown partition names
+  std::set<std::string> methods;
+  for (const auto& p : c.partitions) {
+    methods.insert(p.solver.method);
+    if (parts.has(p.name.c_str()))
+      warn_unread_solver_keys(parts.section(p.name.c_str(), kSolver), {p.solver.method}, c.warnings);
+  }
+  warn_unread_solver_keys(top.section(kSolver), methods, c.warnings);
 
   read_workers(c, {-1, c.priority, lock_memory}, workers_node, workers_where, top.origins(), order);
 
@@ -432,6 +491,7 @@ RunConfig load(const std::string& path, const Overrides& ov, const std::vector<P
     Section s = top.section(p->keys());
     p->read(s, c);
     s.finish();
+    for (std::string& w : p->warnings()) c.warnings.push_back(std::move(w));
   }
   if (all_sections) top.finish();
 

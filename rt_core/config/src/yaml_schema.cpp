@@ -73,17 +73,21 @@ std::string Section::key_path(const char* key) const {
   return path_.empty() ? std::string(key) : path_ + "." + key;
 }
 
+std::string Section::option_of(const char* key) const {
+  if (!origins_) return "";
+  // The option that set this key, a key above it (--set 'executive.workers=[...]') or one below
+  // it (an unknown partitions.cyl9 made by --set partitions.cyl9.rtol=...).
+  const std::string k = key ? key_path(key) : path_;
+  auto under = [](const std::string& a, const std::string& b) {  // a is b or below it
+    return a.rfind(b, 0) == 0 && (a.size() == b.size() || a[b.size()] == '.' || a[b.size()] == '[');
+  };
+  for (const auto& [set_key, option] : *origins_)
+    if (under(k, set_key) || under(set_key, k)) return option;
+  return "";
+}
+
 std::string Section::where(const char* key) const {
-  if (origins_) {
-    // The option that set this key, a key above it (--set 'executive.workers=[...]') or one below
-    // it (an unknown partitions.cyl9 made by --set partitions.cyl9.rtol=...).
-    const std::string k = key ? key_path(key) : path_;
-    auto under = [](const std::string& a, const std::string& b) {  // a is b or below it
-      return a.rfind(b, 0) == 0 && (a.size() == b.size() || a[b.size()] == '.' || a[b.size()] == '[');
-    };
-    for (const auto& [set_key, option] : *origins_)
-      if (under(k, set_key) || under(set_key, k)) return option;
-  }
+  if (std::string option = option_of(key); !option.empty()) return option;
   if (key && node_.IsMap()) {
     for (const auto& kv : node_)
       if (kv.first.as<std::string>() == key) return location(file_, kv.first.Mark());
@@ -196,6 +200,14 @@ double Section::number(const char* key, std::optional<double> fallback) {
   return number(key, fallback, k.min, k.max);
 }
 
+double Section::number_given(const char* key, double value) const {
+  const Key& k = declared(key);
+  std::ostringstream range;
+  range << "a number in [" << k.min << ", " << k.max << "]";
+  if (!(value >= k.min && value <= k.max)) fail(key, "is " + exact(value) + ", expected " + range.str());
+  return value;
+}
+
 long Section::integer(const char* key) { return integer(key, fallback_of<long>(declared(key))); }
 
 long Section::integer(const char* key, std::optional<long> fallback) {
@@ -218,7 +230,22 @@ std::string Section::path(const char* key) { return path(key, fallback_of<std::s
 std::string Section::path(const char* key, std::optional<std::string> fallback) {
   declared(key);
   const std::string rel = string(key, std::move(fallback));
-  return rel.empty() ? rel : (std::filesystem::path(file_).parent_path() / rel).lexically_normal().string();
+  if (rel.empty()) return rel;
+  // Written in the file, a path is the file's folder's; given on the command line, the working folder's.
+  const std::filesystem::path base = option_of(key).empty() ? std::filesystem::path(file_).parent_path() : "";
+  return (base / rel).lexically_normal().string();
+}
+
+std::string Section::input_file(const char* key) { return input_file(key, fallback_of<std::string>(declared(key))); }
+
+std::string Section::input_file(const char* key, std::optional<std::string> fallback) {
+  const std::string file = path(key, std::move(fallback));
+  std::error_code ec;
+  if (file.empty() || std::filesystem::is_regular_file(file, ec)) return file;
+  const bool folder = std::filesystem::is_directory(file, ec);
+  fail(key, "'" + file + (folder ? "' is a folder; expected a file" : "' does not exist") +
+                (option_of(key).empty() ? " (a path in a configuration file is relative to the file's folder)"
+                                        : " (a path on the command line is relative to the working folder)"));
 }
 
 Section Section::section(const KeyTable& table) { return section(table.section.c_str(), table); }

@@ -455,7 +455,8 @@ std::vector<Finding> check_host(const std::vector<int>& requested, const HostRoo
   const std::vector<int> absent = missing_from(cpus, online);
   if (!absent.empty()) {
     out.push_back({"worker CPUs", Status::fail,
-                   "CPUs " + format_cpu_list(absent) + " are not online (online: " + format_cpu_list(online) + ")",
+                   (absent.size() == 1 ? "CPU " + format_cpu_list(absent) + " is" : "CPUs " + format_cpu_list(absent) + " are") +
+                       " not online (online: " + format_cpu_list(online) + ")",
                    "choose CPUs among " + format_cpu_list(online)});
     cpus = missing_from(cpus, absent);
   } else {

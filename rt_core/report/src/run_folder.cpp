@@ -18,12 +18,17 @@ const std::vector<std::string>& RunFolder::run_files() {
   return files;
 }
 
-RunFolder::RunFolder(const std::string& dir) : dir_(dir) {
+void create_output_folder(const std::string& dir, const std::string& choose) {
   std::error_code ec;
   fs::create_directories(dir, ec);
+  if (!ec && !fs::is_directory(dir, ec)) ec = std::make_error_code(std::errc::not_a_directory);
   if (ec || access(dir.c_str(), W_OK) != 0)
-    throw RunFolderError("cannot write the output folder '" + dir + "'" + (ec ? ": " + ec.message() : std::string()) +
-                         " (set run.output_dir or --out)");
+    throw RunFolderError("cannot write the output folder '" + dir + "'" +
+                         (ec ? ": " + ec.message() : ": " + std::string(std::strerror(errno))) + " (" + choose + ")");
+}
+
+RunFolder::RunFolder(const std::string& dir) : dir_(dir) {
+  create_output_folder(dir, "set run.output_dir or --out");
   const std::string lock = (fs::path(dir) / ".hilsim.lock").string();
   lock_fd_ = open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (lock_fd_ < 0)

@@ -2,6 +2,7 @@
 
 #include "hilsim/executive/output_file.hpp"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -224,17 +225,24 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     if (!res.cpu_latency.warning.empty()) out << "  warning: " << res.cpu_latency.warning << "\n";
     for (const auto& warn : res.warnings) out << "  warning: " << warn << "\n";
   }
+  // Name columns as wide as their longest entry, a space beyond it: a long name never runs into the next column.
+  std::size_t output_width = 24, partition_width = 12;
+  for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
+    partition_width = std::max(partition_width, r.system.partition_name(i).size() + 2);
+    for (const auto& port : r.system.partition_system(i).outputs())
+      output_width = std::max(output_width, r.system.partition_name(i).size() + 1 + port.name.size() + 2);
+  }
   if (last_step(r) >= 0) {
     out << "Outputs at t = " << static_cast<double>(last_step(r)) * r.config.communication_step_s << " s:\n";
     for (std::size_t i = 0; i < r.system.num_partitions(); ++i) {
       const auto& sys = r.system.partition_system(i);
       auto y = r.system.outputs(i, last_step(r));
       for (std::size_t j = 0; j < y.size(); ++j)
-        out << "  " << std::left << std::setw(24) << (r.system.partition_name(i) + "/" + sys.outputs()[j].name)
+        out << "  " << std::left << std::setw(static_cast<int>(output_width)) << (r.system.partition_name(i) + "/" + sys.outputs()[j].name)
             << std::right << std::setprecision(6) << std::setw(14) << y[j] << " " << sys.outputs()[j].unit << "\n";
     }
   }
-  out << "Solvers:\n  " << std::left << std::setw(12) << "partition" << std::setw(25) << "method" << std::right
+  out << "Solvers:\n  " << std::left << std::setw(static_cast<int>(partition_width)) << "partition" << std::setw(25) << "method" << std::right
       << std::setw(10) << "steps" << std::setw(11) << "RHS evals" << std::setw(10) << "Jacobians" << std::setw(8)
       << "events" << std::setw(30) << "step min/mean/max [us]" << std::setw(22) << "err-test/conv fails"
       << "\n";
@@ -243,7 +251,7 @@ void print_summary(std::ostream& out, const RunRecord& r) {
     std::ostringstream steps;
     steps << std::setprecision(3) << st.min_step_s * 1e6 << " / " << st.mean_step_s() * 1e6 << " / "
           << st.max_step_s * 1e6;
-    out << "  " << std::left << std::setw(12) << r.system.partition_name(i) << std::setw(25)
+    out << "  " << std::left << std::setw(static_cast<int>(partition_width)) << r.system.partition_name(i) << std::setw(25)
         << r.config.partitions[i].solver.method << std::right << std::setw(10) << st.steps << std::setw(11)
         << st.rhs_evaluations << std::setw(10) << st.jacobian_evaluations << std::setw(8) << st.events_located
         << std::setw(30) << steps.str() << std::setw(22)

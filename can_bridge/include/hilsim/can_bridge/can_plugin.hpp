@@ -53,11 +53,13 @@ class CanSetup final : public config::PluginSetup {
  public:
   const config::KeyTable& keys() const override;
   void read(config::Section& section, const config::RunConfig& run) override;
+  std::vector<std::string> warnings() const override { return warnings_; }
   std::unique_ptr<executive::RunPlugin> build(const config::BuildContext& context) const override;
   const CanConfig& settings() const { return settings_; }
 
  private:
   CanConfig settings_;
+  std::vector<std::string> warnings_;
 };
 
 std::unique_ptr<config::PluginSetup> plugin_setup();

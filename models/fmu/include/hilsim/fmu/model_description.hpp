@@ -32,19 +32,34 @@ enum class Type { real, integer, boolean, other };
 const char* to_string(Causality c);
 const char* to_string(Variability v);
 
+enum class Initial { exact, approx, calculated };
+
 struct Variable {
   std::string name;
   std::uint32_t value_reference = 0;
   Causality causality = Causality::local;
   Variability variability = Variability::continuous;
+  Initial initial = Initial::calculated;  // as declared, else FMI's default for its causality and variability
   Type type = Type::real;
   std::string type_name;        // as written: "Real", "Float64", "Int32", ...
+  // An FMI 3 array: its dimensions ("3", "2x3", a structural parameter's
+  // name); "" for a scalar. hilsim cannot use arrays yet (Type::other).
+  std::string dimensions;
   std::optional<double> start;  // booleans as 0/1
+  std::optional<double> min, max;  // the declared limits, the variable's or its declared type's
   std::string unit;             // "" when none is declared
   double nominal = 1.0;
   // For a state derivative: the index (into variables) of its state.
   std::optional<std::size_t> derivative_of;
 };
+
+// Why a variable cannot be a port or take a start value ("" when it can
+// be one): its type, or that it is an array.
+std::string unusable_reason(const Variable& v);
+// Whether the importer may give it a start value before initialization:
+// a parameter, an input, or a variable whose start is initial="exact" or
+// "approx" (a state's initial value), never a constant.
+bool takes_start_value(const Variable& v);
 
 struct ModelDescription {
   int fmi_version = 2;  // 2 or 3
@@ -71,6 +86,11 @@ struct ModelDescription {
   std::size_t find(const std::string& name) const;
   std::vector<std::size_t> with_causality(Causality c) const;
 };
+
+// What is wrong with giving `variable` the start value `value` ("" when
+// nothing): no such variable (with the closest name), one that takes no
+// start value (and why), or a value outside its declared min/max.
+std::string start_value_problem(const ModelDescription& md, const std::string& variable, double value);
 
 inline constexpr std::size_t npos = static_cast<std::size_t>(-1);
 

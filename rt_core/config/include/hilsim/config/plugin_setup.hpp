@@ -31,6 +31,8 @@ class PluginSetup {
   // Reads the plugin's section (made from keys()) and keeps its settings;
   // throws ConfigError. `run` holds every core setting already.
   virtual void read(Section& section, const RunConfig& run) = 0;
+  // After read(): what its settings ask that does nothing, "file:line:col: ..." (RunConfig::warnings).
+  virtual std::vector<std::string> warnings() const { return {}; }
   // Building it writes into the run folder (the LCM log file): the earlier
   // run's files are cleared before, once every plugin that does not has been
   // built (a run refused at set-up keeps them).

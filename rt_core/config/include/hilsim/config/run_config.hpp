@@ -58,6 +58,10 @@ struct RunConfig {
 
   models::Assembly assembly;
 
+  // What the configuration asks that does nothing (a CVODE tolerance on an
+  // RK4 partition, a CAN interface with the bridge off): "file:line:col: ...".
+  std::vector<std::string> warnings;
+
   std::int64_t steps() const;
 };
 

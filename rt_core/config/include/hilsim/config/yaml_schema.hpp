@@ -56,10 +56,17 @@ class Section {
   std::string choice(const char* key, std::optional<std::string> fallback);
   std::string path(const char* key);  // resolved against the file's folder; "" stays ""
   std::string path(const char* key, std::optional<std::string> fallback);
+  // A path() of a file to read: refused, naming the key, when no file is there.
+  std::string input_file(const char* key);
+  std::string input_file(const char* key, std::optional<std::string> fallback);
   // The section `table.section` (or `key`) below this one, its keys
   // declared by `table`.
   Section section(const KeyTable& table);
   Section section(const char* key, const KeyTable& table);
+
+  // A value given for a declared key elsewhere than in the file (an option
+  // such as --duration, named in origins): checked against the key's range.
+  double number_given(const char* key, double value) const;
 
   // Undeclared keys: type, default and range given here.
   double number(const char* key, std::optional<double> fallback, double min, double max);
@@ -91,6 +98,7 @@ class Section {
  private:
   YAML::Node value(const char* key);
   const Key& declared(const char* key) const;
+  std::string option_of(const char* key) const;  // the option that set the key, "" when the file did
 
   YAML::Node node_;
   std::string file_, path_;

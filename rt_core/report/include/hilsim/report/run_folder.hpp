@@ -18,6 +18,11 @@ class RunFolderError : public executive::EnvironmentError {
   using executive::EnvironmentError::EnvironmentError;
 };
 
+// Creates `dir` if needed and checks that it can be written. Throws
+// RunFolderError naming the folder, why not, and `choose` (how the user
+// picks another, e.g. "set run.output_dir or --out").
+void create_output_folder(const std::string& dir, const std::string& choose);
+
 class RunFolder {
  public:
   // The files a run writes into its folder; the earlier run's are cleared.
