@@ -115,7 +115,7 @@ inputs:
   cyl3.fuel_mass: 1.54e-5
   cyl4.fuel_mass: 1.54e-5
   # The plant's fault inputs at their healthy values: an FMU's input is given
-  # here like any other (README, Failure testing; a fault list can drive them).
+  # here like any other (docs/faults.md; a fault list can drive them).
   airpath.airpath.boost_leak_area: 0.0     # m2
   cyl1.misfire: 0.0                        # share of the charge not burning
   cyl2.misfire: 0.0

@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--out", sim.out, "output folder (default runs/<modelIdentifier>)");
 
   CLI::App* reference_cmd = app.add_subcommand(
-      "config-reference", "every configuration key with its type, default and meaning (README's reference)");
+      "config-reference", "every configuration key with its type, default and meaning (docs/configuration.md)");
 
   // An unknown command, or an option its command does not have: said with the closest name.
   std::vector<std::string> commands;

@@ -122,7 +122,7 @@ const config::KeyTable kCan{"can", {
                    "run ends with exit 1"),
     config::other("faults", "list", "none",
                   "faults to insert at simulated times: `{at_s: 5, until_s: 6, signal: Lambda, kind: stuck, value: "
-                  "0.85}` (README, \"Failure testing\")"),
+                  "0.85}` (docs/faults.md)"),
     config::path("faults_file", "", "a YAML file whose `faults:` list is inserted too (a scenario's)")
         .defaults_to("none"),
 }};

@@ -47,7 +47,7 @@ CanSocket CanSocket::open(const std::string& ifname, std::optional<std::span<con
       throw CanError("this kernel has no SocketCAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): " +
                      std::string(std::strerror(err)) +
                      "). Run it inside the guest harness, tools/vcan_guest.sh -- COMMAND "
-                     "(README, 'CAN on a Linux host'), or " + vcan_help(ifname));
+                     "(docs/guest-harness.md), or " + vcan_help(ifname));
     throw CanError("socket(PF_CAN, SOCK_RAW, CAN_RAW): " + std::string(std::strerror(err)));
   }
   unsigned index = if_nametoindex(ifname.c_str());

@@ -1,4 +1,4 @@
-# Which engine port each signal of configs/engine.dbc carries (README,
+# Which engine port each signal of configs/engine.dbc carries (docs/can.md,
 # "CAN frames"). Units convert on the way (model Pa -> DBC kPa, kg -> mg,
 # ...). Outputs are named as in outputs.csv without the partition
 # ("sensors.map"); "airpath/sensors.map" pins the partition.

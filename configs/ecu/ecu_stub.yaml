@@ -1,7 +1,7 @@
 # Calibration of the emulated ECU (ecu_stub) for the hilsim 2.0 L turbo
 # engine. Maps are piecewise linear, clamped at their ends. Engine facts
 # repeat configs/params/engine.yaml (the ECU knows the engine only as its
-# calibrator does); gains were tuned on closed-loop runs (README).
+# calibrator does); gains were tuned on closed-loop runs (docs/closed-loop.md).
 period_ms: 10                 # every control task
 engine:
   cylinders: 4
@@ -48,9 +48,9 @@ safe_state:                   # watchdog: what the ECU commands without engine d
   fuel_mg: 0.0
 
 diagnostics:                  # plausibility checks: each sets its DTC (latched for the run) once its
-                              # condition has held for its debounce; ECU_Diag carries them (README)
+                              # condition has held for its debounce; ECU_Diag carries them (docs/diagnostics.md)
   lambda_implausible:         # fallback: open-loop fuel
-    band: [0.6, 1.6]          # the closed loop runs 0.91-1.05 (the default scenario's run, README); a mixture
+    band: [0.6, 1.6]          # the closed loop runs 0.91-1.05 (the default scenario's run, docs/diagnostics.md); a mixture
                               # outside this misfires or the sensor is broken
     debounce_s: 0.5           # ~5x the sensor's delay plus lag (0.04 + 0.07 s, engine.yaml sensors)
   lambda_stuck:               # the trim at +-lambda.trim_limit; fallback: open-loop fuel
@@ -74,10 +74,10 @@ diagnostics:                  # plausibility checks: each sets its DTC (latched 
   misfire:                    # a cylinder's mean instantaneous torque in its expansion strokes far below the
                               # others'; fallback: fuel cut on that cylinder
     firing_tdc_deg: [0, 540, 180, 360]  # cylinders 1..4 on CrankAngle, engine.yaml firing (order 1-3-4-2)
-    window_s: 1.0             # 100 samples, 25 per cylinder at 2500 rpm (an alias period is 24, README)
+    window_s: 1.0             # 100 samples, 25 per cylinder at 2500 rpm (an alias period is 24, docs/diagnostics.md)
     phase_bins: 6             # 30 deg bins across the stroke: the 6 angles each cylinder is sampled at at 2500 rpm
     min_phase_bins: 2         # fewer shared by all cylinders (2000, 2400: each sampled at other angles;
-                              # 3000 rpm: all at dead centres): no judgement (README)
+                              # 3000 rpm: all at dead centres): no judgement (docs/diagnostics.md)
     max_deficit: 0.8          # a misfire takes the cylinder's indicated torque out of its strokes: 1.4x the
                               # others' mean at part load (-20 against 46 N m), 1.1x at full load; an injector
                               # at half flow, the trim making up the rest, ~0.7x (weak, not missing); nominally

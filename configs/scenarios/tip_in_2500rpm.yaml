@@ -1,4 +1,4 @@
-# The default closed-loop scenario (the README's main job): the engine on
+# The default closed-loop scenario (tools/main.sh, the main job): the engine on
 # the dynamometer at 2500 rpm, part load, a tip-in to full load, a
 # tip-out. The stub ECU closes the loop over CAN; the assertions are judged
 # on the decoded bus traffic and the simulator's report.
@@ -24,7 +24,7 @@ assertions:
     to_s: 14.0
   # The wastegate stays shut during the whole spool-up, so this time is
   # the turbocharger's (its inertia, configs/params/engine.yaml), not the
-  # controller's: 2.2 s measured (README, "Closed loop").
+  # controller's: 2.2 s measured (docs/closed-loop.md).
   - name: boost reaches 90 % of its 160 kPa target within 2.5 s
     signal: BoostPressure
     reaches: 144.0
@@ -37,7 +37,7 @@ assertions:
     to_s: 14.0
   # After the tip-out the boost volume empties through the closing throttle
   # for seconds; lambda dips to ~0.965 for 0.3 s and is back in band 1.2 s
-  # after the tip-out (README, "Closed loop").
+  # after the tip-out (docs/closed-loop.md).
   - name: lambda within 1.5 s after the tip-out
     signal: Lambda
     within: [0.98, 1.02]

@@ -121,11 +121,11 @@ def test_both_sides_reject_a_corrupted_checksum(c_codec: CCodec) -> None:
     assert frame_checksum(0x202, bytes(data)) != data[7]
 
 
-def test_the_readme_frame_table_matches_the_dbc() -> None:
-    """The README's contract table is written by hand: it must not drift from the DBC."""
+def test_the_docs_frame_table_matches_the_dbc() -> None:
+    """docs/can.md's contract table is written by hand: it must not drift from the DBC."""
     import re
 
-    rows = re.findall(r"^\| (\w+) \| 0x([0-9A-F]+) \| (\d+) ms \| (\w+) \|", (ROOT / "README.md").read_text(), re.M)
+    rows = re.findall(r"^\| (\w+) \| 0x([0-9A-F]+) \| (\d+) ms \| (\w+) \|", (ROOT / "docs/can.md").read_text(), re.M)
     db = cantools.database.load_file(str(DBC))
     assert {(m.name, m.frame_id, m.cycle_time, m.senders[0]) for m in db.messages} == \
         {(n, int(i, 16), int(c), s) for n, i, c, s in rows}

@@ -13,7 +13,7 @@ namespace hilsim::config {
 
 namespace fs = std::filesystem;
 
-// The core's keys. Docs are one line each in README.md's reference.
+// The core's keys. Docs are one line each in docs/configuration.md.
 const KeyTable kRun{"run", {
     number("duration_s", 3.0, 1e-6, 1e6, "simulated time; a whole number of communication steps (`--duration`)"),
     choice("mode", "realtime", {"realtime", "afap", "lockstep"},

@@ -46,7 +46,7 @@ struct AirpathParameters {
 #define HILSIM_AIRPATH_INPUTS(X)                                                                  \
   X(throttle_cmd, "throttle_cmd", "%") X(wastegate_cmd, "wastegate_cmd", "1")                     \
   X(cam_in_cmd, "cam_in_cmd", "deg") X(cam_ex_cmd, "cam_ex_cmd", "deg")                           \
-  /* a fault input (README, Failure testing): a leak from the charge-air cooler to ambient */     \
+  /* a fault input (docs/faults.md): a leak from the charge-air cooler to ambient */     \
   X(boost_leak_area, "boost_leak_area", "m2", "", 1.0, 0.0)
 #define HILSIM_AIRPATH_CYLINDER_INPUTS(X)                                                         \
   X(mdot_iv, "mdot_iv", "kg/s") X(Hdot_iv, "Hdot_iv", "W") X(mdot_ev, "mdot_ev", "kg/s")          \

@@ -50,7 +50,7 @@ struct CylinderParameters {
   X(p_im, "p_im", "Pa") X(T_im, "T_im", "K") X(p_em, "p_em", "Pa") X(T_em, "T_em", "K")           \
   X(F_em, "F_em", "1") X(omega, "omega", "rad/s") X(cam_in, "cam_in", "deg")                      \
   X(cam_ex, "cam_ex", "deg") X(spark_adv, "spark_adv", "deg") X(fuel_mass, "fuel_mass", "kg")       \
-  /* fault inputs (README, Failure testing), healthy by default: the share of the charge that */ \
+  /* fault inputs (docs/faults.md), healthy by default: the share of the charge that */ \
   /* does not burn (1: a misfire), the injector's flow against its rating (a clogged one) */     \
   X(misfire, "misfire", "1", "", 1.0, 0.0) X(injector_flow_fraction, "injector_flow_fraction", "1", "", 1.0, 1.0)
 #define HILSIM_CYLINDER_STATES(X)                                                                 \

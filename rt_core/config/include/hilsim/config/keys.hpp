@@ -2,7 +2,7 @@
 // name, type, default, range and a one-line doc. A Section given a KeyTable
 // reads every value against its declaration (the errors' "expected ..." come
 // from it, and an undeclared key is refused), and `hilsim config-reference`
-// prints README.md's configuration reference from the tables.
+// prints docs/configuration.md's configuration reference from the tables.
 #pragma once
 
 #include <optional>
@@ -47,7 +47,7 @@ struct KeyTable {
   const Key& at(const std::string& name) const;
 };
 
-// The README's configuration reference: one row per key, "| `section.key` |
+// The configuration reference (docs/configuration.md): one row per key, "| `section.key` |
 // type, default | doc |", tables in the order given.
 void print_reference(std::ostream& out, const std::vector<const KeyTable*>& tables);
 

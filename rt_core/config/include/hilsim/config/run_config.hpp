@@ -1,7 +1,7 @@
 // The run configuration (configs/*.yaml) and the model parameter files it
 // names, read and validated before anything starts: the core's sections
 // here, each run plugin's by its PluginSetup. Every key is declared once
-// (KeyTable); README.md's configuration reference is printed from the
+// (KeyTable); docs/configuration.md's reference is printed from the
 // declarations (`hilsim config-reference`).
 #pragma once
 

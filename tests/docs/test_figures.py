@@ -1,4 +1,4 @@
-"""The README's engine figures are what its commands print: a change that moves them fails here."""
+"""docs/engine-model.md's engine figures are what its commands print: a change that moves them fails here."""
 
 from __future__ import annotations
 
@@ -11,17 +11,17 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-README = (ROOT / "README.md").read_text()
+PAGE = (ROOT / "docs/engine-model.md").read_text()
 
 
 def row(config: str) -> list[str]:
     """The cells of the engine table's row for `config`."""
-    line = next(line for line in README.splitlines() if line.startswith(f"| `{config}`"))
+    line = next(line for line in PAGE.splitlines() if line.startswith(f"| `{config}`"))
     return [c.strip() for c in line.strip("|").split("|")]
 
 
 def figure(cell: str, pattern: str) -> tuple[float, float]:
-    """The number `pattern` captures in a README cell, and half a unit of its last digit."""
+    """The number `pattern` captures in a cell of the page, and half a unit of its last digit."""
     m = re.search(pattern, cell)
     assert m, (pattern, cell)
     text = m.group(1)
@@ -31,14 +31,14 @@ def figure(cell: str, pattern: str) -> tuple[float, float]:
 
 def check(stated: tuple[float, float], measured: float, what: str) -> None:
     value, half_digit = stated
-    assert abs(measured - value) <= half_digit, f"README says {what} {value}, the command gives {measured}"
+    assert abs(measured - value) <= half_digit, f"docs/engine-model.md says {what} {value}, the command gives {measured}"
 
 
 def test_state_and_indicator_counts(hilsim: Path, tmp_path: Path) -> None:
     r = subprocess.run([hilsim, "run", ROOT / "configs/engine_2500rpm.yaml", "--duration", "0.001", "--out", tmp_path,
                         "--set", "logging.enabled=false"], capture_output=True, text=True, timeout=60)
     states, indicators = re.search(r"(\d+) states, (\d+) event indicators", r.stdout).groups()
-    assert f"{states} states and {indicators} event indicators in all" in README
+    assert f"{states} states and {indicators} event indicators in all" in PAGE
 
 
 @pytest.mark.parametrize("config", ["configs/engine_2500rpm.yaml", "configs/engine_full_load_3000rpm.yaml"])

@@ -1,4 +1,4 @@
-"""README's configuration reference is what `hilsim config-reference` prints from the declarations."""
+"""docs/configuration.md's reference is what `hilsim config-reference` prints from the declarations."""
 
 from __future__ import annotations
 
@@ -12,22 +12,22 @@ START = "<!-- config-reference:"
 END = "<!-- config-reference:end -->"
 
 
-def readme_table() -> str:
-    text = (ROOT / "README.md").read_text()
+def reference_table() -> str:
+    text = (ROOT / "docs/configuration.md").read_text()
     start = text.index("\n", text.index(START)) + 1
     return text[start:text.index(END)]
 
 
-def test_readme_reference_is_the_declarations(hilsim: Path) -> None:
+def test_the_reference_is_the_declarations(hilsim: Path) -> None:
     printed = subprocess.run([hilsim, "config-reference"], capture_output=True, text=True, timeout=30, check=True).stdout
-    assert readme_table() == printed, (
-        "README.md's configuration reference differs from the declarations: paste the output of "
+    assert reference_table() == printed, (
+        "docs/configuration.md's reference differs from the declarations: paste the output of "
         "`build/hilsim config-reference` between its config-reference markers")
 
 
 def test_every_key_of_the_shipped_configs_is_in_the_reference() -> None:
     """Each key a shipped config uses is a declared one (or below a declared pattern)."""
-    rows = {line.split("`")[1] for line in readme_table().splitlines() if line.startswith("| `")}
+    rows = {line.split("`")[1] for line in reference_table().splitlines() if line.startswith("| `")}
     patterns = {r.split(".<")[0] for r in rows if ".<" in r}
     for config in sorted((ROOT / "configs").glob("*.yaml")):
         tree = yaml.safe_load(config.read_text()) or {}
