@@ -1,5 +1,6 @@
 # The subsystem contract, model components and their assemblies.
 add_library(hilsim_models
+  src/error.cpp
   src/parameters.cpp
   src/message_log.cpp
   src/diagram.cpp

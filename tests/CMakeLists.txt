@@ -31,8 +31,8 @@ hilsim_test(can_bridge_test can_bridge/socketcan_test.cpp can_bridge/dbc_test.cp
   can_bridge/can_bridge_test.cpp can_bridge/can_plugin_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_logger)
 hilsim_test(logger_test logger/lcm_logger_test.cpp logger/logger_plugin_test.cpp)
-set(HILSIM_TEST_LIBS hilsim_app_plugins)
-hilsim_test(app_test app/shipped_configs_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_app_plugins hilsim_fmu_export)
+hilsim_test(app_test app/shipped_configs_test.cpp app/errors_test.cpp)
 # The compiled DBC codec for the C <-> Python round trip (pytest drives it).
 add_executable(dbc_codec_tool can_bridge/dbc_codec_tool.cpp)
 target_link_libraries(dbc_codec_tool PRIVATE hilsim_can_bridge hilsim_warnings)

@@ -65,7 +65,7 @@ TxSource find_output(const std::string& ref, const executive::CoupledSystem& sys
     }
   }
   if (found.empty())
-    where.fail(key, "no model output " + quote(ref) + config::did_you_mean(port, all) +
+    where.fail(key, "no model output " + quote(ref) + did_you_mean(port, all) +
                         "; expected an output port ('sensors.map', 'airpath/sensors.map') or bridge.sim_time, "
                         "bridge.overruns, bridge.failsafe_active, bridge.fault_active");
   if (found.size() > 1) where.fail(key, "output " + quote(port) + " is in several partitions; write 'partition/" + port + "'");
@@ -98,7 +98,7 @@ void for_each_frame(Section& parent, const char* key, const Dbc& dbc, Direction 
       throw ConfigError(config::location(parent.file(), kv.first.Mark()) + ": " + quote(path) + ": " +
                         (m ? "frame " + quote(name) + " is sent by the " +
                                  (direction == Direction::transmit ? "ECU" : "simulator") + " in " + std::string(dbc.file_name)
-                           : "no frame " + quote(name) + " in " + std::string(dbc.file_name) + config::did_you_mean(name, names)) +
+                           : "no frame " + quote(name) + " in " + std::string(dbc.file_name) + did_you_mean(name, names)) +
                         "; expected one of: " + config::join(names));
     Section frame(kv.second, parent.file(), path);
     read(*m, frame);
@@ -178,7 +178,7 @@ Bindings load_bindings(const std::string& path, const Dbc& dbc, const executive:
       const std::string input = sig.string("input", std::nullopt);
       std::size_t e = 0;
       while (e < inputs.size() && inputs[e] != input) ++e;
-      if (e == inputs.size()) sig.fail("input", "no external input " + quote(input) + config::did_you_mean(input, inputs));
+      if (e == inputs.size()) sig.fail("input", "no external input " + quote(input) + did_you_mean(input, inputs));
       RxSignal r{e, convert_or_fail(std::string(s.unit), system.externals()[e].unit, sig, "input"), 0.0, false};
       if (sig.has("failsafe") && sig.node()["failsafe"].IsScalar() && sig.node()["failsafe"].Scalar() == "hold")
         r.hold = sig.string("failsafe", std::nullopt) == "hold";

@@ -193,6 +193,16 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
     for (Fault& f : read_faults(doc["faults"], file, "faults", compiled_dbc(), inputs))
       settings_.bridge.faults.push_back(std::move(f));
   }
+  // A fault is judged on what it did: one that starts after the run is refused, one that would outlast it is
+  // said to end with it.
+  for (const Fault& f : settings_.bridge.faults) {
+    if (f.at_s >= run.duration_s)
+      throw config::ConfigError(f.where + ": fault '" + f.describe() + "' starts at or after the run's end (" +
+                                config::exact(run.duration_s) + " s): it would never act");
+    if (std::isfinite(f.until_s) && f.until_s > run.duration_s)
+      warnings_.push_back(f.where + ": fault '" + f.describe() + "' ends with the run at " +
+                          config::exact(run.duration_s) + " s, not at its until_s");
+  }
   if (settings_.bridge.lockstep && !settings_.enabled)
     s.fail("enabled", "run.mode lockstep waits at each CAN tick for a controller's command frames: it needs the CAN "
                       "bridge (can.enabled: true); a run without a controller is --mode afap");

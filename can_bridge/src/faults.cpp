@@ -97,14 +97,14 @@ Fault read_one(config::Section& s, const Dbc& dbc, const std::vector<std::string
   if (f.target == FaultTarget::input) {
     if (std::find(inputs.begin(), inputs.end(), f.name) == inputs.end())
       s.fail(target_key, "'" + f.name + "' is not an external input of the model" +
-                             config::did_you_mean(f.name, inputs) +
+                             did_you_mean(f.name, inputs) +
                              " (the plant's fault inputs: cylN.misfire, cylN.injector_flow_fraction, "
                              "airpath.boost_leak_area)");
   } else if (f.target == FaultTarget::frame) {
     const MessageCodec* m = dbc.find(f.name);
     if (!m || m->direction != Direction::transmit)
       s.fail(target_key, "'" + f.name + "' is not a frame the simulator sends in " + std::string(dbc.file_name) +
-                             config::did_you_mean(f.name, names_of(dbc, Direction::transmit, false)) + "; frames: " +
+                             did_you_mean(f.name, names_of(dbc, Direction::transmit, false)) + "; frames: " +
                              config::join(names_of(dbc, Direction::transmit, false)));
   } else {
     const Direction d = f.target == FaultTarget::signal ? Direction::transmit : Direction::receive;
@@ -114,7 +114,7 @@ Fault read_one(config::Section& s, const Dbc& dbc, const std::vector<std::string
       if (carrier(dbc, f.name, d == Direction::transmit ? Direction::receive : Direction::transmit))
         why += ": it is one it " + std::string(d == Direction::transmit ? "receives (use 'command:')" : "sends (use 'signal:')");
       else
-        why += config::did_you_mean(f.name, names_of(dbc, d, true));
+        why += did_you_mean(f.name, names_of(dbc, d, true));
       s.fail(target_key, why);
     }
   }

@@ -89,6 +89,21 @@ TEST(CanSetup, InLockStepTheIoThreadTakesWorkerZerosCpuUnlessItHasOneOfItsOwn) {
   EXPECT_EQ(can.settings().bridge.io_thread.core, -1);
 }
 
+// A fault is judged on what it did: one after the run's end is refused, one past it said to end with it.
+TEST(CanSetup, AFaultOutsideTheRunIsRefusedOrSaidToEndWithIt) {
+  testing::ConfigDir files;
+  CanSetup can;
+  files.write("b.yaml", "");
+  const std::string section = "can:\n  enabled: true\n  bindings: b.yaml\n  faults:\n";
+  const std::string msg = error_of(files.config("", section + "    - {at_s: 1.0, input: lag1.u, kind: stuck, value: 2}\n"), can);
+  EXPECT_EQ(msg.rfind(files.path().string() + "/run.yaml:17:7: fault 'lag1.u stuck at 2 from 1 s'", 0), 0u) << msg;
+  EXPECT_NE(msg.find("' starts at or after the run's end (1 s): it would never act"), std::string::npos) << msg;
+  config::load_run_config(files.config("", section + "    - {at_s: 0.5, until_s: 2, input: lag1.u, kind: stuck, value: 2}\n"),
+                          {}, {&can});
+  ASSERT_EQ(can.warnings().size(), 1u);
+  EXPECT_NE(can.warnings()[0].find("' ends with the run at 1 s, not at its until_s"), std::string::npos) << can.warnings()[0];
+}
+
 TEST(CanSetup, RefusesACpuThisProcessCannotUse) {
   testing::ConfigDir files;
   CanSetup can;

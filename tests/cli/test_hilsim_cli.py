@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 from pathlib import Path
 
@@ -203,3 +204,23 @@ def test_export_fmu_makes_the_folder_it_writes_into(hilsim: Path, tmp_path: Path
             "-o", tmp_path / "file/lags.fmu")
     assert r.returncode == 3, r.stdout + r.stderr
     assert f"cannot write the output folder '{tmp_path / 'file'}'" in r.stderr, r.stderr
+
+
+def test_the_command_lines_choices_are_the_declared_ones(hilsim: Path) -> None:
+    """--mode and simulate's --solver list what the configuration declares (run.mode, solver.method), so that the
+    two cannot drift apart."""
+    reference = run(hilsim, "config-reference").stdout
+
+    def choices(key: str) -> list[str]:  # "| `run.mode` | `realtime` \\| `afap` \\| `lockstep`, `realtime` | ..."
+        row = next(line for line in reference.splitlines() if line.startswith(f"| `{key}` |"))
+        return re.findall(r"`(\w+)`", row.split(" | ")[1].rsplit(",", 1)[0])
+
+    def listed(command: str, option: str) -> str:
+        text = " ".join(run(hilsim, command, "--help").stdout.split())
+        return text.split(option, 1)[1].split(" --", 1)[0]
+
+    modes, methods = choices("run.mode"), choices("solver.method")
+    assert modes == ["realtime", "afap", "lockstep"] and len(methods) == 5, (modes, methods)
+    assert all(m in listed("run", "--mode") for m in modes)
+    assert [m for m in modes if m in listed("simulate", "--mode")] == ["realtime", "afap"]  # no controller to step with
+    assert all(m in listed("simulate", "--solver") for m in methods)

@@ -43,6 +43,9 @@ TEST(ParameterSet, AMissingParameterNamesTheMisspeltOneBesideIt) {
   EXPECT_NE(msg.find("engine.yaml:16:31 has 'geometry.bore_mm'"), std::string::npos) << msg;
   EXPECT_EQ(edit_distance("bore_m", "bore_mm"), 1u);
   EXPECT_EQ(edit_distance("", "abc"), 3u);
+  // Within two edits only: further off, no guess.
+  EXPECT_EQ(did_you_mean("tau", {"tua", "y0"}), " (did you mean 'tua'?)");
+  EXPECT_EQ(did_you_mean("speed", {"torque"}), "");
 }
 
 }  // namespace

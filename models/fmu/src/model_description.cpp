@@ -1,6 +1,5 @@
 #include "hilsim/fmu/model_description.hpp"
 
-#include "hilsim/models/parameters.hpp"
 
 #include <pugixml.hpp>
 
@@ -59,11 +58,9 @@ std::string shortest(double v) {  // the shortest text that reads back as v
 std::string start_value_problem(const ModelDescription& md, const std::string& variable, double value) {
   const std::size_t i = md.find(variable);
   if (i == npos) {
-    std::string best;
-    std::size_t best_d = 3;
-    for (const Variable& v : md.variables)
-      if (const std::size_t d = models::edit_distance(variable, v.name); d < best_d) best_d = d, best = v.name;
-    return "'" + md.model_name + "' has no variable '" + variable + "'" + (best.empty() ? "" : " (did you mean '" + best + "'?)");
+    std::vector<std::string> names;
+    for (const Variable& v : md.variables) names.push_back(v.name);
+    return "'" + md.model_name + "' has no variable '" + variable + "'" + did_you_mean(variable, names);
   }
   const Variable& v = md.variables[i];
   if (const std::string why = unusable_reason(v); !why.empty())

@@ -13,10 +13,16 @@ namespace hilsim::config {
 
 namespace fs = std::filesystem;
 
+std::vector<std::string> mode_names() {
+  std::vector<std::string> names;
+  for (executive::Mode m : executive::kModes) names.push_back(executive::to_string(m));
+  return names;
+}
+
 // The core's keys. Docs are one line each in docs/configuration.md.
 const KeyTable kRun{"run", {
     number("duration_s", 3.0, 1e-6, 1e6, "simulated time; a whole number of communication steps (`--duration`)"),
-    choice("mode", "realtime", {"realtime", "afap", "lockstep"},
+    choice("mode", "realtime", mode_names(),
            "paced to the wall clock; as fast as possible with the same results; or lock-step: as fast as "
            "possible, waiting at each CAN tick for the controller's answer (needs `can.enabled`) (`--mode`)"),
     number("realtime_factor", 1.0, 1e-3, 1e3,
@@ -159,6 +165,12 @@ const KeyTable kInputs{"inputs", {
 }};
 
 std::int64_t RunConfig::steps() const { return executive.steps; }
+
+const Key& core_key(const std::string& section, const std::string& name) {
+  for (const KeyTable* t : core_keys())
+    if (t->section == section) return t->at(name);
+  throw std::logic_error("no configuration section '" + section + "'");
+}
 
 std::vector<const KeyTable*> core_keys() { return {&kRun, &kModel, &kExecutive, &kSolver, &kPartitions, &kInputs}; }
 
@@ -376,11 +388,8 @@ RunConfig load(const std::string& given_path, const Overrides& ov, const std::ve
     (*origins)["run.duration_s"] = "--duration " + exact(*ov.duration_s);
     c.duration_s = run.number_given("duration_s", *ov.duration_s);
   }
-  const std::string mode = run.choice("mode");
-  ex_settings.mode = ov.mode ? *ov.mode
-                    : mode == "afap"     ? executive::Mode::afap
-                    : mode == "lockstep" ? executive::Mode::lockstep
-                                         : executive::Mode::realtime;
+  const executive::Mode mode = executive::mode_named(run.choice("mode"));
+  ex_settings.mode = ov.mode ? *ov.mode : mode;
   ex_settings.realtime_factor = run.number("realtime_factor");
   if (ov.realtime_factor) ex_settings.realtime_factor = *ov.realtime_factor;
   // Written in the file, a path is the file's (like every path in it); the

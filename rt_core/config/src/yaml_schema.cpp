@@ -1,6 +1,6 @@
 #include "hilsim/config/yaml_schema.hpp"
 
-#include "hilsim/models/parameters.hpp"
+#include "hilsim/models/error.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -20,16 +20,6 @@ std::string exact(double value) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, value);
   return std::string(buf, r.ptr);
-}
-
-std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto& c : candidates) {
-    const std::size_t d = models::edit_distance(name, c);
-    if (d < best_d) best_d = d, best = c;
-  }
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
 }
 
 std::string location(const std::string& file, const YAML::Mark& mark) {

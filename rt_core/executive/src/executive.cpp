@@ -33,6 +33,12 @@ const char* to_string(Mode mode) {
   return "?";
 }
 
+Mode mode_named(std::string_view name) {
+  for (Mode m : kModes)
+    if (name == to_string(m)) return m;
+  throw std::invalid_argument("no mode '" + std::string(name) + "'");
+}
+
 const char* to_string(OverrunPolicy policy) {
   switch (policy) {
     case OverrunPolicy::continue_late: return "continue";

@@ -96,7 +96,7 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
       throw config::ConfigError(e.where + ": 'logging.every." + e.channel +
                                 "': events and messages are logged as they happen, not decimated");
     throw config::ConfigError(e.where + ": 'logging.every." + e.channel + "': no channel called '" + e.channel +
-                              "'" + config::did_you_mean(e.channel, names) + "; this run has " +
+                              "'" + did_you_mean(e.channel, names) + "; this run has " +
                               config::join(names));
   }
   for (std::size_t i = 0; i < system_.num_partitions(); ++i)

@@ -6,6 +6,7 @@
 // and the partitioned model are two groupings of the same components.
 #pragma once
 
+#include "hilsim/models/error.hpp"
 #include <map>
 #include <memory>
 #include <optional>
@@ -19,9 +20,9 @@
 namespace hilsim::models {
 
 // A wiring or grouping mistake; the message names the port or component.
-class AssemblyError : public std::invalid_argument {
+class AssemblyError : public ErrorOf<ErrorKind::input> {
  public:
-  using std::invalid_argument::invalid_argument;
+  using ErrorOf::ErrorOf;
 };
 
 struct Connection {

@@ -4,17 +4,18 @@
 #pragma once
 
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+
+#include "hilsim/models/error.hpp"
 
 namespace hilsim::models {
 
 // Thrown at construction for a missing, unknown or out-of-range parameter.
 // The message names the parameter file, line and key.
-class ParameterError : public std::runtime_error {
+class ParameterError : public ErrorOf<ErrorKind::input> {
  public:
-  using std::runtime_error::runtime_error;
+  using ErrorOf::ErrorOf;
 };
 
 class ParameterSet {
@@ -48,8 +49,5 @@ class ParameterSet {
   std::string source_;
   std::map<std::string, Entry, std::less<>> entries_;
 };
-
-// Levenshtein distance between two names, for "did you mean" hints.
-std::size_t edit_distance(std::string_view a, std::string_view b);
 
 }  // namespace hilsim::models

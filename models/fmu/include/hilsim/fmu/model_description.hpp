@@ -5,6 +5,7 @@
 // derivatives, outputs and their dependencies, event indicators).
 #pragma once
 
+#include "hilsim/models/error.hpp"
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -16,9 +17,9 @@ namespace hilsim::fmu {
 
 // Anything wrong with an FMU before the run: the message names the FMU and
 // what (the file, the XML element, the function and its status).
-class FmuError : public std::runtime_error {
+class FmuError : public ErrorOf<ErrorKind::input> {
  public:
-  using std::runtime_error::runtime_error;
+  using ErrorOf::ErrorOf;
 };
 
 enum class Causality { parameter, calculated_parameter, input, output, local, independent, structural_parameter };

@@ -3,6 +3,7 @@
 // instantiation, and the .fmu archive with that binary for x86_64 Linux.
 #pragma once
 
+#include "hilsim/models/error.hpp"
 #include <stdexcept>
 #include <string>
 
@@ -11,9 +12,9 @@
 namespace hilsim::fmu_export {
 
 // The FMU cannot be written (no runtime binary, an unwritable file).
-class ExportError : public std::runtime_error {
+class ExportError : public ErrorOf<ErrorKind::environment> {
  public:
-  using std::runtime_error::runtime_error;
+  using ErrorOf::ErrorOf;
 };
 
 // The resource (resources/hilsim_part.txt) that tells the binary what to

@@ -86,6 +86,9 @@ struct Overrides {
 // partitions, inputs), in reference order. The core builds without YAML,
 // so its keys are declared here, beside their reader.
 std::vector<const KeyTable*> core_keys();
+// The declaration of the core's `section.name` (for the command line's
+// choices and ranges); throws std::logic_error for an undeclared one.
+const Key& core_key(const std::string& section, const std::string& name);
 
 // Reads, validates and assembles the core's sections, then each plugin's
 // (plugins keep what they read). Throws ConfigError with a message that

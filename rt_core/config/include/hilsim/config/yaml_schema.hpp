@@ -6,6 +6,7 @@
 // declaration's.
 #pragma once
 
+#include "hilsim/models/error.hpp"
 #include <yaml-cpp/yaml.h>
 
 #include "hilsim/config/keys.hpp"
@@ -22,9 +23,9 @@
 namespace hilsim::config {
 
 // Bad configuration. The message is complete ("file:line:col: ...").
-class ConfigError : public std::runtime_error {
+class ConfigError : public ErrorOf<ErrorKind::configuration> {
  public:
-  using std::runtime_error::runtime_error;
+  using ErrorOf::ErrorOf;
 };
 
 // Loads a YAML file; unreadable files and syntax errors become ConfigError.
@@ -107,9 +108,6 @@ class Section {
   std::set<std::string> known_;
 };
 
-// " (did you mean 'x'?)" for the candidate closest to `name` within two
-// edits, or "" when none is that close.
-std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
 
 // "a, b, c"
 std::string join(const std::vector<std::string>& items);

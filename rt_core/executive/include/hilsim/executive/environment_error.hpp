@@ -3,13 +3,14 @@
 // (bad configuration, config::ConfigError, to 2).
 #pragma once
 
+#include "hilsim/models/error.hpp"
 #include <stdexcept>
 
 namespace hilsim::executive {
 
-class EnvironmentError : public std::runtime_error {
+class EnvironmentError : public ErrorOf<ErrorKind::environment> {
  public:
-  using std::runtime_error::runtime_error;
+  using ErrorOf::ErrorOf;
 };
 
 }  // namespace hilsim::executive

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hilsim/executive/clock.hpp"
@@ -30,6 +31,10 @@ namespace hilsim::executive {
 enum class Mode { realtime, afap, lockstep };
 // The name used in configs and reports: "realtime", "afap", "lockstep".
 const char* to_string(Mode mode);
+// Every mode, in the order the configuration reference and --mode list them.
+inline constexpr Mode kModes[] = {Mode::realtime, Mode::afap, Mode::lockstep};
+// The mode whose to_string is `name`; throws std::invalid_argument for another name.
+Mode mode_named(std::string_view name);
 
 // What a worker does when a step ends after its deadline.
 enum class OverrunPolicy {

@@ -4,6 +4,7 @@
 // PartitionState, as JSON with every number exact (17 significant digits).
 #pragma once
 
+#include "hilsim/models/error.hpp"
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -21,9 +22,9 @@ struct RunState {
 };
 
 // A file that is not a hilsim state: the message names the file and what is wrong.
-class StateFileError : public std::runtime_error {
+class StateFileError : public ErrorOf<ErrorKind::input> {
  public:
-  using std::runtime_error::runtime_error;
+  using ErrorOf::ErrorOf;
 };
 
 // Throws EnvironmentError when the file cannot be written.
