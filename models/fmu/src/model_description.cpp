@@ -1,13 +1,13 @@
 #include "hilsim/fmu/model_description.hpp"
 
-
 #include <pugixml.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cstring>
 #include <map>
 #include <sstream>
+
+#include "hilsim/models/number_text.hpp"
 
 namespace hilsim::fmu {
 
@@ -46,15 +46,6 @@ bool takes_start_value(const Variable& v) {
   return v.causality == Causality::parameter || v.causality == Causality::input || v.initial != Initial::calculated;
 }
 
-namespace {
-
-std::string shortest(double v) {  // the shortest text that reads back as v
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
-
-}  // namespace
-
 std::string start_value_problem(const ModelDescription& md, const std::string& variable, double value) {
   const std::size_t i = md.find(variable);
   if (i == npos) {
@@ -72,9 +63,9 @@ std::string start_value_problem(const ModelDescription& md, const std::string& v
            "\"approx\" (such as a state's)";
   if ((v.min && value < *v.min) || (v.max && value > *v.max)) {
     std::string limits;
-    if (v.min) limits += "min=\"" + shortest(*v.min) + "\"";
-    if (v.max) limits += (limits.empty() ? "" : ", ") + std::string("max=\"") + shortest(*v.max) + "\"";
-    return "'" + variable + "' = " + shortest(value) + " is outside the FMU's limits: " + limits + " in modelDescription.xml";
+    if (v.min) limits += "min=\"" + exact(*v.min) + "\"";
+    if (v.max) limits += (limits.empty() ? "" : ", ") + std::string("max=\"") + exact(*v.max) + "\"";
+    return "'" + variable + "' = " + exact(value) + " is outside the FMU's limits: " + limits + " in modelDescription.xml";
   }
   return "";
 }

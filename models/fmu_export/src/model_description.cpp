@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "exact.hpp"
+#include "hilsim/models/number_text.hpp"
 #include "hilsim/fmu_export/package.hpp"
 
 namespace hilsim::fmu_export {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "exact.hpp"
+#include "hilsim/models/number_text.hpp"
 #include "hilsim/fmu_export/package.hpp"
 
 namespace hilsim::fmu_export {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "hilsim/models/error.hpp"
+#include "hilsim/models/number_text.hpp"
 #include <yaml-cpp/yaml.h>
 
 #include "hilsim/config/keys.hpp"
@@ -112,9 +113,8 @@ class Section {
 // "a, b, c"
 std::string join(const std::vector<std::string>& items);
 
-// A number with the digits that tell it apart (shortest round trip:
-// 0.0100001, 5e-05), for messages about values that are nearly right.
-std::string exact(double value);
+// A number with the digits that tell it apart (hilsim::exact, number_text.hpp).
+using hilsim::exact;
 
 // "file:line:col" of a node (yaml-cpp counts from 0; people count from 1).
 std::string location(const std::string& file, const YAML::Mark& mark);
