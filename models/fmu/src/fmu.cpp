@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "library.hpp"
+#include "hilsim/models/fmi_dialect.hpp"
 
 namespace hilsim::fmu {
 
@@ -148,10 +149,9 @@ std::shared_ptr<Fmu> Fmu::open(const std::string& path) {
   fmu->library_ = std::make_unique<Library>();
   Library& lib = *fmu->library_;
   // FMI 2 names the platform linux64, FMI 3 x86_64-linux; either is taken
-  // (exporters mix them up).
+  // (exporters mix them up), the version's own first.
   const fs::path binaries = fs::path(fmu->folder_) / "binaries";
-  for (const char* platform : md.fmi_version == 2 ? std::vector<const char*>{"linux64", "x86_64-linux"}
-                                                  : std::vector<const char*>{"x86_64-linux", "linux64"}) {
+  for (const char* platform : {fmi::linux_platform(md.fmi_version), fmi::linux_platform(md.fmi_version == 2 ? 3 : 2)}) {
     lib.binary = (binaries / platform / (md.model_identifier + ".so")).string();
     if (fs::is_regular_file(lib.binary)) break;
   }
@@ -159,7 +159,7 @@ std::shared_ptr<Fmu> Fmu::open(const std::string& path) {
     std::string found;
     if (fs::is_directory(binaries))
       for (const auto& e : fs::directory_iterator(binaries)) found += (found.empty() ? "" : ", ") + e.path().filename().string();
-    throw FmuError(path + ": no binary for Linux x86_64 (binaries/" + (md.fmi_version == 2 ? "linux64" : "x86_64-linux") +
+    throw FmuError(path + ": no binary for Linux x86_64 (binaries/" + fmi::linux_platform(md.fmi_version) +
                    "/" + md.model_identifier + ".so)" + (found.empty() ? "" : "; the FMU has binaries for: " + found));
   }
   // RTLD_LOCAL: two FMUs exporting the same fmi2* names do not collide.

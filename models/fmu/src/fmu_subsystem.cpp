@@ -16,14 +16,6 @@
 
 namespace hilsim::fmu {
 
-const char* status_name(int fmi_version, int status) {
-  static const char* const v2[] = {"fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"};
-  static const char* const v3[] = {"fmi3OK", "fmi3Warning", "fmi3Discard", "fmi3Error", "fmi3Fatal"};
-  if (fmi_version == 2 && status >= 0 && status <= 5) return v2[status];
-  if (fmi_version == 3 && status >= 0 && status <= 4) return v3[status];
-  return "an unknown status";
-}
-
 namespace {
 
 // FMUs that may be instantiated once per process, by model identifier and

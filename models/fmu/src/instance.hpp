@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hilsim/fmu/fmu.hpp"
+#include "hilsim/models/fmi_dialect.hpp"
 
 namespace hilsim::fmu {
 
@@ -62,7 +63,6 @@ std::unique_ptr<Instance> make_fmi2_instance(const Fmu& fmu, const std::string& 
 std::unique_ptr<Instance> make_fmi3_instance(const Fmu& fmu, const std::string& name, models::MessageLog& log,
                                              std::size_t scratch);
 
-// "fmi2Error" and the like, for messages.
-const char* status_name(int fmi_version, int status);
+using fmi::status_name;  // "fmi2Error" and the like, for messages
 
 }  // namespace hilsim::fmu

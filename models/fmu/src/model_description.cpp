@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hilsim/models/number_text.hpp"
+#include "hilsim/models/fmi_dialect.hpp"
 
 namespace hilsim::fmu {
 
@@ -227,7 +228,7 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
   md.model_name = root.attribute("modelName").value();
   md.description = root.attribute("description").value();
   md.generation_tool = root.attribute("generationTool").value();
-  md.token = root.attribute(md.fmi_version == 2 ? "guid" : "instantiationToken").value();
+  md.token = root.attribute(fmi::token_attribute(md.fmi_version)).value();
 
   md.co_simulation = static_cast<bool>(root.child("CoSimulation"));
   if (const pugi::xml_node me = root.child("ModelExchange")) {
@@ -368,9 +369,11 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
                                                                      structure.children("EventIndicator").end()));
   // FMI 2: <VendorAnnotations><Tool name="hilsim"><hilsim><Rate/>...; FMI 3: <Annotations><Annotation type="hilsim"><Rate/>...
   const pugi::xml_node hilsim = md.fmi_version == 2
-                                    ? root.child("VendorAnnotations").find_child_by_attribute("Tool", "name", "hilsim").child("hilsim")
-                                    : root.child("Annotations").find_child_by_attribute("Annotation", "type", "hilsim");
-  for (const pugi::xml_node rate : hilsim.children("Rate")) {
+                                    ? root.child("VendorAnnotations")
+                                          .find_child_by_attribute("Tool", "name", fmi::kAnnotationTool)
+                                          .child(fmi::kAnnotationTool)
+                                    : root.child("Annotations").find_child_by_attribute("Annotation", "type", fmi::kAnnotationTool);
+  for (const pugi::xml_node rate : hilsim.children(fmi::kRateElement)) {
     const std::string output = rate.attribute("output").value(), integral = rate.attribute("integral").value();
     const std::size_t o = md.find(output), i = md.find(integral);
     if (o == npos || i == npos || md.variables[o].causality != Causality::output ||

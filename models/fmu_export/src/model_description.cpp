@@ -7,6 +7,7 @@
 
 #include "hilsim/models/number_text.hpp"
 #include "hilsim/fmu_export/package.hpp"
+#include "hilsim/models/fmi_dialect.hpp"
 
 namespace hilsim::fmu_export {
 
@@ -43,7 +44,7 @@ std::string model_description_xml(const ExportedPart& part, const FmuInfo& info)
   const auto& vars = part.variables();
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"" << (v2 ? "2.0" : "3.0")
-    << "\" modelName=\"" << escaped(info.model_name) << "\" " << (v2 ? "guid" : "instantiationToken") << "=\""
+    << "\" modelName=\"" << escaped(info.model_name) << "\" " << fmi::token_attribute(info.fmi_version) << "=\""
     << escaped(info.token) << "\" description=\"" << escaped(info.description) << "\" generationTool=\"hilsim "
     << escaped(info.hilsim_version) << "\" variableNamingConvention=\"flat\"";
   if (v2) x << " numberOfEventIndicators=\"" << part.system().num_event_indicators() << "\"";
@@ -73,10 +74,11 @@ std::string model_description_xml(const ExportedPart& part, const FmuInfo& info)
   std::ostringstream rates;
   for (const Variable& v : vars)
     if (!v.integral.empty())
-      rates << "      <Rate output=\"" << escaped(v.name) << "\" integral=\"" << escaped(v.integral) << "\"/>\n";
+      rates << "      <" << fmi::kRateElement << " output=\"" << escaped(v.name) << "\" integral=\"" << escaped(v.integral)
+            << "\"/>\n";
   if (v2 && !rates.str().empty())
-    x << "  <VendorAnnotations>\n    <Tool name=\"hilsim\">\n     <hilsim>\n" << rates.str()
-      << "     </hilsim>\n    </Tool>\n  </VendorAnnotations>\n";
+    x << "  <VendorAnnotations>\n    <Tool name=\"" << fmi::kAnnotationTool << "\">\n     <" << fmi::kAnnotationTool << ">\n"
+      << rates.str() << "     </" << fmi::kAnnotationTool << ">\n    </Tool>\n  </VendorAnnotations>\n";
 
   x << "  <ModelVariables>\n";
   std::vector<std::uint32_t> state_vr(part.system().num_states());
@@ -121,7 +123,8 @@ std::string model_description_xml(const ExportedPart& part, const FmuInfo& info)
   if (!v2) group("", "EventIndicator", [](const Variable& v) { return v.kind == Kind::indicator; });
   x << "  </ModelStructure>\n";
   if (!v2 && !rates.str().empty())
-    x << "  <Annotations>\n    <Annotation type=\"hilsim\">\n" << rates.str() << "    </Annotation>\n  </Annotations>\n";
+    x << "  <Annotations>\n    <Annotation type=\"" << fmi::kAnnotationTool << "\">\n" << rates.str()
+      << "    </Annotation>\n  </Annotations>\n";
   x << "</fmiModelDescription>\n";
   return x.str();
 }

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "hilsim/fmu_export/package.hpp"
+#include "hilsim/models/fmi_dialect.hpp"
 
 namespace hilsim::fmu_export {
 
@@ -14,7 +15,7 @@ void write_fmu(const std::string& path, const ExportedPart& part, const PartSpec
     throw ExportError("the FMU binary " + runtime + " is missing: build hilsim (cmake --build build) first");
   const std::string xml = model_description_xml(part, info);
   const std::string resource = part_resource_text({spec, info.token});
-  const std::string binary = std::string("binaries/") + (info.fmi_version == 2 ? "linux64" : "x86_64-linux") + "/" +
+  const std::string binary = std::string("binaries/") + fmi::linux_platform(info.fmi_version) + "/" +
                              info.model_identifier + ".so";
 
   // Written next to the target and renamed over it: a failed export leaves no half FMU.
