@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 sys.path.insert(0, str(ROOT / "ecu_stub"))
-from ecu_stub.run_folder import Trace, load_trace  # noqa: E402
+from ecu_stub.common.run_folder import Trace, load_trace  # noqa: E402
 from wake_latency_vs_cyclictest import implied_overruns, run_cyclictest  # noqa: E402
 
 HILSIM = ROOT / "build/hilsim"

@@ -101,3 +101,68 @@ def test_a_planted_back_edge_fails(tmp_path: Path) -> None:
         'models/src/planted.cpp:2: #include "hilsim/executive/executive.hpp": models may not use executive '
         "(allowed: nothing)",
     ]
+
+
+# The Python package ecu_stub: each subpackage may import only those below it (common and bus
+# below ecu, below scenario, below campaign; files and plots on bus and common only; cli on top).
+PY_PACKAGE = "ecu_stub/ecu_stub"
+PY_ALLOWED = {
+    "common": set(),
+    "bus": {"common"},
+    "ecu": {"common", "bus"},
+    "files": {"common", "bus"},
+    "plots": {"common", "bus"},
+    "report": {"common", "plots"},
+    "scenario": {"common", "bus", "ecu", "files", "plots", "report"},
+    "campaign": {"common", "bus", "ecu", "scenario"},
+    "cli": {"common", "bus", "ecu", "files", "plots", "report", "scenario", "campaign"},
+}
+PY_IMPORT = re.compile(r"^\s*(?:from\s+(\.+)(\w*)[\w.]*\s+import\s+(\w+)|from\s+ecu_stub\.(\w+)|import\s+ecu_stub\.(\w+))")
+
+
+def python_edges(root: Path) -> dict[tuple[str, str], str]:
+    """(subpackage, subpackage it imports) -> where the first such import is, lazy ones included."""
+    found: dict[tuple[str, str], str] = {}
+    base = root / PY_PACKAGE
+    for f in sorted(base.rglob("*.py")):
+        parts = f.relative_to(base).parts
+        if len(parts) < 2:
+            continue  # the package's own __init__: the version, no imports of its parts
+        part = parts[0]
+        for n, line in enumerate(f.read_text().splitlines(), 1):
+            m = PY_IMPORT.match(line)
+            if not m:
+                continue
+            dots, name, first, absolute, imported = m.groups()
+            # `from ..x import` and `from .. import x` are the package's subpackage x; `from .y` stays in the part.
+            used = absolute or imported or (part if dots == "." else name or first)
+            if used != part and not used.startswith("__"):  # `from .. import __version__`: the package's own
+                found.setdefault((part, used), f"{f.relative_to(root)}:{n}: {line.strip()}")
+    return found
+
+
+def python_violations(root: Path) -> list[str]:
+    return [f"{where}: {part} may not import {used} (allowed: {', '.join(sorted(PY_ALLOWED.get(part, ()))) or 'nothing'})"
+            for (part, used), where in sorted(python_edges(root).items())
+            if used not in PY_ALLOWED.get(part, set())]
+
+
+def test_every_python_subpackage_imports_only_what_it_may() -> None:
+    assert set(p.name for p in (ROOT / PY_PACKAGE).iterdir() if (p / "__init__.py").is_file()) == set(PY_ALLOWED)
+    assert python_violations(ROOT) == []
+
+
+def test_a_planted_python_back_edge_fails(tmp_path: Path) -> None:
+    (tmp_path / PY_PACKAGE / "bus").mkdir(parents=True)
+    (tmp_path / PY_PACKAGE / "bus/planted.py").write_text("from ..common.errors import UsageError\n"
+                                                          "from .frames import FrameCodec\n"
+                                                          "from .. import common\n"
+                                                          "def f():\n    from ..scenario.runner import Runner\n")
+    (tmp_path / PY_PACKAGE / "files").mkdir()
+    (tmp_path / PY_PACKAGE / "files/planted.py").write_text("import ecu_stub.plots.series\n")
+    assert python_violations(tmp_path) == [
+        "ecu_stub/ecu_stub/bus/planted.py:5: from ..scenario.runner import Runner: bus may not import scenario "
+        "(allowed: common)",
+        "ecu_stub/ecu_stub/files/planted.py:1: import ecu_stub.plots.series: files may not import plots "
+        "(allowed: bus, common)",
+    ]

@@ -1,22 +1,8 @@
-"""Emulated ECU and the tools that read hilsim run folders."""
+"""Emulated ECU and the tools that read hilsim run folders.
 
-import sys
+Subpackages, each using only those before it: `common` (errors, YAML files, run folders),
+`bus` (the frame codec and the bus machinery), `ecu` (the emulated ECU), `files`, `plots` and
+`report` (measurement files, plots, the report page), `scenario`, `campaign`, and `cli` on top
+(tests/test_layering.py checks the order)."""
 
 __version__ = "0.1.0"
-
-
-def _import_can_without_its_mf4_support() -> None:
-    """python-can imports asammdf (and pandas) at `import can` when it is installed, for an MF4
-    logger this package does not use (mdf_file writes run.mf4 with asammdf itself): 0.7 s on the
-    development VM and 37 s in the qemu guest, in every process that touches the bus. Imported
-    with asammdf hidden, python-can leaves its MF4 logger out; asammdf stays importable after."""
-    if "can" in sys.modules or "asammdf" in sys.modules:
-        return
-    sys.modules["asammdf"] = None  # type: ignore[assignment]  # an import of it raises ImportError
-    try:
-        import can  # noqa: F401
-    finally:
-        del sys.modules["asammdf"]
-
-
-_import_can_without_its_mf4_support()

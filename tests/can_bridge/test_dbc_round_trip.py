@@ -1,5 +1,5 @@
 """The C codec generated from configs/engine.dbc (through build/tests/dbc_codec_tool)
-against Python cantools with ecu_stub.frames, for every signal of every frame at
+against Python cantools with ecu_stub.bus.frames, for every signal of every frame at
 its minimum, its maximum and random values: what one side encodes, the other
 decodes within half a quantum, and both sides produce the same bytes."""
 
@@ -14,7 +14,7 @@ from pathlib import Path
 import cantools
 import pytest
 
-from ecu_stub.frames import FrameCodec, frame_checksum
+from ecu_stub.bus.frames import FrameCodec, frame_checksum
 
 ROOT = Path(__file__).resolve().parents[2]
 DBC = ROOT / "configs/engine.dbc"

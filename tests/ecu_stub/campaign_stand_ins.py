@@ -8,8 +8,8 @@ import os
 import time
 from pathlib import Path
 
-from ecu_stub.campaign import RunSpec
-from ecu_stub.campaign_run import FAIL, PASS, RunRecord
+from ecu_stub.campaign.spec import RunSpec
+from ecu_stub.campaign.run import FAIL, PASS, RunRecord
 
 
 def stand_in(spec: RunSpec) -> RunRecord:

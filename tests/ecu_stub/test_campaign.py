@@ -22,15 +22,17 @@ from pathlib import Path
 
 import pytest
 
-from ecu_stub.campaign import Campaign, RunSpec, load_campaign
-from ecu_stub.campaign_dask import RECORD, Progress, fan_out, finished
-from ecu_stub.campaign_results import plot, write_csv, write_junit
-from ecu_stub.campaign_run import (ERROR, FAIL, PASS, RunRecord, cpu_slot, judged, pinned, pinned_workers,
+from ecu_stub.campaign.spec import Campaign, RunSpec, load_campaign
+from ecu_stub.campaign.fan_out import RECORD, Progress, fan_out, finished
+from ecu_stub.campaign.results import plot, write_csv, write_junit
+from ecu_stub.campaign.run import (ERROR, FAIL, PASS, RunRecord, cpu_slot, judged, pinned, pinned_workers,
                                    simulator_settings)
 from ecu_stub.cli import main
-from ecu_stub.frames import FrameCodec
-from ecu_stub.scenario import Deadline, Outcome, RunResult
-from ecu_stub.yaml_file import ConfigError
+from ecu_stub.bus.frames import FrameCodec
+from ecu_stub.common.errors import ConfigError
+from ecu_stub.scenario.outcome import Outcome
+from ecu_stub.scenario.result import RunResult
+from ecu_stub.scenario.runner import Deadline
 
 ROOT = Path(__file__).resolve().parents[2]
 CODEC = FrameCodec(ROOT / "configs/engine.dbc")
@@ -351,3 +353,22 @@ def test_a_run_without_a_verdict_to_trust_is_an_error_and_runs_again(timed_out: 
     judged(record, result, 5.0)
     assert (record.status, record.detail) == (status, detail)
     assert record.outcomes == [asdict(o) for o in outcomes]
+
+
+def test_the_build_hash_covers_every_module_of_every_subpackage(tmp_path: Path) -> None:
+    import shutil
+
+    from ecu_stub.campaign.spec import PACKAGE, build_hash
+
+    package = tmp_path / "ecu_stub"
+    shutil.copytree(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__"))
+    hilsim = tmp_path / "hilsim"
+    hilsim.write_bytes(b"the simulator")
+    before = build_hash(hilsim, package)
+    assert before == build_hash(hilsim, PACKAGE) and (package / "scenario/runner.py").is_file()
+    nested = package / "scenario/runner.py"
+    nested.write_text(nested.read_text() + "# a change\n")
+    changed = build_hash(hilsim, package)
+    assert changed != before
+    nested.rename(package / "bus/runner.py")  # the same text in another subpackage is another build
+    assert build_hash(hilsim, package) not in (before, changed)

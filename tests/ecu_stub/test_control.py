@@ -8,8 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from ecu_stub.control import PI, Calibration, Ecu, EngineData, Map1D, WallWetting
-from ecu_stub.yaml_file import ConfigError
+from ecu_stub.common.errors import ConfigError
+from ecu_stub.ecu.calibration import Calibration, Map1D
+from ecu_stub.ecu.control import PI, Ecu, WallWetting
+from ecu_stub.ecu.types import EngineData
 
 ROOT = Path(__file__).resolve().parents[2]
 CAL = ROOT / "configs/ecu/ecu_stub.yaml"
@@ -167,8 +169,8 @@ def test_the_ecu_node_waits_for_every_signal_it_reads_then_sends_its_commands_an
     """On python-can's in-process virtual bus (beside the guest's real vcan0 tests)."""
     import can
 
-    from ecu_stub.ecu import EcuNode
-    from ecu_stub.frames import FrameCodec
+    from ecu_stub.bus.frames import FrameCodec
+    from ecu_stub.ecu.node import EcuNode
 
     codec = FrameCodec(ROOT / "configs/engine.dbc")
     engine_bus = can.Bus(interface="virtual", channel="ecu-test", receive_own_messages=False)
@@ -206,16 +208,15 @@ def test_the_ecu_node_sets_a_dtc_logs_it_with_its_fallback_and_sends_it() -> Non
     sensor): MAP_OUT_OF_RANGE after its 0.1 s debounce, in the log and in ECU_Diag."""
     import can
 
-    from ecu_stub.ecu import EcuNode
-    from ecu_stub.frames import FrameCodec
+    from ecu_stub.bus.frames import FrameCodec
+    from ecu_stub.ecu.node import EcuNode
 
     codec = FrameCodec(ROOT / "configs/engine.dbc")
     engine_bus = can.Bus(interface="virtual", channel="ecu-dtc-test", receive_own_messages=False)
     ecu_bus = can.Bus(interface="virtual", channel="ecu-dtc-test", receive_own_messages=False)
     log: list[str] = []
-    node = EcuNode(ecu_bus, codec, Calibration.load(CAL), 1.0, log.append, lockstep=True)
     clock = [0.0]
-    node.sim_clock = lambda: clock[0]
+    node = EcuNode(ecu_bus, codec, Calibration.load(CAL), 1.0, log.append, lockstep=True, sim_clock=lambda: clock[0])
 
     def send(name: str, values: dict[str, float], counter: int) -> None:
         m = codec.db.get_message_by_name(name)
@@ -256,8 +257,9 @@ def test_lock_step_waits_until_the_frames_this_process_sent_are_back_on_the_bus(
 
     import can
 
-    from ecu_stub.ecu import EcuNode, SentFrames
-    from ecu_stub.frames import FrameCodec
+    from ecu_stub.bus.frames import FrameCodec
+    from ecu_stub.bus.lockstep import SentFrames
+    from ecu_stub.ecu.node import EcuNode
 
     buses = [can.Bus(interface="virtual", channel="sent-test", receive_own_messages=False) for _ in range(3)]
     sender, stranger, recorder = buses
@@ -279,8 +281,7 @@ def test_lock_step_waits_until_the_frames_this_process_sent_are_back_on_the_bus(
         assert sent.pending == [] and taken[-1].arbitration_id == 0x101
 
         codec = FrameCodec(ROOT / "configs/engine.dbc")
-        node = EcuNode(sender, codec, Calibration.load(CAL), 1.0, lambda line: None, lockstep=True)
-        node.sent = SentFrames()
+        node = EcuNode(sender, codec, Calibration.load(CAL), 1.0, lambda line: None, lockstep=True, sent=SentFrames())
         node.send(node.ecu.safe_commands())
         names = [codec.db.get_message_by_frame_id(i).name for i, _ in node.sent.pending]
         assert names == ["ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "ECU_Diag"]

@@ -13,10 +13,13 @@ from pathlib import Path
 
 import pytest
 
-from ecu_stub.control import Calibration, Commands, Ecu, EngineData, Internals
-from ecu_stub.diagnostics import CODES, BusChecks, Diagnostics, Fallbacks, signal_name
-from ecu_stub.frames import FrameCodec
-from ecu_stub.yaml_file import ConfigError
+from ecu_stub.bus.frames import FrameCodec
+from ecu_stub.common.errors import ConfigError
+from ecu_stub.ecu.calibration import Calibration
+from ecu_stub.ecu.control import Ecu
+from ecu_stub.ecu.diagnostics import BusChecks, Diagnostics
+from ecu_stub.ecu.dtcs import CODES, signal_name
+from ecu_stub.ecu.types import Commands, EngineData, Fallbacks, Internals
 
 ROOT = Path(__file__).resolve().parents[2]
 CAL_FILE = ROOT / "configs/ecu/ecu_stub.yaml"
@@ -359,7 +362,7 @@ def test_the_ecu_diag_frame_carries_each_code_in_order_with_counter_and_checksum
 
 
 def test_the_bus_view_counts_bad_checksums_lengths_and_counter_jumps_per_frame() -> None:
-    from ecu_stub.ecu import BusView
+    from ecu_stub.bus.view import BusView
 
     view = BusView(CODEC)
     frame_id = CODEC.db.get_message_by_name("ENG_Lambda").frame_id

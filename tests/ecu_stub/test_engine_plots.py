@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from ecu_stub.cli import main
-from ecu_stub.engine_plots import last_cycles
-from ecu_stub.run_folder import load_trace
+from ecu_stub.plots.engine import last_cycles
+from ecu_stub.common.run_folder import load_trace
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -35,4 +35,8 @@ def test_the_plotted_cycle_is_an_engine_cycle(engine_run: Path) -> None:
 def test_engine_plots_needs_an_engine_run(two_lags_run: Path, tmp_path: Path,
                                           capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["engine-plots", str(two_lags_run), "-o", str(tmp_path)]) == 2
-    assert "is it a run of the engine model?" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "is it a run of the engine model?" in err
+    # The folder, and what it lacks.
+    assert err.startswith(f"ecu-stub: {two_lags_run}: no crankshaft.theta, cyl1.p, "), err
+    assert "sensors.torque_brake_avg in outputs.csv" in err, err

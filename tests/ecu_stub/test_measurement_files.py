@@ -19,12 +19,15 @@ import numpy as np
 import pytest
 from asammdf import MDF
 
-from ecu_stub.bus_files import read_bus, write_bus_files
+from ecu_stub.files.bus_files import read_bus, write_bus_files
 from ecu_stub.cli import main
-from ecu_stub.frames import FrameCodec
-from ecu_stub.run_folder import load_trace, split_column
-from ecu_stub.scenario import Outcome, Recording, RunResult, Scenario
-from ecu_stub.scenario_files import write_scenario_files
+from ecu_stub.bus.frames import FrameCodec
+from ecu_stub.common.run_folder import load_trace, split_column
+from ecu_stub.bus.recording import Recording
+from ecu_stub.scenario.outcome import Outcome
+from ecu_stub.scenario.result import RunResult
+from ecu_stub.scenario.schema import Scenario
+from ecu_stub.scenario.files import write_scenario_files
 
 ROOT = Path(__file__).resolve().parents[2]
 DBC = ROOT / "configs/engine.dbc"
@@ -251,8 +254,8 @@ def test_a_folder_that_is_no_run_is_named(tmp_path: Path, capsys: pytest.Capture
 def test_the_bus_side_does_not_load_asammdf_until_it_writes_a_file() -> None:
     """python-can would import asammdf and pandas at `import can` (37 s in the qemu guest, per
     process): the ECU and the scenario's bus load without it, and run.mf4 is still written."""
-    code = ("import sys, ecu_stub.ecu, ecu_stub.scenario; assert 'asammdf' not in sys.modules, 'loaded'; "
-            "import ecu_stub.mdf_file; assert 'asammdf' in sys.modules")
+    code = ("import sys, ecu_stub.ecu.node, ecu_stub.scenario.runner, ecu_stub.scenario.files; assert 'asammdf' not in sys.modules, 'loaded'; "
+            "import ecu_stub.files.mdf_file; assert 'asammdf' in sys.modules")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT / "build")
     assert r.returncode == 0, r.stderr
 

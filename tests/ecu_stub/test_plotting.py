@@ -16,10 +16,10 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
 
 from ecu_stub.cli import main
-from ecu_stub.engine_plots import engine_figures
-from ecu_stub.plotting import (CURVES_PER_PANEL, NAMED_CURVES, PANELS_PER_PAGE, SCALE_SPAN, Series, page_figure,
+from ecu_stub.plots.engine import engine_figures
+from ecu_stub.plots.series import (CURVES_PER_PANEL, NAMED_CURVES, PANELS_PER_PAGE, SCALE_SPAN, Series, page_figure,
                                pages, timing_figure, trace_series)
-from ecu_stub.run_folder import Trace, load_report, load_trace, split_column
+from ecu_stub.common.run_folder import Trace, load_report, load_trace, split_column
 
 
 @pytest.fixture(autouse=True)
@@ -176,3 +176,11 @@ def test_the_timing_figure_shows_deadlines_only_in_real_time(two_lags_run: Path,
             assert shown == (["wake latency", "execution", "turnaround", "period"] if realtime else ["execution"])
             assert ("overruns" in ax.get_title()) == realtime
             assert ("no deadlines" in ax.get_title()) != realtime
+
+
+def test_an_unknown_column_offers_the_nearest_names_not_every_column(engine_run: Path, tmp_path: Path,
+                                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plot", str(engine_run), "-c", "airpath/sensors.lamda", "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert "no column 'airpath/sensors.lamda' in outputs.csv; did you mean 'airpath/sensors.lambda'" in err, err
+    assert len(err) < 300 and err.count("/") < 8, err  # a few names, not the run's hundreds of columns

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from ecu_stub.cli import main
-from ecu_stub.run_folder import RunFolderError, load_report, load_trace
-from ecu_stub.summary import deadline_table
+from ecu_stub.common.run_folder import RunFolderError, load_report, load_trace
+from ecu_stub.report.summary import deadline_table
 
 ROOT = Path(__file__).resolve().parents[2]
 PNG = b"\x89PNG\r\n\x1a\n"

@@ -12,11 +12,18 @@ from pathlib import Path
 import pytest
 
 from ecu_stub.cli import main
-from ecu_stub.diagnostics import CODES as CODES_ALL
-from ecu_stub.frames import FrameCodec
-from ecu_stub.scenario import (Assertion, Profile, Recording, Runner, RunResult, Scenario, SimClock, judge,
-                               Outcome, verdict_table, write_junit, write_verdict_json)
-from ecu_stub.yaml_file import ConfigError
+from ecu_stub.bus.frames import FrameCodec
+from ecu_stub.bus.recording import Recording
+from ecu_stub.bus.sim_clock import SimClock
+from ecu_stub.common.errors import ConfigError
+from ecu_stub.ecu.dtcs import CODES as CODES_ALL
+from ecu_stub.scenario.assertions import DtcNotSet, DtcSet, NoFailsafe, OverrunsBelow, Reaches, Within
+from ecu_stub.scenario.judge import judge
+from ecu_stub.scenario.outcome import Outcome
+from ecu_stub.scenario.result import RunResult
+from ecu_stub.scenario.runner import Runner
+from ecu_stub.scenario.schema import Profile, Scenario
+from ecu_stub.scenario.verdict import verdict_table, write_junit, write_verdict_json
 
 ROOT = Path(__file__).resolve().parents[2]
 CODEC = FrameCodec(ROOT / "configs/engine.dbc")
@@ -38,10 +45,10 @@ def test_the_shipped_scenarios_load() -> None:
 def test_a_scenario_starts_the_simulator_from_its_state_unless_the_user_sets_another(tmp_path: Path) -> None:
     s = Scenario.load(DEFAULT, CODEC)
     mine = "run.initial_state=/elsewhere.json"
-    r = Runner(s, CODEC, tmp_path, channel="vcan0", realtime_factor=1.0, hilsim=Path("hilsim"),
+    r = Runner.on_socketcan(s, CODEC, tmp_path, channel="vcan0", realtime_factor=1.0, hilsim=Path("hilsim"),
                simulator_settings=(mine,))
     warm = f"run.initial_state={(ROOT / 'configs/states/engine_2500rpm_part_load.json').resolve()}"
-    assert r.simulator_settings() == [warm, mine]  # the last --set of a key wins
+    assert r.simulator.simulator_settings() == [warm, mine]  # the last --set of a key wins
 
 
 FAULTS = sorted((ROOT / "configs/scenarios/faults").glob("*.yaml"))
@@ -52,9 +59,9 @@ def test_the_shipped_fault_scenarios_load_and_the_simulator_accepts_their_faults
                                                                                  tmp_path: Path) -> None:
     s = Scenario.load(path, CODEC)
     assert s.has_faults and s.initial_state is not None
-    r = Runner(s, CODEC, tmp_path, channel="vcan0", realtime_factor=1.0, hilsim=hilsim)
-    assert f"can.faults_file={path.resolve()}" in r.simulator_settings()
-    r.check_simulator()
+    r = Runner.on_socketcan(s, CODEC, tmp_path, channel="vcan0", realtime_factor=1.0, hilsim=hilsim)
+    assert f"can.faults_file={path.resolve()}" in r.simulator.simulator_settings()
+    r.simulator.check()
 
 
 def test_a_bad_fault_is_named_by_the_simulator_before_any_bus_opens(hilsim: Path, tmp_path: Path) -> None:
@@ -62,7 +69,7 @@ def test_a_bad_fault_is_named_by_the_simulator_before_any_bus_opens(hilsim: Path
     path = tmp_path / "s.yaml"
     path.write_text(text.replace("signal: Lambda, kind: stuck", "signal: Lamda, kind: stuck"))
     assert "Lamda" in path.read_text()
-    r = Runner(Scenario.load(path, CODEC), CODEC, tmp_path / "out", channel="vcan0", realtime_factor=1.0, hilsim=hilsim)
+    r = Runner.on_socketcan(Scenario.load(path, CODEC), CODEC, tmp_path / "out", channel="vcan0", realtime_factor=1.0, hilsim=hilsim)
     with pytest.raises(ConfigError, match=r"s\.yaml:\d+:\d+: 'faults\[0\]\.signal': 'Lamda' .*did you mean 'Lambda'"):
         r.run()
     assert not (tmp_path / "out").exists()
@@ -189,7 +196,7 @@ def test_dtc_assertions_load_with_their_codes(tmp_path: Path) -> None:
     path = tmp_path / "s.yaml"
     path.write_text(DEFAULT.read_text().replace("../", f"{ROOT}/configs/") + "".join(f"  - {i}\n" for i in items))
     a = Scenario.load(path, CODEC).assertions[-3:]
-    assert (a[0].kind, a[0].codes, a[0].from_s, a[0].to_s) == ("dtc", ("LAMBDA_STUCK",), 5.0, 5.5)
+    assert (a[0].kind, a[0].code, a[0].from_s, a[0].to_s) == ("dtc", "LAMBDA_STUCK", 5.0, 5.5)
     assert (a[1].kind, a[1].codes) == ("dtc_not_set", CODES_ALL)
     assert (a[2].codes, a[2].from_s, a[2].to_s) == (("MISFIRE", "BOOST_DEVIATION"), 1.0, 2.0)
 
@@ -227,8 +234,8 @@ def result(assertions: list[Assertion], lambdas: list[float], report: dict | Non
 
 def test_within_and_reaches_pass_and_fail_with_the_time_and_value() -> None:
     lam = [1.0] * 50 + [0.95] + [1.0] * 49
-    within = Assertion("lambda", "within", "Lambda", 0.98, 1.02, 0.2, 0.9)
-    reaches = Assertion("lean", "reaches", "Lambda", from_s=0.0, to_s=0.9, value=1.01)
+    within = Within("lambda", "Lambda", 0.2, 0.9, 0.98, 1.02)
+    reaches = Reaches("lean", "Lambda", from_s=0.0, to_s=0.9, value=1.01)
     outcomes = {o.name: o for o in judge(result([within, reaches], lam), with_ecu=True)}
     assert not outcomes["lambda"].passed
     assert "left [0.98, 1.02] at t = 0.500 s (0.95)" in outcomes["lambda"].detail
@@ -240,9 +247,9 @@ def test_within_and_reaches_pass_and_fail_with_the_time_and_value() -> None:
 
 def test_each_outcome_carries_the_value_that_decided_it_into_verdict_json(tmp_path: Path) -> None:
     lam = [1.0] * 50 + [1.015, 0.99] + [1.0] * 48
-    within = Assertion("lambda", "within", "Lambda", 0.98, 1.02, 0.2, 0.9)
-    reaches = Assertion("lean", "reaches", "Lambda", from_s=0.0, to_s=0.9, value=1.01)
-    deadlines = Assertion("deadlines", "overruns_below", max_fraction=0.01)
+    within = Within("lambda", "Lambda", 0.2, 0.9, 0.98, 1.02)
+    reaches = Reaches("lean", "Lambda", from_s=0.0, to_s=0.9, value=1.01)
+    deadlines = OverrunsBelow("deadlines", max_fraction=0.01)
     r = result([within, reaches, deadlines], lam)
     r.outcomes = judge(r, with_ecu=True)
     values = {o.name: o.value for o in r.outcomes}
@@ -261,7 +268,7 @@ def test_the_run_itself_fails_on_an_early_end_a_watchdog_trip_or_a_failsafe() ->
                 "workers": [{"overruns": 0}],
                 "can": {"receive": [{"frame": "ECU_Fuel", "failsafe_entries": 1, "first_fault": "timeout",
                                      "first_failsafe_s": 0.06}]}}
-    r = result([Assertion("fs", "no_failsafe")], [1.0] * 3, failsafe, rc=-9, trips=[0.01])
+    r = result([NoFailsafe("fs")], [1.0] * 3, failsafe, rc=-9, trips=[0.01])
     o = {x.name: x for x in judge(r, with_ecu=True)}
     assert not o["simulator run"].passed and "simulator ended early: exit code -9, stopped (signal) at t = 0.020 s" in o["simulator run"].detail
     assert not o["ECU watchdog"].passed and "tripped at t = 0.010 s" in o["ECU watchdog"].detail
@@ -271,7 +278,7 @@ def test_the_run_itself_fails_on_an_early_end_a_watchdog_trip_or_a_failsafe() ->
 
 
 def test_deadlines_are_judged_except_under_an_emulator(tmp_path: Path) -> None:
-    a = Assertion("deadlines", "overruns_below", max_fraction=0.0005)
+    a = OverrunsBelow("deadlines", max_fraction=0.0005)
     r = result([a], [1.0] * 10)
     r.outcomes = judge(r, with_ecu=False)
     assert not r.passed and "40 overruns in 40000 worker steps (0.10%, limit 0.05%)" in r.outcomes[-1].detail
@@ -288,7 +295,7 @@ def test_deadlines_are_judged_except_under_an_emulator(tmp_path: Path) -> None:
 
 
 def test_the_recording_decodes_the_raw_frames_up_to_each_tick() -> None:
-    from ecu_stub.scenario import INTERNALS, decode_recording, units
+    from ecu_stub.scenario.recording import INTERNALS, decode_recording, units
 
     lam = {"AFR": 14.6, "TurboSpeed": 50000}
     raw = [frame("ENG_Speed", {"EngineSpeed": 2500, "CrankAngle": 0}),
@@ -309,7 +316,7 @@ def test_the_recording_decodes_the_raw_frames_up_to_each_tick() -> None:
 def diag_result(assertions: list[Assertion], set_at: dict[str, float], misfire_mask: int = 0, rows: int = 1000,
                 first_row: int = 0) -> RunResult:
     """A run whose recording holds ECU_Diag from `first_row` on (10 ms rows), each code's bit from its time."""
-    from ecu_stub.diagnostics import CODES, signal_name
+    from ecu_stub.ecu.dtcs import CODES, signal_name
 
     r = result(assertions, [])
     cols = ["t", *(signal_name(c) for c in CODES), "MisfireCylinders", "DtcCount"]
@@ -323,8 +330,8 @@ def diag_result(assertions: list[Assertion], set_at: dict[str, float], misfire_m
 
 
 def test_a_dtc_assertion_passes_when_the_code_sets_in_its_window_and_says_when() -> None:
-    stuck = Assertion("stuck", "dtc", from_s=5.0, to_s=5.5, codes=("LAMBDA_STUCK",))
-    misfire = Assertion("misfire", "dtc", from_s=2.0, to_s=3.0, codes=("MISFIRE",))
+    stuck = DtcSet("stuck", "LAMBDA_STUCK", from_s=5.0, to_s=5.5)
+    misfire = DtcSet("misfire", "MISFIRE", from_s=2.0, to_s=3.0)
     o = {x.name: x for x in judge(diag_result([stuck, misfire], {"LAMBDA_STUCK": 5.32, "MISFIRE": 2.55}, 0b0100),
                                   with_ecu=True)}
     assert o["stuck"].passed and o["stuck"].detail == "LAMBDA_STUCK set at t = 5.320 s, 0.320 s after 5 s (limit 0.5 s)"
@@ -339,14 +346,14 @@ def test_a_dtc_assertion_passes_when_the_code_sets_in_its_window_and_says_when()
 
 
 def test_a_dtc_not_set_assertion_names_each_code_set_in_its_window() -> None:
-    clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=5.0, codes=CODES_ALL)
-    two = Assertion("two", "dtc_not_set", from_s=0.0, to_s=9.0, codes=("MISFIRE", "BOOST_DEVIATION"))
+    clean = DtcNotSet("clean", from_s=0.0, to_s=5.0, codes=CODES_ALL)
+    two = DtcNotSet("two", from_s=0.0, to_s=9.0, codes=("MISFIRE", "BOOST_DEVIATION"))
     r = diag_result([clean, two], {"BOOST_DEVIATION": 6.2, "ENGINE_FRAME_LOST": 8.0})
     o = {x.name: x for x in judge(r, with_ecu=True)}
     assert o["clean"].passed and o["clean"].detail == "not set from 0 to 5 s: any DTC"
     assert not o["two"].passed and o["two"].detail == "BOOST_DEVIATION set at t = 6.200 s"
     # A code set before the window is still set in it (latched): it fails, saying when it was set.
-    later = Assertion("later", "dtc_not_set", from_s=8.5, to_s=9.0, codes=CODES_ALL)
+    later = DtcNotSet("later", from_s=8.5, to_s=9.0, codes=CODES_ALL)
     assert judge(diag_result([later], {"BOOST_DEVIATION": 6.2, "ENGINE_FRAME_LOST": 8.0}), True)[-1].detail == \
         "BOOST_DEVIATION set at t = 6.200 s; ENGINE_FRAME_LOST set at t = 8.000 s"
 
@@ -354,7 +361,7 @@ def test_a_dtc_not_set_assertion_names_each_code_set_in_its_window() -> None:
 def test_a_code_set_after_the_engine_frames_stopped_is_the_runs_end_not_a_fault() -> None:
     """A paced ECU goes on after the simulator's last tick: its rows keep the last time, and the
     engine frames' silence sets ENGINE_FRAME_LOST there."""
-    clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=20.0, codes=CODES_ALL)
+    clean = DtcNotSet("clean", from_s=0.0, to_s=20.0, codes=CODES_ALL)
     r = diag_result([clean], {"ENGINE_FRAME_LOST": 9.99}, rows=1000)
     r.recording.rows += [[9.99, *r.recording.rows[-1][1:]] for _ in range(5)]  # the same time: after the end
     for row in r.recording.rows[-5:]:
@@ -367,8 +374,8 @@ def test_a_code_set_after_the_engine_frames_stopped_is_the_runs_end_not_a_fault(
 
 def test_dtc_assertions_fail_without_ecu_diag_frames() -> None:
     """A controller of one's own need not send ECU_Diag: then there is nothing to judge."""
-    clean = Assertion("clean", "dtc_not_set", from_s=0.0, to_s=5.0, codes=CODES_ALL)
-    stuck = Assertion("stuck", "dtc", from_s=5.0, to_s=5.5, codes=("LAMBDA_STUCK",))
+    clean = DtcNotSet("clean", from_s=0.0, to_s=5.0, codes=CODES_ALL)
+    stuck = DtcSet("stuck", "LAMBDA_STUCK", from_s=5.0, to_s=5.5)
     for a in (clean, stuck):
         o = judge(diag_result([a], {}, first_row=1000), True)[-1]
         assert not o.passed and o.detail == "no ECU_Diag frame recorded (the stub ECU, or a controller that sends it)"

@@ -399,7 +399,7 @@ def test_the_fmus_messages_and_allocations_reach_the_report(hilsim: Path, tmp_pa
 @pytest.mark.parametrize("version", VERSIONS)
 def test_the_fmus_messages_are_in_the_lcm_log_on_a_channel_of_their_own(hilsim: Path, tmp_path: Path,
                                                                         version: int) -> None:
-    from ecu_stub.lcm_log import read_log, write_csvs
+    from ecu_stub.files.lcm_log import read_log, write_csvs
 
     simulate(hilsim, fmu("ErrorAt", version), tmp_path / "sim", "--duration", "1", "--set", "error_time=0.3")
     config = tmp_path / "sim/simulate.yaml"

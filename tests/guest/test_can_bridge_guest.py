@@ -37,7 +37,7 @@ SLOW = f"--realtime-factor {FACTOR} --set executive.communication_step_s=1e-4 --
 # simulated time (argv[3] wall seconds), counters rolling.
 ECU = """
 import sys, time, can
-from ecu_stub.frames import FrameCodec
+from ecu_stub.bus.frames import FrameCodec
 codec = FrameCodec('configs/engine.dbc')
 commands = {
     'ECU_Airpath': {'ThrottleCmd': 12.0, 'WastegateCmd': 100.0, 'CamIntakeCmd': 0.0, 'CamExhaustCmd': 0.0},
@@ -94,7 +94,7 @@ receive:
 """
 CONTROLLER = """
 import sys, can
-from ecu_stub.frames import FrameCodec
+from ecu_stub.bus.frames import FrameCodec
 codec = FrameCodec('configs/engine.dbc')
 intake = codec.db.get_message_by_name('ENG_Intake').frame_id
 airpath = codec.db.get_message_by_name('ECU_Airpath').frame_id

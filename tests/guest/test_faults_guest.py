@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from ecu_stub.lcm_log import read_log
+from ecu_stub.files.lcm_log import read_log
 
 ROOT = Path(__file__).resolve().parents[2]
 InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from ecu_stub.cli import main
-from ecu_stub.lcm_log import Gap, RunLog, find_gaps, gap_report, lcm_types, read_log, write_csvs
-from ecu_stub.run_folder import load_trace
+from ecu_stub.files.lcm_log import Gap, RunLog, find_gaps, gap_report, lcm_types, read_log, write_csvs
+from ecu_stub.common.run_folder import load_trace
 
 ROOT = Path(__file__).resolve().parents[2]
 ENGINE = ROOT / "configs/engine_2500rpm.yaml"

@@ -1,0 +1,1 @@
+"""A run for people: the deadline summary (summary) and report.html (page)."""
