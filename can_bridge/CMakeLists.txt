@@ -28,7 +28,7 @@ add_library(hilsim_engine_dbc OBJECT ${gen}/engine_dbc.c)
 set_target_properties(hilsim_engine_dbc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(hilsim_can_bridge
-  src/socketcan.cpp src/memory_bus.cpp src/dbc.cpp src/bindings.cpp src/faults.cpp src/can_bridge.cpp src/can_plugin.cpp
+  src/socketcan.cpp src/memory_bus.cpp src/dbc.cpp src/bindings.cpp src/faults.cpp src/fault_injector.cpp src/can_bridge.cpp src/can_plugin.cpp
   ${gen}/engine_dbc_table.cpp $<TARGET_OBJECTS:hilsim_engine_dbc>)
 target_include_directories(hilsim_can_bridge PUBLIC include PRIVATE ${gen})
 target_link_libraries(hilsim_can_bridge PUBLIC hilsim_config PRIVATE hilsim_warnings)

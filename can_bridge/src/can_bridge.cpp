@@ -116,8 +116,7 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
     stats_.receive.push_back(std::move(st));
   }
   for (std::size_t f = 0; f < bindings_.transmit.size(); ++f) {
-    tx_.push_back({&bindings_.transmit[f], &stats_.transmit[f], port_values(bindings_.transmit[f])});
-    tx_.back().last_dbc.assign(bindings_.transmit[f].signals.size(), 0.0);
+    tx_.push_back({&bindings_.transmit[f], f, &stats_.transmit[f], port_values(bindings_.transmit[f])});
   }
   // HIL_Tick goes out last in its tick: what comes before it is the tick's.
   const auto tick = std::find_if(tx_.begin(), tx_.end(),
@@ -129,9 +128,8 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
   for (std::size_t r = 0; r < bindings_.receive.size(); ++r) {
     rx_.push_back({&bindings_.receive[r], &stats_.receive[r]});
     rx_.back().period_steps = std::max<std::int64_t>(1, std::llround(bindings_.receive[r].message->cycle_ms * 1e-3 / h_s_));
-    rx_.back().last_dbc.assign(bindings_.receive[r].signals.size(), std::nan(""));
   }
-  resolve_faults();
+  faults_.emplace(settings_.faults, bindings_, system_, h_s_, settings_.lockstep, stats_.faults);
   decoded_.resize(kMaxSignals);
   tx_values_.resize(kMaxSignals);
   stats_.interface_name = transport_->interface_name();
@@ -238,7 +236,7 @@ void CanBridge::drain_ticks() {
   // The slot is the bridge's until pop(): the worker cannot overwrite it.
   for (std::span<const double> r = ring_.front(); !r.empty(); ring_.pop(), r = ring_.front()) {
     const auto k = static_cast<std::int64_t>(r[0]);
-    update_faults(k);
+    faults_->at_tick(k, *this);
     send_frames(k, epoch_ns_ + static_cast<std::int64_t>(r[1]), r.data() + kTickHeader);
     if (settings_.lockstep && !await_answer(k)) return;
     check_timeouts(k);
@@ -296,8 +294,7 @@ std::string CanBridge::failure() const { return gate_failed_.load() ? failure_ :
 void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const double* values) {
   bool any_failsafe = false;
   for (const RxState& r : rx_) any_failsafe |= r.failsafe;
-  for (std::size_t fi = 0; fi < tx_.size(); ++fi) {
-    TxState& t = tx_[fi];
+  for (TxState& t : tx_) {
     const TxFrame& frame = *t.frame;
     const double* port_value = values;
     values += t.port_values;
@@ -311,10 +308,10 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
         case TxSource::sim_time: v = static_cast<double>(k) * h_s_; break;
         case TxSource::overruns: v = exec_ ? static_cast<double>(exec_->overruns()) : 0.0; break;
         case TxSource::failsafe_active: v = any_failsafe ? 1.0 : 0.0; break;
-        case TxSource::fault_active: v = any_fault_active_ ? 1.0 : 0.0; break;
+        case TxSource::fault_active: v = faults_->any_active() ? 1.0 : 0.0; break;
       }
       bool beyond = false;
-      v = faulted_tx(fi, i, v, k, beyond);
+      v = faults_->transmitted_value(t.binding, i, v, k, beyond);
       // Saturate into the DBC range: beyond it the raw value would wrap.
       const SignalInfo& info = frame.message->signals[i];
       const double c = beyond ? v : std::isnan(v) ? info.minimum : std::clamp(v, info.minimum, info.maximum);
@@ -322,43 +319,16 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
       tx_values_[i] = c;
     }
     // The frame's own faults: which counter, what happens to its bytes.
-    int counter_step = 1, copies = 1;
+    const int counter_step = faults_->counter_step(t.binding);
+    int copies = 1;
     std::uint8_t length = frame.message->length;
-    for (FaultState& f : faults_)
-      if (f.active && f.fault->target == FaultTarget::frame && f.frame == fi) switch (f.fault->kind) {
-          case FaultKind::frozen_counter: counter_step = 0; break;
-          case FaultKind::skipping_counter: counter_step = 2; break;
-          default: break;
-        }
     // t.counter is the next frame's: frozen sends the last one again (and
     // keeps it next), skipping leaves one out.
     const auto counter = static_cast<std::uint8_t>((t.counter + (counter_step == 0 ? 15 : counter_step - 1)) & 0x0F);
     std::array<std::uint8_t, 8> data{};
     encode_frame(*frame.message, tx_values_.data(), counter, data);
     if (counter_step != 0) t.counter = static_cast<std::uint8_t>((counter + 1) & 0x0F);
-    for (FaultState& f : faults_) {
-      if (f.fault->target != FaultTarget::frame || f.frame != fi) continue;
-      if (f.fault->kind == FaultKind::delay) {
-        // Every payload goes into the ring, so that the fault has them from its start.
-        const std::size_t n = f.sent.size();
-        f.sent[f.sends % n] = data;
-        ++f.sends;
-        if (!f.active) continue;
-        if (f.sends < n) copies = 0;  // nothing that old yet
-        else data = f.sent[f.sends % n];  // the oldest: `cycles` sends ago
-        count(f, k);
-        continue;
-      }
-      if (!f.active) continue;
-      count(f, k);
-      switch (f.fault->kind) {
-        case FaultKind::drop: copies = 0; break;
-        case FaultKind::bad_checksum: data[7] = static_cast<std::uint8_t>(~data[7]); break;
-        case FaultKind::wrong_length: length = static_cast<std::uint8_t>(f.fault->length); break;
-        case FaultKind::duplicate: copies = 2; break;
-        default: break;
-      }
-    }
+    faults_->transmitted_frame(t.binding, k, data, length, copies);
     TxFrameStats& st = *t.stats;
     can_frame out{};
     out.can_id = frame.message->id | (frame.message->extended ? CAN_EFF_FLAG : 0u);
@@ -382,137 +352,9 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
   if (k % status_steps_ == 0) emit(CanEventKind::status, k);
 }
 
-void CanBridge::resolve_faults() {
-  stats_.faults.reserve(settings_.faults.size());
-  for (const Fault& f : settings_.faults) {
-    FaultState s{&f, nullptr, std::llround(f.at_s / h_s_),
-                 std::isinf(f.until_s) ? INT64_MAX : std::llround(f.until_s / h_s_)};
-    auto unbound = [&](const std::string& what) {
-      throw config::ConfigError(f.where + ": fault on " + f.name + ": " + what + " in " + bindings_.file);
-    };
-    if (f.target == FaultTarget::input) {
-      const auto& ext = system_.externals();
-      while (s.input < ext.size() && ext[s.input].name != f.name) ++s.input;
-      if (s.input == ext.size()) throw config::ConfigError(f.where + ": fault on " + f.name + ": not an external input");
-      for (const RxState& r : rx_)
-        for (std::size_t i = 0; i < r.frame->signals.size(); ++i)
-          if (r.frame->signals[i].external == s.input) {
-            const std::string command(r.frame->message->signals[i].name);
-            unbound("it is driven by the command " + command + " (use 'command: " + command + "')");
-          }
-      s.held = system_.input_value(s.input);  // the run's value: what the faults act on
-    } else if (f.target == FaultTarget::command) {
-      bool found = false;
-      for (std::size_t r = 0; r < rx_.size() && !found; ++r)
-        for (std::size_t i = 0; i < rx_[r].frame->message->signals.size() && !found; ++i)
-          if (rx_[r].frame->message->signals[i].name == f.name) s.frame = r, s.signal = i, found = true;
-      if (!found) unbound("its frame is not received (not under 'receive:')");
-    } else {
-      bool found = false;
-      for (std::size_t t = 0; t < tx_.size() && !found; ++t) {
-        const MessageCodec& m = *tx_[t].frame->message;
-        if (f.target == FaultTarget::frame) found = m.name == f.name, s.frame = t;
-        else
-          for (std::size_t i = 0; i < m.signals.size() && !found; ++i)
-            if (m.signals[i].name == f.name) s.frame = t, s.signal = i, found = true;
-      }
-      if (!found) unbound(std::string(f.target == FaultTarget::frame ? "it is" : "its frame is") +
-                          " not sent (not under 'transmit:')");
-      if (f.target == FaultTarget::frame && settings_.lockstep && f.name == kTickFrame)
-        throw config::ConfigError(f.where + ": fault on " + f.name + ": in lock-step it is the bench's handshake, "
-                                  "not the engine's I/O: a broken one stops the run, it tests no ECU reaction");
-      const SignalInfo* info = f.target == FaultTarget::signal ? &tx_[s.frame].frame->message->signals[s.signal] : nullptr;
-      if (f.kind == FaultKind::out_of_range && !(info->raw_limit > info->maximum))
-        unbound("its bits hold no raw value past its DBC range (" + config::exact(info->maximum) + ")");
-      if (f.kind == FaultKind::delay) s.sent.resize(static_cast<std::size_t>(f.cycles) + 1);
-    }
-    stats_.faults.push_back({f.describe(), to_string(f.target), to_string(f.kind), f.name, f.at_s, f.until_s});
-    faults_.push_back(std::move(s));
-  }
-  for (std::size_t i = 0; i < faults_.size(); ++i) faults_[i].stats = &stats_.faults[i];
-}
-
-void CanBridge::update_faults(std::int64_t k) {
-  bool any = false, inputs_moved = false;
-  for (std::size_t i = 0; i < faults_.size(); ++i) {
-    FaultState& s = faults_[i];
-    const bool now = k >= s.from_step && k < s.until_step;
-    any |= now;
-    if (now == s.active) continue;
-    s.active = now;
-    inputs_moved |= s.fault->target == FaultTarget::input;
-    const auto subject = static_cast<std::int32_t>(rx_.size() + i);
-    if (!now) {
-      emit(CanEventKind::fault_removed, k, subject);
-      continue;
-    }
-    const Fault& f = *s.fault;
-    if (f.target == FaultTarget::signal) s.held = s.lag = tx_[s.frame].last_dbc[s.signal];
-    if (f.target == FaultTarget::command) {
-      s.held = rx_[s.frame].last_dbc[s.signal];
-      // An actuator stuck at a value goes there now, whatever comes.
-      if (f.kind == FaultKind::stuck && f.has_value) {
-        const RxSignal& sig = rx_[s.frame].frame->signals[s.signal];
-        system_.set_input(sig.external, sig.to_model(f.value));
-        count(s, k);
-      }
-    }
-    emit(CanEventKind::fault_inserted, k, subject);
-  }
-  any_fault_active_ = any;
-  // A model input: the run's value through its active faults in list
-  // order, set at every tick one is active (a drift moves) and once more
-  // when the last ends.
-  const double t = static_cast<double>(k) * h_s_;
-  for (FaultState& s : faults_) {
-    if (s.fault->target != FaultTarget::input || !(s.active || inputs_moved)) continue;
-    if (s.active) count(s, k);
-    double v = s.held;
-    for (FaultState& o : faults_)
-      if (o.fault->target == FaultTarget::input && o.input == s.input && o.active)
-        v = faulted_value(*o.fault, v, t, static_cast<double>(o.from_step) * h_s_, h_s_, k, o.held, o.lag);
-    system_.set_input(s.input, v);
-  }
-}
-
-double CanBridge::faulted_tx(std::size_t f, std::size_t i, double dbc, std::int64_t k, bool& beyond) {
-  tx_[f].last_dbc[i] = dbc;
-  for (FaultState& s : faults_) {
-    if (!s.active || s.fault->target != FaultTarget::signal || s.frame != f || s.signal != i) continue;
-    count(s, k);
-    if (s.fault->kind == FaultKind::out_of_range) {
-      beyond = true;
-      dbc = tx_[f].frame->message->signals[i].raw_limit;
-      continue;
-    }
-    const double cycle_s = static_cast<double>(tx_[f].frame->period_steps) * h_s_;
-    dbc = faulted_value(*s.fault, dbc, static_cast<double>(k) * h_s_, static_cast<double>(s.from_step) * h_s_, cycle_s,
-                        k, s.held, s.lag);
-  }
-  return dbc;
-}
-
-bool CanBridge::faulted_rx(std::size_t f, std::size_t i, double& dbc, std::int64_t k) {
-  for (FaultState& s : faults_) {
-    if (!s.active || s.fault->target != FaultTarget::command || s.frame != f || s.signal != i) continue;
-    count(s, k);
-    if (s.fault->kind == FaultKind::stuck) {
-      if (s.fault->has_value) dbc = s.fault->value;
-      else if (std::isnan(s.held)) return false;  // no command yet: it stays where the run started it
-      else dbc = s.held;
-      continue;
-    }
-    double unused = 0.0;
-    dbc = faulted_value(*s.fault, dbc, 0.0, 0.0, h_s_, k, s.held, unused);
-  }
-  return true;
-}
-
-void CanBridge::count(FaultState& s, std::int64_t k) {
-  const double t = static_cast<double>(k) * h_s_;
-  ++s.stats->applied;
-  if (s.stats->first_s < 0) s.stats->first_s = t;
-  s.stats->last_s = t;
+void CanBridge::fault_changed(std::size_t index, bool inserted, std::int64_t k) {
+  emit(inserted ? CanEventKind::fault_inserted : CanEventKind::fault_removed, k,
+       static_cast<std::int32_t>(rx_.size() + index));
 }
 
 void CanBridge::emit(CanEventKind kind, std::int64_t k, std::int32_t r, RxFault fault) {
@@ -567,7 +409,7 @@ void CanBridge::enter_failsafe(std::size_t r, RxFault why, std::int64_t k) {
   for (std::size_t i = 0; i < state.frame->signals.size(); ++i) {
     const RxSignal& s = state.frame->signals[i];
     double v = s.failsafe_dbc;
-    if (!s.hold && faulted_rx(r, i, v, k)) system_.set_input(s.external, s.to_model(v));
+    if (!s.hold && faults_->received_command(r, i, v, k, false)) system_.set_input(s.external, s.to_model(v));
   }
 }
 
@@ -621,8 +463,8 @@ void CanBridge::handle(const ReceivedFrame& f, std::int64_t k) {
   if (!counter_ok) return enter_failsafe(r, RxFault::counter_jump, k);
   if (d.check == FrameCheck::out_of_range) return enter_failsafe(r, RxFault::out_of_range, k);
   for (std::size_t i = 0; i < frame.signals.size(); ++i) {
-    state.last_dbc[i] = decoded_[i];
-    if (faulted_rx(r, i, decoded_[i], k)) system_.set_input(frame.signals[i].external, frame.signals[i].to_model(decoded_[i]));
+    if (faults_->received_command(r, i, decoded_[i], k, true))
+      system_.set_input(frame.signals[i].external, frame.signals[i].to_model(decoded_[i]));
   }
   state.last_valid_step = k;
   ++st.accepted;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hilsim/can_bridge/dbc.hpp"
+#include "hilsim/can_bridge/fault_list.hpp"
 #include "hilsim/config/run_config.hpp"
 
 namespace hilsim::can_bridge {

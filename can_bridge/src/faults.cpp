@@ -5,6 +5,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "hilsim/can_bridge/fault_list.hpp"
+
 namespace hilsim::can_bridge {
 
 namespace {

@@ -4,6 +4,7 @@
 // host without SocketCAN those skip). The engine runs as fast as possible
 // with the bridge as an observer, and a peer on the same bus plays the ECU.
 #include "hilsim/can_bridge/can_bridge.hpp"
+#include "hilsim/can_bridge/fault_list.hpp"
 #include "hilsim/can_bridge/memory_bus.hpp"
 
 #include <gtest/gtest.h>
@@ -645,7 +646,7 @@ TEST_F(BridgeFixture, APlantFaultOnACommandedInputIsRefusedNamingTheCommand) {
   try {
     open(Transport::memory, with_faults("[{at_s: 0, input: airpath.throttle_cmd, kind: stuck, value: 50}]"));
     ADD_FAILURE() << "no error";
-  } catch (const config::ConfigError& e) {
+  } catch (const FaultError& e) {  // the injector's: the list itself reads fine
     EXPECT_NE(std::string(e.what()).find("faults.yaml:1:"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("use 'command: ThrottleCmd'"), std::string::npos) << e.what();
   }
@@ -800,7 +801,8 @@ TEST_F(BridgeFixture, RandomFaultListsEndEveryRunCleanly) {
     events_ = {};
     try {
       open(Transport::memory, with_faults(yaml.str().c_str(), lockstep(10.0)));
-    } catch (const config::ConfigError& e) {
+    } catch (const Error& e) {  // the list's (config::ConfigError) or the injector's (FaultError)
+      EXPECT_EQ(e.kind(), ErrorKind::configuration);
       // A wrong_length that is the frame's own, a signal with no raw value past its range: refused, named.
       EXPECT_NE(std::string(e.what()).find("faults.yaml:1:"), std::string::npos) << e.what();
       continue;

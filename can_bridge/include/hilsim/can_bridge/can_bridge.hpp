@@ -30,11 +30,13 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "hilsim/can_bridge/bindings.hpp"
+#include "hilsim/can_bridge/fault_injector.hpp"
 #include "hilsim/can_bridge/faults.hpp"
 #include "hilsim/can_bridge/socketcan.hpp"
 #include "hilsim/executive/executive.hpp"
@@ -123,12 +125,12 @@ struct CanBridgeSettings {
 // controller answers.
 inline constexpr const char* kTickFrame = "HIL_Tick";
 
-class CanBridge final : public executive::Observer, public executive::StepGate {
+class CanBridge final : public executive::Observer, public executive::StepGate, private FaultListener {
  public:
   // Over `transport` (a CanSocket, or a MemoryBus endpoint in tests).
   // Throws CanError if the eventfd cannot be made, config::ConfigError for
-  // lock-step bindings that do not send HIL_Tick and for a fault on a frame
-  // or signal the bindings do not carry.
+  // lock-step bindings that do not send HIL_Tick, FaultError for a fault on a
+  // frame or signal the bindings do not carry.
   CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings, executive::CoupledSystem& system,
             CanBridgeSettings settings);
   ~CanBridge() override;
@@ -161,11 +163,11 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
   // thread keeps from send to send.
   struct TxState {
     const TxFrame* frame;
+    std::size_t binding;  // its index in the bindings' transmit list (the fault injector's)
     TxFrameStats* stats;
     std::size_t port_values;  // its values in a ring slot (after the previous frame's)
     std::uint8_t counter = 0;
     std::int64_t last_send_ns = 0;
-    std::vector<double> last_dbc{};  // each signal's value at the last send, before any fault
   };
   // Per received (command) frame, likewise.
   struct RxState {
@@ -178,21 +180,7 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
     std::int64_t last_arrival_ns = 0;
     std::int64_t period_steps = 1;  // its cycle
     bool arrived = false;           // lock-step: since its tick went out
-    std::vector<double> last_dbc{};   // each command as last received (NaN: none yet), before any fault
   };
-  // Per inserted fault: where it acts and what it keeps while it does.
-  struct FaultState {
-    const Fault* fault;
-    FaultStats* stats;
-    std::int64_t from_step, until_step;  // active in [from, until)
-    std::size_t frame = 0, signal = 0;   // tx_ (signal, frame) or rx_ (command) index
-    std::size_t input = 0;               // an input fault's external input
-    bool active = false;
-    double held = 0.0, lag = 0.0;        // the value before it; a lag's state
-    std::vector<std::array<std::uint8_t, 8>> sent{};  // delay: the frame's last payloads, a ring
-    std::uint64_t sends = 0;
-  };
-
   void io_loop();
   void drain_ticks();
   // Reads what the socket holds; `k`: the step its frames count at.
@@ -204,14 +192,7 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
   void check_timeouts(std::int64_t k);
   void handle(const ReceivedFrame& f, std::int64_t k);
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
-  void resolve_faults();
-  void update_faults(std::int64_t k);
-  // Value `dbc` of transmitted signal i of tx_[f] (or received command i of
-  // rx_[f]) at step k, as the active faults make it; `beyond`: out of range.
-  double faulted_tx(std::size_t f, std::size_t i, double dbc, std::int64_t k, bool& beyond);
-  // false: an actuator stuck where it is ignores the command.
-  bool faulted_rx(std::size_t f, std::size_t i, double& dbc, std::int64_t k);
-  void count(FaultState& s, std::int64_t k);
+  void fault_changed(std::size_t index, bool inserted, std::int64_t k) override;
   void emit(CanEventKind kind, std::int64_t k, std::int32_t r = -1, RxFault fault = RxFault::none);
 
   std::unique_ptr<CanTransport> transport_;
@@ -237,8 +218,7 @@ class CanBridge final : public executive::Observer, public executive::StepGate {
   // stats_, whose frame lists are sized once, in the constructor.
   std::vector<TxState> tx_;
   std::vector<RxState> rx_;
-  std::vector<FaultState> faults_;
-  bool any_fault_active_ = false;
+  std::optional<FaultInjector> faults_;  // made once the frames are: it reads them
   std::vector<double> decoded_;         // scratch, kMaxSignals
   std::vector<double> tx_values_;       // scratch, kMaxSignals
   std::atomic<bool> stopping_{false};

@@ -1,7 +1,8 @@
 // Fault insertion on the bus (a HIL bench's failure-insertion unit): what
 // the ECU reads lies, frames go missing or arrive broken, commands do not
 // reach the actuators. Each fault acts from `at_s` to `until_s` of the
-// run's simulated time and is applied by the CAN bridge's I/O thread at
+// run's simulated time and is applied by the fault injector
+// (fault_injector.hpp) on the CAN bridge's I/O thread at
 // the tick it counts at, so a run with faults is the same in real time and
 // in lock-step (identical bytes there) and nothing is added to the workers'
 // periodic path.
@@ -20,12 +21,10 @@
 
 #include <cstdint>
 #include <limits>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "hilsim/can_bridge/dbc.hpp"
-#include "hilsim/config/yaml_schema.hpp"
 
 namespace hilsim::can_bridge {
 
@@ -67,17 +66,6 @@ struct Fault {
 
   std::string describe() const;  // "Lambda stuck at 0.85 from 5 s to 6 s"
 };
-
-// Reads a `faults:` list (`list` may be null: none), each entry checked
-// against the DBC: signal and frame names (with a did-you-mean), which way
-// they go (a `signal:` is one the simulator sends, a `command:` one it
-// receives), the kind's parameters; an `input:` against `inputs`, the
-// model's external inputs. Throws config::ConfigError naming the file,
-// line, key and what was expected (or the `--set` option in `origins` that
-// gave the list).
-std::vector<Fault> read_faults(const YAML::Node& list, const std::string& file, const std::string& path,
-                               const Dbc& dbc, const std::vector<std::string>& inputs,
-                               std::shared_ptr<const config::Origins> origins = nullptr);
 
 // What one fault did in a run, for the report.
 struct FaultStats {
