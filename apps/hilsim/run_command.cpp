@@ -85,7 +85,7 @@ BuiltRun build(const config::RunConfig& cfg, const std::vector<std::unique_ptr<c
     if (setup->writes_at_build() && !cleared) b.cleared = b.folder->clear(), cleared = true;
     if (!setup->writes_at_build() && cleared)
       throw std::logic_error("plugins.cpp: '" + setup->keys().section + "' writes nothing at build but comes after one that does");
-    b.plugins.add(setup->build({cfg, *b.system, b.plugins.catalogs()}));
+    b.plugins.add(setup->build({cfg, *b.system, b.plugins.catalogs(), b.clock.get()}));
   }
   if (!cleared) b.cleared = b.folder->clear();
 

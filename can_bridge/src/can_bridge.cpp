@@ -22,12 +22,6 @@ namespace hilsim::can_bridge {
 
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 // A transmitted frame's values in a ring slot: those of its signals that
 // are ports (the others the I/O thread makes itself).
 std::size_t port_values(const TxFrame& f) {
@@ -74,7 +68,8 @@ CanBridge::CanBridge(std::unique_ptr<CanTransport> transport, Bindings bindings,
       system_(system),
       settings_(settings),
       h_s_(system.communication_step_s()),
-      epoch_ns_(monotonic_ns()),
+      clock_(*settings_.clock),
+      epoch_ns_(clock_.now_ns()),
       ring_(std::max<std::size_t>(settings_.queue_ticks, 1), kTickHeader + port_values(bindings_.transmit)) {
   event_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (event_fd_ < 0) throw CanError(std::string("eventfd: ") + std::strerror(errno));
@@ -203,7 +198,7 @@ void CanBridge::on_step_end(std::int64_t k, const executive::CoupledSystem& syst
     return;
   }
   slot[0] = static_cast<double>(k);
-  slot[1] = static_cast<double>(monotonic_ns() - epoch_ns_);
+  slot[1] = static_cast<double>(clock_.now_ns() - epoch_ns_);
   double* v = slot.data() + kTickHeader;
   for (const TxState& t : tx_)
     for (const TxSource& s : t.frame->signals)
@@ -246,14 +241,14 @@ void CanBridge::drain_ticks() {
 
 bool CanBridge::await_answer(std::int64_t k) {
   for (RxState& r : rx_) r.arrived = false;
-  const std::int64_t deadline = monotonic_ns() + std::llround(settings_.lockstep_timeout_s * 1e9);
+  const std::int64_t deadline = clock_.now_ns() + std::llround(settings_.lockstep_timeout_s * 1e9);
   for (;;) {
     drain_socket(k);
     const RxState* missing = nullptr;
     for (const RxState& r : rx_)
       if (k % r.period_steps == 0 && !r.arrived) missing = missing ? missing : &r;
     if (!missing) return true;
-    const std::int64_t left_ns = deadline - monotonic_ns();
+    const std::int64_t left_ns = deadline - clock_.now_ns();
     if (stopping_.load()) return false;
     if (left_ns <= 0) {
       std::ostringstream why;
@@ -336,7 +331,7 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
     std::memcpy(out.data, data.data(), length);
     st.clamped += clamped;
     for (int c = 0; c < copies; ++c) {
-      const std::int64_t now = monotonic_ns();
+      const std::int64_t now = clock_.now_ns();
       switch (transport_->send(out)) {
         case SendResult::sent:
           if (st.sent > 0) st.interval.record(now - t.last_send_ns);

@@ -209,13 +209,23 @@ void CanSetup::read(config::Section& s, const config::RunConfig& run) {
                       "bridge (can.enabled: true); a run without a controller is --mode afap");
 }
 
+namespace {
+
+// The bridge times its frames on the run's clock: on worker 0's path a read is then no system call.
+CanBridgeSettings with_clock(CanBridgeSettings settings, executive::Clock* clock) {
+  if (clock) settings.clock = clock;
+  return settings;
+}
+
+}  // namespace
+
 std::unique_ptr<executive::RunPlugin> CanSetup::build(const config::BuildContext& c) const {
   if (!settings_.enabled) return nullptr;
   Bindings bindings = load_bindings(settings_.bindings_file, compiled_dbc(), c.system);
   try {
     auto socket = std::make_unique<CanSocket>(CanSocket::open(settings_.interface_name, bindings.receive_ids()));
     return std::make_unique<CanPlugin>(
-        std::make_unique<CanBridge>(std::move(socket), std::move(bindings), c.system, settings_.bridge),
+        std::make_unique<CanBridge>(std::move(socket), std::move(bindings), c.system, with_clock(settings_.bridge, c.clock)),
         c.run.executive.mode, settings_.bridge.lockstep_timeout_s);
   } catch (const CanError& e) {
     throw CanError("CAN is enabled (can.enabled in " + c.run.file + ") but " + e.what());

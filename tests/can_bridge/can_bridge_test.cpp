@@ -341,6 +341,32 @@ TEST_P(MalformedFrame, IsCountedAndDrivesTheFailSafe) {
 // over) finds the ring full: the worker drops those ticks and counts them,
 // never waits; the queued ones still go out, their latency measured from
 // when the worker published them.
+// The bridge times its frames on the clock it is given (the run's: the TSC where it is usable), not
+// on one of its own: a clock that stands still gives every latency and interval as 0.
+TEST_F(BridgeFixture, FramesAreTimedOnTheClockTheBridgeIsGiven) {
+  struct StillClock final : executive::Clock {
+    std::int64_t now_ns() override { return 1'000'000'000; }
+    void sleep_until_ns(std::int64_t) override {}
+    void poll_until_ns(std::int64_t) override {}
+  } still;
+  open(Transport::memory);
+  CanBridgeSettings settings;
+  settings.clock = &still;
+  bridge_ = std::make_unique<CanBridge>(bus_.open(bindings_.receive_ids()), bindings_, *system_, settings);
+  executive::ExecutiveSettings s;
+  s.mode = executive::Mode::afap;
+  s.steps = 3 * bridge_->tick_steps();
+  executive::Executive exec(*system_, s, {bridge_.get()});
+  std::atomic<bool> stop{false};
+  bridge_->start(exec);
+  ASSERT_EQ(exec.run(stop).steps_done, s.steps);
+  bridge_->stop();
+  const TxFrameStats& tick = bridge_->stats().transmit.back();
+  ASSERT_GE(tick.sent, 2u) << tick.name;
+  EXPECT_EQ(tick.latency.max_ns(), 0) << tick.name;
+  EXPECT_EQ(tick.interval.max_ns(), 0) << tick.name;
+}
+
 TEST_F(BridgeFixture, AFullRingDropsTicksAndCountsThem) {
   open(Transport::memory);
   CanBridgeSettings settings;

@@ -119,6 +119,8 @@ struct CanBridgeSettings {
   bool lockstep = false;
   double lockstep_timeout_s = 1.0;  // wall clock, per tick
   std::vector<Fault> faults;        // inserted at their simulated times (faults.hpp)
+  // What the bridge times its frames with (the executive's, where the run has one; not owned).
+  executive::Clock* clock = &executive::monotonic_clock();
 };
 
 // The frame that ends each tick (configs/engine.dbc), what a lock-step
@@ -210,6 +212,7 @@ class CanBridge final : public executive::Observer, public executive::StepGate, 
   // The ring: per slot the step, when it was published (ns after epoch_ns_,
   // so exact in a double), then each transmitted frame's port values in turn.
   static constexpr std::size_t kTickHeader = 2;
+  executive::Clock& clock_;  // settings_.clock: its reads are thread-safe
   const std::int64_t epoch_ns_;
   executive::SpscRing ring_;
   std::atomic<std::uint64_t> ticks_dropped_{0};

@@ -22,6 +22,8 @@ struct BuildContext {
   // The event producers built before this plugin, in producer order: what
   // a sink records.
   std::vector<executive::EventCatalog> catalogs;
+  // The run's clock, the executive's (not owned); null: CLOCK_MONOTONIC.
+  executive::Clock* clock = nullptr;
 };
 
 class PluginSetup {
