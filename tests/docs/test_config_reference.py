@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
-import yaml
+sys.path.insert(0, str(Path(__file__).parent))  # importlib mode: the docs tests' helper, by name
+from doc_pages import ROOT, between_markers  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-START = "<!-- config-reference:"
-END = "<!-- config-reference:end -->"
+import yaml  # noqa: E402
 
 
 def reference_table() -> str:
-    text = (ROOT / "docs/configuration.md").read_text()
-    start = text.index("\n", text.index(START)) + 1
-    return text[start:text.index(END)]
+    return between_markers(ROOT / "docs/configuration.md", "config-reference")
 
 
 def test_the_reference_is_the_declarations(hilsim: Path) -> None:

@@ -11,13 +11,15 @@ import functools
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
-import pytest
+sys.path.insert(0, str(Path(__file__).parent))  # importlib mode: the docs tests' helper, by name
+from doc_pages import PAGES, ROOT, shell_lines  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+import pytest  # noqa: E402
+
 MKDOCS = ROOT / ".venv/bin/mkdocs"
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 ECU_STUB = ROOT / ".venv/bin/ecu-stub"
 
 
@@ -43,22 +45,6 @@ def test_a_broken_link_fails_the_build(tmp_path: Path) -> None:
     r = build(tmp_path, tmp_path / "site")
     assert r.returncode != 0
     assert "missing.md" in r.stdout + r.stderr
-
-
-def shell_lines(text: str) -> list[str]:
-    """The command lines of a page's sh blocks: comments cut off, indented synopsis lines joined to
-    the command they continue."""
-    lines: list[str] = []
-    for block in re.findall(r"^```sh\n(.*?)^```", text, re.M | re.S):
-        for raw in block.splitlines():
-            line = raw.split(" #")[0].rstrip()
-            if not line.strip():
-                continue
-            if raw[:1].isspace() and lines:
-                lines[-1] += " " + line.strip()
-            else:
-                lines.append(line.rstrip("\\").strip())
-    return lines
 
 
 @functools.cache
@@ -95,7 +81,7 @@ def test_the_checker_finds_a_wrong_command_line(hilsim: Path) -> None:
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_every_command_line_shown_parses(hilsim: Path, page: Path) -> None:
-    found = [f"{line}: {p}" for line in shell_lines(page.read_text()) for p in problems(line)]
+    found = [f"{line}: {p}" for line in shell_lines(page) for p in problems(line)]
     assert not found, "\n".join(found)
 
 

@@ -3,20 +3,18 @@ the shipped calibration."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from ecu_stub.ecu.calibration import Calibration
 from ecu_stub.ecu.dtcs import CODES, dtc_table
 
-ROOT = Path(__file__).resolve().parents[2]
-START = "<!-- dtc-table:"
-END = "<!-- dtc-table:end -->"
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))  # importlib mode: the docs tests' helper, by name
+from doc_pages import ROOT, between_markers  # noqa: E402
 
 
 def documented_table() -> str:
-    text = (ROOT / "docs/diagnostics.md").read_text()
-    start = text.index("\n", text.index(START)) + 1
-    return text[start:text.index(END)]
+    return between_markers(ROOT / "docs/diagnostics.md", "dtc-table")
 
 
 def test_the_dtc_table_is_the_declarations() -> None:

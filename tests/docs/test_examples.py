@@ -5,16 +5,11 @@ from __future__ import annotations
 import re
 import shlex
 import subprocess
+import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-
-
-def shell_lines(*pages: Path) -> list[str]:
-    """Every line of the pages' sh blocks, its comment cut off."""
-    blocks = [b for page in pages for b in re.findall(r"^```sh\n(.*?)^```", page.read_text(), re.M | re.S)]
-    return [line.split("  #")[0].strip() for block in blocks for line in block.splitlines()]
+sys.path.insert(0, str(Path(__file__).parent))  # importlib mode: the docs tests' helper, by name
+from doc_pages import PAGES, ROOT, shell_lines  # noqa: E402
 
 
 def test_the_run_the_tool_examples_read_comes_before_them(hilsim: Path, tmp_path: Path) -> None:

@@ -99,9 +99,10 @@ def test_the_default_scenario_passes_in_lock_step_twice_with_identical_files(run
 def test_the_readme_shows_the_verdict_the_main_job_gives(runs: Path) -> None:
     """README.md's sample of tools/main.sh's verdict is this run's (main.sh runs the same scenario the same way in
     the guest: lock-step, one CPU), line for line, so that its figures are never typed by hand."""
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("\n", readme.index("<!-- main-job-verdict:")) + 1
-    sample = readme[start:readme.index("<!-- main-job-verdict:end -->")]
+    sys.path.insert(0, str(ROOT / "tests/docs"))  # importlib mode: the docs tests' helper, by name
+    from doc_pages import between_markers
+
+    sample = between_markers(ROOT / "README.md", "main-job-verdict")
     shown = sample.split("```text\n", 1)[1].rsplit("```", 1)[0].splitlines()
     verdict = (runs / "first/verdict.txt").read_text().splitlines()
     assert shown == verdict[1:], "\n".join(verdict)  # all but the first line, which names the scenario file
