@@ -4,10 +4,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -152,11 +150,8 @@ void prepare_save_state(const std::string& file) {
   if (fs::is_directory(file, ec))
     throw config::ConfigError("--save-state " + file + ": is a folder; expected a file to write, e.g. " +
                               (fs::path(file) / "state.json").string());
-  const fs::path folder = fs::absolute(file).parent_path();
-  fs::create_directories(folder, ec);
-  if (ec) throw executive::EnvironmentError("--save-state " + file + ": cannot create its folder " + folder.string() + ": " + ec.message());
-  if (access(folder.c_str(), W_OK | X_OK) != 0)
-    throw executive::EnvironmentError("--save-state " + file + ": cannot write in " + folder.string() + ": " + std::strerror(errno));
+  // Made and checked as every output folder is (RunFolder's).
+  report::create_output_folder(fs::absolute(file).parent_path().string(), "give --save-state " + file + " another place");
 }
 
 }  // namespace

@@ -164,7 +164,8 @@ def test_save_state_is_checked_before_the_run(hilsim: Path, tmp_path: Path) -> N
     (tmp_path / "file").write_text("")
     r = run(hilsim, "run", lags, "--duration", "0.1", "--out", tmp_path / "b", "--save-state", tmp_path / "file/s.json")
     assert r.returncode == 3, r.stdout + r.stderr
-    assert f"--save-state {tmp_path / 'file/s.json'}: cannot create its folder {tmp_path / 'file'}" in r.stderr
+    assert (f"cannot write the output folder '{tmp_path / 'file'}': Not a directory (give --save-state "
+            f"{tmp_path / 'file/s.json'} another place)") in r.stderr, r.stderr
     assert not (tmp_path / "b").exists()  # refused before the run made anything
     # A missing folder is made; the relative path reads back the same way through --set.
     r = subprocess.run([hilsim, "run", lags, "--duration", "0.1", "--out", "a", "--save-state", "states/s.json"],
