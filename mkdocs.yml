@@ -28,6 +28,7 @@ nav:
       - Layout: layout.md
   - The plant:
       - Engine model: engine-model.md
+      - Parameter reference: parameters.md
       - Solvers: solvers.md
   - The bench:
       - "CAN: the frame contract": can.md

@@ -25,7 +25,8 @@ set(HILSIM_TEST_LIBS hilsim_logger)
 hilsim_test(executive_no_allocation_test executive/no_allocation_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_config)
 hilsim_test(config_test config/run_config_test.cpp)
-hilsim_test(engine_test models/engine_test.cpp models/cylinder_test.cpp models/gas_dynamics_test.cpp)
+hilsim_test(engine_test models/engine_test.cpp models/cylinder_test.cpp models/gas_dynamics_test.cpp
+  models/model_parameters_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_can_bridge)
 hilsim_test(can_bridge_test can_bridge/socketcan_test.cpp can_bridge/dbc_test.cpp can_bridge/bindings_test.cpp
   can_bridge/can_bridge_test.cpp can_bridge/can_plugin_test.cpp)

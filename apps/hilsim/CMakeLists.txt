@@ -7,7 +7,7 @@ target_link_libraries(hilsim_app_plugins PUBLIC hilsim_report hilsim_can_bridge 
 
 # One file per command, each registering itself (command.hpp); main.cpp turns errors into exit codes.
 add_executable(hilsim main.cpp command.cpp run_command.cpp check_host_command.cpp inspect_command.cpp
-  export_fmu_command.cpp simulate_command.cpp config_reference_command.cpp)
+  export_fmu_command.cpp simulate_command.cpp config_reference_command.cpp parameter_reference_command.cpp)
 target_compile_definitions(hilsim PRIVATE HILSIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hilsim PRIVATE hilsim_app_plugins hilsim_report hilsim_host hilsim_fmu_export CLI11::CLI11
   hilsim_warnings)

@@ -79,6 +79,10 @@ def test_the_model_description_carries_units_starts_and_the_state_structure(fmus
     # Parameters from the parameter file, with their unit and source, tunable before initialisation.
     bore = variables["parameters.geometry.bore_m"]
     assert (bore.causality, bore.variability, float(bore.start), bore.unit) == ("parameter", "fixed", 0.0827, "m")
+    # ... and the range their declaration gives (docs/parameters.md), so the importer can check a value too.
+    assert (float(bore.min), float(bore.max)) == (0.01, 0.5)
+    count = variables["parameters.valves.intake.count"]
+    assert (float(count.min), float(count.max)) == (1, 4)
     # Inputs start at the run config's values, or at what feeds them in the whole engine at t = 0.
     assert float(variables["spark_adv"].start) == 25.0 and float(variables["fuel_mass"].start) == 1.54e-5
     assert 0.2e5 < float(variables["p_im"].start) < 1.2e5 and variables["p_im"].unit == "Pa"

@@ -46,10 +46,10 @@ TEST(Assembly, RejectsWiringAndGroupingMistakes) {
 
 TEST(Catalog, TwoLagsReadsItsParameters) {
   ParameterSet p("test.yaml");
-  p.set("lag1.tau_s", 0.5, "test.yaml:1");
-  p.set("lag1.y0", 0.0, "test.yaml:2");
-  p.set("lag2.tau_s", 0.25, "test.yaml:3");
-  p.set("lag2.y0", 0.0, "test.yaml:4");
+  p.set("lag1.tau_s", 0.5, "test.yaml:1", "s");
+  p.set("lag1.y0", 0.0, "test.yaml:2", "1");
+  p.set("lag2.tau_s", 0.25, "test.yaml:3", "s");
+  p.set("lag2.y0", 0.0, "test.yaml:4", "1");
   Model m = make_model("two_lags", p);
   ASSERT_EQ(m.components.size(), 2u);
   EXPECT_EQ(m.components[1]->name(), "lag2");

@@ -19,7 +19,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 CylinderParameters parameters(bool adiabatic) {
   ParameterSet p = config::load_parameters(testing::source_path("configs/params/engine.yaml"));
-  if (adiabatic) p.set("heat_transfer.woschni_scale", 0.0, "test");
+  if (adiabatic) p.set("heat_transfer.woschni_scale", 0.0, "test", "1");
   return CylinderParameters::read(p);
 }
 

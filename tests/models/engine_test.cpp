@@ -181,8 +181,9 @@ TEST(EngineModel, PartLoadLandsInTheReferenceTable) {
 TEST(EngineModel, AFuelStepReachesTheCylinderAsTheXTauWallFilmSays) {
   using models::engine::Cylinder;
   EngineTestCell cell({.config = kPartLoad});
-  const auto params = config::load_parameters(testing::source_path("configs/params/engine.yaml"));
-  const double X = params.get("injection.film_fraction", 0, 1), tau_s = params.get("injection.film_tau_s", 0, 10);
+  const auto cylinder = models::engine::CylinderParameters::read(
+      config::load_parameters(testing::source_path("configs/params/engine.yaml")));
+  const double X = cylinder.film_fraction, tau_s = cylinder.film_tau_s;
   const double h = 50e-6, cycle_s = 120.0 / cell.input("crankshaft.speed_setpoint");
   const double F0 = cell.input("cyl1.fuel_mass"), F1 = 1.2 * F0;  // kg per cycle
   std::size_t cyl1 = 0;

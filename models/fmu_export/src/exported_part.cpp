@@ -71,9 +71,12 @@ ExportedPart::ExportedPart(const PartSpec& spec) : model_(models::make_model(spe
   std::uint32_t vr = 0;
   variables_.push_back({"time", "s", "simulated time", Kind::time, vr++, 0});
   std::size_t k = 0;
-  for (const auto& [key, e] : spec.parameters.entries())
-    variables_.push_back({parameter_prefix + key, e.unit.empty() ? "1" : e.unit, e.source, Kind::parameter, vr++, k++,
-                          e.value});
+  const models::ParameterDeclarations declared = models::model_parameters(spec.model);
+  for (const auto& [key, e] : spec.parameters.entries()) {  // every value the model read, defaults too
+    Variable v{parameter_prefix + key, e.unit, e.source, Kind::parameter, vr++, k++, e.value};
+    if (const auto* d = declared.find(key)) v.min = d->spec.min, v.max = d->spec.max;
+    variables_.push_back(v);
+  }
   num_parameters_ = k;
   for (std::size_t i = 0; i < s.num_states(); ++i) {
     const models::Port& p = s.states()[i];

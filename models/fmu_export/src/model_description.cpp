@@ -95,6 +95,7 @@ std::string model_description_xml(const ExportedPart& part, const FmuInfo& info)
     std::ostringstream type;
     type << " unit=\"" << escaped(v.unit) << "\"";
     if (v.kind == Kind::state) type << " nominal=\"" << exact(v.nominal) << "\"";
+    if (v.min) type << " min=\"" << exact(*v.min) << "\" max=\"" << exact(*v.max) << "\"";
     if (v.kind == Kind::parameter || v.kind == Kind::input) type << " start=\"" << exact(v.start) << "\"";
     if (v.kind == Kind::derivative) type << " derivative=\"" << state_vr[v.index] + (v2 ? 1 : 0) << "\"";  // FMI 2: an index
     if (v2) x << ">\n      <Real" << type.str() << "/>\n    </ScalarVariable>\n";

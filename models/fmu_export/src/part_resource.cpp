@@ -21,7 +21,7 @@ std::string part_resource_text(const PartResource& r) {
       << "partition " << (r.spec.partition.empty() ? "-" : r.spec.partition) << "\n";
   for (const auto& [name, value] : r.spec.input_starts) out << "input " << name << " " << exact(value) << "\n";
   for (const auto& [key, e] : r.spec.parameters.entries())
-    out << "parameter " << key << " " << exact(e.value) << " " << (e.unit.empty() ? "1" : e.unit) << "\n";
+    out << "parameter " << key << " " << exact(e.value) << " " << e.unit << "\n";
   return out.str();
 }
 

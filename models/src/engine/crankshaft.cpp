@@ -12,11 +12,7 @@ constexpr double kRpm = std::numbers::pi / 30.0;  // rad/s per rpm
 
 CrankshaftParameters CrankshaftParameters::read(const ParameterSet& p) {
   CrankshaftParameters c;
-  c.free_running = p.get("crankshaft.free_running", 0, 1) != 0.0;
-  c.inertia_kgm2 = p.get("crankshaft.inertia_kgm2", 1e-3, 100);
-  c.dyno_tau_s = p.get("crankshaft.dyno_tau_s", 1e-3, 10);
-  c.speed0_rpm = p.get("crankshaft.speed0_rpm", 100, 10000);
-  c.theta0_deg = p.get("crankshaft.theta0_deg", 0, 720);
+  c.read_declared(p);
   return c;
 }
 

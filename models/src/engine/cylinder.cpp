@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 namespace hilsim::models::engine {
 
@@ -21,47 +22,19 @@ double around_firing_tdc(double theta_mod_rad) {
 CylinderParameters CylinderParameters::read(const ParameterSet& p) {
   CylinderParameters c;
   const Gases gases = read_gases(p);
-  c.fresh = gases.fresh;
-  c.burned = gases.burned;
-  c.lhv_J_kg = p.get("fuel.lhv_J_kg", 1e7, 1e8);
-  c.afr_stoich = p.get("fuel.afr_stoich", 1, 30);
-  c.bore_m = p.get("geometry.bore_m", 0.01, 0.5);
-  c.stroke_m = p.get("geometry.stroke_m", 0.01, 0.5);
-  c.rod_m = p.get("geometry.rod_m", 0.02, 1.0);
-  c.compression_ratio = p.get("geometry.compression_ratio", 4, 25);
-  c.p_crankcase_Pa = p.get("geometry.p_crankcase_Pa", 0, 1e6);
-  for (auto [v, key] : {std::pair{&c.intake, "valves.intake"}, std::pair{&c.exhaust, "valves.exhaust"}}) {
-    std::string k(key);
-    v->count = static_cast<int>(p.get(k + ".count", 1, 4));
-    v->diameter_m = p.get(k + ".diameter_m", 0.005, 0.1);
-    v->lift_max_m = p.get(k + ".lift_max_m", 0.001, 0.03);
-    v->open_deg = p.get(k + ".open_deg", 0, 720);
-    v->close_deg = p.get(k + ".close_deg", v->open_deg + 1, 720);
+  c.fresh = gases.fresh();
+  c.burned = gases.burned();
+  c.read_declared(p);
+  for (auto [v, prefix] : {std::pair{&c.intake, "valves.intake."}, std::pair{&c.exhaust, "valves.exhaust."}}) {
+    v->read_declared(p, prefix);
+    if (v->close_deg < v->open_deg + 1) {
+      std::ostringstream msg;
+      msg << p.where(std::string(prefix) + "close_deg") << ": parameter '" << prefix << "close_deg' is " << v->close_deg
+          << ", expected a value in [" << v->open_deg + 1 << ", 720] (at least a degree after " << prefix
+          << "open_deg)";
+      throw ParameterError(msg.str());
+    }
   }
-  c.cd_zero_lift = p.get("valves.cd_zero_lift", 0.1, 1.0);
-  c.cd_slope_per_l_over_d = p.get("valves.cd_slope_per_l_over_d", -3, 0);
-  c.psi_linear_above = p.get("valves.psi_linear_above", 0.9, 0.9999);
-  c.wiebe_a = p.get("combustion.wiebe_a", 1, 10);
-  c.wiebe_m = p.get("combustion.wiebe_m", 0, 5);
-  c.burn_duration_deg = p.get("combustion.burn_duration_deg", 10, 120);
-  c.ignition_delay_deg = p.get("combustion.ignition_delay_deg", 0, 30);
-  c.combustion_efficiency = p.get("combustion.efficiency", 0.5, 1.0);
-  c.woschni_c1_gas_exchange = p.get("heat_transfer.woschni_c1_gas_exchange", 0, 20);
-  c.woschni_c1_closed = p.get("heat_transfer.woschni_c1_closed", 0, 20);
-  c.woschni_c2_m_sK = p.get("heat_transfer.woschni_c2_m_sK", 0, 0.1);
-  c.woschni_scale = p.get("heat_transfer.woschni_scale", 0, 5);
-  c.T_head_K = p.get("heat_transfer.T_head_K", 250, 1000);
-  c.T_liner_K = p.get("heat_transfer.T_liner_K", 250, 1000);
-  c.T_piston_K = p.get("heat_transfer.T_piston_K", 250, 1000);
-  c.injector_flow_kg_s = p.get("injection.injector_flow_kg_s", 1e-4, 0.1);
-  c.soi_deg = p.get("injection.soi_deg", 0, 720);
-  c.film_fraction = p.get("injection.film_fraction", 0, 1);
-  c.film_tau_s = p.get("injection.film_tau_s", 1e-3, 10);
-  c.port_volume_m3 = p.get("injection.port_volume_m3", 1e-6, 1e-2);
-  c.peak_pressure_sample_deg = p.get("combustion.peak_pressure_sample_deg", 0, 60);
-  c.init_p_Pa = p.get("cylinder_init.p_Pa", 1e4, 1e7);
-  c.init_T_K = p.get("cylinder_init.T_K", 200, 3000);
-  c.init_residual_fraction = p.get("cylinder_init.residual_fraction", 0, 1);
   return c;
 }
 

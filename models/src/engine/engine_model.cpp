@@ -24,7 +24,7 @@ Model make_engine(const ParameterSet& params) {
   for (std::size_t c = 1; c <= kCylinders; ++c) {
     const std::string n = std::to_string(c), name = "cyl" + n;
     // Where this cylinder fires on the 720-degree crank cycle (firing order 1-3-4-2).
-    const double phase_deg = params.get("firing.cyl" + n + "_deg", 0, 720);
+    const double phase_deg = params.get(kFiringPhase, "firing." + name);
     m.components.push_back(std::make_shared<Cylinder>(name, cyl, phase_deg, crank.theta0_deg));
     m.partitions[name] = {name};
     for (const char* port : {"p_im", "T_im", "p_em", "T_em", "F_em", "cam_in", "cam_ex"})
@@ -47,6 +47,24 @@ Model make_engine(const ParameterSet& params) {
                            "wastegate", "cam_in", "cam_ex"})
     connect(std::string("airpath.") + port, std::string("sensors.") + port);
   return m;
+}
+
+ParameterDeclarations engine_parameters() {
+  ParameterDeclarations d;
+  d.add("airpath", Gases::kParameters);
+  d.add("airpath", AirpathParameters::kParameters);
+  d.add("crankshaft", CrankshaftParameters::kParameters);
+  d.add("friction", FrictionParameters::kParameters);
+  d.add("sensors", SensorParameters::kParameters);
+  d.add("cylinders", Gases::kParameters);
+  d.add("cylinders", CylinderParameters::kParameters);
+  for (const char* prefix : {"valves.intake.", "valves.exhaust."})
+    d.add("cylinders", CylinderParameters::Valve::kParameters, prefix);
+  for (std::size_t c = 1; c <= kCylinders; ++c) {
+    const std::string name = "cyl" + std::to_string(c);
+    d.add(name, {&kFiringPhase, 1}, "firing." + name);
+  }
+  return d;
 }
 
 }  // namespace hilsim::models::engine

@@ -7,10 +7,7 @@ namespace hilsim::models::engine {
 
 FrictionParameters FrictionParameters::read(const ParameterSet& p, double stroke_m, double displacement_m3) {
   FrictionParameters f;
-  f.A_Pa = p.get("friction.A_Pa", 0, 5e5);
-  f.B = p.get("friction.B", 0, 0.1);
-  f.C_Pa_s_m = p.get("friction.C_Pa_s_m", 0, 1e5);
-  f.D_Pa_s2_m2 = p.get("friction.D_Pa_s2_m2", 0, 1e4);
+  f.read_declared(p);
   f.stroke_m = stroke_m;
   f.displacement_m3 = displacement_m3;
   return f;

@@ -8,11 +8,7 @@ namespace hilsim::models::engine {
 
 SensorParameters SensorParameters::read(const ParameterSet& p) {
   SensorParameters s;
-  s.lambda_delay_s = p.get("sensors.lambda_transport_delay_s", 1e-3, 1);
-  s.lambda_tau_s = p.get("sensors.lambda_tau_s", 1e-3, 1);
-  s.T_exhaust_tau_s = p.get("sensors.T_exhaust_tau_s", 1e-3, 10);
-  s.init_T_exhaust_K = p.get("airpath_init.T_exhaust_K", 250, 1500);
-  s.afr_stoich = p.get("fuel.afr_stoich", 1, 30);
+  s.read_declared(p);
   return s;
 }
 

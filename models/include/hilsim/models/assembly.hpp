@@ -92,5 +92,8 @@ Assembly assemble(const Model& model, const Grouping& grouping);
 // for bad parameters.
 Model make_model(const std::string& name, const ParameterSet& params);
 std::vector<std::string> known_models();
+// Every parameter the model reads, as its components declare them. Throws
+// AssemblyError for an unknown name.
+ParameterDeclarations model_parameters(const std::string& name);
 
 }  // namespace hilsim::models

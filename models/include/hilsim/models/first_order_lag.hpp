@@ -5,9 +5,19 @@
 
 #include <array>
 
+#include "hilsim/models/parameters.hpp"
 #include "hilsim/models/subsystem.hpp"
 
 namespace hilsim::models {
+
+// A lag's parameters below its name ("lag1."): X(field, key, unit, min, max, source[, default]).
+#define HILSIM_LAG_PARAMETERS(X)                                                          \
+  X(tau_s, "tau_s", "s", 1e-6, 1e6, "seed paper, section 4.2 (1/(1 + tau s))")           \
+  X(y0, "y0", "1", -1e9, 1e9, "seed paper, section 4.2 (at rest: 0)", 0.0)
+struct LagParameters {
+  double tau_s, y0;
+  HILSIM_PARAMETERS(HILSIM_LAG_PARAMETERS);
+};
 
 class FirstOrderLag final : public Subsystem {
  public:

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,7 @@ struct Variable {
   std::size_t index;  // into the parameters (entries order), x, dx, u, y or the indicators
   double start = 0.0;    // parameters and inputs
   double nominal = 1.0;  // states
+  std::optional<double> min = {}, max = {};  // parameters: the range their declaration gives
   std::string integral = {};  // outputs that are rates: the output that is their integral (Port::integral)
 };
 

@@ -20,6 +20,62 @@
 
 namespace hilsim::models::engine {
 
+// Parameters, in order: X(field, key, unit, min, max, source[, default]) (parameters.hpp).
+#define HILSIM_AIRPATH_PARAMETERS(X)                                                       \
+  X(afr_stoich, kAfrStoich)                                                                 \
+  X(p_ambient_Pa, "ambient.p_Pa", "Pa", 5e4, 1.2e5, kAirpathDoc)                            \
+  X(T_ambient_K, "ambient.T_K", "K", 220, 330, kAirpathDoc)                                 \
+  X(V_air_filter_m3, "volumes.air_filter_m3", "m3", 1e-4, 0.1, kAirpathDoc)                 \
+  X(V_compressor_out_m3, "volumes.compressor_out_m3", "m3", 1e-4, 0.1, kAirpathDoc)         \
+  X(V_cooler_m3, "volumes.cooler_m3", "m3", 1e-4, 0.1, kAirpathDoc)                         \
+  X(V_intake_m3, "volumes.intake_manifold_m3", "m3", 1e-4, 0.1, kAirpathDoc)                \
+  X(V_exhaust_m3, "volumes.exhaust_manifold_m3", "m3", 1e-4, 0.1, kAirpathDoc)              \
+  X(V_turbine_out_m3, "volumes.turbine_out_m3", "m3", 1e-4, 0.1, kAirpathDoc)               \
+  X(H_air_filter, "restrictions.H_air_filter", "1/m4", 1e5, 1e11, kAirpathDoc)              \
+  X(H_cooler, "restrictions.H_cooler", "1/m4", 1e5, 1e11, kAirpathDoc)                      \
+  X(H_exhaust, "restrictions.H_exhaust", "1/m4", 1e5, 1e11, kAirpathDoc)                    \
+  X(restriction_dp_linear_Pa, "restrictions.dp_linear_Pa", "Pa", 1, 1e4, kAirpathDoc)       \
+  X(throttle_a0_m2, "throttle.a0_m2", "m2", -1, 1, kAirpathDoc)                             \
+  X(throttle_a1_m2, "throttle.a1_m2", "m2", -1, 1, kAirpathDoc)                             \
+  X(throttle_a2_m2, "throttle.a2_m2", "m2", -1, 1, kAirpathDoc)                             \
+  X(throttle_deg_per_pct, "throttle.deg_per_pct", "deg", 0.1, 2, kAirpathDoc)               \
+  X(throttle_closed_deg, "throttle.closed_deg", "deg", 0, 20, kAirpathDoc)                  \
+  X(throttle_gamma, "throttle.gamma", "1", 1.1, 3, kAirpathDoc)                             \
+  X(throttle_tau_s, "throttle.tau_s", "s", 1e-3, 10, kAirpathDoc)                           \
+  X(psi_linear_above, kPsiLinearAbove)                                                      \
+  X(compressor_D_m, "compressor.diameter_m", "m", 0.01, 0.2, kAirpathDoc)                   \
+  X(compressor_K1, "compressor.K1", "1", 0, 10, kAirpathDoc)                                \
+  X(compressor_K2, "compressor.K2", "1", 1, 100, kAirpathDoc)                               \
+  X(compressor_eta_max, "compressor.eta_max", "1", 0.3, 1, kAirpathDoc)                     \
+  X(compressor_mdot_corr_opt, "compressor.mdot_corr_opt_kg_s", "kg/s", 0, 1, kAirpathDoc)   \
+  X(compressor_pi_opt_term, "compressor.pi_opt_term", "1", 1, 5, kAirpathDoc)               \
+  X(compressor_Q11, "compressor.Q11", "1", 0, 1000, kAirpathDoc)                            \
+  X(compressor_Q12, "compressor.Q12", "1", -1000, 1000, kAirpathDoc)                        \
+  X(compressor_Q22, "compressor.Q22", "1", 0, 1000, kAirpathDoc)                            \
+  X(compressor_eta_min, "compressor.eta_min", "1", 0.05, 1, kAirpathDoc)                    \
+  X(compressor_gamma, "compressor.gamma", "1", 1.1, 1.67, kAirpathDoc)                      \
+  X(compressor_T_ref_K, "compressor.T_ref_K", "K", 200, 400, kAirpathDoc)                   \
+  X(compressor_p_ref_Pa, "compressor.p_ref_Pa", "Pa", 5e4, 2e5, kAirpathDoc)                \
+  X(compressor_H_windmill, "compressor.H_windmill", "1/m4", 1e5, 1e11, kAirpathDoc)         \
+  X(cooler_effectiveness, "cooler.effectiveness", "1", 0, 1, kAirpathDoc)                   \
+  X(T_coolant_K, "cooler.T_coolant_K", "K", 250, 400, kAirpathDoc)                          \
+  X(turbine_k1, "turbine.k1", "kg K^0.5/(s kPa)", 1e-4, 1, kAirpathDoc)                     \
+  X(turbine_k2, "turbine.k2", "1", 0.5, 5, kAirpathDoc)                                     \
+  X(turbine_eta_max, "turbine.eta_max", "1", 0.1, 1, kAirpathDoc)                           \
+  X(turbine_bsr_opt, "turbine.bsr_opt", "1", 0.1, 1, kAirpathDoc)                           \
+  X(turbine_D_m, "turbine.diameter_m", "m", 0.01, 0.2, kAirpathDoc)                         \
+  X(turbine_pi_linear_above, "turbine.pi_linear_above", "1", 0.9, 0.9999, kAirpathDoc)      \
+  X(wastegate_A_max_m2, "wastegate.A_max_m2", "m2", 0, 0.01, kAirpathDoc)                   \
+  X(wastegate_cd, "wastegate.cd", "1", 0.1, 1, kAirpathDoc)                                 \
+  X(wastegate_tau_s, "wastegate.tau_s", "s", 1e-3, 10, kAirpathDoc)                         \
+  X(turbo_inertia_kgm2, "turbo.inertia_kgm2", "kg m2", 1e-6, 1e-2, kAirpathDoc)             \
+  X(turbo_friction_Nms, "turbo.friction_Nms", "N m s", 0, 1e-3, kAirpathDoc)                \
+  X(turbo_omega_min_rad_s, "turbo.omega_min_rad_s", "rad/s", 1, 1e4, kAirpathDoc)           \
+  X(turbo_omega0_rad_s, "turbo.omega0_rad_s", "rad/s", 1, 3e4, kAirpathDoc)                 \
+  X(cam_in_max_deg, "cams.intake_max_advance_deg", "deg", 0, 90, kAirpathDoc)               \
+  X(cam_ex_max_deg, "cams.exhaust_max_retard_deg", "deg", 0, 90, kAirpathDoc)               \
+  X(cam_tau_s, "cams.tau_s", "s", 1e-3, 10, kAirpathDoc)                                    \
+  X(init_T_exhaust_K, kInitialExhaustTemperature)
 struct AirpathParameters {
   Gas air, exhaust;
   double afr_stoich;
@@ -38,6 +94,7 @@ struct AirpathParameters {
   double turbo_inertia_kgm2, turbo_friction_Nms, turbo_omega_min_rad_s, turbo_omega0_rad_s;
   double cam_in_max_deg, cam_ex_max_deg, cam_tau_s;
   double init_T_exhaust_K;
+  HILSIM_PARAMETERS(HILSIM_AIRPATH_PARAMETERS);
 
   static AirpathParameters read(const ParameterSet& p);
 };

@@ -9,13 +9,22 @@
 #include <string>
 
 #include "hilsim/models/component.hpp"
+#include "hilsim/models/engine/engine_parameters.hpp"
 #include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
 
+// Parameters, in order: X(field, key, unit, min, max, source[, default]) (parameters.hpp).
+#define HILSIM_CRANKSHAFT_PARAMETERS(X)                                           \
+  X(free_running, "crankshaft.free_running", "1", 0, 1, kCrankshaftDoc, 0.0)            \
+  X(inertia_kgm2, "crankshaft.inertia_kgm2", "kg m2", 1e-3, 100, kCrankshaftDoc)   \
+  X(dyno_tau_s, "crankshaft.dyno_tau_s", "s", 1e-3, 10, kCrankshaftDoc)            \
+  X(speed0_rpm, "crankshaft.speed0_rpm", "rpm", 100, 10000, kCrankshaftDoc)        \
+  X(theta0_deg, "crankshaft.theta0_deg", "deg", 0, 720, kCrankshaftDoc)
 struct CrankshaftParameters {
   bool free_running;
   double inertia_kgm2, dyno_tau_s, speed0_rpm, theta0_deg;
+  HILSIM_PARAMETERS(HILSIM_CRANKSHAFT_PARAMETERS);
   static CrankshaftParameters read(const ParameterSet& p);
 };
 

@@ -25,13 +25,54 @@ namespace hilsim::models::engine {
 // Parameters shared by all cylinders; read from the `gas`, `fuel`,
 // `geometry`, `valves`, `combustion`, `heat_transfer`, `injection` and
 // `cylinder_init` sections of the engine parameter file.
+// Parameters, in order: X(field, key, unit, min, max, source[, default]) (parameters.hpp);
+// each valve's below its prefix.
+#define HILSIM_CYLINDER_PARAMETERS(X)                                                                \
+  X(lhv_J_kg, "fuel.lhv_J_kg", "J/kg", 1e7, 1e8, kGasDoc)                                             \
+  X(afr_stoich, kAfrStoich)                                                                           \
+  X(bore_m, "geometry.bore_m", "m", 0.01, 0.5, kKinematicsDoc)                                        \
+  X(stroke_m, "geometry.stroke_m", "m", 0.01, 0.5, kKinematicsDoc)                                    \
+  X(rod_m, "geometry.rod_m", "m", 0.02, 1.0, kKinematicsDoc)                                          \
+  X(compression_ratio, "geometry.compression_ratio", "1", 4, 25, kKinematicsDoc)                      \
+  X(p_crankcase_Pa, "geometry.p_crankcase_Pa", "Pa", 0, 1e6, kKinematicsDoc)                          \
+  X(cd_zero_lift, "valves.cd_zero_lift", "1", 0.1, 1.0, kCylinderDoc)                                 \
+  X(cd_slope_per_l_over_d, "valves.cd_slope_per_l_over_d", "1", -3, 0, kCylinderDoc)                  \
+  X(psi_linear_above, kPsiLinearAbove)                                                                \
+  X(wiebe_a, "combustion.wiebe_a", "1", 1, 10, kCombustionDoc)                                        \
+  X(wiebe_m, "combustion.wiebe_m", "1", 0, 5, kCombustionDoc)                                         \
+  X(burn_duration_deg, "combustion.burn_duration_deg", "deg", 10, 120, kCombustionDoc)                \
+  X(ignition_delay_deg, "combustion.ignition_delay_deg", "deg", 0, 30, kCombustionDoc)                \
+  X(combustion_efficiency, "combustion.efficiency", "1", 0.5, 1.0, kCombustionDoc)                    \
+  X(woschni_c1_gas_exchange, "heat_transfer.woschni_c1_gas_exchange", "1", 0, 20, kHeatTransferDoc)   \
+  X(woschni_c1_closed, "heat_transfer.woschni_c1_closed", "1", 0, 20, kHeatTransferDoc)               \
+  X(woschni_c2_m_sK, "heat_transfer.woschni_c2_m_sK", "m/(s K)", 0, 0.1, kHeatTransferDoc)            \
+  X(woschni_scale, "heat_transfer.woschni_scale", "1", 0, 5, kHeatTransferDoc, 1.0)                        \
+  X(T_head_K, "heat_transfer.T_head_K", "K", 250, 1000, kHeatTransferDoc)                             \
+  X(T_liner_K, "heat_transfer.T_liner_K", "K", 250, 1000, kHeatTransferDoc)                           \
+  X(T_piston_K, "heat_transfer.T_piston_K", "K", 250, 1000, kHeatTransferDoc)                         \
+  X(injector_flow_kg_s, "injection.injector_flow_kg_s", "kg/s", 1e-4, 0.1, kInjectionDoc)             \
+  X(soi_deg, "injection.soi_deg", "deg", 0, 720, kInjectionDoc)                                       \
+  X(film_fraction, "injection.film_fraction", "1", 0, 1, kInjectionDoc)                               \
+  X(film_tau_s, "injection.film_tau_s", "s", 1e-3, 10, kInjectionDoc)                                 \
+  X(port_volume_m3, "injection.port_volume_m3", "m3", 1e-6, 1e-2, kInjectionDoc)                      \
+  X(peak_pressure_sample_deg, "combustion.peak_pressure_sample_deg", "deg", 0, 60, kCombustionDoc)    \
+  X(init_p_Pa, "cylinder_init.p_Pa", "Pa", 1e4, 1e7, kCylinderDoc)                                    \
+  X(init_T_K, "cylinder_init.T_K", "K", 200, 3000, kCylinderDoc)                                      \
+  X(init_residual_fraction, "cylinder_init.residual_fraction", "1", 0, 1, kCylinderDoc)
+#define HILSIM_VALVE_PARAMETERS(X)                                     \
+  X(count, "count", "1", 1, 4, kCylinderDoc)                         \
+  X(diameter_m, "diameter_m", "m", 0.005, 0.1, kCylinderDoc)         \
+  X(lift_max_m, "lift_max_m", "m", 0.001, 0.03, kCylinderDoc)        \
+  X(open_deg, "open_deg", "deg", 0, 720, kCylinderDoc)               \
+  X(close_deg, "close_deg", "deg", 0, 720, kCylinderDoc)
 struct CylinderParameters {
   Gas fresh, burned;                 // fresh charge (air + fuel vapour), burned gas
   double lhv_J_kg, afr_stoich;
   double bore_m, stroke_m, rod_m, compression_ratio, p_crankcase_Pa;
-  struct Valve {
+  struct Valve {  // under "valves.intake." and "valves.exhaust."
     int count;
     double diameter_m, lift_max_m, open_deg, close_deg;
+    HILSIM_PARAMETERS(HILSIM_VALVE_PARAMETERS);
   } intake, exhaust;
   double cd_zero_lift, cd_slope_per_l_over_d, psi_linear_above;
   double wiebe_a, wiebe_m, burn_duration_deg, ignition_delay_deg, combustion_efficiency;
@@ -40,6 +81,7 @@ struct CylinderParameters {
   double injector_flow_kg_s, soi_deg, film_fraction, film_tau_s, port_volume_m3;
   double peak_pressure_sample_deg;
   double init_p_Pa, init_T_K, init_residual_fraction;
+  HILSIM_PARAMETERS(HILSIM_CYLINDER_PARAMETERS);
 
   static CylinderParameters read(const ParameterSet& p);
   double displacement_m3() const;

@@ -12,5 +12,7 @@ namespace hilsim::models::engine {
 inline constexpr std::size_t kCylinders = 4;
 
 Model make_engine(const ParameterSet& params);
+// Every parameter make_engine reads, as its components declare them.
+ParameterDeclarations engine_parameters();
 
 }  // namespace hilsim::models::engine

@@ -6,12 +6,21 @@
 #include <string>
 
 #include "hilsim/models/component.hpp"
+#include "hilsim/models/engine/engine_parameters.hpp"
 #include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
 
+// Parameters, in order: X(field, key, unit, min, max, source[, default]) (parameters.hpp).
+#define HILSIM_FRICTION_PARAMETERS(X)                                       \
+  X(A_Pa, "friction.A_Pa", "Pa", 0, 5e5, kCrankshaftDoc)                     \
+  X(B, "friction.B", "1", 0, 0.1, kCrankshaftDoc)                            \
+  X(C_Pa_s_m, "friction.C_Pa_s_m", "Pa s/m", 0, 1e5, kCrankshaftDoc)         \
+  X(D_Pa_s2_m2, "friction.D_Pa_s2_m2", "Pa s2/m2", 0, 1e4, kCrankshaftDoc)
 struct FrictionParameters {
-  double A_Pa, B, C_Pa_s_m, D_Pa_s2_m2, stroke_m, displacement_m3;
+  double A_Pa, B, C_Pa_s_m, D_Pa_s2_m2;
+  HILSIM_PARAMETERS(HILSIM_FRICTION_PARAMETERS);
+  double stroke_m, displacement_m3;  // the cylinders'
   static FrictionParameters read(const ParameterSet& p, double stroke_m, double displacement_m3);
 };
 

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 
+#include "hilsim/models/engine/engine_parameters.hpp"
 #include "hilsim/models/parameters.hpp"
 
 namespace hilsim::models::engine {
@@ -23,12 +24,20 @@ struct Gas {
 
 // The engine's two gases, from the `gas` section: fresh charge (air, with
 // fuel vapour in the cylinder) and burned gas, with one gas constant.
+#define HILSIM_GAS_PARAMETERS(X)                                                     \
+  X(R_J_kgK, "gas.R_J_kgK", "J/(kg K)", 200, 400, kGasDoc)                           \
+  X(gamma_fresh, "gas.gamma_fresh", "1", 1.1, 1.67, kGasDoc)                         \
+  X(gamma_burned, "gas.gamma_burned", "1", 1.1, 1.67, kGasDoc)
 struct Gases {
-  Gas fresh, burned;
+  double R_J_kgK, gamma_fresh, gamma_burned;
+  HILSIM_PARAMETERS(HILSIM_GAS_PARAMETERS);
+  Gas fresh() const { return {R_J_kgK, gamma_fresh}; }
+  Gas burned() const { return {R_J_kgK, gamma_burned}; }
 };
 inline Gases read_gases(const ParameterSet& p) {
-  const double R = p.get("gas.R_J_kgK", 200, 400);
-  return {{R, p.get("gas.gamma_fresh", 1.1, 1.67)}, {R, p.get("gas.gamma_burned", 1.1, 1.67)}};
+  Gases g;
+  g.read_declared(p);
+  return g;
 }
 
 // Compressible flow through an orifice (Heywood, ICE Fundamentals, app. C):

@@ -14,8 +14,16 @@
 
 namespace hilsim::models::engine {
 
+// Parameters, in order: X(field, key, unit, min, max, source[, default]) (parameters.hpp).
+#define HILSIM_SENSORS_PARAMETERS(X)                                                \
+  X(lambda_delay_s, "sensors.lambda_transport_delay_s", "s", 1e-3, 1, kSensorsDoc)   \
+  X(lambda_tau_s, "sensors.lambda_tau_s", "s", 1e-3, 1, kSensorsDoc)                 \
+  X(T_exhaust_tau_s, "sensors.T_exhaust_tau_s", "s", 1e-3, 10, kSensorsDoc)          \
+  X(init_T_exhaust_K, kInitialExhaustTemperature)                                    \
+  X(afr_stoich, kAfrStoich)
 struct SensorParameters {
   double lambda_delay_s, lambda_tau_s, T_exhaust_tau_s, init_T_exhaust_K, afr_stoich;
+  HILSIM_PARAMETERS(HILSIM_SENSORS_PARAMETERS);
   static SensorParameters read(const ParameterSet& p);
 };
 
