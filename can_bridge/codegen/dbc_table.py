@@ -2,8 +2,8 @@
 
 `cantools generate_c_source` writes one struct and pack/unpack/encode/decode
 functions per message; this script writes, from the same DBC, one table row
-per message (id, length, cycle time, direction, signal metadata) with two
-thin functions that call those generated ones. All bit packing stays in
+per message (id, length, cycle time, direction, signal metadata) with thin
+functions that call those generated ones. All bit packing stays in
 cantools' code. It also checks the project's frame conventions (Counter,
 Checksum, GenMsgCycleTime on every frame) so that a DBC that breaks them
 fails the build with a message naming the frame.
@@ -113,10 +113,25 @@ def generate(dbc: Path, database: str, dbc_bytes: bytes) -> str:
         out.append("  return true;")
         out.append("}")
         out.append("")
+        # The counter alone, through the struct: every other signal packs back as it came.
+        out.append(f"std::uint8_t {msg}_counter(const std::uint8_t* data) {{")
+        out.append(f"  {msg}_t m{{}};")
+        out.append(f"  {msg}_unpack(&m, data, {m.length});")
+        out.append("  return m.counter;")
+        out.append("}")
+        out.append("")
+        out.append(f"void {msg}_set_counter(std::uint8_t* data, std::uint8_t counter) {{")
+        out.append(f"  {msg}_t m{{}};")
+        out.append(f"  {msg}_unpack(&m, data, {m.length});")
+        out.append("  m.counter = counter;")
+        out.append(f"  {msg}_pack(data, &m, {m.length});")
+        out.append("}")
+        out.append("")
         direction = "Direction::transmit" if m.senders == [SIMULATOR_NODE] else "Direction::receive"
         rows.append(
             f"    {{{c_string(m.name)}, 0x{m.frame_id:X}u, {'true' if m.is_extended_frame else 'false'}, {m.length}u, "
-            f"{int(m.cycle_time)}u, {direction}, {msg}_signals, {msg}_encode, {msg}_decode}}"
+            f"{int(m.cycle_time)}u, {direction}, {msg}_signals, {msg}_encode, {msg}_decode, {msg}_counter, "
+            f"{msg}_set_counter}}"
         )
     out.append("const MessageCodec messages[] = {\n" + ",\n".join(rows) + "\n};")
     out.append("")

@@ -137,7 +137,7 @@ CanBridge::~CanBridge() {
 }
 
 executive::EventCatalog CanBridge::event_catalog() const {
-  executive::EventCatalog c{"can_bridge", {}, {}, {}, {}, {std::begin(kEventValues), std::end(kEventValues)}};
+  executive::EventCatalog c{"can_bridge", {}, {}, {}, {}, {std::begin(kEventValues), std::end(kEventValues)}, true};
   for (auto k : {CanEventKind::fault, CanEventKind::failsafe_left, CanEventKind::bus_error, CanEventKind::status,
                  CanEventKind::fault_inserted, CanEventKind::fault_removed})
     c.kinds.push_back(to_string(k));
@@ -338,6 +338,7 @@ void CanBridge::send_frames(std::int64_t k, std::int64_t published_ns, const dou
           t.last_send_ns = now;
           st.latency.record(now - published_ns);
           ++st.sent;
+          record(out, k, true);
           break;
         case SendResult::queue_full: ++st.queue_full; break;
         case SendResult::failed: ++st.failed; break;
@@ -373,6 +374,18 @@ void CanBridge::emit(CanEventKind kind, std::int64_t k, std::int32_t r, RxFault 
   e.values = {static_cast<double>(sent), static_cast<double>(accepted), static_cast<double>(faults),
               static_cast<double>(stats_.bus.error_frames), static_cast<double>(dropped)};
   events_->on_event(producer_, e);
+}
+
+void CanBridge::record(const can_frame& f, std::int64_t k, bool transmitted) {
+  if (!events_) return;
+  executive::BusFrame b;
+  b.step = k;
+  b.extended = (f.can_id & CAN_EFF_FLAG) != 0;
+  b.id = f.can_id & (b.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+  b.transmitted = transmitted;
+  b.length = std::min<std::uint8_t>(f.len, CAN_MAX_DLEN);
+  std::memcpy(b.data.data(), f.data, b.length);
+  events_->on_frame(producer_, b);
 }
 
 void CanBridge::check_timeouts(std::int64_t k) {
@@ -438,14 +451,25 @@ void CanBridge::handle(const ReceivedFrame& f, std::int64_t k) {
     return;
   }
   RxState& state = rx_[r];
-  RxFrameStats& st = *state.stats;
-  state.arrived = true;  // answered, valid or not: the checks below count what is wrong with it
+  state.arrived = true;  // answered (lock-step), whatever the faults and checks below make of it
+  record(f.frame, k, false);  // as it came off the bus
   if (f.kernel_time_ns != 0) {
-    if (state.last_arrival_ns != 0) st.interval.record(f.kernel_time_ns - state.last_arrival_ns);
+    if (state.last_arrival_ns != 0) state.stats->interval.record(f.kernel_time_ns - state.last_arrival_ns);
     state.last_arrival_ns = f.kernel_time_ns;
   }
+  // The frame's own faults sit between the bus and the checks.
+  std::array<std::uint8_t, 8> data{};
+  std::memcpy(data.data(), f.frame.data, sizeof f.frame.data);
+  std::uint8_t length = f.frame.len;
+  int copies = 1;
+  faults_->received_frame(r, k, data, length, copies);
+  for (int c = 0; c < copies; ++c) check(r, data, length, k);
+}
+
+void CanBridge::check(std::size_t r, const std::array<std::uint8_t, 8>& data, std::uint8_t length, std::int64_t k) {
+  RxState& state = rx_[r];
   const RxFrame& frame = *state.frame;
-  const DecodedFrame d = decode_frame(*frame.message, f.frame.data, f.frame.len, decoded_.data());
+  const DecodedFrame d = decode_frame(*frame.message, data.data(), length, decoded_.data());
   switch (d.check) {
     case FrameCheck::wrong_length: return enter_failsafe(r, RxFault::wrong_length, k);
     case FrameCheck::bad_checksum: return enter_failsafe(r, RxFault::bad_checksum, k);
@@ -462,7 +486,7 @@ void CanBridge::handle(const ReceivedFrame& f, std::int64_t k) {
       system_.set_input(frame.signals[i].external, frame.signals[i].to_model(decoded_[i]));
   }
   state.last_valid_step = k;
-  ++st.accepted;
+  ++state.stats->accepted;
   if (state.failsafe) {
     state.failsafe = false;
     emit(CanEventKind::failsafe_left, k, static_cast<std::int32_t>(r));

@@ -40,6 +40,12 @@ void encode_frame(const MessageCodec& m, const double* value, std::uint8_t count
   m.encode(value, counter, frame_checksum(m.id, std::span(data).first(7)), data.data());
 }
 
+void set_frame_counter(const MessageCodec& m, std::array<std::uint8_t, 8>& data, std::uint8_t counter) {
+  const auto wrong = static_cast<std::uint8_t>(data[7] ^ frame_checksum(m.id, std::span(data).first(7)));
+  m.set_counter(data.data(), counter);
+  data[7] = static_cast<std::uint8_t>(frame_checksum(m.id, std::span(data).first(7)) ^ wrong);
+}
+
 DecodedFrame decode_frame(const MessageCodec& m, const std::uint8_t* data, std::size_t length, double* value) {
   DecodedFrame d;
   if (length != m.length) {

@@ -37,26 +37,30 @@ FaultInjector::FaultInjector(const std::vector<Fault>& faults, const Bindings& b
         for (std::size_t i = 0; i < bindings_.receive[r].message->signals.size() && !found; ++i)
           if (bindings_.receive[r].message->signals[i].name == f.name) s.frame = r, s.signal = i, found = true;
       if (!found) unbound("its frame is not received (not under 'receive:')");
+    } else if (f.target == FaultTarget::frame) {
+      bool found = false;
+      for (std::size_t t = 0; t < bindings_.transmit.size() && !found; ++t)
+        if (bindings_.transmit[t].message->name == f.name) s.frame = t, found = true;
+      for (std::size_t r = 0; r < bindings_.receive.size() && !found; ++r)
+        if (bindings_.receive[r].message->name == f.name) s.frame = r, s.received = found = true;
+      if (!found) unbound("it is neither sent nor received (under neither 'transmit:' nor 'receive:')");
+      if (lockstep && f.name == kTickFrame)
+        throw FaultError(f.where + ": fault on " + f.name + ": in lock-step it is the bench's handshake, "
+                         "not the engine's I/O: a broken one stops the run, it tests no ECU reaction");
+      if (f.kind == FaultKind::delay) s.payloads.resize(static_cast<std::size_t>(f.cycles) + 1);
     } else {
       bool found = false;
       for (std::size_t t = 0; t < bindings_.transmit.size() && !found; ++t) {
         const MessageCodec& m = *bindings_.transmit[t].message;
-        if (f.target == FaultTarget::frame) found = m.name == f.name, s.frame = t;
-        else
-          for (std::size_t i = 0; i < m.signals.size() && !found; ++i)
-            if (m.signals[i].name == f.name) s.frame = t, s.signal = i, found = true;
+        for (std::size_t i = 0; i < m.signals.size() && !found; ++i)
+          if (m.signals[i].name == f.name) s.frame = t, s.signal = i, found = true;
       }
-      if (!found) unbound(std::string(f.target == FaultTarget::frame ? "it is" : "its frame is") +
-                          " not sent (not under 'transmit:')");
-      if (f.target == FaultTarget::frame && lockstep && f.name == kTickFrame)
-        throw FaultError(f.where + ": fault on " + f.name + ": in lock-step it is the bench's handshake, "
-                         "not the engine's I/O: a broken one stops the run, it tests no ECU reaction");
+      if (!found) unbound("its frame is not sent (not under 'transmit:')");
       if (f.kind == FaultKind::out_of_range) {
         const SignalInfo& info = bindings_.transmit[s.frame].message->signals[s.signal];
         if (!(info.raw_limit > info.maximum))
           unbound("its bits hold no raw value past its DBC range (" + exact(info.maximum) + ")");
       }
-      if (f.kind == FaultKind::delay) s.sent.resize(static_cast<std::size_t>(f.cycles) + 1);
     }
     stats.push_back({f.describe(), to_string(f.target), to_string(f.kind), f.name, f.at_s, f.until_s});
     faults_.push_back(std::move(s));
@@ -127,7 +131,7 @@ double FaultInjector::transmitted_value(std::size_t f, std::size_t i, double dbc
 int FaultInjector::counter_step(std::size_t f) const {
   int step = 1;
   for (const State& s : faults_)
-    if (s.active && s.fault->target == FaultTarget::frame && s.frame == f) {
+    if (s.active && s.fault->target == FaultTarget::frame && !s.received && s.frame == f) {
       if (s.fault->kind == FaultKind::frozen_counter) step = 0;
       if (s.fault->kind == FaultKind::skipping_counter) step = 2;
     }
@@ -136,28 +140,66 @@ int FaultInjector::counter_step(std::size_t f) const {
 
 void FaultInjector::transmitted_frame(std::size_t f, std::int64_t k, std::array<std::uint8_t, 8>& data,
                                       std::uint8_t& length, int& copies) {
+  for (State& s : faults_)
+    if (s.fault->target == FaultTarget::frame && !s.received && s.frame == f)
+      break_frame(s, s.active, k, data, length, copies);
+}
+
+void FaultInjector::received_frame(std::size_t r, std::int64_t k, std::array<std::uint8_t, 8>& data,
+                                   std::uint8_t& length, int& copies) {
+  const MessageCodec& m = *bindings_.receive[r].message;
   for (State& s : faults_) {
-    if (s.fault->target != FaultTarget::frame || s.frame != f) continue;
-    if (s.fault->kind == FaultKind::delay) {
-      // Every payload goes into the ring, so that the fault has them from its start.
-      const std::size_t n = s.sent.size();
-      s.sent[s.sends % n] = data;
-      ++s.sends;
-      if (!s.active) continue;
-      if (s.sends < n) copies = 0;  // nothing that old yet
-      else data = s.sent[s.sends % n];  // the oldest: `cycles` sends ago
-      count(s, k);
+    if (s.fault->target != FaultTarget::frame || !s.received || s.frame != r) continue;
+    const bool active = k >= s.from_step && k < s.until_step;
+    const FaultKind kind = s.fault->kind;
+    if (kind != FaultKind::frozen_counter && kind != FaultKind::skipping_counter) {
+      break_frame(s, active, k, data, length, copies);
       continue;
     }
-    if (!s.active) continue;
-    count(s, k);
-    switch (s.fault->kind) {
-      case FaultKind::drop: copies = 0; break;
-      case FaultKind::bad_checksum: data[7] = static_cast<std::uint8_t>(~data[7]); break;
-      case FaultKind::wrong_length: length = static_cast<std::uint8_t>(s.fault->length); break;
-      case FaultKind::duplicate: copies = 2; break;
-      default: break;
+    // The ECU's counter, rewritten: a frame too short to hold one fails its length check anyway.
+    if (length != m.length) continue;
+    const std::uint8_t counter = m.counter(data.data());
+    if (!active) {
+      s.counter = counter;
+      s.frames = 0;
+      continue;
     }
+    count(s, k);
+    if (kind == FaultKind::frozen_counter) {
+      if (s.counter < 0) s.counter = counter;  // none before it: the first one in it repeats
+      set_frame_counter(m, data, static_cast<std::uint8_t>(s.counter));
+    } else {
+      set_frame_counter(m, data, static_cast<std::uint8_t>((counter + ++s.frames) & 0x0F));
+    }
+  }
+}
+
+void FaultInjector::break_frame(State& s, bool active, std::int64_t k, std::array<std::uint8_t, 8>& data,
+                                std::uint8_t& length, int& copies) {
+  if (s.fault->kind == FaultKind::delay) {
+    // Every payload goes into the ring, so that the fault has them from its start.
+    const std::size_t n = s.payloads.size();
+    s.payloads[s.frames % n] = {data, length};
+    ++s.frames;
+    if (!active) return;
+    if (s.frames < n) {
+      copies = 0;  // nothing that old yet
+    } else {
+      const Payload& oldest = s.payloads[s.frames % n];  // `cycles` frames ago
+      data = oldest.data;
+      length = oldest.length;
+    }
+    count(s, k);
+    return;
+  }
+  if (!active) return;
+  count(s, k);
+  switch (s.fault->kind) {
+    case FaultKind::drop: copies = 0; break;
+    case FaultKind::bad_checksum: data[7] = static_cast<std::uint8_t>(~data[7]); break;
+    case FaultKind::wrong_length: length = static_cast<std::uint8_t>(s.fault->length); break;
+    case FaultKind::duplicate: copies = 2; break;
+    default: break;  // a transmitted frame's counter: counter_step
   }
 }
 

@@ -65,14 +65,17 @@ double normal(std::uint64_t seed, std::int64_t step) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
-std::vector<std::string> names_of(const Dbc& dbc, Direction d, bool signals) {
+std::vector<std::string> signal_names(const Dbc& dbc, Direction d) {
   std::vector<std::string> out;
-  for (const MessageCodec& m : dbc.messages) {
-    if (m.direction != d) continue;
-    if (!signals) out.emplace_back(m.name);
-    else
+  for (const MessageCodec& m : dbc.messages)
+    if (m.direction == d)
       for (const SignalInfo& s : m.signals) out.emplace_back(s.name);
-  }
+  return out;
+}
+
+std::vector<std::string> frame_names(const Dbc& dbc) {
+  std::vector<std::string> out;
+  for (const MessageCodec& m : dbc.messages) out.emplace_back(m.name);
   return out;
 }
 
@@ -93,8 +96,8 @@ Fault read_one(config::Section& s, const Dbc& dbc, const std::vector<std::string
                              std::pair{"command", FaultTarget::command}, std::pair{"input", FaultTarget::input}})
     if (s.has(key)) ++targets, f.target = target, f.name = s.string(key, std::nullopt);
   if (targets != 1)
-    s.fail(nullptr, "expected exactly one of 'signal' (a value the simulator sends), 'frame' (a frame it sends), "
-                    "'command' (a value it receives) or 'input' (a model input: cyl2.misfire)");
+    s.fail(nullptr, "expected exactly one of 'signal' (a value the simulator sends), 'frame' (a frame it sends or "
+                    "receives), 'command' (a value it receives) or 'input' (a model input: cyl2.misfire)");
   const char* target_key = to_string(f.target);
   if (f.target == FaultTarget::input) {
     if (std::find(inputs.begin(), inputs.end(), f.name) == inputs.end())
@@ -103,11 +106,10 @@ Fault read_one(config::Section& s, const Dbc& dbc, const std::vector<std::string
                              " (the plant's fault inputs: cylN.misfire, cylN.injector_flow_fraction, "
                              "airpath.boost_leak_area)");
   } else if (f.target == FaultTarget::frame) {
-    const MessageCodec* m = dbc.find(f.name);
-    if (!m || m->direction != Direction::transmit)
-      s.fail(target_key, "'" + f.name + "' is not a frame the simulator sends in " + std::string(dbc.file_name) +
-                             did_you_mean(f.name, names_of(dbc, Direction::transmit, false)) + "; frames: " +
-                             config::join(names_of(dbc, Direction::transmit, false)));
+    // Either way: the DBC says whether the simulator sends it or receives it.
+    if (!dbc.find(f.name))
+      s.fail(target_key, "'" + f.name + "' is not a frame of " + std::string(dbc.file_name) +
+                             did_you_mean(f.name, frame_names(dbc)) + "; frames: " + config::join(frame_names(dbc)));
   } else {
     const Direction d = f.target == FaultTarget::signal ? Direction::transmit : Direction::receive;
     if (!carrier(dbc, f.name, d)) {
@@ -116,7 +118,7 @@ Fault read_one(config::Section& s, const Dbc& dbc, const std::vector<std::string
       if (carrier(dbc, f.name, d == Direction::transmit ? Direction::receive : Direction::transmit))
         why += ": it is one it " + std::string(d == Direction::transmit ? "receives (use 'command:')" : "sends (use 'signal:')");
       else
-        why += did_you_mean(f.name, names_of(dbc, d, true));
+        why += did_you_mean(f.name, signal_names(dbc, d));
       s.fail(target_key, why);
     }
   }

@@ -5,8 +5,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
-set(lcm_types run_metadata_t signal_catalog_t partition_signals_t step_timing_t run_event_t model_message_t
-  log_summary_t)
+set(lcm_types run_metadata_t signal_catalog_t partition_signals_t step_timing_t run_event_t can_frame_t
+  model_message_t log_summary_t)
 set(cpp_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The Python tools look here (ecu_stub/ecu_stub/lcm_log.py).
 set(py_dir ${CMAKE_CURRENT_BINARY_DIR}/python)

@@ -60,13 +60,18 @@ class InputLog final : public executive::Observer {
   std::vector<double> throttle, misfire, leak;
 };
 
-// Every event the bridge reports (on its I/O thread; read after stop()).
+// Every event and frame the bridge reports (on its I/O thread; read after stop()).
 class EventLog final : public executive::EventSink {
  public:
   void on_event(std::size_t producer, const executive::RunEvent& e) override {
     EXPECT_EQ(producer, 3u);  // as given to start()
     events.push_back(e);
   }
+  void on_frame(std::size_t producer, const executive::BusFrame& f) override {
+    EXPECT_EQ(producer, 3u);
+    frames.push_back(f);
+  }
+  std::vector<executive::BusFrame> frames;
   std::vector<executive::RunEvent> of(CanEventKind kind) const {
     std::vector<executive::RunEvent> out;
     for (const auto& e : events)
@@ -622,6 +627,150 @@ TEST_P(BridgeRun, FrameFaultsDropDelayAndBreakFramesFromTheirStartToTheirEnd) {
   for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(fault_stats(*bridge_, i).applied, i == 2 || i == 4 ? 2u : 3u) << i;
 }
 
+// A received frame's faults act between the bus and the bridge's checks, by
+// the tick it counts at: in lock-step each answer is seen at its tick, so
+// which frames a fault breaks, and what the checks then count, is exact.
+// The controller's counter at the answer to tick i (1, 2, ...) is i & 0xF.
+TEST_P(BridgeRun, ReceivedFrameFaultsDropDelayCorruptAndFreezeTheFramesOfTheirTicks) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.05, until_s: 0.08, frame: ECU_Airpath, kind: delay, cycles: 2},
+      {at_s: 0.05, until_s: 0.07, frame: ECU_Ignition, kind: bad_checksum},
+      {at_s: 0.05, until_s: 0.07, frame: ECU_Fuel, kind: frozen_counter},
+      {at_s: 0.05, until_s: 0.12, frame: BENCH_Dyno, kind: drop}])", lockstep(10.0)));
+  const executive::RunResult r = [&] {
+    TickController ecu(*peer_, 1000);
+    return run(0.2, executive::Mode::lockstep);
+  }();
+  ASSERT_EQ(r.end, executive::RunResult::End::completed) << r.end_reason;
+  const std::int64_t tick = bridge_->tick_steps();
+  ASSERT_EQ(tick, 200);
+  // ECU_Airpath two cycles late at the ticks of 50, 60 and 70 ms: the frame of 30 ms, a counter
+  // gone back (the fail-safe's closed throttle), then those of 40 and 60 ms in step; at 80 ms the
+  // frame of its tick again, its counter a jump ahead.
+  for (std::size_t k = 1; k < inputs_.throttle.size(); ++k) {
+    const std::int64_t at = (static_cast<std::int64_t>(k) - 1) / tick * tick;  // the tick this step runs after
+    const int answered = static_cast<int>(at / tick) + 1;
+    const double want = at == 1000 || at == 1600 ? 0.0 : at == 1200 || at == 1400 ? TickController::throttle(answered - 2)
+                                                                                 : TickController::throttle(answered);
+    ASSERT_EQ(inputs_.throttle[k], want) << "step " << k;
+  }
+  EXPECT_EQ(rx("ECU_Airpath").counter_jumps, 2u);
+  EXPECT_EQ(rx("ECU_Airpath").accepted, 18u);
+  // ECU_Ignition's checksums at 50 and 60 ms: rejected and counted, one fail-safe entry.
+  EXPECT_EQ(rx("ECU_Ignition").bad_checksum, 2u);
+  EXPECT_EQ(rx("ECU_Ignition").failsafe_entries, 1u);
+  EXPECT_DOUBLE_EQ(rx("ECU_Ignition").first_failsafe_s, 0.05);
+  EXPECT_EQ(rx("ECU_Ignition").accepted, 18u);
+  // ECU_Fuel's counter stays at 40 ms's (5) at 50 and 60 ms, then the ECU's 8: three jumps.
+  EXPECT_EQ(rx("ECU_Fuel").counter_jumps, 3u);
+  EXPECT_EQ(rx("ECU_Fuel").first_fault, RxFault::counter_jump);
+  EXPECT_EQ(rx("ECU_Fuel").accepted, 17u);
+  // BENCH_Dyno never seen from 50 to 110 ms: silent for its 50 ms timeout at the tick of 100 ms.
+  EXPECT_EQ(rx("BENCH_Dyno").timeouts, 1u);
+  EXPECT_DOUBLE_EQ(rx("BENCH_Dyno").first_failsafe_s, 0.1);
+  EXPECT_EQ(rx("BENCH_Dyno").accepted, 13u);
+  for (const char* name : {"ECU_Airpath", "ECU_Ignition", "ECU_Fuel", "BENCH_Dyno"}) {
+    EXPECT_FALSE(rx(name).in_failsafe_at_end) << name;
+    EXPECT_EQ(rx(name).wrong_length + rx(name).out_of_range, 0u) << name;
+  }
+  const std::uint64_t applied[] = {3, 2, 2, 7};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(fault_stats(*bridge_, i).applied, applied[i]) << i;
+    EXPECT_DOUBLE_EQ(fault_stats(*bridge_, i).first_s, 0.05) << i;
+  }
+  EXPECT_DOUBLE_EQ(fault_stats(*bridge_, 3).last_s, 0.11);
+  const auto inserted = events_.of(CanEventKind::fault_inserted), removed = events_.of(CanEventKind::fault_removed);
+  ASSERT_EQ(inserted.size(), 4u);
+  ASSERT_EQ(removed.size(), 4u);
+  for (const auto& e : inserted) EXPECT_EQ(e.step, 1000);
+  EXPECT_EQ(removed.back().step, 2400);
+}
+
+TEST_P(BridgeRun, ReceivedFramesDuplicatedCutShortOrSkippingCountAreFlaggedByTheChecks) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.05, until_s: 0.06, frame: ECU_Airpath, kind: duplicate},
+      {at_s: 0.05, until_s: 0.06, frame: ECU_Ignition, kind: wrong_length},
+      {at_s: 0.05, until_s: 0.07, frame: ECU_Fuel, kind: skipping_counter}])", lockstep(10.0)));
+  const executive::RunResult r = [&] {
+    TickController ecu(*peer_, 1000);
+    return run(0.2, executive::Mode::lockstep);
+  }();
+  ASSERT_EQ(r.end, executive::RunResult::End::completed) << r.end_reason;
+  // The copy of 50 ms's ECU_Airpath repeats its counter; the frame of 60 ms is in step again.
+  EXPECT_EQ(rx("ECU_Airpath").counter_jumps, 1u);
+  EXPECT_EQ(rx("ECU_Airpath").accepted, 20u);
+  EXPECT_EQ(rx("ECU_Ignition").wrong_length, 1u);
+  EXPECT_EQ(rx("ECU_Ignition").accepted, 19u);
+  // 6 + 1 after 5, 7 + 2 after 7, then the ECU's own 8 after 9.
+  EXPECT_EQ(rx("ECU_Fuel").counter_jumps, 3u);
+  EXPECT_EQ(rx("ECU_Fuel").accepted, 17u);
+  EXPECT_EQ(fault_stats(*bridge_, 0).applied, 1u);
+  EXPECT_EQ(fault_stats(*bridge_, 2).applied, 2u);
+}
+
+TEST_F(BridgeFixture, AFaultOnAFrameTheBindingsDoNotCarryIsRefusedNamingItsEntry) {
+  try {
+    open(Transport::memory, with_faults("[{at_s: 0, frame: ECU_Diag, kind: drop}]"));
+    ADD_FAILURE() << "no error";
+  } catch (const FaultError& e) {  // the DBC has it; these bindings neither send nor receive it
+    EXPECT_NE(std::string(e.what()).find("faults.yaml:1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fault on ECU_Diag: it is neither sent nor received"), std::string::npos)
+        << e.what();
+  }
+}
+
+// The run's log of the bus (EventSink::on_frame): every frame sent, as it went out, and every
+// command frame received, as it came in, each at the step it was sent at or counts at.
+TEST_P(BridgeRun, EveryFrameSentAndReceivedGoesToTheSinkWithItsStepAndBytes) {
+  open(GetParam(), with_faults(R"([
+      {at_s: 0.02, until_s: 0.03, frame: ENG_Intake, kind: drop},
+      {at_s: 0.02, until_s: 0.03, frame: ECU_Fuel, kind: bad_checksum}])", lockstep(10.0)));
+  EXPECT_TRUE(bridge_->event_catalog().frames);
+  {
+    TickController ecu(*peer_, 1000);
+    ASSERT_EQ(run(0.05, executive::Mode::lockstep).end, executive::RunResult::End::completed);
+  }
+  std::vector<executive::BusFrame> sent, received;
+  for (const executive::BusFrame& f : events_.frames) (f.transmitted ? sent : received).push_back(f);
+  std::uint64_t total_sent = 0;
+  for (const TxFrameStats& t : bridge_->stats().transmit) total_sent += t.sent;
+  ASSERT_EQ(sent.size(), total_sent);
+  EXPECT_EQ(std::count_if(sent.begin(), sent.end(), [](const auto& f) { return f.id == 0x102; }), 4);  // 20 ms lost
+  std::int64_t last_step = 0;
+  for (const executive::BusFrame& f : sent) {
+    const MessageCodec* m = nullptr;
+    for (const MessageCodec& c : compiled_dbc().messages)
+      if (c.id == f.id) m = &c;
+    ASSERT_NE(m, nullptr) << f.id;
+    EXPECT_EQ(f.step % std::llround(m->cycle_ms * 1e-3 / cfg_.communication_step_s), 0) << m->name;
+    EXPECT_GE(f.step, last_step);
+    last_step = f.step;
+    EXPECT_EQ(f.length, 8);
+    std::vector<double> v(m->signals.size());
+    EXPECT_EQ(decode_frame(*m, f.data.data(), f.length, v.data()).check, FrameCheck::ok) << m->name;
+    if (m->name == std::string(kTickFrame)) {
+      EXPECT_NEAR(v[0], static_cast<double>(f.step) * 50e-6, 5e-4 + 1e-9);
+    }
+  }
+  // The controller's four answers per tick, at that tick, bytes as it sent them: ECU_Fuel's at
+  // 20 ms too, which the injector then broke.
+  ASSERT_EQ(received.size(), 4u * 5);
+  for (std::size_t j = 0; j < received.size(); ++j) {
+    const int answered = static_cast<int>(j / 4) + 1;
+    const auto counter = static_cast<std::uint8_t>(answered & 0x0F);
+    const can_frame want = std::array{command_frame("ECU_Airpath", {TickController::throttle(answered), 50.0, 10.0, 5.0}, counter),
+                                      command_frame("ECU_Ignition", {20.0, 21.0, 22.0, 23.0}, counter),
+                                      command_frame("ECU_Fuel", {10.0, 11.0, 12.5, 13.0}, counter),
+                                      command_frame("BENCH_Dyno", {2500.0, 0.0}, counter)}[j % 4];
+    EXPECT_EQ(received[j].step, (answered - 1) * 200) << j;
+    EXPECT_EQ(received[j].id, want.can_id) << j;
+    EXPECT_FALSE(received[j].extended);
+    ASSERT_EQ(received[j].length, 8) << j;
+    EXPECT_EQ(std::memcmp(received[j].data.data(), want.data, 8), 0) << j;
+  }
+  EXPECT_EQ(rx("ECU_Fuel").bad_checksum, 1u);
+}
+
 TEST_P(BridgeRun, AStuckActuatorIgnoresItsCommandsAndAFaultyOneScalesThem) {
   open(GetParam(), with_faults(R"([
       {at_s: 0.05, until_s: 0.1, command: ThrottleCmd, kind: stuck},
@@ -711,8 +860,10 @@ TEST(FaultList, ErrorsNameTheEntryTheKeyAndWhatWasExpected) {
   EXPECT_TRUE(has(e, "'faults[0].offset'") && has(e, "missing")) << e;
   e = error("[{at_s: 1, frame: ENG_Speed, kind: drop, value: 3}]");
   EXPECT_TRUE(has(e, "value")) << e;
-  e = error("[{at_s: 1, frame: ECU_Fuel, kind: drop}]");
-  EXPECT_TRUE(has(e, "not a frame the simulator sends")) << e;
+  e = error("[{at_s: 1, frame: ECU_Fuell, kind: drop}]");
+  EXPECT_TRUE(has(e, "s.yaml:1:") && has(e, "'faults[0].frame'") && has(e, "not a frame of") &&
+              has(e, "did you mean 'ECU_Fuel'")) << e;
+  EXPECT_EQ(error("[{at_s: 1, frame: ECU_Fuel, kind: frozen_counter}]"), "no error");  // received: the DBC says so
   e = error("[{at_s: 1, signal: MAP, frame: ENG_Intake, kind: drop}]");
   EXPECT_TRUE(has(e, "exactly one of 'signal'")) << e;
   e = error("{at_s: 1}");
@@ -765,10 +916,10 @@ TEST(FaultValue, ADriftGrowsFromTheStartAndALagFollowsWithItsTimeConstant) {
 TEST_F(BridgeFixture, RandomFaultListsEndEveryRunCleanly) {
   std::mt19937 rng(20261216);
   const Dbc& dbc = compiled_dbc();
-  std::vector<std::string> tx_signals, rx_signals, tx_frames;
+  std::vector<std::string> tx_signals, rx_signals, frames;
   for (const MessageCodec& m : dbc.messages) {
     for (const SignalInfo& si : m.signals) (m.direction == Direction::transmit ? tx_signals : rx_signals).emplace_back(si.name);
-    if (m.direction == Direction::transmit) tx_frames.emplace_back(m.name);
+    frames.emplace_back(m.name);
   }
   auto pick = [&](const std::vector<std::string>& v) { return v[rng() % v.size()]; };
   auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
@@ -795,7 +946,7 @@ TEST_F(BridgeFixture, RandomFaultListsEndEveryRunCleanly) {
           static const char* const kinds[] = {"drop", "delay", "bad_checksum", "frozen_counter", "skipping_counter",
                                               "wrong_length", "duplicate"};
           const std::string kind = kinds[rng() % 7];
-          yaml << ", frame: " << pick(tx_frames) << ", kind: " << kind;
+          yaml << ", frame: " << pick(frames) << ", kind: " << kind;
           if (kind == "delay") yaml << ", cycles: " << 1 + rng() % 64;
           break;
         }

@@ -1,8 +1,9 @@
 """run.mf4, bus.blf, bus.asc and report.html, read back with the readers users
 have: asammdf, python-can's BLFReader and ASCReader, headless Chromium. The
 bus here is a stand-in (frames encoded with the DBC, beside the guest's real
-capture in tests/guest/test_closed_loop_guest.py); the simulator's files are
-real runs."""
+capture in tests/guest/test_closed_loop_guest.py and the simulator's own log
+of its bus in tests/guest/test_can_bridge_guest.py); the simulator's files
+are real runs."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ import pytest
 from asammdf import MDF
 
 from ecu_stub.files.bus_files import read_bus, write_bus_files
+from ecu_stub.files.lcm_log import channel_table, lcm_types, read_log
 from ecu_stub.cli import main
 from ecu_stub.bus.frames import FrameCodec
 from ecu_stub.common.run_folder import load_trace, split_column
@@ -199,11 +201,95 @@ def test_a_dbc_for_a_folder_without_a_bus_is_said_to_be_unused(engine_folder: Pa
                                                                capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["mdf", str(engine_folder), "--dbc", str(DBC)]) == 0
     out, err = capsys.readouterr()
-    assert err == (f"ecu-stub: warning: --dbc {DBC} unused: {engine_folder} has no bus.blf (a hilsim run folder, "
-                   "not a scenario folder): run.mf4 holds no bus logging\n")
+    assert err == (f"ecu-stub: warning: --dbc {DBC} unused: {engine_folder} has neither a bus.blf (a scenario "
+                   "folder's) nor CAN frames in its LCM log (a hilsim run with can.enabled and logging): run.mf4 holds "
+                   "no bus logging\n")
     assert out == f"wrote {engine_folder / 'run.mf4'}\n"
     assert main(["mdf", str(engine_folder)]) == 0  # the DBC not asked for: nothing to say
     assert capsys.readouterr().err == ""
+
+
+def log_the_bus(folder: Path, n_cycles: int = 20, dropped: int = 0) -> tuple[list[tuple[int, int, bytes, int]],
+                                                                              list[float]]:
+    """The folder's run.lcmlog as a run with the CAN bridge leaves it: per 10 ms tick (200 steps of
+    50 us) ENG_Intake sent with a MAP that changes each cycle, and an ECU_Airpath received, logged
+    before that tick's frames at the later step the I/O thread read it at (real time); the summary
+    counts `dropped` frames a full ring lost. Returns (direction, id, bytes, step) in time order and
+    the MAPs."""
+    import lcm
+
+    t = lcm_types()
+    path = folder / "run.lcmlog"
+    events = lcm.EventLog(str(path), "r")
+    kept = [(ev.timestamp, ev.channel, ev.data) for ev in events]
+    events.close()
+    assert kept[-1][1] == "HILSIM_SUMMARY"
+    summary = t.log_summary_t.decode(kept.pop()[2])
+    logged, map_kpa = [], []
+    out = lcm.EventLog(str(path), "w", overwrite=True)
+    for utime, channel, data in kept:
+        out.write_event(utime, channel, data)
+    for k in range(n_cycles):
+        map_kpa.append(40.0 + 0.5 * k)
+        for name, values, direction, step in (
+                ("ECU_Airpath", {"ThrottleCmd": 12.0 + k, "WastegateCmd": 100.0, "CamIntakeCmd": 0.0,
+                                 "CamExhaustCmd": 0.0}, 0, 200 * k + 150),
+                ("ENG_Intake", {"MAP": map_kpa[-1], "BoostPressure": 100.0, "MAF": 10.0}, 1, 200 * k)):
+            m = t.can_frame_t()
+            m.seq, m.step, m.t_s, m.id = len(logged), step, step * 50e-6, CODEC.db.get_message_by_name(name).frame_id
+            m.extended, m.transmitted, m.length, m.data = False, bool(direction), 8, CODEC.encode(name, values, k)
+            out.write_event(0, "HILSIM_CAN", m.encode())
+            logged.append((direction, m.id, bytes(m.data), step))
+    for field, n in (("channels", "HILSIM_CAN"), ("offered", len(logged) + dropped), ("published", len(logged)),
+                     ("dropped", dropped), ("failed", 0)):
+        setattr(summary, field, [*getattr(summary, field), n])
+    summary.num_channels += 1
+    out.write_event(0, "HILSIM_SUMMARY", summary.encode())
+    out.close()
+    return sorted(logged, key=lambda f: f[3]), map_kpa
+
+
+def test_a_run_with_can_gets_the_bus_it_logged_into_run_mf4(engine_folder: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """No bus.blf (a plain hilsim run): the frames the bridge sent and received, from its LCM log,
+    in the layout and time base of a scenario's, Tx and Rx from the simulator's side."""
+    frames, map_kpa = log_the_bus(engine_folder)
+    assert main(["mdf", str(engine_folder), "--dbc", str(DBC)]) == 0
+    assert capsys.readouterr().err == ""  # nothing unused: the DBC is attached
+    with MDF(engine_folder / "run.mf4") as mdf:
+        raw = mdf.get("CAN_DataFrame")
+        assert "HILSIM_CAN" in raw.comment and "more that the logger's full ring dropped" not in raw.comment
+        assert raw.timestamps == pytest.approx([step * 50e-6 for *_, step in frames])  # simulated time, in order
+        assert list(raw.samples["CAN_DataFrame.Dir"]) == [d for d, *_ in frames]
+        assert list(raw.samples["CAN_DataFrame.ID"]) == [i for _, i, *_ in frames]
+        assert [bytes(b) for b in raw.samples["CAN_DataFrame.DataBytes"]] == [b for _, _, b, _ in frames]
+        assert set(raw.samples["CAN_DataFrame.DataLength"]) == {8} and set(raw.samples["CAN_DataFrame.IDE"]) == {0}
+        assert "airpath.p_im" in mdf.channels_db and "w0.execution" in mdf.channels_db
+        decoded = mdf.extract_bus_logging({"CAN": [(str(DBC), 0)]})
+    with decoded:
+        intake = decoded.get("MAP")
+        assert intake.samples == pytest.approx(map_kpa, abs=0.005)
+        assert intake.timestamps == pytest.approx([0.01 * k for k in range(len(map_kpa))])
+        assert decoded.get("ThrottleCmd").samples == pytest.approx([12.0 + k for k in range(len(map_kpa))], abs=0.01)
+
+
+def test_frames_a_full_ring_dropped_are_said_in_the_bus_logging(engine_folder: Path) -> None:
+    log_the_bus(engine_folder, n_cycles=3, dropped=5)
+    assert main(["mdf", str(engine_folder)]) == 0
+    with MDF(engine_folder / "run.mf4") as mdf:
+        raw = mdf.get("CAN_DataFrame")
+        assert len(raw.samples) == 6 and "5 more that the logger's full ring dropped" in raw.comment
+
+
+def test_lcm_csv_writes_the_logged_frames_as_candump_does(engine_folder: Path) -> None:
+    frames, _ = log_the_bus(engine_folder, n_cycles=2)
+    log = read_log(engine_folder)
+    head, rows = channel_table(log.channels["HILSIM_CAN"], log)
+    assert head == ["seq", "step", "t_s", "direction", "frame"]
+    assert [r[3] for r in rows] == ["Rx", "Tx", "Rx", "Tx"]  # in log order
+    _, ident, data, step = frames[1]  # the first received one
+    assert rows[0][1] == step and rows[0][4] == f"{ident:03X}#{data.hex().upper()}"
+    assert log.channels["HILSIM_CAN"].gaps == [] and "HILSIM_CAN" not in log.other
 
 
 def test_reading_the_bus_of_a_folder_without_one_says_none(engine_run: Path) -> None:

@@ -1,10 +1,12 @@
 """The simulator on a real vcan0 in the guest, checked with the tools a
 bench engineer would use: candump captures, `cantools decode` decodes with
-the same DBC, cansend injects bad frames. One guest boot runs four
+the same DBC, cansend injects bad frames. One guest boot runs five
 simulator runs (as fast as possible; real time x0.05 with no ECU; real time
 x0.05 with a small ECU and bad frames; a user's FMU as the plant, in closed
-loop in lock-step with a controller that speaks only CAN), the tests then
-read what they left. The engine runs on the guest's one CPU (ENGINE_ON_ONE_CPU, conftest.py)."""
+loop in lock-step with a controller that speaks only CAN; the same for 0.3 s
+with faults on the controller's frames), the tests then read what they left,
+and write run.mf4 from them on the host. The engine runs on the guest's one
+CPU (ENGINE_ON_ONE_CPU, conftest.py)."""
 
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import csv
 import json
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -22,6 +25,10 @@ from pathlib import Path
 import cantools
 import numpy as np
 import pytest
+from asammdf import MDF
+
+from ecu_stub.cli import main
+from ecu_stub.files.lcm_log import read_log
 
 ROOT = Path(__file__).resolve().parents[2]
 InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
@@ -111,6 +118,13 @@ with can.Bus(interface='socketcan', channel='vcan0', can_filters=[{'can_id': int
         n += 1
 """
 
+# Faults on the controller's ECU_Airpath (10 ms cycle, 50 ms timeout) on its way in, in lock-step
+# at 1 ms: each answer counts at its tick, so what the bridge's checks count is exact.
+RX_FAULTS = ("[{at_s: 0.05, until_s: 0.12, frame: ECU_Airpath, kind: drop}, "
+             "{at_s: 0.15, until_s: 0.17, frame: ECU_Airpath, kind: bad_checksum}, "
+             "{at_s: 0.2, until_s: 0.22, frame: ECU_Airpath, kind: frozen_counter}, "
+             "{at_s: 0.25, until_s: 0.27, frame: ECU_Airpath, kind: delay, cycles: 1}]")
+
 SCRIPT = f"""
 set -u
 out=build/guest_can
@@ -135,6 +149,10 @@ kill $ecu 2>/dev/null
 for i in $(seq 300); do [ -e $out/controller.ready ] && break; sleep 0.1; done
 run fmu {FMU_DIR}/manifold.yaml --mode lockstep
 wait $ctl; echo $? > $out/controller.rc
+{sys.executable} {FMU_DIR}/controller.py {TARGET_KPA} {KI} $out/controller2.ready > $out/controller2.txt 2>&1 & ctl=$!
+for i in $(seq 300); do [ -e $out/controller2.ready ] && break; sleep 0.1; done
+run rx_faults {FMU_DIR}/manifold.yaml --mode lockstep --duration 0.3 --set logging.enabled=true --set "can.faults={RX_FAULTS}"
+wait $ctl; echo $? > $out/controller2.rc
 true
 """
 
@@ -150,8 +168,9 @@ def guest_runs(in_guest: InGuest) -> Path:
     (FMU_DIR / "bindings.yaml").write_text(FMU_BINDINGS.format(dbc=os.path.relpath(DBC, FMU_DIR)))
     r = in_guest("bash", "-c", SCRIPT, timeout_s=600, suite="simulator on vcan0")
     assert r.returncode == 0, r.stdout + r.stderr
-    assert (OUT / "controller.rc").read_text().strip() == "0", (OUT / "controller.txt").read_text()
-    for name in ("afap", "silent", "bad_frames", "fmu"):
+    for controller in ("controller", "controller2"):
+        assert (OUT / f"{controller}.rc").read_text().strip() == "0", (OUT / f"{controller}.txt").read_text()
+    for name in ("afap", "silent", "bad_frames", "fmu", "rx_faults"):
         rc = (OUT / f"{name}.rc").read_text().strip()
         assert rc == "0", (OUT / f"{name}.txt").read_text()
     return OUT
@@ -305,3 +324,68 @@ def test_an_fmu_partition_closes_the_loop_with_a_controller_over_can(guest_runs:
     assert abs(throttle[-1] - (TARGET_KPA / 101.325 - 0.25) / 0.75 * 100) < 0.5, throttle[-10:]
     sent = [v["MAP"] for _, name, v in frames if name == "ENG_Intake"]
     assert len(sent) == 150 and abs(sent[-1] - map_kpa[-1]) < 0.5, sent[-5:]
+
+
+def test_faults_on_the_controllers_frames_act_at_their_ticks_and_the_checks_count_them(guest_runs: Path) -> None:
+    """Dropped for 70 ms: silent past its timeout at 0.1 s; two with their checksum broken; a
+    counter frozen for two frames (and the jump when it comes back); one cycle late for two (the
+    repeat at the start, the skip at the end): every count exact, as on the in-memory bus."""
+    rep = report(guest_runs / "rx_faults")
+    assert rep["end"] == "completed" and rep["steps_done"] == 300
+    rx = {r["frame"]: r for r in rep["can"]["receive"]}["ECU_Airpath"]
+    assert (rx["accepted"], rx["timeouts"], rx["bad_checksum"], rx["counter_jumps"], rx["failsafe_entries"]) == \
+        (16, 1, 2, 5, 5), rx
+    assert rx["first_fault"] == "timeout" and abs(rx["first_failsafe_s"] - 0.1) < 1e-9 and not rx["in_failsafe_at_end"]
+    assert [f["applied"] for f in rep["can"]["faults"]] == [7, 2, 2, 2]
+    # On the bus the controller's frames were whole: every one answered a tick, counters in step.
+    sent = [v for _, name, v in decoded_frames(guest_runs / "rx_faults.log") if name == "ECU_Airpath"]
+    assert len(sent) == 30 and all((b["Counter"] - a["Counter"]) % 16 == 1 for a, b in zip(sent, sent[1:]))
+    events = read_log(guest_runs / "rx_faults").channels["HILSIM_EVENTS"].messages
+    assert [round(m.t_s, 3) for m in events if m.kind == "fault_inserted"] == [0.05, 0.15, 0.2, 0.25]
+
+
+def candump_frames(log: Path) -> list[tuple[int, bytes]]:
+    """candump -L's data frames: (ID, bytes); remote frames left out."""
+    out = []
+    for line in log.read_text().splitlines():
+        ident, _, data = line.split()[2].partition("#")
+        if not data.startswith("R"):
+            out.append((int(ident, 16), bytes.fromhex(data)))
+    return out
+
+
+@pytest.mark.parametrize("name", ["afap", "bad_frames", "rx_faults"])
+def test_a_plain_run_logs_its_bus_and_run_mf4_holds_it(guest_runs: Path, tmp_path: Path, name: str) -> None:
+    """The bridge's frames in the LCM log (HILSIM_CAN) are those candump saw: each sent one, and
+    each received one of an ID it binds (the kernel filters the others) as it came off the bus, a
+    cansend frame of the wrong length or the frames its faults then broke included. `ecu-stub mdf`
+    makes them run.mf4's bus logging, Tx and Rx from the simulator's side, at simulated time."""
+    rep = report(guest_runs / name)
+    sent_ids = {int(f["id"], 16) for f in rep["can"]["transmit"]}
+    bound_ids = {int(f["id"], 16) for f in rep["can"]["receive"]}
+    log = read_log(guest_runs / name).channels["HILSIM_CAN"]
+    assert log.gaps == [] and log.dropped == 0
+    frames = log.messages
+    on_bus = candump_frames(guest_runs / f"{name}.log")
+    sent = [(m.id, bytes(m.data[:m.length])) for m in frames if m.transmitted]
+    assert sent == [f for f in on_bus if f[0] in sent_ids], name
+    # The ECU of the bad-frame run sends before the bridge opens its socket and after it stops
+    # reading: what it received is a stretch of what candump saw, in its order.
+    received = [(m.id, bytes(m.data[:m.length])) for m in frames if not m.transmitted]
+    bound = [f for f in on_bus if f[0] in bound_ids]
+    assert any(bound[i:i + len(received)] == received for i in range(len(bound) - len(received) + 1)), name
+    assert name == "bad_frames" or received == bound  # the lock-step controller answers within the run
+    assert len(frames) > 50 and any(not m.transmitted for m in frames) == (name != "afap")
+    folder = tmp_path / name
+    shutil.copytree(guest_runs / name, folder)
+    assert main(["mdf", str(folder), "--dbc", str(DBC)]) == 0
+    with MDF(folder / "run.mf4") as mdf:
+        raw = mdf.get("CAN_DataFrame")
+        order = np.argsort([m.t_s for m in frames], kind="stable")
+        assert list(raw.samples["CAN_DataFrame.ID"]) == [frames[i].id for i in order]
+        assert [bytes(b[:n]) for b, n in zip(raw.samples["CAN_DataFrame.DataBytes"],
+                                             raw.samples["CAN_DataFrame.DataLength"])] == \
+            [bytes(frames[i].data[:frames[i].length]) for i in order]
+        assert list(raw.samples["CAN_DataFrame.Dir"]) == [int(frames[i].transmitted) for i in order]
+        assert raw.timestamps == pytest.approx(sorted(m.t_s for m in frames))
+        assert raw.source.name == rep["can"]["interface"] == "vcan0"

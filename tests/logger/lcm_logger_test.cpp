@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 
 #include "hilsim/config/yaml_schema.hpp"
+#include "hilsim_lcm/can_frame_t.hpp"
 #include "hilsim_lcm/run_event_t.hpp"
 #include "hilsim_lcm/log_summary_t.hpp"
 #include "hilsim_lcm/partition_signals_t.hpp"
@@ -259,6 +261,69 @@ TEST(LcmLogger, EventsCarryTheProducersNamesAndValues) {
   for (std::int64_t n = 0; n < 4; ++n) EXPECT_EQ(ev[static_cast<std::size_t>(n)].seq, n);
 }
 
+// A producer of frames (the CAN bridge) gets its bus logged on HILSIM_CAN, byte for byte, at the
+// steps it gives; a full ring drops frames and counts them like any other record.
+TEST(LcmLogger, AProducersFramesAreLoggedExactlyOnTheirOwnChannel) {
+  TempDir dir;
+  auto sys = two_lags();
+  executive::EventCatalog bus{"can_bridge", {"status"}, {}, {}, {}, {}, true};
+  LoggerSettings s = settings(dir);
+  s.ring_capacity = 3;
+  s.drain_period_s = 5.0;  // the logger sleeps through it; stop() drains the 3
+  LcmLogger log(sys, two_workers(), {bus}, s);
+  log.start({"test", "test.yaml", "two_lags", "partitioned", "realtime", 1.0, 10});
+  executive::BusFrame tx{200, 0x100, false, true, 8, {0x01, 0x23, 0x45, 0x67, 0x89, 0xAB, 0xCD, 0xEF}};
+  executive::BusFrame rx{400, 0x1ABCDEF0, true, false, 3, {0xFF, 0x00, 0x80}};
+  log.on_frame(0, tx);
+  log.on_frame(0, rx);
+  log.on_frame(0, tx);
+  log.on_frame(0, rx);  // the ring holds 3
+  log.on_event(0, {0, -1, -1, 400, {}});
+  log.stop(10);
+  const Log l = read_log(dir.log());
+  const auto frames = l.all<hilsim_lcm::can_frame_t>(kFramesChannel);
+  ASSERT_EQ(frames.size(), 3u);
+  const auto& a = frames[0];
+  EXPECT_EQ(a.seq, 0);
+  EXPECT_EQ(a.step, 200);
+  EXPECT_DOUBLE_EQ(a.t_s, 0.2);
+  EXPECT_EQ(a.id, 0x100);
+  EXPECT_FALSE(a.extended);
+  EXPECT_TRUE(a.transmitted);
+  EXPECT_EQ(a.length, 8);
+  EXPECT_EQ(std::vector<std::uint8_t>(a.data, a.data + 8), std::vector<std::uint8_t>(tx.data.begin(), tx.data.end()));
+  const auto& b = frames[1];
+  EXPECT_EQ(b.id, 0x1ABCDEF0);
+  EXPECT_TRUE(b.extended);
+  EXPECT_FALSE(b.transmitted);
+  EXPECT_EQ(b.length, 3);
+  EXPECT_EQ(std::vector<std::uint8_t>(b.data, b.data + 8), (std::vector<std::uint8_t>{0xFF, 0x00, 0x80, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(frames[2].seq, 2);
+  // Its own channel: the events' (HILSIM_EVENTS) hold only the event, the summary counts the drop.
+  EXPECT_EQ(l.all<hilsim_lcm::run_event_t>(kEventsChannel).size(), 1u);
+  const auto meta = l.all<hilsim_lcm::run_metadata_t>("HILSIM_RUN").at(0);
+  EXPECT_EQ(meta.channels.back(), kFramesChannel);
+  const auto summary = l.all<hilsim_lcm::log_summary_t>("HILSIM_SUMMARY").at(0);
+  const auto at = std::find(summary.channels.begin(), summary.channels.end(), kFramesChannel) - summary.channels.begin();
+  EXPECT_EQ(summary.offered.at(static_cast<std::size_t>(at)), 4);
+  EXPECT_EQ(summary.dropped.at(static_cast<std::size_t>(at)), 1);
+  EXPECT_EQ(log.stats().dropped(), 1u);
+}
+
+TEST(LcmLogger, NoProducerOfFramesNoFramesChannel) {
+  TempDir dir;
+  auto sys = two_lags();
+  LcmLogger log(sys, two_workers(), {executive::EventCatalog{"fault_insertion", {"injected"}, {}, {}, {}, {}}},
+                settings(dir));
+  log.start({"test", "test.yaml", "two_lags", "partitioned", "afap", 1.0, 10});
+  log.on_frame(0, {});
+  log.stop(10);
+  const Log l = read_log(dir.log());
+  EXPECT_EQ(l.by_channel.count(kFramesChannel), 0u);
+  const auto meta = l.all<hilsim_lcm::run_metadata_t>("HILSIM_RUN").at(0);
+  EXPECT_EQ(std::count(meta.channels.begin(), meta.channels.end(), kFramesChannel), 0);
+}
+
 TEST(LcmLogger, UnknownChannelInTheConfigIsNamedWithItsPlace) {
   TempDir dir;
   auto sys = two_lags();
@@ -272,9 +337,11 @@ TEST(LcmLogger, UnknownChannelInTheConfigIsNamedWithItsPlace) {
     EXPECT_NE(what.find("run.yaml:12:7: 'logging.every.HILSIM_SIGNALS_lag3': no channel called"), std::string::npos) << what;
     EXPECT_NE(what.find("did you mean 'HILSIM_SIGNALS_lag1'"), std::string::npos) << what;
   }
-  s.every = {{kEventsChannel, 5, "run.yaml:13:7"}};
-  EXPECT_THROW(LcmLogger(sys, two_workers(), {executive::EventCatalog{"can_bridge", {"status"}, {}, {}, {}, {}}}, s),
-               config::ConfigError);
+  for (const char* channel : {kEventsChannel, kFramesChannel}) {
+    s.every = {{channel, 5, "run.yaml:13:7"}};
+    EXPECT_THROW(LcmLogger(sys, two_workers(), {executive::EventCatalog{"can_bridge", {"status"}, {}, {}, {}, {}, true}}, s),
+                 config::ConfigError) << channel;
+  }
 }
 
 TEST(LcmLogger, AnUnwritableLogIsRefusedNamingTheUrl) {

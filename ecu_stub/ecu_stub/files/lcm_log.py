@@ -27,7 +27,7 @@ LOG = "run.lcmlog"  # hilsim's, in its run folder
 SYNC_WORD = bytes.fromhex("EDA1DA01")
 RUN, CATALOG, SUMMARY = "HILSIM_RUN", "HILSIM_CATALOG", "HILSIM_SUMMARY"
 SIGNALS_PREFIX, TIMING_PREFIX, EVENTS = "HILSIM_SIGNALS_", "HILSIM_TIMING_W", "HILSIM_EVENTS"
-MESSAGES = "HILSIM_MESSAGES"
+FRAMES, MESSAGES = "HILSIM_CAN", "HILSIM_MESSAGES"
 
 
 class LcmLogError(UsageError):
@@ -65,7 +65,7 @@ class Channel:
     """One channel's records, in the order they were logged."""
 
     name: str
-    kind: str  # signals | timing | events | messages
+    kind: str  # signals | timing | events | frames | messages
     messages: list[Any] = field(default_factory=list)
     gaps: list[Gap] = field(default_factory=list)
     offered: int | None = None   # from the summary: records the simulator's producers offered
@@ -97,7 +97,7 @@ def _kind(channel: str) -> str | None:
         return "signals"
     if channel.startswith(TIMING_PREFIX):
         return "timing"
-    return {EVENTS: "events", MESSAGES: "messages"}.get(channel)
+    return {EVENTS: "events", FRAMES: "frames", MESSAGES: "messages"}.get(channel)
 
 
 def find_gaps(seqs: list[int], offered: int | None) -> list[Gap]:
@@ -134,7 +134,7 @@ def read_log(path: Path) -> RunLog:
     path = log_path(path)
     t = lcm_types()
     decoders = {"signals": t.partition_signals_t, "timing": t.step_timing_t, "events": t.run_event_t,
-                "messages": t.model_message_t}
+                "frames": t.can_frame_t, "messages": t.model_message_t}
     log = RunLog(path, None, {}, {}, None, {})
     events = lcm.EventLog(str(path), "r")
     for ev in events:
@@ -200,6 +200,10 @@ def channel_table(ch: Channel, log: RunLog) -> tuple[list[str], list[list[Any]]]
     if ch.kind == "messages":
         head = ["seq", "t_s", "partition", "part", "status", "category", "text"]
         return head, [[m.seq, m.t_s, m.partition, m.part, m.status, m.category, m.text] for m in ms]
+    if ch.kind == "frames":  # as candump writes them: ID#DATA
+        head = ["seq", "step", "t_s", "direction", "frame"]
+        return head, [[m.seq, m.step, m.t_s, "Tx" if m.transmitted else "Rx",
+                       f"{m.id:0{8 if m.extended else 3}X}#{m.data[:m.length].hex().upper()}"] for m in ms]
     # Events: the producers' own names; one column per value name seen.
     value_names = list(dict.fromkeys(name for m in ms for name in m.value_names))
     head = ["seq", "step", "t_s", "producer", "kind", "subject", "subject_id", "detail"] + value_names
@@ -281,6 +285,58 @@ def signal_series(log: RunLog, name: str) -> tuple[str, str, np.ndarray, np.ndar
                 y = np.array([m.values[i] for m in ch.messages])
                 return label, unit, t, y
     raise KeyError(f"no signal {name!r} in {log.path}; signals are: {', '.join(known)}")
+
+
+def holds_channel(path: Path, channel: str) -> bool:
+    """Whether the LCM log at `path` (or a run folder's) has a record on `channel`: read up to the first."""
+    import lcm
+
+    events = lcm.EventLog(str(log_path(path)), "r")
+    try:
+        return any(ev.channel == channel for ev in events)
+    finally:
+        events.close()
+
+
+@dataclass
+class BusFrames:
+    """The frames of a log's HILSIM_CAN channel, one array entry per frame, in log order."""
+
+    t_s: np.ndarray          # simulated time of the step each counts at
+    id: np.ndarray
+    extended: np.ndarray
+    transmitted: np.ndarray  # by the simulator; else received
+    length: np.ndarray
+    data: np.ndarray         # (n, 8) bytes, 0 past each length
+    dropped: int | None      # frames a full ring dropped (the summary's), None without one
+
+
+def bus_frames(path: Path) -> BusFrames | None:
+    """The CAN frames the simulator sent and received, from its LCM log; None when the log has
+    none (a run without the CAN bridge). Reads that channel (and the summary) only."""
+    import lcm
+
+    t = lcm_types()
+    frames, dropped = [], None
+    events = lcm.EventLog(str(log_path(path)), "r")
+    try:
+        for ev in events:
+            if ev.channel == FRAMES:
+                frames.append(t.can_frame_t.decode(ev.data))
+            elif ev.channel == SUMMARY:
+                s = t.log_summary_t.decode(ev.data)
+                dropped = dict(zip(s.channels, s.dropped)).get(FRAMES)
+    finally:
+        events.close()
+    if not frames and dropped is None:
+        return None
+    return BusFrames(t_s=np.array([m.t_s for m in frames], dtype=float),
+                     id=np.array([m.id for m in frames], dtype=np.uint32),
+                     extended=np.array([m.extended for m in frames], dtype=bool),
+                     transmitted=np.array([m.transmitted for m in frames], dtype=bool),
+                     length=np.array([m.length for m in frames], dtype=np.uint8),
+                     data=np.frombuffer(b"".join(bytes(m.data) for m in frames), dtype=np.uint8).reshape(-1, 8),
+                     dropped=dropped)
 
 
 def wall_clock(path: Path) -> tuple[np.ndarray, np.ndarray]:

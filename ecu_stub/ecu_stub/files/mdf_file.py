@@ -6,8 +6,9 @@ files, never on the real-time path:
   rate, its unit, a comment naming the partition and the port;
 - one channel group per worker: its step timing of step_timing.csv;
 - `wall_time`: the wall clock against simulated time, from the LCM log;
-- in a scenario folder, the bus of bus.blf as MDF4 bus logging
-  (CAN_DataFrame, the DBC attached), which a tool decodes with the DBC.
+- the CAN bus as MDF4 bus logging (CAN_DataFrame, the DBC attached), which
+  a tool decodes with the DBC: in a scenario folder from bus.blf, in a run
+  folder from the frames the simulator's CAN bridge logged (HILSIM_CAN).
 
 The time base of every group is the simulated time."""
 
@@ -21,9 +22,9 @@ from asammdf import MDF, Signal
 from asammdf.blocks.source_utils import Source
 from asammdf.blocks.v4_constants import BUS_TYPE_CAN, SOURCE_BUS, SOURCE_OTHER
 
-from .bus_files import read_bus, simulated_times
+from .bus_files import BLF, read_bus, simulated_times
 from ..bus.frames import FrameCodec
-from .lcm_log import LOG, wall_clock
+from .lcm_log import FRAMES, LOG, BusFrames, bus_frames, holds_channel, wall_clock
 from ..common.run_folder import RunFolderError, load_report, load_trace, simulator_folder, split_column, write_whole
 
 MDF_VERSION = "4.10"
@@ -121,10 +122,7 @@ def _wall_time(mdf: MDF, sim: Path, report: dict) -> None:
                comment="wall-clock time against simulated time")
 
 
-def _bus(mdf: MDF, folder: Path, dbc: Path, interface: str) -> None:
-    frames = read_bus(folder)
-    if frames is None:
-        return
+def _recorded(frames: list) -> np.ndarray:
     records = np.zeros(len(frames), dtype=CAN_DATA_FRAME)
     for r, m in zip(records, frames):
         r["CAN_DataFrame.ID"] = m.arbitration_id
@@ -132,11 +130,50 @@ def _bus(mdf: MDF, folder: Path, dbc: Path, interface: str) -> None:
         r["CAN_DataFrame.DLC"] = r["CAN_DataFrame.DataLength"] = len(m.data)
         r["CAN_DataFrame.DataBytes"][:len(m.data)] = list(m.data)
         r["CAN_DataFrame.Dir"] = 0 if m.is_rx else 1
+    return records
+
+
+def _logged(bus: BusFrames) -> tuple[np.ndarray, np.ndarray]:
+    records = np.zeros(len(bus.t_s), dtype=CAN_DATA_FRAME)
+    records["CAN_DataFrame.ID"] = bus.id
+    records["CAN_DataFrame.IDE"] = bus.extended
+    records["CAN_DataFrame.DLC"] = records["CAN_DataFrame.DataLength"] = bus.length
+    records["CAN_DataFrame.DataBytes"] = bus.data
+    records["CAN_DataFrame.Dir"] = bus.transmitted  # 1: Tx, 0: Rx, from the simulator's side
+    # In real time a received frame counts at the step the bridge read it, which may be a tick or
+    # two past those it is still sending: a time base must not run backwards.
+    order = np.argsort(bus.t_s, kind="stable")
+    return records[order], bus.t_s[order]
+
+
+def bus_source(folder: Path) -> Path | None:
+    """Where run.mf4's bus logging of `folder` comes from: the scenario recorder's bus.blf, else the
+    simulator's LCM log where it holds the CAN bridge's frames; None: neither."""
+    if (folder / BLF).is_file():
+        return folder / BLF
+    log = simulator_folder(folder) / LOG
+    return log if log.is_file() and holds_channel(log, FRAMES) else None
+
+
+def _bus(mdf: MDF, folder: Path, sim: Path, dbc: Path, interface: str) -> None:
+    """The scenario recorder's bus.blf where the folder has one, else the frames the simulator's
+    CAN bridge sent and received (its LCM log's HILSIM_CAN); neither, no bus logging."""
+    frames = read_bus(folder)
+    bus = bus_frames(sim / LOG) if frames is None and (sim / LOG).is_file() else None
+    if frames is None and bus is None:
+        return
     codec = FrameCodec(dbc)  # a bad DBC named as such, before its bytes are read for the attachment
+    if frames is not None:
+        records, t_s = _recorded(frames), simulated_times(codec, frames)
+        what = "every data frame on the bus as the scenario's recorder received it (bus.blf)"
+    else:
+        records, t_s = _logged(bus)
+        lost = f"; {bus.dropped} more that the logger's full ring dropped" if bus.dropped else ""
+        what = (f"every frame the simulator's CAN bridge sent and every command frame it received ({LOG}, "
+                f"{FRAMES}{lost})")
     data = dbc.read_bytes()
-    mdf.append(Signal(samples=records, timestamps=simulated_times(codec, frames), name="CAN_DataFrame",
-                      comment=f"every data frame on the bus as the scenario's recorder received it (bus.blf), "
-                              f"decoded by {dbc.name}",
+    mdf.append(Signal(samples=records, timestamps=t_s, name="CAN_DataFrame",
+                      comment=f"{what}, decoded by {dbc.name}",
                       attachment=(data, dbc.name, hashlib.md5(data).digest()),
                       source=_source(interface, f"SocketCAN {interface}", bus=True)),
                acq_name="CAN bus", comment="CAN bus logging (ASAM MDF4 CAN_DataFrame), simulated time")
@@ -156,5 +193,5 @@ def write_mdf(folder: Path, dbc: Path) -> Path:
         _step_timing(mdf, sim, report)
         _wall_time(mdf, sim, report)
         # BLF keeps a channel number, not the interface's name: the simulator's report has that.
-        _bus(mdf, folder, dbc, report.get("can", {}).get("interface", "can"))
+        _bus(mdf, folder, sim, dbc, report.get("can", {}).get("interface", "can"))
         return write_whole(folder / "run.mf4", lambda part: mdf.save(part, overwrite=True, compression=2))

@@ -11,6 +11,7 @@
 
 #include "hilsim/config/yaml_schema.hpp"
 #include "hilsim/executive/spsc_ring.hpp"
+#include "hilsim_lcm/can_frame_t.hpp"
 #include "hilsim_lcm/run_event_t.hpp"
 #include "hilsim_lcm/log_summary_t.hpp"
 #include "hilsim_lcm/model_message_t.hpp"
@@ -33,16 +34,30 @@ constexpr const char* kSummaryChannel = "HILSIM_SUMMARY";
 //            of the worker's partitions' execution (ns)
 //   events:  producer, kind, subject, detail (indices into the producer's
 //            catalog, -1: none), then its values
+//   frames:  id, flags (extended, transmitted), length, data bytes 0..3
+//            and 4..7 (little-endian uint32s: exact in a double)
 constexpr std::size_t kHeader = 2;
 constexpr std::size_t kTimingFixed = 4;
 constexpr std::size_t kEventFixed = 4;
+constexpr std::size_t kFramePayload = 5;
+constexpr int kExtended = 1, kTransmitted = 2;  // the flags' bits
+
+double bytes_as_double(const std::uint8_t* b) {
+  return static_cast<double>(std::uint32_t{b[0]} | std::uint32_t{b[1]} << 8 | std::uint32_t{b[2]} << 16 |
+                             std::uint32_t{b[3]} << 24);
+}
+
+void double_as_bytes(double v, std::uint8_t* b) {
+  const auto u = static_cast<std::uint32_t>(v);
+  for (int i = 0; i < 4; ++i) b[i] = static_cast<std::uint8_t>(u >> (8 * i));
+}
 
 std::int64_t as_int(double v) { return static_cast<std::int64_t>(v); }
 
 }  // namespace
 
 struct LcmLogger::Channel {
-  enum class Kind { signals, timing, events } kind;
+  enum class Kind { signals, timing, events, frames } kind;
   std::string name;
   std::size_t index;  // partition or worker
   long every;
@@ -54,6 +69,7 @@ struct LcmLogger::Channel {
   hilsim_lcm::partition_signals_t signals{};
   hilsim_lcm::step_timing_t timing{};
   hilsim_lcm::run_event_t event{};
+  hilsim_lcm::can_frame_t frame{};
 
   Channel(Kind k, std::string n, std::size_t i, long e, std::size_t capacity, std::size_t payload)
       : kind(k), name(std::move(n)), index(i), every(e), ring(capacity, kHeader + payload) {}
@@ -92,9 +108,9 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
   };
   for (const ChannelEvery& e : settings_.every) {
     if (std::find(names.begin(), names.end(), e.channel) != names.end()) continue;
-    if (e.channel == kEventsChannel || e.channel == kMessagesChannel)
+    if (e.channel == kEventsChannel || e.channel == kFramesChannel || e.channel == kMessagesChannel)
       throw config::ConfigError(e.where + ": 'logging.every." + e.channel +
-                                "': events and messages are logged as they happen, not decimated");
+                                "': events, frames and messages are logged as they happen, not decimated");
     throw config::ConfigError(e.where + ": 'logging.every." + e.channel + "': no channel called '" + e.channel +
                               "'" + did_you_mean(e.channel, names) + "; this run has " +
                               config::join(names));
@@ -111,6 +127,11 @@ LcmLogger::LcmLogger(const executive::CoupledSystem& system, const std::vector<e
     channels_.push_back(std::make_unique<Channel>(Channel::Kind::events, kEventsChannel, 0, 1, cap,
                                                   kEventFixed + executive::kMaxEventValues));
     events_channel_ = channels_.back().get();
+  }
+  if (std::any_of(producers_.begin(), producers_.end(), [](const executive::EventCatalog& c) { return c.frames; })) {
+    channels_.push_back(
+        std::make_unique<Channel>(Channel::Kind::frames, kFramesChannel, 0, 1, cap, kFramePayload));
+    frames_channel_ = channels_.back().get();
   }
   for (std::size_t i = 0; i < system_.num_partitions(); ++i) {
     std::vector<const models::Subsystem*> parts;
@@ -175,6 +196,17 @@ void LcmLogger::on_event(std::size_t producer, const executive::RunEvent& e) {
     out[2] = static_cast<double>(e.subject);
     out[3] = static_cast<double>(e.detail);
     std::copy(e.values.begin(), e.values.end(), out.begin() + kEventFixed);
+  });
+}
+
+void LcmLogger::on_frame(std::size_t, const executive::BusFrame& f) {
+  if (!frames_channel_) return;
+  offer(*frames_channel_, f.step, [&](std::span<double> out) {
+    out[0] = static_cast<double>(f.id);
+    out[1] = static_cast<double>((f.extended ? kExtended : 0) | (f.transmitted ? kTransmitted : 0));
+    out[2] = static_cast<double>(f.length);
+    out[3] = bytes_as_double(f.data.data());
+    out[4] = bytes_as_double(f.data.data() + 4);
   });
 }
 
@@ -310,6 +342,20 @@ void LcmLogger::drain(Channel& c) {
         c.event.value_names.assign(cat.values.begin(), cat.values.begin() + static_cast<std::ptrdiff_t>(n));
         c.event.values.assign(p.begin() + kEventFixed, p.begin() + static_cast<std::ptrdiff_t>(kEventFixed + n));
         rc = publish(c.name, c.event);
+        break;
+      }
+      case Channel::Kind::frames: {
+        const auto flags = static_cast<int>(p[1]);
+        c.frame.seq = seq;
+        c.frame.step = k;
+        c.frame.t_s = static_cast<double>(k) * h;
+        c.frame.id = static_cast<std::int32_t>(p[0]);
+        c.frame.extended = (flags & kExtended) != 0;
+        c.frame.transmitted = (flags & kTransmitted) != 0;
+        c.frame.length = static_cast<std::int8_t>(p[2]);
+        double_as_bytes(p[3], c.frame.data);
+        double_as_bytes(p[4], c.frame.data + 4);
+        rc = publish(c.name, c.frame);
         break;
       }
     }

@@ -44,13 +44,14 @@ const config::KeyTable kLogging{"logging", {
     config::text("url", "", "where the log goes (`udpm://...` for multicast)")
         .defaults_to("`$LCM_DEFAULT_URL` or `file://<output_dir>/run.lcmlog?mode=w`"),
     config::integer("ring_capacity", 8192, 1, 1 << 24,
-                    "records per ring (one per partition, per worker, and one for events); a full ring drops and "
-                    "counts"),
+                    "records per ring (one per partition, per worker, one for events and one for CAN frames: at "
+                    "the default drain period it holds far more than a saturated 1 Mbit/s bus sends); a full ring "
+                    "drops and counts"),
     config::number("drain_period_s", 0.01, 1e-4, 10.0, "how often the logger thread empties the rings (wall clock)"),
     config::integer("every_n_steps", 1, 1, 1'000'000'000, "every channel's decimation: one record every N steps"),
     config::other("every.<channel>", "integer", "`every_n_steps`",
                   "one channel's decimation (`logging.every.HILSIM_SIGNALS_airpath: 10`); the channel must exist "
-                  "(HILSIM_EVENTS is never decimated)"),
+                  "(HILSIM_EVENTS and HILSIM_CAN are never decimated)"),
     config::integer("cpu", -1, -1, 4095, "CPU of the logger thread; -1 leaves it unpinned"),
     config::integer("priority", 0, 0, 99, "SCHED_FIFO priority of the logger thread (0: SCHED_OTHER)"),
 }};

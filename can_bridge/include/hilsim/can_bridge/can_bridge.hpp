@@ -107,7 +107,9 @@ struct CanStats {
 // a valid frame ending a fail-safe, a bus error frame, once per cycle of
 // the slowest transmitted frame the totals, and an inserted fault starting
 // and ending (subject: the command frames, then the faults in their list's
-// order). Every event carries the running totals (kEventValues).
+// order). Every event carries the running totals (kEventValues). Beside the
+// events, every frame it sends and every command frame it receives goes to
+// the sink (EventSink::on_frame), at the step it is sent at or counts at.
 enum class CanEventKind : std::uint16_t { fault, failsafe_left, bus_error, status, fault_inserted, fault_removed };
 const char* to_string(CanEventKind kind);
 inline constexpr const char* kEventValues[] = {"frames_sent", "frames_accepted", "command_faults", "error_frames",
@@ -193,9 +195,13 @@ class CanBridge final : public executive::Observer, public executive::StepGate, 
   void send_frames(std::int64_t k, std::int64_t published_ns, const double* values);
   void check_timeouts(std::int64_t k);
   void handle(const ReceivedFrame& f, std::int64_t k);
+  // Received frame r's bytes as the faults left them: checked, and applied if valid.
+  void check(std::size_t r, const std::array<std::uint8_t, 8>& data, std::uint8_t length, std::int64_t k);
   void enter_failsafe(std::size_t r, RxFault why, std::int64_t k);
   void fault_changed(std::size_t index, bool inserted, std::int64_t k) override;
   void emit(CanEventKind kind, std::int64_t k, std::int32_t r = -1, RxFault fault = RxFault::none);
+  // A frame sent (as it went out) or received (as it came in, before the faults), for the run's log.
+  void record(const can_frame& f, std::int64_t k, bool transmitted);
 
   std::unique_ptr<CanTransport> transport_;
   Bindings bindings_;

@@ -41,6 +41,9 @@ struct MessageCodec {
   // with the DBC range.
   bool (*decode)(const std::uint8_t* data, double* value, bool* in_range, std::uint8_t* counter,
                  std::uint8_t* checksum);
+  // Generated: the Counter of packed bytes, read and rewritten.
+  std::uint8_t (*counter)(const std::uint8_t* data);
+  void (*set_counter)(std::uint8_t* data, std::uint8_t counter);
 };
 
 struct Dbc {
@@ -64,6 +67,10 @@ std::uint8_t frame_checksum(std::uint32_t id, std::span<const std::uint8_t> byte
 // A frame's payload with its counter and checksum filled in.
 void encode_frame(const MessageCodec& m, const double* value, std::uint8_t counter,
                   std::array<std::uint8_t, 8>& data);
+
+// A frame's payload with another counter, its checksum right or wrong as
+// it was (a fault on a received frame changes the counter, nothing else).
+void set_frame_counter(const MessageCodec& m, std::array<std::uint8_t, 8>& data, std::uint8_t counter);
 
 // What decode_frame found wrong, if anything (the first problem wins in this
 // order: length, checksum, range).

@@ -8,8 +8,12 @@
 //   counter_step, transmitted_frame
 //                      per frame sent: its counter, then its bytes, length
 //                      and copies;
+//   received_frame     per frame the simulator receives, before its checks:
+//                      its bytes, length and how many copies the bridge sees;
 //   received_command   per command the simulator receives (and per fail-safe
 //                      value it falls back to).
+// A received frame's faults act by the step it counts at (the tick it
+// answers in lock-step), whatever tick the I/O thread has reached.
 // Nothing here allocates once it is made.
 #pragma once
 
@@ -63,25 +67,39 @@ class FaultInjector {
   // copies go out (0: dropped, or a delay with nothing that old yet).
   void transmitted_frame(std::size_t f, std::int64_t k, std::array<std::uint8_t, 8>& data, std::uint8_t& length,
                          int& copies);
+  // Received frame r as it came off the bus at step k: its bytes, length and
+  // how many copies the bridge checks (0: dropped, or delayed).
+  void received_frame(std::size_t r, std::int64_t k, std::array<std::uint8_t, 8>& data, std::uint8_t& length,
+                      int& copies);
   // Command i of received frame r, `dbc` as it arrived (`valid`) or the
   // fail-safe's value; false: the actuator ignores it (stuck where it is).
   bool received_command(std::size_t r, std::size_t i, double& dbc, std::int64_t k, bool valid);
 
  private:
+  struct Payload {
+    std::array<std::uint8_t, 8> data;
+    std::uint8_t length;
+  };
   // Per fault: where it acts and what it keeps while it does.
   struct State {
     const Fault* fault;
     FaultStats* stats;
     std::int64_t from_step, until_step;  // active in [from, until)
-    std::size_t frame = 0, signal = 0;   // transmit (signal, frame) or receive (command) index
+    std::size_t frame = 0, signal = 0;   // transmit (signal, frame) or receive (command, frame) index
+    bool received = false;               // a frame fault: on a received frame
     std::size_t input = 0;               // an input fault's external input
     bool active = false;
     double held = 0.0, lag = 0.0;        // the value before it; a lag's state
-    std::vector<std::array<std::uint8_t, 8>> sent{};  // delay: the frame's last payloads, a ring
-    std::uint64_t sends = 0;
+    std::vector<Payload> payloads{};     // delay: the frame's last payloads, a ring
+    std::uint64_t frames = 0;            // delay: payloads seen; skipping counter: frames in the fault
+    int counter = -1;                    // frozen counter: the last one before the fault (-1: none yet)
   };
 
   void count(State& s, std::int64_t k);
+  // A frame fault that changes the payload's bytes, length or copies, in
+  // either direction; `active`: at this frame.
+  void break_frame(State& s, bool active, std::int64_t k, std::array<std::uint8_t, 8>& data, std::uint8_t& length,
+                   int& copies);
 
   const Bindings& bindings_;
   executive::CoupledSystem& system_;

@@ -9,14 +9,19 @@
 //
 //   {at_s: 5, until_s: 6, signal: Lambda, kind: stuck, value: 0.85}
 //   {at_s: 5, frame: ENG_Intake, kind: delay, cycles: 3}
+//   {at_s: 5, frame: ECU_Fuel, kind: drop}               # a command frame lost
 //   {at_s: 5, command: ThrottleCmd, kind: stuck}          # jammed where it is
 //   {at_s: 5, input: cyl2.misfire, kind: stuck, value: 1}  # the plant: no combustion
 //
-// Signals are the DBC's, in its units; a transmitted signal's fault acts
-// on the value before the range clamp, so `out_of_range` is the one way
-// past it. An `input:` is any external input of the model the ECU does not
-// command, in the model's units: the plant's fault inputs (a misfire, a
-// clogged injector, a boost leak) or a constant of the run config.
+// A `frame:` is any of the DBC's: one the simulator sends is broken on its
+// way out, one it receives (an ECU's commands) on its way in, before the
+// bridge checks it, so that its timeout, checksum and counter checks see
+// what the fault made of it. Signals are the DBC's, in its units; a
+// transmitted signal's fault acts on the value before the range clamp, so
+// `out_of_range` is the one way past it. An `input:` is any external input
+// of the model the ECU does not command, in the model's units: the plant's
+// fault inputs (a misfire, a clogged injector, a boost leak) or a constant
+// of the run config.
 #pragma once
 
 #include <cstdint>
@@ -41,14 +46,14 @@ enum class FaultKind : std::uint8_t {
   noise,         // + N(0, `sigma`), seeded: the same draws every run
   out_of_range,  // the raw value with every bit set (beyond the DBC range)
   lag,           // first-order lag of `tau_s` (a slow sensor: an aged lambda probe)
-  // transmitted frames
-  drop,          // not sent
-  delay,         // sent `cycles` cycles late (its payload of then, counter included)
+  // frames, transmitted and received
+  drop,          // not sent; not seen
+  delay,         // sent or seen `cycles` cycles late (its payload of then, counter included)
   bad_checksum,  // checksum byte inverted
-  frozen_counter,
+  frozen_counter,    // the counter repeats the last one before the fault
   skipping_counter,  // the counter steps by 2
   wrong_length,  // `length` bytes (default one short)
-  duplicate,     // sent twice
+  duplicate,     // sent twice; seen twice
 };
 const char* to_string(FaultTarget target);
 const char* to_string(FaultKind kind);

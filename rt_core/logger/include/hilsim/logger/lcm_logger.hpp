@@ -5,7 +5,7 @@
 // is the only producer (one per partition, one per worker); an event
 // producer (the CAN bridge's I/O thread) does the same with its events,
 // which the logger records in the producer's own names (EventCatalog)
-// without knowing what produced them. Decimation happens
+// without knowing what produced them, and with its bus's frames. Decimation happens
 // there: a channel set to every N steps offers a record when k % N == 0,
 // numbered seq = k / N, so a reader sees any lost record as a gap. A full
 // ring refuses the record and counts it; nothing waits. One logger thread
@@ -17,7 +17,8 @@
 // Channels: HILSIM_RUN (run_metadata_t, first), HILSIM_CATALOG
 // (signal_catalog_t, one per partition), HILSIM_SIGNALS_<partition>
 // (partition_signals_t), HILSIM_TIMING_W<worker> (step_timing_t),
-// HILSIM_EVENTS (run_event_t, runs with an event producer), HILSIM_MESSAGES
+// HILSIM_EVENTS (run_event_t, runs with an event producer), HILSIM_CAN
+// (can_frame_t, runs with a producer of frames), HILSIM_MESSAGES
 // (model_message_t, runs with a part that has a message log: an FMU's
 // messages, read from its log by the logger thread), HILSIM_SUMMARY
 // (log_summary_t, last).
@@ -93,6 +94,7 @@ struct LoggerStats {
 std::string signals_channel(const std::string& partition);
 std::string timing_channel(std::size_t worker);
 inline constexpr const char* kEventsChannel = "HILSIM_EVENTS";
+inline constexpr const char* kFramesChannel = "HILSIM_CAN";
 inline constexpr const char* kMessagesChannel = "HILSIM_MESSAGES";
 
 class LcmLogger final : public executive::StepProbe, public executive::EventSink {
@@ -117,6 +119,7 @@ class LcmLogger final : public executive::StepProbe, public executive::EventSink
   void on_partitions_stepped(std::size_t w, std::int64_t k, const executive::CoupledSystem& system) override;
   void on_step_timed(std::size_t w, std::int64_t k, const executive::StepRecord& record) override;
   void on_event(std::size_t producer, const executive::RunEvent& event) override;
+  void on_frame(std::size_t producer, const executive::BusFrame& frame) override;
 
   const LoggerStats& stats() const { return stats_; }
 
@@ -142,9 +145,10 @@ class LcmLogger final : public executive::StepProbe, public executive::EventSink
   LoggerSettings settings_;
   std::unique_ptr<lcm::LCM> lcm_;
   std::vector<std::uint8_t> encoded_;  // the logger thread's encode buffer
-  std::vector<std::unique_ptr<Channel>> channels_;  // partitions, workers, events
+  std::vector<std::unique_ptr<Channel>> channels_;  // partitions, workers, events, frames
   std::vector<executive::EventCatalog> producers_;
   Channel* events_channel_ = nullptr;               // null without producers
+  Channel* frames_channel_ = nullptr;               // null without a producer of frames
   std::vector<MessageSource> message_sources_;      // none, no messages channel
   ChannelStats messages_{kMessagesChannel};         // the logger thread's counts
   // Wakes the logger thread early to stop; the workers never touch it.
