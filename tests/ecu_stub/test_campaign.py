@@ -343,6 +343,7 @@ def test_a_process_past_its_deadline_is_killed_and_one_within_it_is_not() -> Non
     (False, 1, {"end": "lockstep_failed"}, False, FAIL, "simulator run: ended early"),  # a verdict: it stands
     (True, -9, None, False, ERROR, "timed out after 5 s (the campaign's timeout_s)"),
     (False, -9, {"end": "stopped"}, False, ERROR, "the simulator ended with exit code -9 (killed by a signal)"),
+    (False, 1, {"end": "stopped"}, False, ERROR, "the simulator was stopped by a signal before the run's end"),
     (False, 2, None, False, ERROR, "the simulator ended with exit code 2 and no report"),
 ])
 def test_a_run_without_a_verdict_to_trust_is_an_error_and_runs_again(timed_out: bool, rc: int, report: dict | None,

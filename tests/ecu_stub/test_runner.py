@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import IO
 
 import can
+import pytest
 
 from ecu_stub.bus.frames import FrameCodec
 from ecu_stub.scenario.assertions import DtcNotSet, Within
@@ -81,16 +82,20 @@ class StandIn(Simulator):
         return EngineThread(self.open_bus(), out, round(self.scenario.duration_s / 0.010))  # type: ignore[operator]
 
 
+def stand_in_scenario(tmp_path: Path) -> Scenario:
+    flat = Profile((0.0,), (20.0,))
+    return Scenario(tmp_path / "s.yaml", "stand-in", tmp_path / "engine.yaml", ROOT / "configs/ecu/ecu_stub.yaml",
+                    0.6, flat, Profile((0.0,), (2500.0,)), flat,
+                    [Within("lambda", "Lambda", 0.2, 0.5, 0.99, 1.01), DtcNotSet("clean", ("MISFIRE",), 0.2, 0.5)])
+
+
 def test_a_scenario_runs_on_the_virtual_bus_with_a_stand_in_simulator(tmp_path: Path) -> None:
     channel = f"runner-{uuid.uuid4().hex[:8]}"
 
     def open_bus() -> can.BusABC:
         return can.Bus(interface="virtual", channel=channel)
 
-    flat = Profile((0.0,), (20.0,))
-    scenario = Scenario(tmp_path / "s.yaml", "stand-in", tmp_path / "engine.yaml", ROOT / "configs/ecu/ecu_stub.yaml",
-                        0.6, flat, Profile((0.0,), (2500.0,)), flat,
-                        [Within("lambda", "Lambda", 0.2, 0.5, 0.99, 1.01), DtcNotSet("clean", ("MISFIRE",), 0.2, 0.5)])
+    scenario = stand_in_scenario(tmp_path)
     runner = Runner(scenario, CODEC, tmp_path / "out", simulator=StandIn(Path("hilsim"), scenario, open_bus=open_bus),
                     open_bus=open_bus)
     result = runner.run()
@@ -101,3 +106,26 @@ def test_a_scenario_runs_on_the_virtual_bus_with_a_stand_in_simulator(tmp_path: 
     assert {"BENCH_Pedal", "BENCH_Dyno", "ECU_Airpath", "ECU_Fuel", "ECU_Diag", "ENG_Speed"} <= names
     assert result.recording.column("PedalPos")[-1] == 20.0
     assert any("engine frames seen: running" in line for line in result.ecu_log)
+
+
+@dataclass(frozen=True)
+class Unstartable(StandIn):
+    def start(self, out: Path, stdout: IO[str], pace: list[str]) -> Process:
+        raise OSError("the simulator could not start")
+
+
+def test_a_run_that_ends_before_its_simulator_starts_leaves_no_bus_open(tmp_path: Path) -> None:
+    """Every bus of a lock-step run, the tick clock's included, is shut down whatever ends the run
+    (a campaign's Ctrl-C stops a run there): python-can says so of each it finds open."""
+    channel, opened = f"runner-{uuid.uuid4().hex[:8]}", []
+
+    def open_bus() -> can.BusABC:
+        opened.append(can.Bus(interface="virtual", channel=channel))
+        return opened[-1]
+
+    scenario = stand_in_scenario(tmp_path)
+    runner = Runner(scenario, CODEC, tmp_path / "out", simulator=Unstartable(Path("hilsim"), scenario),
+                    open_bus=open_bus, lockstep=True)
+    with pytest.raises(OSError, match="could not start"):
+        runner.run()
+    assert len(opened) == 4 and all(bus._is_shutdown for bus in opened)  # noqa: SLF001 - python-can's own flag

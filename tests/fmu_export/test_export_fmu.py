@@ -10,14 +10,17 @@ import json
 import os
 import subprocess
 import zipfile
-from ctypes import POINTER, c_double
+from ctypes import POINTER, byref, c_double
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 fmpy = pytest.importorskip("fmpy", reason="fmpy is not installed: run tools/setup.sh")
-from fmpy.fmi2 import FMU2Model  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+from fmpy.fmi2 import (FMU2Model, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,  # noqa: E402
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CoSimulation, fmi2False)
+from fmpy.fmi3 import FMU3Model, fmi3IntermediateUpdateCallback  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -162,6 +165,57 @@ def test_calls_in_the_wrong_state_or_on_unknown_variables_are_errors(fmus: dict[
     fmu.enterContinuousTimeMode()
     fmu.terminate()
     fmu.freeInstance()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_what_the_fmu_does_not_provide_is_an_error_logged_under_the_functions_name(fmus: dict[str, Path],
+                                                                                  tmp_path: Path, version: int) -> None:
+    """Both versions' entry points: a function the FMU does not provide returns Error and says which
+    it was through the importer's logger; an instantiation of a kind it is not gives no instance."""
+    path = fmus[f"cyl1_fmi{version}"]
+    md = fmpy.read_model_description(str(path))
+    unzipped = fmpy.extract(str(path), unzipdir=str(tmp_path / "fmu"))
+    messages: list[tuple[int, str, str]] = []
+
+    def keep(status: int, category: bytes, message: bytes) -> None:
+        messages.append((status, category.decode(), message.decode()))
+
+    kwargs = dict(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.modelExchange.modelIdentifier,
+                  instanceName="i")
+    if version == 2:
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, *m: keep(*m))
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        fmu = FMU2Model(**kwargs)
+        fmu.instantiate(callbacks=callbacks)
+        unsupported = {"fmi2GetFMUstate": fmu.getFMUstate,
+                       "fmi2GetDirectionalDerivative": lambda: fmu.getDirectionalDerivative([0], [0], [1.0])}
+
+        def co_simulation() -> int | None:  # a model-exchange binary of FMI 2 has no fmi2DoStep: the kind asked
+            return fmu.fmi2Instantiate(b"s", fmi2CoSimulation, md.guid.encode(), b"", byref(callbacks), fmi2False,
+                                       fmi2False)
+    else:
+        fmu = FMU3Model(**kwargs)
+        fmu.instantiate(logMessage=lambda env, *m: keep(*m))
+        unsupported = {"fmi3GetFMUState": fmu.getFMUState, "fmi3GetClock": lambda: fmu.getClock([0]),
+                       "fmi3EnterStepMode": lambda: fmu.fmi3EnterStepMode(fmu.component)}
+
+        def co_simulation() -> int | None:
+            return fmu.fmi3InstantiateCoSimulation(b"s", md.guid.encode(), b"", False, False, False, False, None, 0,
+                                                   None, fmu.logMessage, fmi3IntermediateUpdateCallback())
+    for name, call in unsupported.items():
+        messages.clear()
+        with pytest.raises(FMICallException) as e:
+            call()
+        assert (e.value.function, e.value.status) == (name, 3)
+        assert messages == [(3, "logStatusError", f"{name}: not provided by this FMU")]
+    messages.clear()
+    assert co_simulation() is None  # no instance
+    instantiate = "fmi2Instantiate" if version == 2 else "fmi3InstantiateCoSimulation"
+    assert [(s, c) for s, c, _ in messages] == [(3, "logStatusError")], messages
+    assert messages[0][2].startswith(f"{instantiate}: this FMU is for model exchange only"), messages
+    fmu.freeInstance()  # FMPy unloads the binary with it
 
 
 def get_states(fmu: FMU2Model, n: int) -> np.ndarray:

@@ -1,6 +1,7 @@
 """Campaigns in the guest, where a run can have a vcan of its own: a 4-run campaign on a
 LocalCluster of 2 workers (one run made to fail) writes a row, a JUnit suite and a record per
-run, and a rerun of the same folder skips all four; a campaign through a Dask scheduler and a
+run, and a rerun of the same folder skips all four; Ctrl-C of the same campaign's process group
+keeps the finished runs and leaves no process; a campaign through a Dask scheduler and a
 worker started as separate processes on localhost runs through `--scheduler`, every run's vcan
 removed after it. One guest boot
 runs them all; the tests read what they left. Wall times are printed, never judged."""
@@ -15,6 +16,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+
+from ecu_stub.campaign.run import FAIL, PASS, RunRecord
 
 ROOT = Path(__file__).resolve().parents[2]
 InGuest = Callable[..., subprocess.CompletedProcess[str]]  # the fixture in conftest.py
@@ -35,6 +38,18 @@ step() {{  # NAME COMMAND...: its output, exit code and wall time
 step first .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --emulated --out $out/four
 cp $out/four/campaign.csv $out/first.csv
 step rerun .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --emulated --out $out/four
+# Ctrl-C of the whole campaign once a run has its record: with job control (set -m) the background
+# job is a process group of its own that does not ignore SIGINT, as a terminal's foreground job.
+set -m
+.venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --workers 2 --emulated --out $out/ctrlc > $out/ctrlc.txt 2>&1 &
+group=$!
+set +m
+until compgen -G "$out/ctrlc/*/campaign_run.json" > /dev/null || ! kill -0 $group 2>/dev/null; do sleep 0.2; done
+kill -INT -- -$group
+wait $group; echo $? > $out/ctrlc.rc
+pgrep -a -g $group > $out/ctrlc_left
+ip -o link show | grep -c hcamp > $out/ctrlc_vcans
+step ctrlc_list .venv/bin/ecu-stub campaign {CAMPAIGNS}/four_runs.yaml --emulated --out $out/ctrlc --list
 .venv/bin/dask scheduler --host 127.0.0.1 --port 8786 --no-dashboard > $out/scheduler.txt 2>&1 & scheduler=$!
 DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False .venv/bin/dask worker tcp://127.0.0.1:8786 --nworkers 2 --nthreads 1 --resources hilsim_run=1 --memory-limit 0 \\
   --no-dashboard \\
@@ -106,6 +121,30 @@ def test_a_rerun_skips_the_runs_whose_inputs_have_a_result(runs: Path) -> None:
     assert "4 runs, 4 already done with the same inputs, 0 to run" in text, text
     assert (runs / "rerun.rc").read_text().strip() == "1", text
     assert (runs / "four/campaign.csv").read_bytes() == (runs / "first.csv").read_bytes()
+
+
+def test_ctrl_c_of_the_process_group_keeps_the_finished_runs_and_leaves_no_process(runs: Path) -> None:
+    """Ctrl-C once the first run has its record, sent to the campaign's whole process group as a
+    terminal sends it: the client, its Dask workers, their simulators."""
+    text = (runs / "ctrlc.txt").read_text()
+    assert (runs / "ctrlc.rc").read_text().strip() == "130", text
+    rows = table(runs / "ctrlc/campaign.csv")  # whole: every run has its row
+    assert len(rows) == 4, rows
+    done = [r for r in rows if r["verdict"] != "NOT RUN"]
+    assert 1 <= len(done) < 4, text
+    assert f"ecu-stub: interrupted: {len(done)} of 4 runs have results (kept); the same command again runs the rest" \
+        in text, text
+    # The finished runs' records, and only theirs: whole, and what the rerun goes on from.
+    recorded = {p.parent.name: RunRecord.from_json(p.read_text()) for p in (runs / "ctrlc").glob("*/campaign_run.json")}
+    assert {r["run"]: r["verdict"] for r in done} == {k: r.status for k, r in recorded.items()}
+    assert all(r.status in (PASS, FAIL) for r in recorded.values()), recorded
+    listed = (runs / "ctrlc_list.txt").read_text()
+    assert f"4 runs, {len(done)} already done with the same inputs, {4 - len(done)} to run" in listed, listed
+    suites = ET.parse(runs / "ctrlc/junit.xml").getroot().findall("testsuite")
+    assert [s.get("skipped") for s in suites] == ["0" if r["verdict"] != "NOT RUN" else "1" for r in rows]
+    # Nothing of the group outlived the campaign (no simulator, ECU, Dask worker), no run's vcan left.
+    assert (runs / "ctrlc_left").read_text() == "", (runs / "ctrlc_left").read_text()
+    assert (runs / "ctrlc_vcans").read_text().strip() == "0"
 
 
 def test_a_campaign_runs_through_a_separately_started_dask_scheduler(runs: Path) -> None:

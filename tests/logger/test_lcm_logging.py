@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -253,14 +254,29 @@ def test_a_realtime_run_over_udpm_recorded_by_lcm_logger_accounts_for_every_reco
     np.testing.assert_allclose(*zip(*pairs), rtol=1e-12)
 
 
-def test_lcm_plot_draws_chosen_signals_and_names_the_known_ones(two_lags_run: Path, tmp_path: Path,
-                                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_lcm_plot_draws_chosen_signals_and_offers_the_nearest_names(two_lags_run: Path, tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture[str]) -> None:
     png = tmp_path / "lags.png"
     assert main(["lcm-plot", str(two_lags_run), "-s", "lag1/lag1.y", "-s", "lag2/lag2.y", "-o", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["lcm-plot", str(two_lags_run), "-s", "lag3/lag3.y", "-o", str(png)]) == 2
     err = capsys.readouterr().err
-    assert "no signal 'lag3/lag3.y'" in err and "signals are: lag1/lag1.y" in err, err
+    # The nearest first (difflib's order: the two are as near), no list of every signal.
+    assert "no signal 'lag3/lag3.y' in " in err, err
+    assert err.endswith("; did you mean 'lag2/lag2.y' or 'lag1/lag1.y'?\n"), err
+
+
+def test_an_unknown_signal_of_a_large_log_offers_a_few_names_not_every_signal(engine_run: Path, tmp_path: Path,
+                                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "x.png"
+    assert main(["lcm-plot", str(engine_run), "-s", "airpath/sensors.lamda", "-o", str(png)]) == 2
+    err = capsys.readouterr().err
+    assert "no signal 'airpath/sensors.lamda'" in err and "did you mean 'airpath/sensors.lambda'" in err, err
+    assert err.count("/") < 10, err  # the few nearest (and the log's path), not the engine's hundreds of signals
+    assert main(["lcm-plot", str(engine_run), "-s", "boost", "-o", str(png)]) == 2  # nothing near: how they are named
+    err = capsys.readouterr().err
+    assert re.search(r"no signal 'boost' in .*run\.lcmlog \(its \d{3,} signals are named PARTITION/PORT, "
+                     r"e\.g\. '\w+/[\w.]+'\)$", err.strip()), err
 
 
 def test_a_file_that_is_not_a_log_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import TextIO
 
 from ..common.errors import UsageError
+from ..common.run_folder import write_whole
 from .spec import RunSpec
-from .run import ERROR, PASS, RunRecord, log_tail, run_one
+from .run import ERROR, PASS, RunRecord, dask_setup, log_tail, run_one, stop_runs
 
 RECORD = "campaign_run.json"  # in each run folder: its record, with the hash of its inputs
 # The Dask worker resource a run takes: one per worker, so the scheduler gives a worker a run only
@@ -39,7 +40,7 @@ def finished(spec: RunSpec) -> RunRecord | None:
 def _keep(spec: RunSpec, record: RunRecord) -> None:
     folder = Path(spec.folder)
     folder.mkdir(parents=True, exist_ok=True)  # a worker on another host wrote its folder there
-    (folder / RECORD).write_text(record.to_json())
+    write_whole(folder / RECORD, lambda part: part.write_text(record.to_json()))  # whole, whenever Ctrl-C comes
 
 
 class Progress:
@@ -97,7 +98,8 @@ def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,
             run: Callable[[RunSpec], RunRecord] = run_one, stream: TextIO = sys.stderr) -> tuple[list[RunRecord], bool]:
     """Runs `todo` on Dask; returns the records of the runs that finished and whether it was
     interrupted (Ctrl-C: the runs not started are cancelled; on a local cluster the running ones
-    stop with it, on an existing one they finish on their workers; the finished ones are kept)."""
+    stop with it, each ended and cleaned up before the cluster closes, on an existing one they
+    finish on their workers; the finished ones are kept)."""
     import dask
     from distributed import Client, LocalCluster, wait
 
@@ -121,11 +123,12 @@ def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,
             # (allowed-failures 0). No memory limit: a run's memory is mostly its simulator's. No
             # profiler: it samples the task thread's stack each 10 ms under the GIL that the run's
             # bench and ECU need at every tick (bench/results.md: a hint, one sample each way).
+            # Preloaded, dask_setup's module leaves Ctrl-C to this client (stop_runs).
             with dask.config.set({"distributed.scheduler.allowed-failures": 0,
                                   "distributed.worker.profile.enabled": False}):
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                        dashboard_address=None, memory_limit=0, silence_logs=40,
-                                       resources={RESOURCE: 1})
+                                       resources={RESOURCE: 1}, preload=[dask_setup.__module__])
                 client = Client(cluster)
         # Keys of this invocation only: two campaigns (or a rerun) on one scheduler never share a task.
         tag = uuid.uuid4().hex[:8]
@@ -151,6 +154,8 @@ def fan_out(todo: list[RunSpec], *, scheduler: str | None, workers: int,
         interrupted = True
         if client is not None:
             client.cancel([f for f in futures if not f.done()])
+            if cluster is not None:  # ours: its running runs end now (a worker that died has none)
+                client.run(stop_runs, on_error="ignore")
     finally:
         progress.close()
         if client is not None:

@@ -1,7 +1,8 @@
 """A campaign's results, from its runs' records: campaign.csv (a row per run:
 the variation, the verdict, each assertion's deciding value, the wall time),
 a merged junit.xml (a suite per run, a case per assertion) and campaign.png
-(the chosen assertion's deciding value against each varied key)."""
+(the chosen assertion's deciding value against each varied key), each written
+whole or not at all (a second Ctrl-C while they are written)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..common.run_folder import write_whole
 from .spec import Campaign, RunSpec
 from .run import ERROR, PASS, RunRecord
 from ..scenario.outcome import Outcome
@@ -34,14 +36,18 @@ def rows(campaign: Campaign, records: dict[str, RunRecord]) -> list[tuple[RunSpe
 
 def write_csv(campaign: Campaign, records: dict[str, RunRecord], path: Path) -> None:
     """Runs not finished (a Ctrl-C) have the verdict NOT RUN."""
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["run", "scenario", *campaign.keys, "verdict", *campaign.assertions, "wall_s", "detail", "folder"])
-        for spec, r in rows(campaign, records):
-            w.writerow([spec.run_id, Path(spec.scenario).name, *(_cell(spec.variation.get(k, "")) for k in campaign.keys),
-                        r.status if r else "NOT RUN",
-                        *(f"{_value(r, a):.6g}" if r else "" for a in campaign.assertions),
-                        f"{r.wall_s:.1f}" if r else "", r.detail if r else "", spec.folder])
+    def write(part: Path) -> None:
+        with part.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["run", "scenario", *campaign.keys, "verdict", *campaign.assertions, "wall_s", "detail",
+                        "folder"])
+            for spec, r in rows(campaign, records):
+                w.writerow([spec.run_id, Path(spec.scenario).name,
+                            *(_cell(spec.variation.get(k, "")) for k in campaign.keys), r.status if r else "NOT RUN",
+                            *(f"{_value(r, a):.6g}" if r else "" for a in campaign.assertions),
+                            f"{r.wall_s:.1f}" if r else "", r.detail if r else "", spec.folder])
+
+    write_whole(path, write)
 
 
 def write_junit(campaign: Campaign, records: dict[str, RunRecord], path: Path) -> None:
@@ -54,7 +60,7 @@ def write_junit(campaign: Campaign, records: dict[str, RunRecord], path: Path) -
             outcomes = [Outcome(**o) for o in r.outcomes]
         error = f"{r.detail}\n{r.log_tail}" if r is not None and r.status == ERROR else ""
         suites.append(junit_suite(name.strip(), f"{campaign.file.stem}.{spec.run_id}", outcomes, error))
-    write_junit_suites(suites, path)
+    write_whole(path, lambda part: write_junit_suites(suites, part))
 
 
 def plot(campaign: Campaign, records: dict[str, RunRecord], path: Path) -> Path:
@@ -88,7 +94,7 @@ def plot(campaign: Campaign, records: dict[str, RunRecord], path: Path) -> Path:
     axes[0][0].legend(fontsize=8)
     fig.suptitle(f"{campaign.name}: {sum(r.status == PASS for _, r in done)} of {len(campaign.runs)} runs passed")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    write_whole(path, lambda part: fig.savefig(part, dpi=110))
     plt.close(fig)
     return path
 

@@ -4,30 +4,34 @@ CPUs), a vcan interface of its own created for the run, and the scenario run
 in lock-step as `ecu-stub scenario --lockstep` runs it (the bench and the ECU
 in this process's thread and the simulator, a child, all on the slot's CPUs). The result is
 the run folder, as `ecu-stub scenario` writes it, plus a RunRecord for the
-table."""
+table. A Ctrl-C of the campaign is its client's: on a local cluster it stops
+the worker's run through stop_runs, which returns once the run has ended."""
 
 from __future__ import annotations
 
+import asyncio
 import fcntl
 import json
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
+import threading
 import time
 import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import TextIO
+from typing import IO, TextIO
 
 from .spec import RunSpec, pinned_workers
 from ..bus.frames import FrameCodec
 from ..common.errors import EnvironmentFailure
 from ..scenario.result import RunResult
-from ..scenario.runner import Runner
+from ..scenario.runner import Runner, Simulator, socketcan
 from ..scenario.schema import Scenario
 from ..scenario.verdict import verdict_table
 from ..scenario.files import write_scenario_files
@@ -66,6 +70,76 @@ class RunRecord:
 class RunError(EnvironmentFailure):
     """The run could not be set up (no CPU slot, no vcan): recorded as ERROR with this text (and,
     from the CLI's check of the vcan, exit 3)."""
+
+
+class Interrupted(Exception):
+    """The campaign was interrupted (stop_runs): the run ends with no verdict, and its client,
+    which cancelled it, keeps nothing of it."""
+
+
+class _WorkerRun:
+    """This worker process's run (one at a time: fan_out's RESOURCE) and whether its campaign was
+    interrupted: what stop_runs, on the worker's event loop, acts on while the run holds the
+    worker's one thread."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.interrupted = False
+        self.simulator: subprocess.Popen[bytes] | None = None
+        self.ended = threading.Event()
+        self.ended.set()
+
+    def check(self) -> None:
+        if self.interrupted:
+            raise Interrupted("the campaign was interrupted")
+
+    @contextmanager
+    def running(self) -> Iterator[None]:
+        """A run's time on this worker, from its start to its last file; none once interrupted."""
+        with self.lock:
+            self.check()
+            self.ended.clear()
+        try:
+            yield
+        finally:
+            with self.lock:
+                self.simulator = None
+                self.ended.set()
+
+
+_THIS_WORKER = _WorkerRun()
+
+
+def dask_setup(worker: object) -> None:
+    """Each worker of fan_out's local cluster as it starts (this module is its preload): Ctrl-C
+    at the terminal reaches the whole process group, but it is the client's to act on
+    (stop_runs); a worker it killed would leave its run's simulator orphaned and its vcan behind."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+async def stop_runs() -> None:
+    """The campaign's Ctrl-C in each worker of its local cluster (Client.run): the run going on
+    stops as Ctrl-C stops its simulator (SIGINT: hilsim ends the run and writes its report), none
+    starts after; returns once the run has ended (its simulator waited for, its vcan removed, its
+    CPU slot given back), so that the cluster closes idle workers."""
+    w = _THIS_WORKER
+    with w.lock:
+        w.interrupted = True
+        if w.simulator is not None and w.simulator.poll() is None:
+            w.simulator.send_signal(signal.SIGINT)
+    await asyncio.to_thread(w.ended.wait)
+
+
+@dataclass(frozen=True)
+class _WorkerSimulator(Simulator):
+    """hilsim as a campaign's worker starts it: where stop_runs finds it, and never once the
+    campaign was interrupted."""
+
+    def start(self, out: Path, stdout: IO[str], pace: list[str]) -> subprocess.Popen[bytes]:
+        with _THIS_WORKER.lock:
+            _THIS_WORKER.check()
+            _THIS_WORKER.simulator = super().start(out, stdout, pace)
+            return _THIS_WORKER.simulator
 
 
 def _lock_all(folder: Path, cpus: list[int]) -> list[TextIO] | None:
@@ -108,6 +182,7 @@ def cpu_slot(cpus_per_run: int, wait_s: float) -> Iterator[list[int]]:
                 for f in held:
                     f.close()
             return
+        _THIS_WORKER.check()  # a run waiting for a slot stops waiting
         if time.monotonic() > deadline:
             raise RunError(f"no {cpus_per_run} free CPUs on {socket.gethostname()} within {wait_s:g} s "
                            f"({len(slots)} slots, all taken)")
@@ -178,6 +253,9 @@ def judged(record: RunRecord, result: RunResult, timeout_s: float) -> None:
         record.status = ERROR
         record.detail = (f"the simulator ended with exit code {result.simulator_rc} "
                          f"{'and no report' if result.report is None else '(killed by a signal)'}")
+    elif result.report.get("end") == "stopped":
+        # A Ctrl-C (or a kill) that reached the simulator: its run was cut short, not judged.
+        record.status, record.detail = ERROR, "the simulator was stopped by a signal before the run's end"
     else:
         record.status = PASS if result.passed else FAIL
 
@@ -186,11 +264,22 @@ def run_one(spec: RunSpec) -> RunRecord:
     """Runs one campaign run in this worker process (its imports paid once per worker, not per run)
     and says how it went; raises nothing a run can cause."""
     start = time.monotonic()
+    record = RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, "", host=socket.gethostname())
+    try:
+        with _THIS_WORKER.running():
+            _run(spec, record)
+    except Interrupted as e:
+        record.detail = f"{e} before the run started"
+    record.wall_s = time.monotonic() - start
+    return record
+
+
+def _run(spec: RunSpec, record: RunRecord) -> None:
+    """The run into its folder and `record`."""
     folder = Path(spec.folder)
     shutil.rmtree(folder, ignore_errors=True)  # what an earlier, broken try left
     folder.mkdir(parents=True)
     log = folder / "run.log"
-    record = RunRecord(spec.run_id, spec.inputs_hash, ERROR, 0.0, "", host=socket.gethostname())
     with log.open("w") as out:
         try:
             with cpu_slot(spec.cpus_per_run, spec.timeout_s) as cpus, vcan(f"hcamp{cpus[0]}") as channel, \
@@ -205,9 +294,10 @@ def run_one(spec: RunSpec) -> RunRecord:
                 out.write(f"{spec.run_id} on {record.host}, {channel}, CPUs {cpus}: {spec.scenario} in lock-step\n"
                           + "".join(f"  --sim-set {s}\n" for s in settings))
                 out.flush()
-                result = Runner.on_socketcan(scenario, codec, folder, channel=channel, realtime_factor=1.0,
-                                hilsim=Path(spec.hilsim), simulator_settings=settings, emulated=spec.emulated,
-                                lockstep=True, timeout_s=spec.timeout_s).run()
+                result = Runner(scenario, codec, folder, open_bus=socketcan(channel), realtime_factor=1.0,
+                                simulator=_WorkerSimulator(Path(spec.hilsim), scenario, settings, channel),
+                                emulated=spec.emulated, lockstep=True, timeout_s=spec.timeout_s).run()
+                _THIS_WORKER.check()  # a run the campaign's Ctrl-C stopped: no files, nothing to judge
                 write_scenario_files(result, codec, folder, plot=spec.run_plots == "all"
                                      or (spec.run_plots == "failed" and not result.passed))
             out.write((folder / "sim/stdout.txt").read_text() + "ECU log:\n"
@@ -216,9 +306,7 @@ def run_one(spec: RunSpec) -> RunRecord:
         except Exception as e:  # noqa: BLE001 - whatever broke the run is its record, the campaign goes on
             record.detail = f"{type(e).__name__}: {e}"
             out.write(traceback.format_exc())
-    record.wall_s = time.monotonic() - start
     record.log_tail = log_tail(folder)
-    return record
 
 
-__all__ = ["RunRecord", "RunError", "run_one", "PASS", "FAIL", "ERROR"]
+__all__ = ["RunRecord", "RunError", "Interrupted", "run_one", "stop_runs", "PASS", "FAIL", "ERROR"]

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UsageError
-from .suggest import did_you_mean
+from .suggest import nearest_of_many
 
 
 class RunFolderError(UsageError):
@@ -38,11 +38,8 @@ class Trace:
         for i, c in enumerate(self.columns):
             if c == name or split_column(c)[0] == name:
                 return i
-        # The nearest few, not every column of a large model on one line.
         raise KeyError(f"no column {name!r} in outputs.csv"
-                       + (did_you_mean(name, [split_column(c)[0] for c in self.columns], n=3)
-                          or f" (its {len(self.columns)} columns are named PARTITION/PORT, e.g. "
-                             f"{split_column(self.columns[0])[0] if self.columns else 'airpath/intake.p'})"))
+                       + nearest_of_many(name, [split_column(c)[0] for c in self.columns], "columns", "PARTITION/PORT"))
 
     def column(self, name: str) -> np.ndarray:
         return self.values[:, self.index(name)]

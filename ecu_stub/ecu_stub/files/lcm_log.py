@@ -21,6 +21,7 @@ import numpy as np
 
 from ..common.errors import UsageError
 from ..common.run_folder import simulator_folder, split_column
+from ..common.suggest import nearest_of_many
 
 LOG = "run.lcmlog"  # hilsim's, in its run folder
 # Every LCM log event starts with it (LCM's file format; lcm-logger's too).
@@ -284,7 +285,7 @@ def signal_series(log: RunLog, name: str) -> tuple[str, str, np.ndarray, np.ndar
                 t = np.array([m.t_s for m in ch.messages])
                 y = np.array([m.values[i] for m in ch.messages])
                 return label, unit, t, y
-    raise KeyError(f"no signal {name!r} in {log.path}; signals are: {', '.join(known)}")
+    raise KeyError(f"no signal {name!r} in {log.path}" + nearest_of_many(name, known, "signals", "PARTITION/PORT"))
 
 
 def holds_channel(path: Path, channel: str) -> bool:

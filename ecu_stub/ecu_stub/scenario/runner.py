@@ -185,8 +185,9 @@ class Runner:
         def note(line: str) -> None:
             log.append(f"t = {clock.t_s:8.3f} s  {line}")
 
-        buses = [self.open_bus() for _ in range(3)]
-        bench_bus, record_bus, ecu_bus = buses
+        # Each part's bus, the tick clock's too, shut down below whatever ends the run.
+        buses = [self.open_bus() for _ in range(4 if self.lockstep else 3)]
+        bench_bus, record_bus, ecu_bus = buses[:3]
         try:
             sent = SentFrames() if self.lockstep else None  # what the bench and the ECU sent in this tick
             ecu = EcuNode(ecu_bus, self.codec, calibration, self.factor, note, lockstep=self.lockstep,
@@ -198,7 +199,7 @@ class Runner:
             # hilsim clears an earlier run's files only once it is set up: the run is judged on its own.
             (sim_out / "report.json").unlink(missing_ok=True)
             with (sim_out / "stdout.txt").open("w") as stdout:
-                ticks = TickClock(self.open_bus(), self.codec) if self.lockstep else None
+                ticks = TickClock(buses[3], self.codec) if self.lockstep else None
                 pace = ["--mode", "lockstep"] if self.lockstep else ["--realtime-factor", repr(self.factor)]
                 proc = self.simulator.start(sim_out, stdout, pace)
                 note(f"simulator started: {self.s.simulator_config}")
