@@ -23,6 +23,8 @@ set(HILSIM_TEST_LIBS hilsim_host)
 hilsim_test(host_test host/host_check_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_logger)
 hilsim_test(executive_no_allocation_test executive/no_allocation_test.cpp)
+set(HILSIM_TEST_LIBS hilsim_fmu)
+hilsim_test(fmu_test fmu/value_test.cpp)
 set(HILSIM_TEST_LIBS hilsim_config)
 hilsim_test(config_test config/run_config_test.cpp)
 hilsim_test(engine_test models/engine_test.cpp models/cylinder_test.cpp models/gas_dynamics_test.cpp

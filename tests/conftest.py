@@ -2,16 +2,37 @@
 
 from __future__ import annotations
 
+import ctypes
 import os
 import shutil
 import subprocess
-from collections.abc import Callable
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+_kept_loggers: list[object] = []
+
+
+@pytest.fixture(autouse=True)
+def fmpy_logger_proxy_kept_alive() -> Iterator[None]:
+    """FMPy's FMI 2 logger proxy (fmpy/logging, which formats the variadic message) holds one callback
+    for the whole process: a call given `logger=` points it at a callback freed when that call returns,
+    and the next FMU logging through FMPy's default callbacks then calls freed memory (a crash in
+    logMessage that depends on test order). After each test it points at a callback that lives on."""
+    yield
+    fmi2 = sys.modules.get("fmpy.fmi2")
+    if fmi2 is None:
+        return
+    from fmpy.logging import addLoggerProxy
+
+    keeper = fmi2.fmi2CallbackFunctions()
+    keeper.logger = fmi2.fmi2CallbackLoggerTYPE(fmi2.printLogMessage)
+    _kept_loggers.append(keeper)  # the proxy keeps a pointer into it
+    addLoggerProxy(ctypes.byref(keeper))
 
 
 @pytest.fixture(scope="session")

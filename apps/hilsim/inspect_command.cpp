@@ -4,7 +4,6 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,10 +28,10 @@ void inspect(const std::string& path) {
             << "  completedIntegratorStep " << (md.needs_completed_integrator_step ? "needed" : "not needed")
             << "; " << (md.instantiate_once_per_process ? "one instance per process" : "several instances per process") << "\n";
   if (md.default_stop_s) std::cout << "  default experiment: stop at " << *md.default_stop_s << " s\n";
-  // The type as hilsim sees it: an array's dimensions, "(no port)" for what it cannot exchange.
+  // The type as hilsim sees it: an array's dimensions, "(no port)" for what a run cannot connect.
   auto type_of = [](const fmu::Variable& v) {
     return v.type_name + (v.dimensions.empty() ? "" : "[" + v.dimensions + "]") +
-           (fmu::unusable_reason(v).empty() ? "" : " (no port)");
+           (fmu::why_no_port(v).empty() ? "" : " (no port)");
   };
   // Columns as wide as their longest entry, two spaces beyond it.
   std::size_t name_w = 8, type_w = 4, unit_w = 4;
@@ -50,15 +49,13 @@ void inspect(const std::string& path) {
   row("variable", "causality", "variability", "type", "unit", "start");
   std::vector<std::string> unusable;
   for (const fmu::Variable& v : md.variables) {
-    std::ostringstream start;
-    if (v.start) start << *v.start;
     row(v.name, fmu::to_string(v.causality), fmu::to_string(v.variability), type_of(v), v.unit.empty() ? "-" : v.unit,
-        start.str());
+        v.start ? fmu::to_text(v.type, *v.start) : "");
     if (const std::string why = fmu::unusable_reason(v); !why.empty()) unusable.push_back(v.name + ": " + why);
   }
   if (!unusable.empty()) {
     std::cout << "  hilsim cannot use " << unusable.size() << (unusable.size() == 1 ? " variable" : " variables")
-              << " (a run needs none of them unless it is an input or a state, or given a value):\n";
+              << " (a run leaves them as the FMU starts them; only a state among them stops it):\n";
     for (const std::string& u : unusable) std::cout << "    " << u << "\n";
   }
 }

@@ -6,7 +6,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -76,18 +75,11 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
   for (const std::string& s : o.start_values) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw config::ConfigError("--set '" + s + "': expected VARIABLE=VALUE");
-    const std::string var = s.substr(0, eq), text = s.substr(eq + 1);
-    double value = 0;
-    if (text == "true" || text == "false") {
-      value = text == "true" ? 1 : 0;
-    } else {
-      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-      if (ec != std::errc() || end != text.data() + text.size())
-        throw config::ConfigError("--set " + s + ": '" + text + "' is not a number (or true/false)");
-    }
-    if (const std::string problem = fmu::start_value_problem(md, var, value); !problem.empty())
+    const std::string var = s.substr(0, eq);
+    fmu::Value value;
+    if (const std::string problem = fmu::read_start_value(md, var, s.substr(eq + 1), value); !problem.empty())
       throw config::ConfigError("--set " + s + ": " + o.fmu + ": " + problem);
-    params[var] = number(value);
+    params[var] = fmu::to_text(md.variables[md.find(var)].type, value);  // as the FMU writes it
   }
   YAML::Node root;
   root["run"]["duration_s"] = number(steps * interval);
@@ -104,16 +96,14 @@ SimulateRun write_simulate_config(const SimulateOptions& o) {
   root["solver"]["method"] = o.solver;
   root["solver"]["step_s"] = number(std::min(step, interval));
   if (o.rtol) root["solver"]["rtol"] = number(*o.rtol), root["solver"]["atol"] = number(*o.rtol);
-  // Every input at its start value (or 0), as FMPy does.
+  // Inputs keep their start values (the port's start); one the FMU gives none starts at 0.
   YAML::Node inputs(YAML::NodeType::Map);
   for (std::size_t i : md.with_causality(fmu::Causality::input)) {
     const fmu::Variable& v = md.variables[i];
-    if (v.type == fmu::Type::other) continue;
-    double value = v.start.value_or(0.0);
-    if (params[v.name]) value = params[v.name].as<double>();
-    inputs[name + "." + v.name] = number(value);
+    if (fmu::why_no_port(v).empty() && !v.start && !params[v.name]) inputs[name + "." + v.name] = number(0.0);
   }
   if (inputs.size()) root["inputs"] = inputs;
+  root["trace"]["column_names"] = "port_unit";  // <instance>.<variable> [unit], as the FMU names them
   root["logging"]["enabled"] = false;
 
   // The keys the options set, again as settings: an error about one names the option, not simulate.yaml.

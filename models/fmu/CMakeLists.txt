@@ -6,7 +6,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(pugixml REQUIRED)
 
-add_library(hilsim_fmu src/model_description.cpp src/fmu.cpp src/fmi2_instance.cpp src/fmi3_instance.cpp
+add_library(hilsim_fmu src/value.cpp src/model_description.cpp src/fmu.cpp src/fmi2_instance.cpp src/fmi3_instance.cpp
   src/fmu_subsystem.cpp)
 target_include_directories(hilsim_fmu PUBLIC include)
 target_include_directories(hilsim_fmu SYSTEM PRIVATE ${HILSIM_FMI_HEADERS})

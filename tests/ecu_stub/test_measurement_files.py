@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -105,6 +106,17 @@ def test_a_folder_without_timing_or_log_gets_its_outputs(engine_folder: Path) ->
     with MDF(engine_folder / "run.mf4") as mdf:
         assert "airpath.p_im" in mdf.channels_db
         assert "w0.execution" not in mdf.channels_db and "wall_time" not in mdf.channels_db
+
+
+def test_a_trace_of_ports_alone_is_one_group_of_channels_by_port(hilsim: Path, tmp_path: Path) -> None:
+    """hilsim simulate names its columns as the FMU names its variables (trace.column_names: port_unit)."""
+    ball = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests/fmus/fmi3/BouncingBall.fmu"
+    subprocess.run([hilsim, "simulate", ball, "--duration", "0.1", "--out", tmp_path], check=True, capture_output=True)
+    assert main(["mdf", str(tmp_path)]) == 0
+    with MDF(tmp_path / "run.mf4") as mdf:
+        groups = [g.channel_group.acq_name for g in mdf.groups]
+        assert groups[0] == "outputs" and not any(g.startswith("partition") for g in groups), groups
+        assert {"BouncingBall.h", "BouncingBall.v"} <= set(mdf.channels_db)
 
 
 def test_a_bad_step_timing_table_is_named_and_leaves_no_file(engine_folder: Path,

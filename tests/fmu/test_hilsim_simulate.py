@@ -41,10 +41,10 @@ def simulate(hilsim: Path, path: Path, out: Path, *args: str) -> subprocess.Comp
 
 
 def table(path: Path) -> dict[str, np.ndarray]:
-    """outputs.csv by column, the column names without partition and unit ("h", not "BB/BB.h [m]")."""
+    """outputs.csv by column, named by the FMU's variable: "h" of simulate's "BB.h" and a run's "BB/BB.h [m]"."""
     with path.open() as f:
         rows = list(csv.reader(f))
-    names = ["time" if c.startswith("t [") else c.split(" [")[0].split(".")[-1] for c in rows[0]]
+    names = ["time" if c.startswith("t [") else c.split(" [")[0].split(".", 1)[1] for c in rows[0]]
     data = np.array([[float(x) for x in r] for r in rows[1:]])
     return {n: data[:, i] for i, n in enumerate(names)}
 
@@ -56,6 +56,8 @@ def test_lag_agrees_with_fmpy(hilsim: Path, tmp_path: Path, version: int, solver
     r = simulate(hilsim, path, tmp_path, "--duration", "2", "--output-interval", "0.01", "--solver", solver,
                  "--rtol", "1e-8", "--set", "u=1", "--set", "tau=0.8")
     assert r.returncode == 0, r.stderr
+    # The columns as the FMU names its variables, <instance>.<variable> (then the states, here x).
+    assert (tmp_path / "outputs.csv").read_text().splitlines()[0] == "t [s],Lag.y [1],Lag.x [1]"
     ours = table(tmp_path / "outputs.csv")
     theirs = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode", stop_time=2.0,
                                output_interval=0.01, relative_tolerance=1e-8, start_values={"u": 1.0, "tau": 0.8})
@@ -121,6 +123,137 @@ def test_feedthrough_of_every_input_type(hilsim: Path, tmp_path: Path, version: 
     ours = table(tmp_path / "outputs.csv")
     np.testing.assert_array_equal(ours["y"], np.full(len(ours["y"]), 2 * 1.5 + 3 + 1))
     np.testing.assert_allclose(ours["x"], 1.5 * ours["time"], rtol=0, atol=1e-9)
+
+
+# A value of every type of the Types test FMU (tests/fmus/types.c), as --set and FMPy's start_values
+# both take them; the integers at the ends of their ranges where a double holds them.
+TYPE_VALUES = {"u_f64": "-2.25", "u_f32": "0.1", "u_i8": "-128", "u_u8": "255", "u_i16": "-32768",
+               "u_u16": "65535", "u_i32": "-2147483648", "u_u32": "4294967295", "u_i64": "-9223372036854775808",
+               "u_u64": "9223372036854775808", "u_bool": "false", "label": "a: b # c", "text": "hilsim",
+               "blob": "00ff10", "bytes": "ff"}
+FMI3_ONLY = {"u_f32", "u_i8", "u_u8", "u_i16", "u_u16", "u_u32", "u_i64", "u_u64", "blob", "bytes"}
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_every_variable_type_agrees_with_fmpy(hilsim: Path, tmp_path: Path, version: int) -> None:
+    """Each number type and Boolean in and out through ports, String and Binary as start values: the
+    same outputs as FMPy's from the same start values, the columns named as the FMU names them."""
+    values = {k: v for k, v in TYPE_VALUES.items() if version == 3 or k not in FMI3_ONLY}
+    path = fmu("Types", version)
+    r = simulate(hilsim, path, tmp_path, "--duration", "0.1", "--output-interval", "0.01",
+                 *[arg for name, value in values.items() for arg in ("--set", f"{name}={value}")])
+    assert r.returncode == 0, r.stdout + r.stderr
+    md = fmpy.read_model_description(str(path))
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    assert (tmp_path / "outputs.csv").read_text().splitlines()[0].split(",") == ["t [s]"] + [f"Types.{o} [1]"
+                                                                                          for o in outputs]
+    ours = table(tmp_path / "outputs.csv")
+    theirs = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.1, output_interval=0.01,
+                               start_values=values)
+    for o in outputs:
+        np.testing.assert_array_equal(ours[o], theirs[o].astype(float), err_msg=o)
+    # What the FMU was given, exactly: each echo its input, the text's bytes counted and the bytes summed.
+    expected = {"y_f64": -2.25, "y_i32": -2147483648, "y_bool": 0, "label_length": 8, "text_length": 6}
+    if version == 3:
+        expected |= {"y_f32": float(np.float32(0.1)), "y_i8": -128, "y_u8": 255, "y_i16": -32768, "y_u16": 65535,
+                     "y_u32": 4294967295, "y_i64": -2.0**63, "y_u64": 2.0**63, "blob_sum": 0xff + 0x10,
+                     "bytes_sum": 0xff}
+    assert {o: ours[o][-1] for o in expected} == expected
+
+
+def types_system(tmp: Path, version: int, parameters: str, rest: str = "") -> Path:
+    """A run of the Types FMU as the component `types`, with `parameters` and `rest` (YAML) of its own."""
+    config = tmp / "types.yaml"
+    config.write_text(f"""run: {{duration_s: 0.01, mode: afap}}
+model:
+  name: system
+  components:
+    - name: types
+      fmu: {fmu('Types', version)}
+      parameters: {parameters}
+{rest}
+executive: {{communication_step_s: 0.001}}
+solver: {{method: rk4, step_s: 0.001}}
+logging: {{enabled: false}}
+""")
+    return config
+
+
+def run(hilsim: Path, config: Path, out: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([hilsim, "run", config, "--out", out], capture_output=True, text=True, timeout=60)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_unconnected_inputs_of_every_type_keep_their_start_values(hilsim: Path, tmp_path: Path, version: int) -> None:
+    """No connection and no `inputs:`: each input, of any type, at the FMU's start value or the config's
+    (parameters:, String and Binary too); a String or Binary input does not stop the FMU from running."""
+    given = "{u_i32: -7, u_bool: false, label: 'x: y', text: ''" + (
+        ", u_f32: 0.1, u_u64: 18446744073709549568, blob: 0a0B}" if version == 3 else "}")
+    r = run(hilsim, types_system(tmp_path, version, given), tmp_path / "out")
+    assert r.returncode == 0, r.stdout + r.stderr
+    ours = table(tmp_path / "out/outputs.csv")
+    expected = {"y_f64": 1.5, "y_i32": -7, "y_bool": 0, "label_length": 4, "text_length": 0}
+    if version == 3:  # the FMU's starts but for u_f32, u_u64 (2^64 - 2048, a double) and blob
+        expected |= {"y_f32": float(np.float32(0.1)), "y_u8": 200, "y_u32": 4e9, "y_i64": -5e9,
+                     "y_u64": 18446744073709549568.0, "blob_sum": 0x0a + 0x0b, "bytes_sum": 1 + 2}
+    assert {o: ours[o][-1] for o in expected} == expected
+
+
+def test_a_string_input_cannot_be_connected_and_says_why(hilsim: Path, tmp_path: Path) -> None:
+    config = types_system(tmp_path, 3, "{}", f"""    - {{name: lag, fmu: {fmu('Lag', 3)}}}
+  connections:
+    - [lag.y, types.text]""")
+    r = run(hilsim, config, tmp_path / "out")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"{config}:10:" in r.stderr, r.stderr  # the connection's line
+    assert ("component 'types' cannot connect its input 'text': it is of type String: hilsim's ports carry numbers "
+            "and Booleans, so it takes a start value, no connection") in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_value_that_does_not_fit_its_type_is_refused_naming_it(hilsim: Path, tmp_path: Path, version: int) -> None:
+    path, int32 = fmu("Types", version), "Integer" if version == 2 else "Int32"
+    range_ = "expected an integer in [-2147483648, 2147483647]"
+    # A start value from --set: before the run, naming the option, the variable, its type and the range.
+    r = simulate(hilsim, path, tmp_path / "set", "--set", "u_i32=2147483648")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"--set u_i32=2147483648: {path}: 'u_i32' ({int32}) cannot be '2147483648': {range_}" in r.stderr, r.stderr
+    # From a config's parameters: its file, line and key.
+    config = types_system(tmp_path, version, "{label: x, u_i32: 2.5}")
+    r = run(hilsim, config, tmp_path / "config")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert (f"{config}:7:" in r.stderr and "'model.components[0].parameters.u_i32': " in r.stderr
+            and f"'u_i32' ({int32}) cannot be '2.5': {range_}" in r.stderr), r.stderr
+    # An input's value in the run: the run fails at its first step, naming the instance, the variable,
+    # the value and the range.
+    r = run(hilsim, types_system(tmp_path, version, "{}", "inputs: {types.u_i32: 2.5}"), tmp_path / "run")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert f"FMU 'types' (Types): input 'u_i32' = 2.5 ({int32}) does not fit: {range_}, at t = 0 s" in r.stdout, r.stdout
+    assert json.loads((tmp_path / "run/report.json").read_text())["end"] == "solver_failed"
+
+
+def test_a_64_bit_integer_no_double_holds_is_refused_naming_it(hilsim: Path, tmp_path: Path) -> None:
+    # An output: the run fails where the FMU gives it (2^53 + 1).
+    r = run(hilsim, types_system(tmp_path, 3, "{offset: 9007199254740992, u_i64: 1}"), tmp_path / "output")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert ("FMU 'types' (Types): output 'y_i64' = 9007199254740993 (Int64) lies between two doubles, which "
+            "hilsim's ports carry, at t = 0 s") in r.stdout, r.stdout
+    # An input's start, which the port would have to carry: refused before the run.
+    r = run(hilsim, types_system(tmp_path, 3, "{u_u64: 18446744073709551615}"), tmp_path / "input")
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert ("input 'u_u64' starts at 18446744073709551615, which no double holds, as hilsim's ports carry doubles: "
+            "give it a start value one holds") in r.stderr, r.stderr
+
+
+def test_inspect_shows_every_type_and_which_are_ports(hilsim: Path) -> None:
+    r = subprocess.run([hilsim, "inspect", fmu("Types", 3)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    rows = {l.split()[0]: l.split()[1:] for l in r.stdout.splitlines() if l.startswith("  ") and l[2] != " "}
+    assert rows["u_f32"] == ["input", "continuous", "Float32", "-", "0.1"], rows["u_f32"]
+    assert rows["u_u64"] == ["input", "discrete", "UInt64", "-", "10000000000"], rows["u_u64"]
+    assert rows["blob"] == ["parameter", "fixed", "Binary", "(no", "port)", "-", "c0ffee"], rows["blob"]
+    assert rows["text"] == ["input", "discrete", "String", "(no", "port)", "-", "abc"], rows["text"]
+    assert "hilsim cannot use" not in r.stdout, r.stdout
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -278,7 +411,7 @@ def test_an_fmu_with_arrays_runs_where_they_are_not_needed(hilsim: Path, tmp_pat
     rows = {l.split()[0]: l for l in r.stdout.splitlines() if l.startswith("  ") and not l.startswith("    ")}
     assert rows["A"].split()[1:4] == ["parameter", "fixed", "Float64[3]"], rows["A"]
     assert re.search(r"String \(no port\) {2,}- ", rows["label"]), rows["label"]  # columns apart
-    assert "hilsim cannot use 2 variables" in r.stdout, r.stdout
+    assert "hilsim cannot use 1 variable" in r.stdout, r.stdout  # the String is no port, but takes a start value
     assert "    A: an array [3]: arrays are not supported yet" in r.stdout, r.stdout
     # The run needs neither.
     r = simulate(hilsim, path, tmp_path / "run", "--duration", "1", "--set", "u=1")

@@ -1,7 +1,8 @@
 # The project's own test FMUs (issue 16): each model of this folder (a C file
 # over model.h) as an FMI 2.0 and an FMI 3.0 model-exchange FMU, built from
 # source and zipped into ${CMAKE_BINARY_DIR}/tests/fmus/fmi2/<Model>.fmu and
-# .../fmi3/<Model>.fmu. <Model> is the modelIdentifier, the FMU's binary
+# .../fmi3/<Model>.fmu (the FMI 2 one without the variables of types only FMI 3
+# has). <Model> is the modelIdentifier, the FMU's binary
 # binaries/<platform>/<Model>.so, its modelDescription.xml written at build
 # time by describe.c from the model's own table. The platform folder is the
 # one each standard names: linux64 in FMI 2.0, x86_64-linux in FMI 3.0 (FMPy,
@@ -75,4 +76,5 @@ hilsim_test_fmu(Feedthrough feedthrough.c)
 hilsim_test_fmu(ErrorAt error_at.c)
 hilsim_test_fmu(Stepper stepper.c)
 hilsim_test_fmu(Manifold manifold.c)
+hilsim_test_fmu(Types types.c)
 add_custom_target(hilsim_test_fmus ALL DEPENDS ${hilsim_test_fmus})

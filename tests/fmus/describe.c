@@ -58,9 +58,17 @@ static void attr_number(const char* name, double value) {
   attr(name, text);
 }
 
-/* FMI 2 names a variable by its 1-based position (time is the first), FMI 3
- * by its value reference. */
-static int ref(size_t i) { return fmi == 2 ? (int)i + 2 : (int)i + 1; }
+/* Whether the FMU of this version has variable i: FMI 2 lacks the types only FMI 3 has. */
+static bool described(size_t i) { return fmi == 3 || model->variables[i].type <= HS_STRING; }
+
+/* FMI 2 names a variable by its 1-based position among those described
+ * (time is the first), FMI 3 by its value reference. */
+static int ref(size_t i) {
+  if (fmi == 3) return (int)i + 1;
+  int position = 2;
+  for (size_t j = 0; j < i; ++j) position += described(j);
+  return position;
+}
 
 static size_t index_of(const char* name, size_t length) {
   for (size_t i = 0; i < model->n_variables; ++i)
@@ -82,6 +90,7 @@ static void dependencies(const char* depends) {
       size_t i = index_of(p, length);
       const hs_variable* known = &model->variables[i];
       if (known->kind != HS_INPUT && known->state == 0) die("depends on neither an input nor a state", known->name);
+      if (!described(i)) die("depends on a variable FMI 2 has no type for", known->name);
       snprintf(list + strlen(list), sizeof list - strlen(list), "%s%d", *list ? " " : "", ref(i));
     }
     p += length + (p[length] == ' ');
@@ -128,23 +137,32 @@ static const char* causality(const hs_variable* v) {
 
 static const char* variability(const hs_variable* v) {
   if (v->kind == HS_PARAMETER) return "fixed";
-  return v->type == HS_REAL && !v->discrete ? "continuous" : "discrete";
+  return hs_continuous(v) ? "continuous" : "discrete";
 }
 
 /* Parameters, inputs and exact states have a start; the FMU calculates the rest. */
 static bool has_start(const hs_variable* v) { return v->kind == HS_PARAMETER || v->kind == HS_INPUT || v->exact; }
 
+/* The start attribute; FMI 3 writes String and Binary starts as a <Start value="..."/> element instead. */
 static void start(const hs_variable* v) {
   if (!has_start(v)) return;
-  if (v->type == HS_REAL) {
-    attr_number("start", v->start);
-  } else if (v->type == HS_INTEGER) {
-    char text[16];
-    snprintf(text, sizeof text, "%d", (int)v->start);
-    attr("start", text);
-  } else {
-    attr("start", v->start != 0.0 ? "true" : "false");
+  char text[32] = "";
+  switch (v->type) {
+    case HS_REAL: attr_number("start", v->start); return;
+    case HS_BOOLEAN: attr("start", v->start != 0.0 ? "true" : "false"); return;
+    case HS_STRING:
+      if (fmi == 2) attr("start", v->start_text ? v->start_text : "");
+      return;
+    case HS_BINARY: return;
+    case HS_FLOAT32: snprintf(text, sizeof text, "%.9g", (float)v->start); break;
+    case HS_UINT8: case HS_UINT16: case HS_UINT32: case HS_UINT64:
+      snprintf(text, sizeof text, "%llu", (unsigned long long)v->start);
+      break;
+    case HS_INTEGER: case HS_INT8: case HS_INT16: case HS_INT64:
+      snprintf(text, sizeof text, "%lld", (long long)v->start);
+      break;
   }
+  attr("start", text);
 }
 
 /* The type's attributes: unit, limits, nominal, start, derivative, reinit. */
@@ -162,8 +180,22 @@ static void type_attributes(const hs_variable* v) {
 }
 
 static const char* type_element(hs_type type) {
-  if (fmi == 2) return type == HS_REAL ? "Real" : type == HS_INTEGER ? "Integer" : "Boolean";
-  return type == HS_REAL ? "Float64" : type == HS_INTEGER ? "Int32" : "Boolean";
+  switch (type) {
+    case HS_REAL: return fmi == 2 ? "Real" : "Float64";
+    case HS_INTEGER: return fmi == 2 ? "Integer" : "Int32";
+    case HS_BOOLEAN: return "Boolean";
+    case HS_STRING: return "String";
+    case HS_FLOAT32: return "Float32";
+    case HS_INT8: return "Int8";
+    case HS_UINT8: return "UInt8";
+    case HS_INT16: return "Int16";
+    case HS_UINT16: return "UInt16";
+    case HS_UINT32: return "UInt32";
+    case HS_INT64: return "Int64";
+    case HS_UINT64: return "UInt64";
+    case HS_BINARY: return "Binary";
+  }
+  return "?";
 }
 
 static void variable(const hs_variable* v, int vr) {
@@ -179,6 +211,11 @@ static void variable(const hs_variable* v, int vr) {
     fprintf(out, ">\n      <%s", type_element(v->type));
     type_attributes(v);
     fputs("/>\n    </ScalarVariable>\n", out);
+  } else if (has_start(v) && (v->type == HS_STRING || v->type == HS_BINARY)) {
+    type_attributes(v);
+    fputs(">\n      <Start", out);
+    attr("value", v->start_text ? v->start_text : "");
+    fprintf(out, "/>\n    </%s>\n", type_element(v->type));
   } else {
     type_attributes(v);
     fputs("/>\n", out);
@@ -195,7 +232,8 @@ static void model_variables(void) {
     fputs("    <Float64 name=\"time\" valueReference=\"0\" description=\"simulation time\" causality=\"independent\" "
           "variability=\"continuous\" unit=\"s\"/>\n",
           out);
-  for (size_t i = 0; i < model->n_variables; ++i) variable(&model->variables[i], (int)i + 1);
+  for (size_t i = 0; i < model->n_variables; ++i)
+    if (described(i)) variable(&model->variables[i], (int)i + 1);
   fputs("  </ModelVariables>\n", out);
 }
 
@@ -214,7 +252,7 @@ static void model_structure(void) {
   fputs("  <ModelStructure>\n", out);
   if (fmi == 2) fputs("    <Outputs>\n", out);
   for (size_t i = 0; i < n; ++i)
-    if (vars[i].kind == HS_OUTPUT) unknown(fmi == 2 ? "Unknown" : "Output", i, true);
+    if (vars[i].kind == HS_OUTPUT && described(i)) unknown(fmi == 2 ? "Unknown" : "Output", i, true);
   if (fmi == 2) fputs("    </Outputs>\n", out);
   if (fmi == 2 && n_states) fputs("    <Derivatives>\n", out);
   for (size_t k = 1; k <= n_states; ++k)
@@ -224,7 +262,7 @@ static void model_structure(void) {
   bool initial_unknowns = false;
   for (size_t i = 0; i < n; ++i) {
     const hs_variable* v = &vars[i];
-    if ((v->kind != HS_OUTPUT && !v->state && !v->derivative) || v->exact) continue;  /* exact: known, not calculated */
+    if ((v->kind != HS_OUTPUT && !v->state && !v->derivative) || v->exact || !described(i)) continue;  /* exact: known */
     if (fmi == 2 && !initial_unknowns) fputs("    <InitialUnknowns>\n", out);
     initial_unknowns = true;
     unknown(fmi == 2 ? "Unknown" : "InitialUnknown", i, false);

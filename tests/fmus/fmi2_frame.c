@@ -115,13 +115,12 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
   return fmi2OK;
 }
 
-/* The models have no String variables: OK for none asked, otherwise fmi2Error. */
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-  return status(hs_no_variables(core(c), __func__, nvr));
+  return status(hs_get(core(c), __func__, HS_STRING, vr, nvr, value));
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-  return status(hs_no_variables(core(c), __func__, nvr));
+  return status(hs_set(core(c), __func__, HS_STRING, vr, nvr, value));
 }
 
 fmi2Status fmi2EnterEventMode(fmi2Component c) { return status(hs_enter_event_mode(core(c), __func__)); }

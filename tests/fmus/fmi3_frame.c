@@ -2,7 +2,7 @@
  * it (hs_this_model). FMI 3 gives the FMU no allocator: an instance's memory
  * is calloc'ed in fmi3InstantiateModelExchange only and freed in
  * fmi3FreeInstance; every message goes to logMessage. The model's variables
- * are Float64, Int32 and Boolean scalars; the other types have none.
+ * are scalars of any type but Clock.
  * Co-simulation, scheduled execution, FMU state, partial derivatives,
  * clocks, configuration mode and fmi3EvaluateDiscreteStates are not
  * provided: those functions return fmi3Error (the instantiate functions
@@ -122,8 +122,8 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance) { return status(hs_enter_ev
 fmi3Status fmi3Terminate(fmi3Instance instance) { return status(hs_terminate(core(instance), __func__)); }
 fmi3Status fmi3Reset(fmi3Instance instance) { return status(hs_reset(core(instance), __func__)); }
 
-/* The types the models use: Float64, Int32, Boolean (fmi3Boolean is bool);
- * and those they have none of (OK for no value references, else Error). */
+/* Every type but Binary and Clock: one value per value reference, of the type's C type (fmi3Boolean is bool,
+ * fmi3String const char*). */
 #define SCALARS(Type, ctype, hs_type_)                                                                             \
   fmi3Status fmi3Get##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                     \
                            size_t nValueReferences, ctype values[], size_t nValues) {                            \
@@ -135,37 +135,30 @@ fmi3Status fmi3Reset(fmi3Instance instance) { return status(hs_reset(core(instan
     if (!scalars(instance, __func__, nValueReferences, nValues)) return fmi3Error;                               \
     return status(hs_set(core(instance), __func__, hs_type_, valueReferences, nValueReferences, values));        \
   }
-#define NONE_OF(Type, ctype)                                                                                       \
-  fmi3Status fmi3Get##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                     \
-                           size_t nValueReferences, ctype values[], size_t nValues) {                            \
-    return status(hs_no_variables(core(instance), __func__, nValueReferences));                                  \
-  }                                                                                                              \
-  fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                     \
-                           size_t nValueReferences, const ctype values[], size_t nValues) {                      \
-    return status(hs_no_variables(core(instance), __func__, nValueReferences));                                  \
-  }
 
 SCALARS(Float64, fmi3Float64, HS_REAL)
 SCALARS(Int32, fmi3Int32, HS_INTEGER)
 SCALARS(Boolean, fmi3Boolean, HS_BOOLEAN)
-NONE_OF(Float32, fmi3Float32)
-NONE_OF(Int8, fmi3Int8)
-NONE_OF(UInt8, fmi3UInt8)
-NONE_OF(Int16, fmi3Int16)
-NONE_OF(UInt16, fmi3UInt16)
-NONE_OF(UInt32, fmi3UInt32)
-NONE_OF(Int64, fmi3Int64)
-NONE_OF(UInt64, fmi3UInt64)
-NONE_OF(String, fmi3String)
+SCALARS(String, fmi3String, HS_STRING)
+SCALARS(Float32, fmi3Float32, HS_FLOAT32)
+SCALARS(Int8, fmi3Int8, HS_INT8)
+SCALARS(UInt8, fmi3UInt8, HS_UINT8)
+SCALARS(Int16, fmi3Int16, HS_INT16)
+SCALARS(UInt16, fmi3UInt16, HS_UINT16)
+SCALARS(UInt32, fmi3UInt32, HS_UINT32)
+SCALARS(Int64, fmi3Int64, HS_INT64)
+SCALARS(UInt64, fmi3UInt64, HS_UINT64)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                          size_t valueSizes[], fmi3Binary values[], size_t nValues) {
-  return status(hs_no_variables(core(instance), __func__, nValueReferences));
+  if (!scalars(instance, __func__, nValueReferences, nValues)) return fmi3Error;
+  return status(hs_get_binary(core(instance), __func__, valueReferences, nValueReferences, valueSizes, values));
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                          const size_t valueSizes[], const fmi3Binary values[], size_t nValues) {
-  return status(hs_no_variables(core(instance), __func__, nValueReferences));
+  if (!scalars(instance, __func__, nValueReferences, nValues)) return fmi3Error;
+  return status(hs_set_binary(core(instance), __func__, valueReferences, nValueReferences, valueSizes, values));
 }
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate,

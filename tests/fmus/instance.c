@@ -30,13 +30,52 @@ static const char* type_name(hs_type type) {
     case HS_REAL: return "Real (Float64)";
     case HS_INTEGER: return "Integer (Int32)";
     case HS_BOOLEAN: return "Boolean";
+    case HS_STRING: return "String";
+    case HS_FLOAT32: return "Float32";
+    case HS_INT8: return "Int8";
+    case HS_UINT8: return "UInt8";
+    case HS_INT16: return "Int16";
+    case HS_UINT16: return "UInt16";
+    case HS_UINT32: return "UInt32";
+    case HS_INT64: return "Int64";
+    case HS_UINT64: return "UInt64";
+    case HS_BINARY: return "Binary";
   }
   return "?";
+}
+
+/* The size of one value in the arrays hs_get and hs_set take: the member's
+ * for numbers, a pointer for String (Binary has functions of its own). */
+static size_t value_size(hs_type type) {
+  switch (type) {
+    case HS_REAL: return sizeof(double);
+    case HS_INTEGER: return sizeof(int32_t);
+    case HS_BOOLEAN: return sizeof(bool);
+    case HS_FLOAT32: return sizeof(float);
+    case HS_INT8: case HS_UINT8: return 1;
+    case HS_INT16: case HS_UINT16: return 2;
+    case HS_UINT32: return 4;
+    case HS_INT64: case HS_UINT64: return 8;
+    case HS_STRING: case HS_BINARY: break;
+  }
+  return sizeof(const char*);
+}
+
+/* Binary start values are written in hex digits, two a byte. */
+static void read_hex(const char* hex, hs_binary* out) {
+  out->size = 0;
+  for (const char* c = hex ? hex : ""; c[0] && c[1] && out->size < sizeof out->bytes; c += 2) {
+    unsigned byte;
+    if (sscanf(c, "%2x", &byte) != 1) break;
+    out->bytes[out->size++] = (unsigned char)byte;
+  }
 }
 
 static void* member(const hs_instance* instance, const hs_variable* v) {
   return (char*)instance->data + v->offset;
 }
+
+bool hs_continuous(const hs_variable* v) { return (v->type == HS_REAL || v->type == HS_FLOAT32) && !v->discrete; }
 
 size_t hs_count_states(const hs_model* model) {
   size_t n = 0;
@@ -132,6 +171,18 @@ static void apply_start_values(hs_instance* instance) {
       case HS_REAL: *(double*)p = v->start; break;
       case HS_INTEGER: *(int32_t*)p = (int32_t)v->start; break;
       case HS_BOOLEAN: *(bool*)p = v->start != 0.0; break;
+      case HS_STRING:
+        snprintf(((hs_string*)p)->text, sizeof(hs_string), "%s", v->start_text ? v->start_text : "");
+        break;
+      case HS_FLOAT32: *(float*)p = (float)v->start; break;
+      case HS_INT8: *(int8_t*)p = (int8_t)v->start; break;
+      case HS_UINT8: *(uint8_t*)p = (uint8_t)v->start; break;
+      case HS_INT16: *(int16_t*)p = (int16_t)v->start; break;
+      case HS_UINT16: *(uint16_t*)p = (uint16_t)v->start; break;
+      case HS_UINT32: *(uint32_t*)p = (uint32_t)v->start; break;
+      case HS_INT64: *(int64_t*)p = (int64_t)v->start; break;
+      case HS_UINT64: *(uint64_t*)p = (uint64_t)v->start; break;
+      case HS_BINARY: read_hex(v->start_text, p); break;
     }
   }
   instance->time = 0.0;
@@ -154,12 +205,6 @@ void hs_init(hs_instance* instance, const hs_model* model, void* data, const cha
 hs_status hs_unsupported(hs_instance* instance, const char* fn) {
   return hs_fail(instance, fn, "not supported by this FMU (model exchange only; no FMU state, partial derivatives, "
                                "clocks or configuration mode)");
-}
-
-hs_status hs_no_variables(hs_instance* instance, const char* fn, size_t n) {
-  if (!allowed(instance, fn, ANY_MODE)) return HS_STATUS_ERROR;
-  if (n == 0) return HS_STATUS_OK;
-  return hs_fail(instance, fn, "the model has no variables of this type");
 }
 
 hs_status hs_set_debug_logging(hs_instance* instance, const char* fn, bool on, size_t n,
@@ -294,12 +339,8 @@ static const hs_variable* lookup(hs_instance* instance, const char* fn, hs_type 
   return v;
 }
 
-static size_t type_size(hs_type type) {
-  return type == HS_REAL ? sizeof(double) : type == HS_INTEGER ? sizeof(int32_t) : sizeof(bool);
-}
-
-hs_status hs_get(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n,
-                 void* values) {
+/* Checks a get of `type` and calculates what it reads. */
+static hs_status readable(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n) {
   if (!allowed(instance, fn, READABLE)) return HS_STATUS_ERROR;
   bool calculated = false, derivative = false;
   for (size_t i = 0; i < n; ++i) {
@@ -309,18 +350,37 @@ hs_status hs_get(hs_instance* instance, const char* fn, hs_type type, const uint
     calculated |= v->kind == HS_OUTPUT || v->kind == HS_LOCAL;
     derivative |= v->derivative > 0;
   }
-  if (derivative) {
-    if (derivatives(instance)) return HS_STATUS_ERROR;
-  } else if (calculated && calculate(instance)) {
-    return HS_STATUS_ERROR;
-  }
-  size_t size = type_size(type);
+  if (derivative) return derivatives(instance);
+  return calculated ? calculate(instance) : HS_STATUS_OK;
+}
+
+static void* member_at(hs_instance* instance, uint32_t vr) {
+  return member(instance, &instance->model->variables[vr - 1]);
+}
+
+hs_status hs_get(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n,
+                 void* values) {
+  if (readable(instance, fn, type, vr, n)) return HS_STATUS_ERROR;
+  size_t size = value_size(type);
   for (size_t i = 0; i < n; ++i) {
     char* out = (char*)values + i * size;
     if (vr[i] == 0)
       memcpy(out, &instance->time, size);
+    else if (type == HS_STRING)
+      ((const char**)values)[i] = ((const hs_string*)member_at(instance, vr[i]))->text;
     else
-      memcpy(out, member(instance, &instance->model->variables[vr[i] - 1]), size);
+      memcpy(out, member_at(instance, vr[i]), size);
+  }
+  return HS_STATUS_OK;
+}
+
+hs_status hs_get_binary(hs_instance* instance, const char* fn, const uint32_t vr[], size_t n, size_t sizes[],
+                        const unsigned char* values[]) {
+  if (readable(instance, fn, HS_BINARY, vr, n)) return HS_STATUS_ERROR;
+  for (size_t i = 0; i < n; ++i) {
+    const hs_binary* b = member_at(instance, vr[i]);
+    sizes[i] = b->size;
+    values[i] = b->bytes;
   }
   return HS_STATUS_OK;
 }
@@ -331,11 +391,11 @@ static unsigned settable_in(const hs_variable* v) {
   if (v->kind == HS_PARAMETER || v->exact) return HS_INSTANTIATED | HS_INITIALIZATION;
   if (v->kind != HS_INPUT) return 0;
   unsigned discrete_modes = HS_INSTANTIATED | HS_INITIALIZATION | HS_EVENT_MODE;
-  return v->type == HS_REAL ? discrete_modes | HS_CONTINUOUS_TIME : discrete_modes;
+  return hs_continuous(v) ? discrete_modes | HS_CONTINUOUS_TIME : discrete_modes;
 }
 
-hs_status hs_set(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n,
-                 const void* values) {
+/* Checks a set of `type`: the mode, and that each variable may be set in it. */
+static hs_status writable(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n) {
   if (!allowed(instance, fn, HS_INSTANTIATED | HS_INITIALIZATION | HS_EVENT_MODE | HS_CONTINUOUS_TIME))
     return HS_STATUS_ERROR;
   for (size_t i = 0; i < n; ++i) {
@@ -346,8 +406,42 @@ hs_status hs_set(hs_instance* instance, const char* fn, hs_type type, const uint
                      mode_name(instance->mode),
                      settable_in(v) ? "" : ": the FMU calculates it");
   }
-  size_t size = type_size(type);
+  return HS_STATUS_OK;
+}
+
+/* A text or bytes longer than the member holds is refused, naming it. */
+static hs_status fits(hs_instance* instance, const char* fn, uint32_t vr, size_t size, size_t capacity) {
+  if (size <= capacity) return HS_STATUS_OK;
+  return hs_fail(instance, fn, "'%s' takes at most %zu bytes, not %zu", instance->model->variables[vr - 1].name,
+                 capacity, size);
+}
+
+hs_status hs_set(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n,
+                 const void* values) {
+  if (writable(instance, fn, type, vr, n)) return HS_STATUS_ERROR;
+  if (type == HS_STRING) {
+    const char* const* texts = values;
+    for (size_t i = 0; i < n; ++i) {
+      if (!texts[i]) return hs_fail(instance, fn, "value reference %u: NULL is no string", vr[i]);
+      if (fits(instance, fn, vr[i], strlen(texts[i]), sizeof(hs_string) - 1)) return HS_STATUS_ERROR;
+    }
+    for (size_t i = 0; i < n; ++i) strcpy(((hs_string*)member_at(instance, vr[i]))->text, texts[i]);
+    return HS_STATUS_OK;
+  }
+  size_t size = value_size(type);
+  for (size_t i = 0; i < n; ++i) memcpy(member_at(instance, vr[i]), (const char*)values + i * size, size);
+  return HS_STATUS_OK;
+}
+
+hs_status hs_set_binary(hs_instance* instance, const char* fn, const uint32_t vr[], size_t n, const size_t sizes[],
+                        const unsigned char* const values[]) {
+  if (writable(instance, fn, HS_BINARY, vr, n)) return HS_STATUS_ERROR;
   for (size_t i = 0; i < n; ++i)
-    memcpy(member(instance, &instance->model->variables[vr[i] - 1]), (const char*)values + i * size, size);
+    if (fits(instance, fn, vr[i], sizes[i], sizeof(((hs_binary*)0)->bytes))) return HS_STATUS_ERROR;
+  for (size_t i = 0; i < n; ++i) {
+    hs_binary* b = member_at(instance, vr[i]);
+    b->size = sizes[i];
+    if (sizes[i]) memcpy(b->bytes, values[i], sizes[i]);
+  }
   return HS_STATUS_OK;
 }

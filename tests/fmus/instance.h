@@ -42,6 +42,9 @@ struct hs_instance {
 };
 
 size_t hs_count_states(const hs_model* model);
+/* A Real or Float32 not marked discrete: variability continuous (an input
+ * settable in Continuous-Time Mode); every other variable is discrete. */
+bool hs_continuous(const hs_variable* v);
 size_t hs_count_indicators(const hs_model* model);
 
 /* Fills `instance` (the frame allocated it, `data` and `name`) and resets it. */
@@ -53,10 +56,6 @@ hs_status hs_fail(hs_instance* instance, const char* fn, const char* format, ...
     __attribute__((format(printf, 3, 4)));
 /* For a function of the standard this FMU does not provide. */
 hs_status hs_unsupported(hs_instance* instance, const char* fn);
-/* For the get and set functions of types the model has no variables of:
- * OK for zero value references, otherwise an error. */
-hs_status hs_no_variables(hs_instance* instance, const char* fn, size_t n);
-
 hs_status hs_set_debug_logging(hs_instance* instance, const char* fn, bool on, size_t n,
                                const char* const categories[]);
 hs_status hs_reset(hs_instance* instance, const char* fn);
@@ -76,11 +75,17 @@ typedef enum { HS_STATES, HS_NOMINALS, HS_DERIVATIVES, HS_INDICATORS } hs_vector
 /* x, its nominals (all 1), dx/dt or z, n long as the model's. */
 hs_status hs_get_vector(hs_instance* instance, const char* fn, hs_vector which, double values[], size_t n);
 
-/* Variables by value reference; `values` is an array of double, int32_t or
- * bool, as `type` says. */
+/* Variables by value reference; `values` is an array of the C type of
+ * `type` (double, int32_t, bool, float, int8_t, ...), for HS_STRING of
+ * const char* (got: the instance's text, valid until it is set again). */
 hs_status hs_get(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n,
                  void* values);
 hs_status hs_set(hs_instance* instance, const char* fn, hs_type type, const uint32_t vr[], size_t n,
                  const void* values);
+/* Binary variables: each value its size and a pointer to its bytes (got: the instance's). */
+hs_status hs_get_binary(hs_instance* instance, const char* fn, const uint32_t vr[], size_t n, size_t sizes[],
+                        const unsigned char* values[]);
+hs_status hs_set_binary(hs_instance* instance, const char* fn, const uint32_t vr[], size_t n, const size_t sizes[],
+                        const unsigned char* const values[]);
 
 #endif

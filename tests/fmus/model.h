@@ -10,7 +10,8 @@
  * C file defines `const hs_model hs_this_model`.
  *
  * Value references: variable i of the table has valueReference i + 1; 0 is
- * the independent variable `time`. The number of continuous states and of
+ * the independent variable `time`. The FMI 2 FMU leaves out the variables of
+ * the types only FMI 3 has (their value references stay unused). The number of continuous states and of
  * event indicators is that of the variables marked `state` and `indicator`.
  *
  * A model's functions see only its own struct (no global mutable state):
@@ -26,11 +27,32 @@ typedef enum {
   HS_REAL,     /* a double member; FMI 2 Real, FMI 3 Float64 */
   HS_INTEGER,  /* an int32_t member; FMI 2 Integer, FMI 3 Int32 */
   HS_BOOLEAN,  /* a bool member; FMI 2 Boolean, FMI 3 Boolean */
+  HS_STRING,   /* an hs_string member; FMI 2 and FMI 3 String */
+  /* FMI 3 only: a variable of these types is left out of the model's FMI 2 FMU. */
+  HS_FLOAT32,  /* float */
+  HS_INT8,     /* int8_t, and so on for the rest */
+  HS_UINT8,
+  HS_INT16,
+  HS_UINT16,
+  HS_UINT32,
+  HS_INT64,
+  HS_UINT64,
+  HS_BINARY,   /* an hs_binary member */
 } hs_type;
+
+/* Text and bytes in members of a fixed size, so that an instance's memory is
+ * all allocated when it is made; a longer value is refused when set. */
+typedef struct {
+  char text[64]; /* NUL-terminated */
+} hs_string;
+typedef struct {
+  size_t size;
+  unsigned char bytes[32];
+} hs_binary;
 
 typedef enum {
   HS_PARAMETER, /* fixed, start exact: settable until exitInitializationMode */
-  HS_INPUT,     /* start exact: a Real one is continuous, others discrete */
+  HS_INPUT,     /* start exact: a Real or Float32 one is continuous, others discrete */
   HS_OUTPUT,    /* calculated */
   HS_LOCAL,     /* calculated: states, derivatives, event indicators */
 } hs_kind;
@@ -41,11 +63,12 @@ typedef struct {
   hs_type type;
   hs_kind kind;
   size_t offset;           /* offsetof(the model's struct, the member) */
-  double start;            /* parameters, inputs and exact states (Boolean: 0 or 1) */
+  double start;            /* numbers: parameters, inputs and exact states (Boolean: 0 or 1) */
+  const char* start_text;  /* String: the start ("" when NULL); Binary: its bytes in hex digits */
   const char* unit;        /* Real only, one describe.c knows; NULL: none */
   const char* min;         /* Real only: the declared limits, as written; NULL: none */
   const char* max;
-  bool discrete;           /* a Real output that changes only at events */
+  bool discrete;           /* a Real or Float32 output that changes only at events */
   int state;               /* k > 0: the continuous state x[k - 1] */
   /* A state with initial="exact": `start` is its initial value, which the
    * importer may set as it sets a parameter (the Reference FMUs' h and v). */

@@ -14,6 +14,9 @@ forward Euler solver, match the analytic answer at the tolerances stated with ea
   the state x = u_real t.
 * ErrorAt: runs until error_time; past it FMPy raises on the Error status, after the FMU logged why
   through the logger, naming the derivatives function.
+* Types: every output its input in the input's type (Float32 to the nearest float, each IntN and
+  UIntN at the ends of its range), the String and Binary parameters and inputs measured (the text's
+  bytes, the bytes' sum); a text longer than the model holds is refused with the reason logged.
 
 Below the simulations, through FMPy's bindings of the FMI calls: two instances of one FMU in one
 process (one loaded binary, two threads) share no state; an FMI 2 instance's memory all comes from
@@ -45,7 +48,7 @@ from fmpy.validation import validate_fmu
 
 ROOT = Path(__file__).resolve().parents[2]
 FMUS = Path(os.environ.get("HILSIM_BUILD_DIR", ROOT / "build")) / "tests" / "fmus"
-MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt", "Stepper", "Manifold"]
+MODELS = ["Lag", "BouncingBall", "Staircase", "Feedthrough", "ErrorAt", "Stepper", "Manifold", "Types"]
 VERSIONS = [2, 3]
 SOLVERS = ["CVode", "Euler"]
 G, E, H0 = 9.81, 0.7, 1.0  # BouncingBall: the starts of g, e (parameters) and h (a state)
@@ -173,6 +176,25 @@ def test_feedthrough(version: int, solver: str, inputs: dict[str, Any]) -> None:
     np.testing.assert_allclose(r["x"], inputs["u_real"] * r["time"], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_types(version: int) -> None:
+    numbers = {"u_f64": -2.25, "u_i32": -2**31, "u_bool": False}
+    if version == 3:
+        numbers |= {"u_f32": 0.1, "u_i8": -2**7, "u_u8": 2**8 - 1, "u_i16": -2**15, "u_u16": 2**16 - 1,
+                    "u_u32": 2**32 - 1, "u_i64": -2**63, "u_u64": 2**64 - 1, "offset": 2**62}
+    texts = {"label": "a: b", "text": "hilsim"} | ({"blob": "00ff10", "bytes": "ff"} if version == 3 else {})
+    r = simulate("Types", version, "CVode", stop_time=0.1, output_interval=0.05, start_values=numbers | texts)
+    fmi3_types = {"f32": np.float32, "i8": np.int8, "u8": np.uint8, "i16": np.int16, "u16": np.uint16,
+                  "u32": np.uint32, "i64": np.int64, "u64": np.uint64}
+    types = {"f64": np.float64, "i32": np.int32, "bool": np.bool_} | (fmi3_types if version == 3 else {})
+    for suffix, dtype in types.items():
+        want = numbers[f"u_{suffix}"] + (numbers["offset"] if suffix == "i64" else 0)
+        assert r[f"y_{suffix}"].dtype == dtype and np.all(r[f"y_{suffix}"] == dtype(want)), suffix
+    assert np.all(r["label_length"] == 4) and np.all(r["text_length"] == 6)
+    if version == 3:
+        assert np.all(r["blob_sum"] == 0xff + 0x10) and np.all(r["bytes_sum"] == 0xff)
+
+
 class LogBook:
     """An FMPy logger (FMI 2: env, instance, status, category, message; FMI 3: env, status, category,
     message) that keeps (status, category, message)."""
@@ -209,6 +231,14 @@ def test_invalid_parameter_fails_initialization(version: int) -> None:
     with pytest.raises(FMICallException):
         simulate("Lag", version, "Euler", stop_time=1.0, start_values={"tau": 0.0}, logger=log)
     assert log.messages[-1] == (3, "logStatusError", f"fmi{version}ExitInitializationMode: Lag: tau = 0 s, must be > 0")
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_text_longer_than_the_model_holds_is_refused(version: int) -> None:
+    log = LogBook()
+    with pytest.raises(FMICallException):
+        simulate("Types", version, "Euler", stop_time=0.1, start_values={"label": "x" * 64}, logger=log)
+    assert log.messages[-1] == (3, "logStatusError", f"fmi{version}SetString: 'label' takes at most 63 bytes, not 64")
 
 
 def unpacked(model: str, version: int, folder: Path) -> Any:

@@ -49,21 +49,23 @@ def _source(name: str, path: str, bus: bool = False) -> Source:
 
 def _outputs(mdf: MDF, sim: Path) -> None:
     trace = load_trace(sim)
-    labels = [split_column(c)[0] for c in trace.columns]
-    ports = [label.partition("/")[2] for label in labels]
+    # "partition/port", or the port alone where the run names its columns so (trace.column_names: port_unit,
+    # as hilsim simulate does): then one group holds them all.
+    labels = [split_column(c)[0].rpartition("/")[::2] for c in trace.columns]
+    ports = [port for _, port in labels]
     by_partition: dict[str, list[Signal]] = {}
-    for i, (column, label, port) in enumerate(zip(trace.columns, labels, ports)):
-        partition = label.partition("/")[0]
+    for i, (column, (partition, port)) in enumerate(zip(trace.columns, labels)):
         # A port's name carries its component ("airpath.p_im"), so it names the channel; one that
         # two partitions share takes the partition's name too, as tools look channels up by name.
         name = port if ports.count(port) == 1 else f"{partition}.{port}"
+        of = f" of partition {partition}" if partition else ""
         by_partition.setdefault(partition, []).append(Signal(
             samples=trace.values[:, i], timestamps=trace.time_s, name=name, unit=split_column(column)[1],
-            comment=f"output {port} of partition {partition} (outputs.csv column '{column}')"))
+            comment=f"output {port}{of} (outputs.csv column '{column}')"))
     for partition, signals in by_partition.items():
-        mdf.append(signals, acq_name=f"partition {partition}",
-                   acq_source=_source(partition, f"hilsim partition {partition}"),
-                   comment=f"partition {partition}: its outputs at the trace rate, simulated time")
+        group = f"partition {partition}" if partition else "outputs"
+        mdf.append(signals, acq_name=group, acq_source=_source(partition or "outputs", f"hilsim {group}"),
+                   comment=f"{group}: its outputs at the trace rate, simulated time")
 
 
 # step_timing.csv's columns per worker: what each measures. Without releases (as fast as possible,

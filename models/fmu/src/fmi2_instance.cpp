@@ -34,8 +34,6 @@ void logger(fmi2ComponentEnvironment env, fmi2String, fmi2Status status, fmi2Str
 
 class Fmi2 {
  public:
-  using Real = fmi2Real;
-  using Int = fmi2Integer;
   using Bool = fmi2Boolean;
   static constexpr int version = 2;
 
@@ -87,12 +85,28 @@ class Fmi2 {
   Call get_indicators(std::span<double> g) {
     return {"fmi2GetEventIndicators", f_.get_event_indicators(c_, g.data(), g.size())};
   }
-  Call set_real(const fmi2ValueReference* vr, std::size_t n, const Real* v) { return {"fmi2SetReal", f_.set_real(c_, vr, n, v)}; }
-  Call set_int(const fmi2ValueReference* vr, std::size_t n, const Int* v) { return {"fmi2SetInteger", f_.set_integer(c_, vr, n, v)}; }
-  Call set_bool(const fmi2ValueReference* vr, std::size_t n, const Bool* v) { return {"fmi2SetBoolean", f_.set_boolean(c_, vr, n, v)}; }
-  Call get_real(const fmi2ValueReference* vr, std::size_t n, Real* v) { return {"fmi2GetReal", f_.get_real(c_, vr, n, v)}; }
-  Call get_int(const fmi2ValueReference* vr, std::size_t n, Int* v) { return {"fmi2GetInteger", f_.get_integer(c_, vr, n, v)}; }
-  Call get_bool(const fmi2ValueReference* vr, std::size_t n, Bool* v) { return {"fmi2GetBoolean", f_.get_boolean(c_, vr, n, v)}; }
+  // FMI 2's number types: Real, Integer (and Enumeration), Boolean.
+  Call set(Type type, const fmi2ValueReference* vr, std::size_t n, const void* v) {
+    switch (type) {
+      case Type::float64: return {"fmi2SetReal", f_.set_real(c_, vr, n, static_cast<const fmi2Real*>(v))};
+      case Type::int32: return {"fmi2SetInteger", f_.set_integer(c_, vr, n, static_cast<const fmi2Integer*>(v))};
+      case Type::boolean: return {"fmi2SetBoolean", f_.set_boolean(c_, vr, n, static_cast<const fmi2Boolean*>(v))};
+      default: return {"fmi2Set (a type FMI 2 has not)", fmi2Fatal};
+    }
+  }
+  Call get(Type type, const fmi2ValueReference* vr, std::size_t n, void* v) {
+    switch (type) {
+      case Type::float64: return {"fmi2GetReal", f_.get_real(c_, vr, n, static_cast<fmi2Real*>(v))};
+      case Type::int32: return {"fmi2GetInteger", f_.get_integer(c_, vr, n, static_cast<fmi2Integer*>(v))};
+      case Type::boolean: return {"fmi2GetBoolean", f_.get_boolean(c_, vr, n, static_cast<fmi2Boolean*>(v))};
+      default: return {"fmi2Get (a type FMI 2 has not)", fmi2Fatal};
+    }
+  }
+  // A String: FMI 2 has no Binary.
+  Call set_text(Type, const fmi2ValueReference* vr, const std::string& text) {
+    const fmi2String value = text.c_str();
+    return {"fmi2SetString", f_.set_string(c_, vr, 1, &value)};
+  }
 
  private:
   const Fmi2Functions& f_;

@@ -12,8 +12,6 @@ void log_message(fmi3InstanceEnvironment env, fmi3Status status, fmi3String cate
 
 class Fmi3 {
  public:
-  using Real = fmi3Float64;
-  using Int = fmi3Int32;
   using Bool = fmi3Boolean;
   static constexpr int version = 3;
 
@@ -60,12 +58,48 @@ class Fmi3 {
     return {"fmi3GetEventIndicators", f_.get_event_indicators(c_, g.data(), g.size())};
   }
   // FMI 3 takes the number of values beside the number of references (arrays): one value each here.
-  Call set_real(const fmi3ValueReference* vr, std::size_t n, const Real* v) { return {"fmi3SetFloat64", f_.set_float64(c_, vr, n, v, n)}; }
-  Call set_int(const fmi3ValueReference* vr, std::size_t n, const Int* v) { return {"fmi3SetInt32", f_.set_int32(c_, vr, n, v, n)}; }
-  Call set_bool(const fmi3ValueReference* vr, std::size_t n, const Bool* v) { return {"fmi3SetBoolean", f_.set_boolean(c_, vr, n, v, n)}; }
-  Call get_real(const fmi3ValueReference* vr, std::size_t n, Real* v) { return {"fmi3GetFloat64", f_.get_float64(c_, vr, n, v, n)}; }
-  Call get_int(const fmi3ValueReference* vr, std::size_t n, Int* v) { return {"fmi3GetInt32", f_.get_int32(c_, vr, n, v, n)}; }
-  Call get_bool(const fmi3ValueReference* vr, std::size_t n, Bool* v) { return {"fmi3GetBoolean", f_.get_boolean(c_, vr, n, v, n)}; }
+  Call set(Type type, const fmi3ValueReference* vr, std::size_t n, const void* v) {
+    switch (type) {
+      case Type::float64: return {"fmi3SetFloat64", f_.set_float64(c_, vr, n, static_cast<const fmi3Float64*>(v), n)};
+      case Type::float32: return {"fmi3SetFloat32", f_.set_float32(c_, vr, n, static_cast<const fmi3Float32*>(v), n)};
+      case Type::int8: return {"fmi3SetInt8", f_.set_int8(c_, vr, n, static_cast<const fmi3Int8*>(v), n)};
+      case Type::uint8: return {"fmi3SetUInt8", f_.set_uint8(c_, vr, n, static_cast<const fmi3UInt8*>(v), n)};
+      case Type::int16: return {"fmi3SetInt16", f_.set_int16(c_, vr, n, static_cast<const fmi3Int16*>(v), n)};
+      case Type::uint16: return {"fmi3SetUInt16", f_.set_uint16(c_, vr, n, static_cast<const fmi3UInt16*>(v), n)};
+      case Type::int32: return {"fmi3SetInt32", f_.set_int32(c_, vr, n, static_cast<const fmi3Int32*>(v), n)};
+      case Type::uint32: return {"fmi3SetUInt32", f_.set_uint32(c_, vr, n, static_cast<const fmi3UInt32*>(v), n)};
+      case Type::int64: return {"fmi3SetInt64", f_.set_int64(c_, vr, n, static_cast<const fmi3Int64*>(v), n)};
+      case Type::uint64: return {"fmi3SetUInt64", f_.set_uint64(c_, vr, n, static_cast<const fmi3UInt64*>(v), n)};
+      case Type::boolean: return {"fmi3SetBoolean", f_.set_boolean(c_, vr, n, static_cast<const fmi3Boolean*>(v), n)};
+      default: return {"fmi3Set (no number type)", fmi3Fatal};
+    }
+  }
+  Call get(Type type, const fmi3ValueReference* vr, std::size_t n, void* v) {
+    switch (type) {
+      case Type::float64: return {"fmi3GetFloat64", f_.get_float64(c_, vr, n, static_cast<fmi3Float64*>(v), n)};
+      case Type::float32: return {"fmi3GetFloat32", f_.get_float32(c_, vr, n, static_cast<fmi3Float32*>(v), n)};
+      case Type::int8: return {"fmi3GetInt8", f_.get_int8(c_, vr, n, static_cast<fmi3Int8*>(v), n)};
+      case Type::uint8: return {"fmi3GetUInt8", f_.get_uint8(c_, vr, n, static_cast<fmi3UInt8*>(v), n)};
+      case Type::int16: return {"fmi3GetInt16", f_.get_int16(c_, vr, n, static_cast<fmi3Int16*>(v), n)};
+      case Type::uint16: return {"fmi3GetUInt16", f_.get_uint16(c_, vr, n, static_cast<fmi3UInt16*>(v), n)};
+      case Type::int32: return {"fmi3GetInt32", f_.get_int32(c_, vr, n, static_cast<fmi3Int32*>(v), n)};
+      case Type::uint32: return {"fmi3GetUInt32", f_.get_uint32(c_, vr, n, static_cast<fmi3UInt32*>(v), n)};
+      case Type::int64: return {"fmi3GetInt64", f_.get_int64(c_, vr, n, static_cast<fmi3Int64*>(v), n)};
+      case Type::uint64: return {"fmi3GetUInt64", f_.get_uint64(c_, vr, n, static_cast<fmi3UInt64*>(v), n)};
+      case Type::boolean: return {"fmi3GetBoolean", f_.get_boolean(c_, vr, n, static_cast<fmi3Boolean*>(v), n)};
+      default: return {"fmi3Get (no number type)", fmi3Fatal};
+    }
+  }
+  // A String, or a Binary's bytes.
+  Call set_text(Type type, const fmi3ValueReference* vr, const std::string& text) {
+    if (type == Type::binary) {
+      const std::size_t size = text.size();
+      const fmi3Binary bytes = reinterpret_cast<const fmi3Byte*>(text.data());
+      return {"fmi3SetBinary", f_.set_binary(c_, vr, 1, &size, &bytes, 1)};
+    }
+    const fmi3String value = text.c_str();
+    return {"fmi3SetString", f_.set_string(c_, vr, 1, &value, 1)};
+  }
 
  private:
   const Fmi3Functions& f_;

@@ -8,13 +8,18 @@
 //   update_discrete_states(again, end, states_changed, next_defined, next),
 //   completed_step(enter_event_mode, terminate), set_time(t),
 //   set_states(x), get_states(x), get_nominals(n), get_derivatives(dx),
-//   get_indicators(g), set_real/set_int/set_bool(vr, n, values),
-//   get_real/get_int/get_bool(vr, n, values)
+//   get_indicators(g), get(type, vr, n, values), set(type, vr, n, values)
+//   (values: an array of the C type with_c_type gives for the number type
+//   `type`), set_text(type, vr, text) (one String, or Binary's bytes)
 //
-// and the types Real, Int, Bool and the number `version`.
+// and the type Bool (FMI 2's is an int, FMI 3's a bool) and the number
+// `version`.
 #pragma once
 
 #include <algorithm>
+#include <charconv>
+#include <cstddef>
+#include <cstdio>
 
 #include "instance.hpp"
 
@@ -28,13 +33,9 @@ struct Call {
 template <class Api>
 class FmiInstance final : public Instance {
  public:
-  // `scratch`: the most integer or boolean values one call converts.
+  // `scratch`: the most values of one type one call passes.
   FmiInstance(const Fmu& fmu, const std::string& name, models::MessageLog& log, std::size_t scratch)
-      : api_(fmu, name, log),
-        path_(fmu.path()),
-        reals_(new typename Api::Real[scratch]()),
-        ints_(new typename Api::Int[scratch]()),
-        bools_(new typename Api::Bool[scratch]()) {}
+      : api_(fmu, name, log), path_(fmu.path()), scratch_(new std::byte[scratch * kLargest]) {}
   ~FmiInstance() override {
     if (initialized_) api_.terminate();
   }
@@ -56,36 +57,29 @@ class FmiInstance final : public Instance {
   Status get_derivatives(std::span<double> dx) override { return call(api_.get_derivatives(dx)); }
   Status get_indicators(std::span<double> g) override { return call(api_.get_indicators(g)); }
 
-  // A group's values from the port vector into one call per type.
+  Status set_start(const Variable& var, const Value& value) override {
+    const std::uint32_t vr = var.value_reference;
+    if (const auto* text = std::get_if<std::string>(&value)) return call(api_.set_text(var.type, &vr, *text));
+    return with_c_type(var.type, [&](auto zero) {
+      const auto x = number_as<decltype(zero)>(value);
+      return call(api_.set(var.type, &vr, 1, &x));
+    });
+  }
+
+  // A group's values from the port vector, one call per type.
   Status set_values(const Refs& r, std::span<const double> v) override {
     Status worst = ok;
-    if (!r.real.empty()) {
-      for (std::size_t i = 0; i < r.real.size(); ++i) reals_[i] = v[r.real_at[i]];
-      worst = std::max(worst, call(api_.set_real(r.real.data(), r.real.size(), reals_.get())));
-    }
-    if (!r.integer.empty()) {
-      for (std::size_t i = 0; i < r.integer.size(); ++i) ints_[i] = static_cast<typename Api::Int>(v[r.integer_at[i]]);
-      worst = std::max(worst, call(api_.set_int(r.integer.data(), r.integer.size(), ints_.get())));
-    }
-    if (!r.boolean.empty()) {
-      for (std::size_t i = 0; i < r.boolean.size(); ++i) bools_[i] = v[r.boolean_at[i]] != 0.0;
-      worst = std::max(worst, call(api_.set_bool(r.boolean.data(), r.boolean.size(), bools_.get())));
+    for (const Refs::OfType& t : r.types) {
+      worst = std::max(worst, with_c_type(t.type, [&](auto zero) { return set_type<decltype(zero)>(t, v); }));
+      if (worst >= error) break;
     }
     return worst;
   }
   Status get_values(const Refs& r, std::span<double> v) override {
     Status worst = ok;
-    if (!r.real.empty()) {
-      worst = std::max(worst, call(api_.get_real(r.real.data(), r.real.size(), reals_.get())));
-      for (std::size_t i = 0; i < r.real.size(); ++i) v[r.real_at[i]] = reals_[i];
-    }
-    if (!r.integer.empty()) {
-      worst = std::max(worst, call(api_.get_int(r.integer.data(), r.integer.size(), ints_.get())));
-      for (std::size_t i = 0; i < r.integer.size(); ++i) v[r.integer_at[i]] = ints_[i];
-    }
-    if (!r.boolean.empty()) {
-      worst = std::max(worst, call(api_.get_bool(r.boolean.data(), r.boolean.size(), bools_.get())));
-      for (std::size_t i = 0; i < r.boolean.size(); ++i) v[r.boolean_at[i]] = bools_[i] ? 1.0 : 0.0;
+    for (const Refs::OfType& t : r.types) {
+      worst = std::max(worst, with_c_type(t.type, [&](auto zero) { return get_type<decltype(zero)>(t, v); }));
+      if (worst >= error) break;
     }
     return worst;
   }
@@ -120,6 +114,69 @@ class FmiInstance final : public Instance {
     r.terminate = end;
     return worst;
   }
+  static constexpr std::size_t kLargest = 8;  // bytes of the widest C type of a number (double, 64-bit integers)
+
+  // f(T{}), T the C type that passes values of the number type `type`.
+  template <class F>
+  static Status with_c_type(Type type, F&& f) {
+    switch (type) {
+      case Type::float64: return f(double{});
+      case Type::float32: return f(float{});
+      case Type::int8: return f(std::int8_t{});
+      case Type::uint8: return f(std::uint8_t{});
+      case Type::int16: return f(std::int16_t{});
+      case Type::uint16: return f(std::uint16_t{});
+      case Type::int32: return f(std::int32_t{});
+      case Type::uint32: return f(std::uint32_t{});
+      case Type::int64: return f(std::int64_t{});
+      case Type::uint64: return f(std::uint64_t{});
+      case Type::boolean: return f(typename Api::Bool{});
+      default: return fatal;  // no number: never in Refs, nor a start value's type
+    }
+  }
+  // A start value read for T's type (read_value), so it fits T.
+  template <class T>
+  static T number_as(const Value& value) {
+    if (const auto* i = std::get_if<std::int64_t>(&value)) return static_cast<T>(*i);
+    if (const auto* u = std::get_if<std::uint64_t>(&value)) return static_cast<T>(*u);
+    if (const auto* b = std::get_if<bool>(&value)) return static_cast<T>(*b);
+    return static_cast<T>(std::get<double>(value));
+  }
+
+  template <class T>
+  Status set_type(const Refs::OfType& t, std::span<const double> v) {
+    T* out = reinterpret_cast<T*>(scratch_.get());
+    for (std::size_t i = 0; i < t.vr.size(); ++i) {
+      const double x = v[t.at[i]];
+      if (!fits(t.type, x)) return refuse(*t.variables[i], x, "does not fit: expected ", port_range(t.type));
+      out[i] = t.type == Type::boolean ? static_cast<T>(x != 0.0) : static_cast<T>(x);
+    }
+    return call(api_.set(t.type, t.vr.data(), t.vr.size(), out));
+  }
+  template <class T>
+  Status get_type(const Refs::OfType& t, std::span<double> v) {
+    T* in = reinterpret_cast<T*>(scratch_.get());
+    const Status s = call(api_.get(t.type, t.vr.data(), t.vr.size(), in));
+    if (s >= error) return s;
+    for (std::size_t i = 0; i < t.vr.size(); ++i) {
+      double& out = v[t.at[i]];
+      if (t.type == Type::boolean)
+        out = in[i] ? 1.0 : 0.0;
+      else if (!to_port(in[i], out))  // +: a bool promoted, as to_chars takes none (never reached for one)
+        return refuse(*t.variables[i], +in[i], "lies between two doubles, which hilsim's ports carry", "");
+    }
+    return s;
+  }
+  // Says why a value is refused, in `refusal` (no allocation): the variable, the value, `what` and `detail`.
+  template <class V>
+  Status refuse(const Variable& var, V value, const char* what, const char* detail) {
+    char text[32];
+    *std::to_chars(text, text + sizeof text - 1, value).ptr = '\0';
+    std::snprintf(refusal, sizeof refusal, "%s '%s' = %s (%s) %s%s", to_string(var.causality), var.name.c_str(), text,
+                  var.type_name.c_str(), what, detail);
+    return error;
+  }
+
   Status call(Call c) {
     last_call = c.function;
     return static_cast<Status>(c.status);
@@ -132,9 +189,9 @@ class FmiInstance final : public Instance {
   Api api_;
   std::string path_;
   bool initialized_ = false;
-  std::unique_ptr<typename Api::Real[]> reals_;
-  std::unique_ptr<typename Api::Int[]> ints_;
-  std::unique_ptr<typename Api::Bool[]> bools_;  // fmi3Boolean is bool: no std::vector<bool>
+  // One type's values of a call, `scratch` of the widest: the C types are
+  // made in it as they are written (a byte array's storage).
+  std::unique_ptr<std::byte[]> scratch_;
 };
 
 }  // namespace hilsim::fmu

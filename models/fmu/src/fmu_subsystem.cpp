@@ -4,10 +4,12 @@
 // solver, the instance is not, and this makes each call stand alone.
 // Nothing here allocates or throws once the instance is made; an FMI
 // status of Error or Fatal (or Discard, which a solver cannot honour at
-// that call) becomes failure(), which fails the partition's step.
+// that call), and a value the conversion to or from a port refuses
+// (value.hpp), become failure(), which fails the partition's step.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <set>
 
@@ -31,15 +33,6 @@ bool claim_process_instance(const ModelDescription& md) {
 // dimensionless), and the state's nominal.
 models::Port port_of(const Variable& v) { return {v.name, v.unit.empty() ? "1" : v.unit, {}, v.nominal}; }
 
-void add(Refs& refs, const Variable& v, std::size_t at) {
-  switch (v.type) {
-    case Type::real: refs.real.push_back(v.value_reference), refs.real_at.push_back(at); break;
-    case Type::integer: refs.integer.push_back(v.value_reference), refs.integer_at.push_back(at); break;
-    case Type::boolean: refs.boolean.push_back(v.value_reference), refs.boolean_at.push_back(at); break;
-    case Type::other: break;
-  }
-}
-
 class FmuSubsystem final : public models::Subsystem {
  public:
   FmuSubsystem(std::shared_ptr<Fmu> fmu, const std::string& name, const InstanceOptions& options)
@@ -50,22 +43,32 @@ class FmuSubsystem final : public models::Subsystem {
                      "(canBeInstantiatedOnlyOncePerProcess), so '" + name + "' cannot be a second instance");
     for (std::size_t s : md.states) {
       const Variable& v = md.variables[s];
-      if (const std::string why = unusable_reason(v); !why.empty())
+      if (const std::string why = why_no_port(v); !why.empty())
         throw FmuError(fmu_->path() + ": state '" + v.name + "' is " + why + ", so hilsim cannot integrate it");
       states_.push_back(port_of(v));
     }
+    // Start values, by name, where FMI lets an importer set them, of the variable's type, within its limits.
+    std::map<std::string, Value> starts;
+    for (const auto& [var, text] : options.start_values)
+      if (const std::string problem = read_start_value(md, var, text, starts[var]); !problem.empty())
+        throw FmuError(fmu_->path() + ": " + problem);
     for (std::size_t i : md.with_causality(Causality::input)) {
       const Variable& v = md.variables[i];
-      if (const std::string why = unusable_reason(v); !why.empty())
-        throw FmuError(fmu_->path() + ": input '" + v.name + "' is " + why + ", so hilsim cannot connect it");
-      // FMI lets discrete inputs (Integer, Boolean) change in event mode only.
-      add(v.type == Type::real ? input_reals_ : input_discrete_, v, inputs_.size());
+      if (!why_no_port(v).empty()) continue;  // keeps its start value: a String, Binary, Clock or array
+      // FMI lets discrete inputs (Integer, Boolean, ...) change in event mode only.
+      (v.variability == Variability::continuous ? input_continuous_ : input_discrete_).add(v, inputs_.size());
       inputs_.push_back(port_of(v));
+      // What it takes unless a run feeds it: its start value, the config's or the FMU's.
+      const auto given = starts.find(v.name);
+      const Value* start = given != starts.end() ? &given->second : v.start ? &*v.start : nullptr;
+      if (start && !(inputs_.back().start = port_value(*start)))
+        throw FmuError(fmu_->path() + ": input '" + v.name + "' starts at " + to_text(v.type, *start) +
+                       ", which no double holds, as hilsim's ports carry doubles: give it a start value one holds");
     }
     for (std::size_t k = 0; k < md.outputs.size(); ++k) {
       const Variable& v = md.variables[md.outputs[k]];
-      if (!unusable_reason(v).empty()) continue;  // not a port (a String output, an array)
-      add(output_refs_, v, outputs_.size());
+      if (!why_no_port(v).empty()) continue;  // not a port (a String output, an array)
+      output_refs_.add(v, outputs_.size());
       outputs_.push_back(port_of(v));
       outputs_.back().held = v.variability != Variability::continuous;  // changes only at events
       if (auto it = md.rate_integrals.find(v.name); it != md.rate_integrals.end()) outputs_.back().integral = it->second;
@@ -79,22 +82,13 @@ class FmuSubsystem final : public models::Subsystem {
       }
     else
       state_outputs_.clear();
-    const std::size_t scratch = std::max({inputs_.size(),
-                                          output_refs_.real.size() + output_refs_.integer.size() + output_refs_.boolean.size(),
-                                          std::size_t{1}});
+    const std::size_t scratch = std::max({inputs_.size(), outputs_.size(), std::size_t{1}});
     instance_ = md.fmi_version == 2 ? make_fmi2_instance(*fmu_, name, log_, scratch)
                                     : make_fmi3_instance(*fmu_, name, log_, scratch);
-    // Start values, by name, where FMI lets an importer set them, within the declared limits.
-    for (const auto& [var, value] : options.start_values) {
-      if (const std::string problem = start_value_problem(md, var, value); !problem.empty())
-        throw FmuError(fmu_->path() + ": " + problem);
-      const Variable& v = md.variables[md.find(var)];
-      Refs one;
-      add(one, v, 0);
-      if (const Status s = instance_->set_values(one, std::span<const double>(&value, 1)); s >= error)
+    for (const auto& [var, value] : starts)
+      if (const Status s = instance_->set_start(md.variables[md.find(var)], value); s >= error)
         throw FmuError(fmu_->path() + ": " + instance_->last_call + " of '" + var + "' returned " +
                        status_name(md.fmi_version, s));
-    }
     const EventResult init = instance_->initialize();
     next_event_s_ = init.next_time_s;
     terminate_ = init.terminate;
@@ -170,13 +164,13 @@ class FmuSubsystem final : public models::Subsystem {
     if (!fail_on(instance_->set_time(t), t)) return false;
     if (!x.empty() && !fail_on(instance_->set_states(x), t)) return false;
     if (u.empty() || (inputs_given_ && std::equal(u.begin(), u.end(), u_last_.begin()))) return true;
-    if (!fail_on(instance_->set_values(input_reals_, u), t)) return false;
+    if (!fail_on(instance_->set_values(input_continuous_, u), t)) return false;
     bool discrete_changed = !inputs_given_;
-    for (std::size_t at : input_discrete_.integer_at) discrete_changed = discrete_changed || u[at] != u_last_[at];
-    for (std::size_t at : input_discrete_.boolean_at) discrete_changed = discrete_changed || u[at] != u_last_[at];
+    for (const Refs::OfType& type : input_discrete_.types)
+      for (std::size_t at : type.at) discrete_changed = discrete_changed || u[at] != u_last_[at];
     std::copy(u.begin(), u.end(), u_last_.begin());
     inputs_given_ = true;
-    if (discrete_changed && (!input_discrete_.integer.empty() || !input_discrete_.boolean.empty())) {
+    if (discrete_changed && !input_discrete_.types.empty()) {
       // An event of its own; states it resets are not handed back here (x
       // is the solver's, read-only in this call): such an FMU needs its
       // reset on an indicator or time event.
@@ -187,13 +181,18 @@ class FmuSubsystem final : public models::Subsystem {
     }
     return true;
   }
-  // Records the first failure, in a buffer of its own (no allocation).
+  // Records the first failure, in a buffer of its own (no allocation): the
+  // value a conversion refused, else the call and its status.
   bool fail_on(Status s, double t) const {
     if (s < discard) return true;
-    if (!failure_[0])
-      std::snprintf(failure_, sizeof failure_, "FMU '%s' (%s): %s returned %s at t = %.9g s", name_.c_str(),
-                    fmu_->description().model_name.c_str(), instance_->last_call,
-                    status_name(fmu_->description().fmi_version, s), t);
+    if (failure_[0]) return false;
+    const char* model = fmu_->description().model_name.c_str();
+    if (instance_->refusal[0])
+      std::snprintf(failure_, sizeof failure_, "FMU '%s' (%s): %s, at t = %.9g s", name_.c_str(), model,
+                    instance_->refusal, t);
+    else
+      std::snprintf(failure_, sizeof failure_, "FMU '%s' (%s): %s returned %s at t = %.9g s", name_.c_str(), model,
+                    instance_->last_call, status_name(fmu_->description().fmi_version, s), t);
     return false;
   }
 
@@ -201,7 +200,7 @@ class FmuSubsystem final : public models::Subsystem {
   std::string name_;
   std::vector<models::Port> states_, inputs_, outputs_;
   std::vector<std::size_t> state_outputs_;  // outputs that are states (states_as_outputs), in state order
-  Refs input_reals_, input_discrete_, output_refs_;
+  Refs input_continuous_, input_discrete_, output_refs_;
   bool feedthrough_ = false;
   std::vector<double> x0_;
   mutable models::MessageLog log_;
@@ -210,7 +209,7 @@ class FmuSubsystem final : public models::Subsystem {
   mutable bool inputs_given_ = false;
   mutable double next_event_s_ = models::kNoEvent;
   mutable bool terminate_ = false;
-  mutable char failure_[320] = {};
+  mutable char failure_[400] = {};
   std::uint64_t allocations_at_start_ = 0;
 };
 

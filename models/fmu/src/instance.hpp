@@ -5,6 +5,7 @@
 // same numbers in both versions) and never allocate or throw.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -23,19 +24,35 @@ struct EventResult {
   double next_time_s = models::kNoEvent;
 };
 
-// The value references of a group of ports, by type, and where each value
-// sits in the group's double vector.
+// A group of ports, by type: their value references, where each value sits
+// in the group's double vector, and their variables (for messages).
 struct Refs {
-  std::vector<std::uint32_t> real, integer, boolean;
-  std::vector<std::size_t> real_at, integer_at, boolean_at;
+  struct OfType {
+    Type type;
+    std::vector<std::uint32_t> vr;
+    std::vector<std::size_t> at;
+    std::vector<const Variable*> variables;
+  };
+  std::vector<OfType> types;  // each type once
+
+  // `v`, of a number type, as the group's value `at`.
+  void add(const Variable& v, std::size_t at) {
+    auto it = std::find_if(types.begin(), types.end(), [&](const OfType& t) { return t.type == v.type; });
+    if (it == types.end()) {
+      types.push_back({v.type, {}, {}, {}});
+      it = types.end() - 1;
+    }
+    it->vr.push_back(v.value_reference), it->at.push_back(at), it->variables.push_back(&v);
+  }
 };
 
 class Instance {
  public:
   virtual ~Instance() = default;
-  // Set-up, off the real-time path (start values go in through
-  // set_values before it). Initialisation at t = 0, its event iteration,
-  // then continuous time.
+  // Set-up, off the real-time path: a start value, of any type hilsim
+  // passes (read_start_value), before initialize(); initialisation at
+  // t = 0, its event iteration, then continuous time.
+  virtual Status set_start(const Variable& v, const Value& value) = 0;
   virtual EventResult initialize() = 0;
 
   // During a run. The last function called, for messages.
@@ -45,6 +62,9 @@ class Instance {
   virtual Status get_nominals(std::span<double> n) = 0;
   virtual Status get_derivatives(std::span<double> dx) = 0;
   virtual Status get_indicators(std::span<double> g) = 0;
+  // Inputs from ports and outputs to them; a value the conversion refuses
+  // (value.hpp: an input's double no value of its type, an output's 64-bit
+  // integer no double holds) fails the call, `refusal` saying why.
   virtual Status set_values(const Refs& refs, std::span<const double> values) = 0;
   virtual Status get_values(const Refs& refs, std::span<double> values) = 0;
   // Event mode, the discrete-state iteration, back to continuous time;
@@ -54,10 +74,11 @@ class Instance {
   virtual Status completed_step(bool& enter_event_mode, bool& terminate) = 0;
 
   const char* last_call = "";
+  char refusal[256] = {};
 };
 
 // Throws FmuError naming the FMU and the function when instantiation fails.
-// `scratch`: the most integer or boolean values one call converts.
+// `scratch`: the most values of one type one call passes.
 std::unique_ptr<Instance> make_fmi2_instance(const Fmu& fmu, const std::string& name, models::MessageLog& log,
                                              std::size_t scratch);
 std::unique_ptr<Instance> make_fmi3_instance(const Fmu& fmu, const std::string& name, models::MessageLog& log,

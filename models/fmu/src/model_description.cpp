@@ -38,7 +38,15 @@ const char* to_string(Variability v) {
 
 std::string unusable_reason(const Variable& v) {
   if (!v.dimensions.empty()) return "an array [" + v.dimensions + "]: arrays are not supported yet";
-  if (v.type == Type::other) return "of type " + v.type_name + ": hilsim exchanges Real/Float64, Integer/Int32 and Boolean";
+  if (v.type == Type::other) return "of type " + v.type_name + ": hilsim passes numbers, Booleans, String and Binary";
+  return "";
+}
+
+std::string why_no_port(const Variable& v) {
+  if (std::string why = unusable_reason(v); !why.empty()) return why;
+  if (!is_number(v.type))
+    return "of type " + v.type_name + ": hilsim's ports carry numbers and Booleans, so it takes a start value, "
+           "no connection";
   return "";
 }
 
@@ -47,7 +55,8 @@ bool takes_start_value(const Variable& v) {
   return v.causality == Causality::parameter || v.causality == Causality::input || v.initial != Initial::calculated;
 }
 
-std::string start_value_problem(const ModelDescription& md, const std::string& variable, double value) {
+std::string read_start_value(const ModelDescription& md, const std::string& variable, std::string_view text,
+                             Value& out) {
   const std::size_t i = md.find(variable);
   if (i == npos) {
     std::vector<std::string> names;
@@ -62,11 +71,16 @@ std::string start_value_problem(const ModelDescription& md, const std::string& v
            (v.variability == Variability::constant ? "declares constant" : "calculates (initial=\"calculated\")") +
            "; a start value can be given to a parameter, an input or a variable whose start is initial=\"exact\" or "
            "\"approx\" (such as a state's)";
-  if ((v.min && value < *v.min) || (v.max && value > *v.max)) {
+  if (const std::string expected = read_value(v.type, text, out); !expected.empty())
+    return "'" + variable + "' (" + v.type_name + ") cannot be '" + std::string(text) + "': " + expected;
+  // Limits are doubles, as numbers: a 64-bit integer no double holds is not compared.
+  const std::optional<double> value = port_value(out);
+  if (value && ((v.min && *value < *v.min) || (v.max && *value > *v.max))) {
     std::string limits;
     if (v.min) limits += "min=\"" + exact(*v.min) + "\"";
     if (v.max) limits += (limits.empty() ? "" : ", ") + std::string("max=\"") + exact(*v.max) + "\"";
-    return "'" + variable + "' = " + exact(value) + " is outside the FMU's limits: " + limits + " in modelDescription.xml";
+    return "'" + variable + "' = " + to_text(v.type, out) + " is outside the FMU's limits: " + limits +
+           " in modelDescription.xml";
   }
   return "";
 }
@@ -160,12 +174,16 @@ class Reader {
     return it->second;
   }
 
-  // A scalar's start value as a double: numbers, booleans as 0/1; others
-  // (and arrays, whose start lists several values) stay empty.
-  std::optional<double> start(const pugi::xml_node& n, const Variable& v) const {
-    if (!n.attribute("start") || !unusable_reason(v).empty()) return std::nullopt;
-    if (v.type == Type::boolean) return flag(n, "start", false) ? 1.0 : 0.0;
-    return number(n, "start");
+  // A scalar's start value: the start attribute, or FMI 3's <Start value=""/>
+  // of a String or Binary; arrays (whose start lists several values) and
+  // types hilsim does not know have none.
+  std::optional<Value> start(const pugi::xml_node& n, const Variable& v) const {
+    const pugi::xml_attribute text = n.attribute("start") ? n.attribute("start") : n.child("Start").attribute("value");
+    if (!text || !unusable_reason(v).empty()) return std::nullopt;
+    Value out;
+    if (const std::string expected = read_value(v.type, text.value(), out); !expected.empty())
+      fail(n, std::string("start=\"") + text.value() + "\": " + expected);
+    return out;
   }
 
   // FMI 3 <Dimension start="3"/> or <Dimension valueReference="7"/> (a
@@ -188,14 +206,21 @@ class Reader {
   std::string fmu_;
 };
 
-// The types that can be ports: FMI 2 Real, Integer, Enumeration and
-// Boolean; FMI 3 Float64, Int32 and Boolean. The rest are listed only.
+// The type of a variable's element: FMI 2 Real, Integer, Enumeration (through
+// the Integer calls), Boolean and String; FMI 3 its types by their names, an
+// Enumeration through the Int64 calls.
 Type type_of(int fmi_version, const std::string& element) {
-  if (element == (fmi_version == 2 ? "Real" : "Float64")) return Type::real;
-  if (element == (fmi_version == 2 ? "Integer" : "Int32") || (fmi_version == 2 && element == "Enumeration"))
-    return Type::integer;
-  if (element == "Boolean") return Type::boolean;
-  return Type::other;
+  static const std::map<std::string, Type> fmi2{{"Real", Type::float64}, {"Integer", Type::int32},
+                                                 {"Enumeration", Type::int32}, {"Boolean", Type::boolean},
+                                                 {"String", Type::string}};
+  static const std::map<std::string, Type> fmi3{
+      {"Float64", Type::float64}, {"Float32", Type::float32}, {"Int8", Type::int8},     {"UInt8", Type::uint8},
+      {"Int16", Type::int16},     {"UInt16", Type::uint16},   {"Int32", Type::int32},   {"UInt32", Type::uint32},
+      {"Int64", Type::int64},     {"UInt64", Type::uint64},   {"Enumeration", Type::int64},
+      {"Boolean", Type::boolean}, {"String", Type::string},   {"Binary", Type::binary}};
+  const auto& types = fmi_version == 2 ? fmi2 : fmi3;
+  const auto it = types.find(element);
+  return it == types.end() ? Type::other : it->second;
 }
 
 // 1-based indices (FMI 2) or value references (FMI 3) as written in a
@@ -277,7 +302,7 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
     if (var.name.empty()) r.fail(v, "a variable without a name");
     var.type_name = typed.name();
     var.dimensions = md.fmi_version == 3 ? r.dimensions(typed, vars) : "";
-    var.type = var.dimensions.empty() ? type_of(md.fmi_version, var.type_name) : Type::other;
+    var.type = type_of(md.fmi_version, var.type_name);
     var.value_reference = r.unsigned_int(v, "valueReference");
     var.causality = r.causality(v);
     var.variability = r.variability(v, var.type_name == "Real" || var.type_name.rfind("Float", 0) == 0);
@@ -285,7 +310,7 @@ ModelDescription read_model_description(const std::string& xml_path, const std::
     var.start = r.start(typed, var);
     const char* declared_type = typed.attribute("declaredType").value();
     var.unit = attribute(typed, declared_type, "unit").value();
-    if (var.type != Type::other) {
+    if (is_number(var.type)) {
       var.min = r.optional_number(holder(typed, declared_type, "min"), "min");
       var.max = r.optional_number(holder(typed, declared_type, "max"), "max");
     }

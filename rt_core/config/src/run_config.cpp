@@ -52,8 +52,8 @@ const KeyTable kModel{"model", {
            "component), or one partition holding all (the reference)"),
     other("components", "list", "required for `system`",
           "`- {name: N, fmu: FILE, parameters: {var: value}, states_as_outputs: false}` for an FMI 2.0 or 3.0 "
-          "model-exchange FMU (start values of its parameters, inputs and states; its continuous states also as "
-          "outputs), or `- {name: N, part: first_order_lag, parameters: {tau_s: T, y0: Y}}`; "
+          "model-exchange FMU (start values of its parameters, inputs and states, of any type: a String as a "
+          "string, a Binary in hex digits; its continuous states also as outputs), or `- {name: N, part: first_order_lag, parameters: {tau_s: T, y0: Y}}`; "
           "see \"Your own model as an FMU\""),
     other("connections", "list", "none",
           "`system`: `- [component.output, component.input]`, ports of one unit; inputs nobody feeds are the run's "
@@ -159,9 +159,9 @@ const KeyTable kPartitions{"partitions", {
 }};
 
 const KeyTable kInputs{"inputs", {
-    other("<component>.<input>", "number", "required for each, but fault inputs",
+    other("<component>.<input>", "number", "required for each, but fault inputs and FMU inputs",
           "constant value of every external input (e.g. `lag1.u`); the plant's fault inputs "
-          "(`cyl2.misfire`, `airpath.boost_leak_area`) default to healthy"),
+          "(`cyl2.misfire`, `airpath.boost_leak_area`) default to healthy, an FMU's inputs to their start values"),
 }};
 
 std::int64_t RunConfig::steps() const { return executive.steps; }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "hilsim/fmu/fmu.hpp"
 #include "hilsim/models/first_order_lag.hpp"
@@ -39,6 +40,7 @@ models::Model read_system_model(Section& model) {
     throw ConfigError(components_where + ": 'model.components': expected a list of {name: N, fmu: FILE} or "
                       "{name: N, part: " + join(kParts) + "}, each with optional parameters: {name: value}");
   std::vector<std::string> names;
+  std::map<std::string, std::shared_ptr<const fmu::Fmu>> fmus;  // by component name: why a variable is no port
   for (std::size_t i = 0; i < components.size(); ++i) {
     Section c(components[i], model.file(), "model.components[" + std::to_string(i) + "]", model.origins());
     const std::string name = c.string("name", std::nullopt);
@@ -52,19 +54,34 @@ models::Model read_system_model(Section& model) {
       // The FMU's path is the config's, like every path in it.
       const std::string rel = c.string("fmu", std::nullopt);
       const std::string path = (std::filesystem::path(model.file()).parent_path() / rel).lexically_normal().string();
-      fmu::InstanceOptions options;
-      options.states_as_outputs = c.boolean("states_as_outputs", false);
-      Section p = c.section("parameters");
-      for (const auto& kv : p.node()) {
-        const std::string var = kv.first.as<std::string>();
-        options.start_values[var] = p.number(var.c_str(), std::nullopt, -1e300, 1e300);
-      }
-      p.finish();
+      std::shared_ptr<fmu::Fmu> opened;
       try {
-        m.components.push_back(fmu::instantiate(fmu::Fmu::open(path), name, options));
+        opened = fmu::Fmu::open(path);
       } catch (const fmu::FmuError& e) {
         c.fail("fmu", e.what());
       }
+      fmu::InstanceOptions options;
+      options.states_as_outputs = c.boolean("states_as_outputs", false);
+      // Start values by variable name, each read for its variable's type here, where its line is known.
+      Section p = c.section("parameters");
+      for (const auto& kv : p.node()) {
+        const std::string var = kv.first.as<std::string>();
+        const YAML::Node value = p.raw(var.c_str());
+        if (!value.IsScalar())
+          p.fail(var.c_str(), "expected a start value: a number, true or false, a string, or a Binary's hex digits");
+        fmu::Value read;
+        if (const std::string problem = fmu::read_start_value(opened->description(), var, value.Scalar(), read);
+            !problem.empty())
+          p.fail(var.c_str(), path + ": " + problem);
+        options.start_values[var] = value.Scalar();
+      }
+      p.finish();
+      try {
+        m.components.push_back(fmu::instantiate(opened, name, options));
+      } catch (const fmu::FmuError& e) {
+        c.fail("fmu", e.what());
+      }
+      fmus[name] = opened;
     } else {
       m.components.push_back(built_in(c, name, c.choice("part", std::nullopt, kParts)));
     }
@@ -103,6 +120,15 @@ models::Model read_system_model(Section& model) {
       const std::string port = text.substr(dot + 1);
       const auto ports = k == 0 ? s->outputs() : s->inputs();
       const std::size_t at = models::find_port(ports, port);
+      // An FMU's input or output that is no port says why (a String, an array).
+      if (const auto f = fmus.find(std::string(s->name())); at == models::npos && f != fmus.end()) {
+        const fmu::ModelDescription& md = f->second->description();
+        const std::size_t v = md.find(port);
+        const fmu::Causality wanted = k == 0 ? fmu::Causality::output : fmu::Causality::input;
+        if (v != fmu::npos && md.variables[v].causality == wanted)
+          throw ConfigError(where + ": '" + key + "': component '" + std::string(s->name()) + "' cannot connect its " +
+                            fmu::to_string(wanted) + " '" + port + "': it is " + fmu::why_no_port(md.variables[v]));
+      }
       if (at == models::npos) {
         const auto other = k == 0 ? s->inputs() : s->outputs();
         const std::string wrong = models::find_port(other, port) != models::npos

@@ -12,11 +12,12 @@
 namespace hilsim::report {
 
 TraceRecorder::TraceRecorder(const executive::CoupledSystem& system, std::int64_t steps,
-                             long every_n_steps, std::int64_t first_step)
+                             long every_n_steps, std::int64_t first_step, ColumnNames names)
     : system_(system), every_(every_n_steps), first_(first_step), h_s_(system.communication_step_s()) {
   for (std::size_t i = 0; i < system.num_partitions(); ++i)
     for (const auto& port : system.partition_system(i).outputs())
-      columns_.push_back(system.partition_name(i) + "/" + port.name + " [" + port.unit + "]");
+      columns_.push_back((names == ColumnNames::port_unit ? "" : system.partition_name(i) + "/") + port.name + " [" +
+                         port.unit + "]");
   const auto capacity = static_cast<std::size_t>(std::max<std::int64_t>(steps - first_, 0) / every_ + 1);
   time_s_.resize(capacity);
   data_.resize(capacity * columns_.size());
@@ -79,6 +80,10 @@ const config::KeyTable kTrace{"trace", {
                     "(t = duration) when that falls on its grid"),
     config::number("start_s", 0.0, 0.0, 1e6,
                    "outputs.csv starts at this simulated time (a long run, a short window)"),
+    config::choice("column_names", "partition_port_unit", {"partition_port_unit", "port_unit"},
+                   "how outputs.csv names a column: `partition/port [unit]`, as the LCM log and the CAN bindings "
+                   "name a signal, or `port [unit]` (`<component>.<variable> [unit]` in a system model, as an FMU "
+                   "names its variables: hilsim simulate's), refused where two partitions have an output of one name"),
 }};
 
 class TraceSetup final : public config::PluginSetup {
@@ -87,15 +92,27 @@ class TraceSetup final : public config::PluginSetup {
   void read(config::Section& s, const config::RunConfig&) override {
     every_ = s.integer("every_n_steps");
     start_s_ = s.number("start_s");
+    names_ = s.choice("column_names") == "port_unit" ? ColumnNames::port_unit : ColumnNames::partition_port_unit;
+    names_where_ = s.where("column_names");
   }
   std::unique_ptr<executive::RunPlugin> build(const config::BuildContext& c) const override {
-    return std::make_unique<TraceRecorder>(c.system, c.run.steps(), every_,
-                                           std::llround(start_s_ / c.run.communication_step_s));
+    auto trace = std::make_unique<TraceRecorder>(c.system, c.run.steps(), every_,
+                                                 std::llround(start_s_ / c.run.communication_step_s), names_);
+    std::vector<std::string> seen;
+    for (const std::string& column : trace->column_names()) {
+      if (std::find(seen.begin(), seen.end(), column) != seen.end())
+        throw config::ConfigError(names_where_ + ": 'trace.column_names': port_unit: two partitions have an output '" +
+                                  column + "'; partition_port_unit tells them apart");
+      seen.push_back(column);
+    }
+    return trace;
   }
 
  private:
   long every_ = 1;
   double start_s_ = 0.0;
+  ColumnNames names_ = ColumnNames::partition_port_unit;
+  std::string names_where_;
 };
 
 }  // namespace

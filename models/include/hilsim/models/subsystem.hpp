@@ -31,9 +31,10 @@ struct Port {
   // For a state: its typical magnitude (FMI 2.0's `nominal`), which scales
   // a solver's absolute tolerance and finite-difference increments.
   double nominal = 1.0;
-  // For an input: its value when a run gives it none (FMI's `start`). Only
-  // the inputs a fault drives have one, at their healthy value; every other
-  // external input must be given a value.
+  // For an input: its value when a run gives it none (FMI's `start`): the
+  // inputs a fault drives have one, at their healthy value, and an FMU's
+  // inputs their start values; every other external input must be given a
+  // value.
   std::optional<double> start = {};
   // For a state: held, i.e. constant between events (its derivative is
   // always zero) and set only by discrete_update (a sampled value, a

@@ -40,11 +40,13 @@ class Fmu {
   std::unique_ptr<Library> library_;
 };
 
-// What an instance starts with: values for its parameters and inputs by
-// variable name (applied before initialisation), and whether its
-// continuous states are also outputs (hilsim simulate shows them).
+// What an instance starts with: start values by variable name, as written
+// (read_start_value: numbers, true/false, text, a Binary's hex digits),
+// applied before initialisation, also what an input port takes unless a
+// run feeds it; and whether its continuous states are also outputs (hilsim
+// simulate shows them).
 struct InstanceOptions {
-  std::map<std::string, double> start_values;
+  std::map<std::string, std::string> start_values;
   bool states_as_outputs = false;
 };
 
@@ -56,9 +58,12 @@ std::uint64_t fmi2_allocations();
 
 // A subsystem that is one instance of `fmu`, named `instance` (its
 // component name), initialised at t = 0; what its logger callback gets is
-// its message_log(). Throws FmuError naming the FMU,
-// the function and the status for a failure at instantiation or
-// initialisation, and for a start value naming no parameter or input.
+// its message_log(). Its ports are the FMU's inputs and outputs of number
+// types and Boolean (value.hpp), each input's start its start value where a
+// double holds it; other inputs keep their start values. Throws FmuError
+// naming the FMU, the function and the status for a failure at
+// instantiation or initialisation, and for a start value that
+// read_start_value refuses.
 std::shared_ptr<models::Subsystem> instantiate(std::shared_ptr<Fmu> fmu, const std::string& instance,
                                                const InstanceOptions& options = {});
 

@@ -5,6 +5,7 @@
 // derivatives, outputs and their dependencies, event indicators).
 #pragma once
 
+#include "hilsim/fmu/value.hpp"
 #include "hilsim/models/error.hpp"
 #include <cstdint>
 #include <map>
@@ -24,11 +25,6 @@ class FmuError : public ErrorOf<ErrorKind::input> {
 
 enum class Causality { parameter, calculated_parameter, input, output, local, independent, structural_parameter };
 enum class Variability { constant, fixed, tunable, discrete, continuous };
-// The types hilsim exchanges, all as doubles on the ports: real numbers
-// (FMI 2 Real, FMI 3 Float64), integers (FMI 2 Integer and Enumeration,
-// FMI 3 Int32) and booleans. Others (String, Float32, Int64, Binary,
-// Clock, ...) are listed but cannot be ports.
-enum class Type { real, integer, boolean, other };
 
 const char* to_string(Causality c);
 const char* to_string(Variability v);
@@ -41,22 +37,25 @@ struct Variable {
   Causality causality = Causality::local;
   Variability variability = Variability::continuous;
   Initial initial = Initial::calculated;  // as declared, else FMI's default for its causality and variability
-  Type type = Type::real;
-  std::string type_name;        // as written: "Real", "Float64", "Int32", ...
+  Type type = Type::float64;
+  std::string type_name;        // as written: "Real", "Float64", "Int32", "Enumeration", ...
   // An FMI 3 array: its dimensions ("3", "2x3", a structural parameter's
-  // name); "" for a scalar. hilsim cannot use arrays yet (Type::other).
+  // name); "" for a scalar. hilsim cannot use arrays yet.
   std::string dimensions;
-  std::optional<double> start;  // booleans as 0/1
-  std::optional<double> min, max;  // the declared limits, the variable's or its declared type's
+  std::optional<Value> start;   // a scalar's
+  std::optional<double> min, max;  // a number's declared limits, the variable's or its declared type's
   std::string unit;             // "" when none is declared
   double nominal = 1.0;
   // For a state derivative: the index (into variables) of its state.
   std::optional<std::size_t> derivative_of;
 };
 
-// Why a variable cannot be a port or take a start value ("" when it can
-// be one): its type, or that it is an array.
+// Why hilsim can pass no value of a variable ("" when it can): an array,
+// or a type it does not know (Clock). A run leaves such an input alone.
 std::string unusable_reason(const Variable& v);
+// Why a variable cannot be a port ("" when it can): unusable_reason, or
+// that it is a String or Binary, which takes a start value only.
+std::string why_no_port(const Variable& v);
 // Whether the importer may give it a start value before initialization:
 // a parameter, an input, or a variable whose start is initial="exact" or
 // "approx" (a state's initial value), never a constant.
@@ -88,10 +87,13 @@ struct ModelDescription {
   std::vector<std::size_t> with_causality(Causality c) const;
 };
 
-// What is wrong with giving `variable` the start value `value` ("" when
-// nothing): no such variable (with the closest name), one that takes no
-// start value (and why), or a value outside its declared min/max.
-std::string start_value_problem(const ModelDescription& md, const std::string& variable, double value);
+// Reads `text` (as a config or --set writes it: read_value) as a start
+// value of `variable` into `out`. Returns what is wrong ("" when nothing):
+// no such variable (with the closest name), one that takes no start value
+// (and why), a text that is no value of its type (and what was expected),
+// or a value outside its declared min/max.
+std::string read_start_value(const ModelDescription& md, const std::string& variable, std::string_view text,
+                             Value& out);
 
 inline constexpr std::size_t npos = static_cast<std::size_t>(-1);
 

@@ -14,10 +14,15 @@
 
 namespace hilsim::report {
 
+// How outputs.csv names a column: "partition/port [unit]", as the LCM log
+// and the CAN bindings name a signal, or "port [unit]" ("BB.h [m]": a system
+// model's component and variable, as an FMU names it).
+enum class ColumnNames { partition_port_unit, port_unit };
+
 class TraceRecorder final : public executive::Observer, public executive::RunPlugin {
  public:
   TraceRecorder(const executive::CoupledSystem& system, std::int64_t steps, long every_n_steps,
-                std::int64_t first_step = 0);
+                std::int64_t first_step = 0, ColumnNames names = ColumnNames::partition_port_unit);
 
   void on_step_end(std::int64_t k, const executive::CoupledSystem& system) override;
 
@@ -30,7 +35,7 @@ class TraceRecorder final : public executive::Observer, public executive::RunPlu
   std::size_t columns() const { return columns_.size(); }
   double time_s(std::size_t row) const { return time_s_[row]; }
   double value(std::size_t row, std::size_t column) const { return data_[row * columns_.size() + column]; }
-  const std::vector<std::string>& column_names() const { return columns_; }  // "partition/port [unit]"
+  const std::vector<std::string>& column_names() const { return columns_; }
 
   // Throws executive::EnvironmentError naming the path when it cannot be written.
   void write_csv(const std::string& path) const;
@@ -45,7 +50,7 @@ class TraceRecorder final : public executive::Observer, public executive::RunPlu
   std::size_t rows_ = 0;
 };
 
-// trace: every_n_steps, start_s.
+// trace: every_n_steps, start_s, column_names.
 std::unique_ptr<config::PluginSetup> trace_setup();
 
 }  // namespace hilsim::report
